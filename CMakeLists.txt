@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.20)
+project(mepack VERSION 0.1.0 LANGUAGES CXX)
+
+# mepack: building-services (MEP) models made small for storage, transmission and display.
+# One library (pipeline stages, format readers/writers, codecs, generator), the `mepack`
+# command-line tool, and one GoogleTest suite run through CTest.
+
+option(MEPACK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MEPACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(MEPACK_MODELS_DIR "${CMAKE_SOURCE_DIR}/../shared/models" CACHE PATH
+    "Real IFC/glTF models used by tests and benchmarks (overridden at run time by MEPACK_MODELS)")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+find_program(MEPACK_CCACHE ccache)
+if(MEPACK_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${MEPACK_CCACHE})
+endif()
+if(MEPACK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)
+
+# Sources, by layer. Each area keeps its own list.
+set(MEPACK_PIPELINE_SOURCES
+  pipeline/model.cpp
+  pipeline/check_model.cpp
+)
+set(MEPACK_FORMATS_SOURCES
+)
+set(MEPACK_ASSETS_SOURCES
+)
+set(MEPACK_COMPARE_SOURCES
+)
+
+add_library(mepack_lib STATIC
+  ${MEPACK_PIPELINE_SOURCES} ${MEPACK_FORMATS_SOURCES} ${MEPACK_ASSETS_SOURCES} ${MEPACK_COMPARE_SOURCES})
+target_include_directories(mepack_lib PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_options(mepack_lib PRIVATE -Wall -Wextra)
+# Debian's tiny_gltf.h includes <stb_image.h>; textures are not our concern, so leave stb out.
+target_compile_definitions(mepack_lib PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
+  TINYGLTF_USE_CPP14 TINYGLTF_NO_INCLUDE_JSON)
+target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eigen nlohmann_json::nlohmann_json
+  draco::draco meshoptimizer::meshoptimizer)
+
+# The command-line tool.
+set(MEPACK_CLI_SOURCES
+  cli/mepack.cpp
+)
+add_executable(mepack ${MEPACK_CLI_SOURCES})
+target_compile_options(mepack PRIVATE -Wall -Wextra)
+target_link_libraries(mepack PRIVATE mepack_lib)
+
+if(MEPACK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  set(MEPACK_TEST_SOURCES
+    tests/model_test.cpp
+  )
+  add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
+  target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
+  target_compile_definitions(mepack_tests PRIVATE
+    MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}"
+    MEPACK_CLI_PATH="$<TARGET_FILE:mepack>")
+  target_link_libraries(mepack_tests PRIVATE mepack_lib GTest::gtest GTest::gtest_main)
+  add_dependencies(mepack_tests mepack)
+  include(GoogleTest)
+  gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,32 @@
+// Reading and writing models by file extension: .gltf, .glb, .obj, .ifc.
+#pragma once
+
+#include <string>
+
+#include "formats/result.h"
+#include "pipeline/model.h"
+
+namespace mepack {
+
+struct ReadOptions {
+  bool include_spaces = false;  // IFC: also import IfcSpace volumes
+};
+
+struct WriteOptions {
+  bool binary = true;           // GLB; false writes .gltf with an external .bin (or embedded buffer)
+  bool gpu_instancing = false;  // -mi: EXT_mesh_gpu_instancing for groups of at least min_instances
+  int min_instances = 8;
+  bool pretty_json = false;     // indent the JSON of a .gltf
+};
+
+// Reads any supported format; the error names the file and what is wrong with it.
+Result<Model> readModel(const std::string& path, const ReadOptions& options = {});
+
+// Writes by extension (.glb/.gltf). The file is written to a temporary name and renamed,
+// so a failure never leaves a half-written output.
+Status writeModel(const Model& model, const std::string& path, const WriteOptions& options = {});
+
+// Writes bytes to path atomically (temporary file in the same folder, then rename).
+Status writeFileAtomically(const std::string& path, const void* data, size_t size);
+
+}  // namespace mepack

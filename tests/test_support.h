@@ -1,0 +1,57 @@
+// Shared helpers for tests: where the real models are, temporary folders, running tools.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace mepack::test {
+
+// Folder of the shared real models: $MEPACK_MODELS, else ../shared/models beside the checkout.
+inline std::string modelsDir() {
+  const char* env = std::getenv("MEPACK_MODELS");
+  return env && *env ? std::string(env) : std::string(MEPACK_DEFAULT_MODELS_DIR);
+}
+
+// Path of a shared model, or "" when it is absent (the caller then GTEST_SKIP()s).
+inline std::string sharedModel(const std::string& relative) {
+  std::filesystem::path p = std::filesystem::path(modelsDir()) / relative;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+#define MEPACK_REQUIRE_SHARED_MODEL(var, relative)                                                     \
+  const std::string var = ::mepack::test::sharedModel(relative);                                     \
+  if (var.empty()) GTEST_SKIP() << "shared model " << relative << " not found under "               \
+                                << ::mepack::test::modelsDir() << " (set MEPACK_MODELS to run this test)"
+
+// A fresh temporary folder, removed when the object goes out of scope.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "mepack-test-XXXXXX").string();
+    path_ = mkdtemp(pattern.data()) ? pattern : std::string();
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
+
+ private:
+  std::string path_;
+};
+
+inline std::string sourceDir() { return MEPACK_SOURCE_DIR; }
+inline std::string cliPath() { return MEPACK_CLI_PATH; }
+
+// Runs a shell command; returns its exit status (0..255), or -1 when it could not run.
+inline int runCommand(const std::string& command) {
+  int status = std::system(command.c_str());
+  if (status == -1) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace mepack::test
