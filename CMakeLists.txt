@@ -36,6 +36,7 @@ find_package(meshoptimizer REQUIRED)
 set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
+  pipeline/mesh_geometry.cpp
 )
 set(MEPACK_FORMATS_SOURCES
 )
