@@ -1,0 +1,597 @@
+#include "pipeline/instance.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <tuple>
+
+#include <Eigen/Dense>
+
+#include "pipeline/kdtree.h"
+#include "pipeline/parallel.h"
+
+namespace mepack {
+
+double maxStretch(const Transform& t) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = t[c * 4 + r];
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m);
+  return svd.singularValues()(0);
+}
+
+namespace {
+
+std::vector<Vec3> primitivePoints(const Primitive& p, const Transform& t) {
+  std::vector<Vec3> points(p.vertexCount());
+  for (size_t v = 0; v < points.size(); ++v) points[v] = transformPoint(t, vertexPosition(p, v));
+  return points;
+}
+
+// Largest distance from the vertices and triangle centres of `from` to the surface `to`.
+double oneWayDeviation(const std::vector<Vec3>& from, const std::vector<uint32_t>& indices, const TriangleTree& to,
+                       double stop_above) {
+  double worst = 0;
+  auto probe = [&](const Vec3& q) {
+    // Only whether q is farther than the current worst matters, so the search may stop there.
+    double d = to.distance(q, worst);
+    if (d > worst) worst = d;
+    return worst <= stop_above;
+  };
+  for (const Vec3& q : from)
+    if (!probe(q)) return worst;
+  for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+    if (indices[t] >= from.size() || indices[t + 1] >= from.size() || indices[t + 2] >= from.size()) continue;
+    Vec3 c = scale(add(add(from[indices[t]], from[indices[t + 1]]), from[indices[t + 2]]), 1.0 / 3.0);
+    if (!probe(c)) return worst;
+  }
+  return worst;
+}
+
+bool isRotation(const Transform& t) {
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (std::fabs(t[c * 4 + r] - (r == c ? 1.0 : 0.0)) > 1e-9) return true;
+  return false;
+}
+
+Transform inverseOf(const Transform& t) {
+  Transform out;
+  invert(t, out);
+  return out;
+}
+
+}  // namespace
+
+double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member, double stop_above) {
+  if (representative.primitives.size() != member.primitives.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (size_t i = 0; i < member.primitives.size(); ++i) {
+    const Primitive& rp = representative.primitives[i];
+    const Primitive& mp = member.primitives[i];
+    std::vector<Vec3> rebuilt = primitivePoints(rp, alignment);
+    std::vector<Vec3> original = primitivePoints(mp, kIdentityTransform);
+    if (rebuilt.empty() != original.empty()) return std::numeric_limits<double>::infinity();
+    // Same triangles: the largest displacement of corresponding vertices bounds the surface
+    // distance from above. A symmetric shape may be aligned with its vertices permuted, so a
+    // large bound falls through to the surface measurement (and so does an open threshold).
+    if (std::isfinite(stop_above) && rp.indices == mp.indices && rebuilt.size() == original.size()) {
+      double bound = 0;
+      for (size_t v = 0; v < rebuilt.size() && bound <= stop_above; ++v)
+        bound = std::max(bound, length(sub(rebuilt[v], original[v])));
+      if (bound <= stop_above) {
+        worst = std::max(worst, bound);
+        continue;
+      }
+    }
+    TriangleTree original_tree(original, mp.indices);
+    TriangleTree rebuilt_tree(rebuilt, rp.indices);
+    if (original_tree.empty() || rebuilt_tree.empty()) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, oneWayDeviation(rebuilt, rp.indices, original_tree, stop_above));
+    if (worst > stop_above) return worst;
+    worst = std::max(worst, oneWayDeviation(original, mp.indices, rebuilt_tree, stop_above));
+    if (worst > stop_above) return worst;
+  }
+  return worst;
+}
+
+namespace {
+
+// A mesh referenced by components: the unit that is matched (source sharing is kept).
+struct Unit {
+  int32_t mesh = -1;
+  std::vector<uint32_t> components;
+  std::string group;     // component type and materials: only units of one group may map
+  double stretch = 1.0;  // largest world stretch of the components' transforms
+  uint64_t hash = 0;
+  ShapeSignature signature;
+};
+
+// How a unit maps onto another one (its representative).
+struct Match {
+  int32_t target = -1;  // unit index; -1: the unit keeps its own mesh
+  Transform alignment = kIdentityTransform;  // target coordinates -> this unit's coordinates
+  double deviation = 0;   // metres, world
+  double similarity = 1.0;
+  bool exact = false;
+};
+
+struct Comparison {
+  bool accepted = false;
+  bool rejected_by_verification = false;
+  Match match;
+};
+
+// The representative of a round, prepared once for all comparisons against it.
+struct Representative {
+  uint32_t unit = 0;
+  SimilarityShape similarity;  // paper mode
+  AlignmentShape alignment;    // full mode
+};
+
+struct BucketCounters {
+  size_t comparisons = 0;
+  size_t rejected_by_similarity = 0;
+  size_t rejected_by_verification = 0;
+};
+
+class Instancer {
+ public:
+  Instancer(const Model& model, const InstanceOptions& options, std::vector<Unit>& units, std::vector<Match>& matches)
+      : model_(model), options_(options), units_(units), matches_(matches) {}
+
+  Representative prepare(uint32_t unit) const {
+    Representative rep;
+    rep.unit = unit;
+    SurfaceSample s = sampleMeshSurface(mesh(unit), kIdentityTransform, options_.similarity.weld_epsilon);
+    if (options_.mode == InstanceMode::Paper)
+      rep.similarity = prepareSimilarityShape(std::move(s));
+    else
+      rep.alignment = prepareAlignmentShape(std::move(s), options_.alignment.sample_count);
+    return rep;
+  }
+
+  // Compares a unit against a representative: similarity gate, then verification.
+  Comparison compare(const Representative& rep, uint32_t unit) const {
+    Comparison out;
+    SurfaceSample s = sampleMeshSurface(mesh(unit), kIdentityTransform, options_.similarity.weld_epsilon);
+    Transform alignment = kIdentityTransform;
+    SimilarityResult sim;
+    if (options_.mode == InstanceMode::Paper) {
+      // The paper's Figure 2: coordinate initialization, discovery judgement, core calculation.
+      SimilarityShape b = prepareSimilarityShape(std::move(s));
+      if (!passesDiscoveryJudgement(rep.similarity, b, options_.similarity)) return out;
+      sim = coreSimilarity(rep.similarity, b, options_.similarity);
+      if (!(sim.similarity >= options_.similarity_threshold)) return out;
+      Vec3 t = sub(b.centre, rep.similarity.centre);
+      alignment = translation(t[0], t[1], t[2]);
+    } else {
+      AlignmentShape b = prepareAlignmentShape(s, options_.alignment.sample_count);
+      RigidAlignment ra = alignRigid(rep.alignment, b, options_.alignment);
+      if (!ra.found) return out;
+      alignment = ra.transform;
+      // The paper's judgement and Eq. 1-3 on the aligned pair: the representative moved onto the unit.
+      SurfaceSample moved = rep.alignment.surface;
+      for (Vec3& p : moved.points) p = transformPoint(alignment, p);
+      for (Vec3& n : moved.normals) n = transformDirection(alignment, n);
+      SimilarityShape a = prepareSimilarityShape(std::move(moved));
+      SimilarityShape bs = prepareSimilarityShape(std::move(s));
+      if (!passesDiscoveryJudgement(a, bs, options_.similarity)) return out;
+      sim = coreSimilarity(a, bs, options_.similarity);
+      if (!(sim.similarity >= options_.similarity_threshold)) return out;
+    }
+    double deviation = 0;
+    if (options_.verify) {
+      double stretch = units_[unit].stretch;
+      double local_tolerance = options_.tolerance / stretch;
+      deviation = symmetricDeviation(mesh(rep.unit), alignment, mesh(unit), local_tolerance) * stretch;
+      if (!(deviation <= options_.tolerance)) {
+        out.rejected_by_verification = true;
+        return out;
+      }
+    }
+    out.accepted = true;
+    out.match.target = int32_t(rep.unit);
+    out.match.alignment = alignment;
+    out.match.deviation = deviation;
+    out.match.similarity = sim.similarity;
+    return out;
+  }
+
+  // Greedy classes in rounds: the first unassigned unit becomes a representative, all remaining
+  // units are compared with it (in parallel), the accepted ones join. A unit stops being compared
+  // after max_comparisons rejections. Each unit's outcome depends only on the pair, so the
+  // classes do not depend on the thread count.
+  BucketCounters processBucket(const std::vector<uint32_t>& items, unsigned threads) const {
+    BucketCounters counters;
+    std::vector<uint32_t> unassigned = items;
+    std::vector<size_t> rejections(items.size(), 0);
+    std::map<uint32_t, size_t> position;
+    for (size_t i = 0; i < items.size(); ++i) position[items[i]] = i;
+    std::vector<std::pair<uint32_t, std::vector<uint32_t>>> classes;
+    while (!unassigned.empty()) {
+      uint32_t r = unassigned.front();
+      unassigned.erase(unassigned.begin());
+      std::vector<uint32_t> candidates;
+      for (uint32_t u : unassigned)
+        if (rejections[position[u]] < options_.max_comparisons) candidates.push_back(u);
+      std::vector<uint32_t> members;
+      if (!candidates.empty()) {
+        Representative rep = prepare(r);
+        std::vector<Comparison> results(candidates.size());
+        parallelFor(candidates.size(), threads, [&](size_t i) { results[i] = compare(rep, candidates[i]); });
+        std::set<uint32_t> joined;
+        for (size_t i = 0; i < candidates.size(); ++i) {
+          ++counters.comparisons;
+          if (results[i].accepted) {
+            matches_[candidates[i]] = results[i].match;
+            joined.insert(candidates[i]);
+            members.push_back(candidates[i]);
+          } else {
+            ++rejections[position[candidates[i]]];
+            if (results[i].rejected_by_verification)
+              ++counters.rejected_by_verification;
+            else
+              ++counters.rejected_by_similarity;
+          }
+        }
+        std::vector<uint32_t> rest;
+        for (uint32_t u : unassigned)
+          if (!joined.count(u)) rest.push_back(u);
+        unassigned.swap(rest);
+      }
+      if (!members.empty()) classes.push_back({r, members});
+    }
+    for (auto& [r, members] : classes) recentre(r, members, threads);
+    return counters;
+  }
+
+ private:
+  const Mesh& mesh(uint32_t unit) const { return model_.meshes[size_t(units_[unit].mesh)]; }
+
+  // Moves a class onto its most fitting representative: the member most shared in the source,
+  // else the one whose signature is closest to the class mean. The moved transforms are
+  // re-verified; when any fails, the class keeps its first representative.
+  void recentre(uint32_t first, const std::vector<uint32_t>& members, unsigned threads) const {
+    std::vector<uint32_t> all = {first};
+    all.insert(all.end(), members.begin(), members.end());
+    auto features = [&](uint32_t u) {
+      const ShapeSignature& s = units_[u].signature;
+      return std::array<double, 5>{std::sqrt(s.area), std::cbrt(s.volume), s.principal[0], s.principal[1], s.principal[2]};
+    };
+    std::array<double, 5> mean{};
+    for (uint32_t u : all) {
+      auto f = features(u);
+      for (int k = 0; k < 5; ++k) mean[k] += f[k] / double(all.size());
+    }
+    uint32_t best = first;
+    auto better = [&](uint32_t a, uint32_t b) {  // is a a better representative than b?
+      size_t sa = units_[a].components.size(), sb = units_[b].components.size();
+      if (sa != sb) return sa > sb;
+      auto fa = features(a), fb = features(b);
+      double da = 0, db = 0;
+      for (int k = 0; k < 5; ++k) {
+        da += (fa[k] - mean[k]) * (fa[k] - mean[k]);
+        db += (fb[k] - mean[k]) * (fb[k] - mean[k]);
+      }
+      if (da != db) return da < db;
+      return a < b;
+    };
+    for (uint32_t u : all)
+      if (better(u, best)) best = u;
+    if (best == first) return;
+    // T(best -> m) = T(first -> m) * T(first -> best)^-1.
+    Transform to_best = inverseOf(matches_[best].alignment);
+    std::vector<Match> moved(all.size());
+    std::vector<char> ok(all.size(), 1);
+    parallelFor(all.size(), threads, [&](size_t i) {
+      uint32_t u = all[i];
+      if (u == best) return;
+      Match m = u == first ? Match{} : matches_[u];
+      m.target = int32_t(best);
+      m.alignment = multiply(u == first ? kIdentityTransform : matches_[u].alignment, to_best);
+      if (u == first) m.similarity = matches_[best].similarity;
+      if (options_.verify) {
+        double stretch = units_[u].stretch;
+        m.deviation = symmetricDeviation(mesh(best), m.alignment, mesh(u), options_.tolerance / stretch) * stretch;
+        if (!(m.deviation <= options_.tolerance)) ok[i] = 0;
+      }
+      moved[i] = m;
+    });
+    if (std::find(ok.begin(), ok.end(), 0) != ok.end()) return;
+    for (size_t i = 0; i < all.size(); ++i) matches_[all[i]] = all[i] == best ? Match{} : moved[i];
+  }
+
+  const Model& model_;
+  const InstanceOptions& options_;
+  std::vector<Unit>& units_;
+  std::vector<Match>& matches_;
+};
+
+std::string groupKey(const Model& model, const Mesh& mesh, const std::vector<uint32_t>& components,
+                     const InstanceOptions& options) {
+  std::string key;
+  if (options.compare_types) {
+    std::set<std::string> types;
+    for (uint32_t c : components) types.insert(model.components[c].ifc_class);
+    for (const std::string& t : types) key += t + "|";
+  }
+  key += "#" + std::to_string(mesh.primitives.size());
+  for (const Primitive& p : mesh.primitives) {
+    key += ":";
+    if (!options.merge_materials) key += std::to_string(p.material);
+    key += p.normals.empty() ? "" : "n";
+    key += p.uvs.empty() ? "" : "t";
+    key += p.colors.empty() ? "" : "c";
+  }
+  return key;
+}
+
+size_t geometryBytes(const Model& model) {
+  ByteBreakdown b = byteBreakdown(model);
+  return b.total() - b.properties;
+}
+
+size_t uniqueReferencedMeshes(const Model& model) {
+  std::set<int32_t> used;
+  for (const Component& c : model.components)
+    if (c.mesh >= 0 && size_t(c.mesh) < model.meshes.size()) used.insert(c.mesh);
+  return used.size();
+}
+
+}  // namespace
+
+InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
+  auto start = std::chrono::steady_clock::now();
+  InstanceStats stats;
+  unsigned threads = resolveThreadCount(options.threads);
+  stats.components = model.components.size();
+  stats.unique_meshes_before = uniqueReferencedMeshes(model);
+  stats.stored_triangles_before = model.triangleCount();
+  stats.stored_vertices_before = model.vertexCount();
+  stats.bytes_before = geometryBytes(model);
+
+  // Units: meshes referenced by components. A mesh under a component with levels of detail is
+  // left alone: its LOD meshes live in its frame and would not follow a new transform.
+  std::vector<std::vector<uint32_t>> refs(model.meshes.size());
+  std::vector<char> eligible(model.meshes.size(), 1);
+  for (size_t c = 0; c < model.components.size(); ++c) {
+    const Component& comp = model.components[c];
+    if (comp.mesh < 0 || size_t(comp.mesh) >= model.meshes.size()) continue;
+    ++stats.components_with_geometry;
+    refs[size_t(comp.mesh)].push_back(uint32_t(c));
+    if (!comp.lod_meshes.empty()) eligible[size_t(comp.mesh)] = 0;
+  }
+  std::vector<Unit> units;
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    if (refs[m].empty()) continue;
+    if (refs[m].size() > 1) stats.source_shared_components += refs[m].size();
+    if (!eligible[m] || model.meshes[m].triangleCount() == 0) continue;
+    Unit u;
+    u.mesh = int32_t(m);
+    u.components = refs[m];
+    u.stretch = 0;
+    for (uint32_t c : refs[m]) u.stretch = std::max(u.stretch, maxStretch(model.components[c].transform));
+    if (!(u.stretch > 0) || !std::isfinite(u.stretch)) continue;
+    u.group = groupKey(model, model.meshes[m], refs[m], options);
+    units.push_back(std::move(u));
+  }
+  std::vector<Match> matches(units.size());
+
+  // Exact duplicates: equal canonical hashes are translated copies; verify and merge them.
+  std::vector<uint32_t> leaders;
+  if (options.exact_duplicates) {
+    parallelFor(units.size(), threads, [&](size_t i) {
+      units[i].hash = exactGeometryHash(model.meshes[size_t(units[i].mesh)], options.hash_quantum, !options.merge_materials);
+    });
+    std::vector<uint32_t> order(units.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+      return std::tie(units[a].group, units[a].hash, units[a].mesh) < std::tie(units[b].group, units[b].hash, units[b].mesh);
+    });
+    std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (leader, member)
+    for (size_t begin = 0; begin < order.size();) {
+      size_t end = begin + 1;
+      while (end < order.size() && units[order[end]].group == units[order[begin]].group &&
+             units[order[end]].hash == units[order[begin]].hash)
+        ++end;
+      // Leader: the mesh the source shares most, then the lowest index.
+      uint32_t leader = order[begin];
+      for (size_t k = begin + 1; k < end; ++k)
+        if (units[order[k]].components.size() > units[leader].components.size()) leader = order[k];
+      for (size_t k = begin; k < end; ++k)
+        if (order[k] != leader) pairs.push_back({leader, order[k]});
+      begin = end;
+    }
+    std::vector<char> accepted(pairs.size(), 0);
+    parallelFor(pairs.size(), threads, [&](size_t i) {
+      auto [leader, member] = pairs[i];
+      const Mesh& lm = model.meshes[size_t(units[leader].mesh)];
+      const Mesh& mm = model.meshes[size_t(units[member].mesh)];
+      Bounds lb = computeBounds(lm), mb = computeBounds(mm);
+      Transform t = translation(double(mb.min[0]) - lb.min[0], double(mb.min[1]) - lb.min[1], double(mb.min[2]) - lb.min[2]);
+      double deviation = 0;
+      if (options.verify) {
+        double stretch = units[member].stretch;
+        deviation = symmetricDeviation(lm, t, mm, options.tolerance / stretch) * stretch;
+        if (!(deviation <= options.tolerance)) return;
+      }
+      Match m;
+      m.target = int32_t(leader);
+      m.alignment = t;
+      m.deviation = deviation;
+      m.exact = true;
+      matches[member] = m;
+      accepted[i] = 1;
+    });
+    for (size_t i = 0; i < pairs.size(); ++i)
+      if (!accepted[i]) ++stats.rejected_by_verification;
+  }
+  for (uint32_t u = 0; u < units.size(); ++u)
+    if (matches[u].target < 0) leaders.push_back(u);
+
+  // Buckets of leaders by group and rotation-invariant signature.
+  parallelFor(leaders.size(), threads, [&](size_t i) {
+    Unit& u = units[leaders[i]];
+    const Mesh& mesh = model.meshes[size_t(u.mesh)];
+    u.signature = computeShapeSignature(sampleMeshSurface(mesh, kIdentityTransform, options.similarity.weld_epsilon),
+                                        mesh.primitives.size(), options.signature);
+  });
+  std::map<std::pair<std::string, uint64_t>, std::vector<uint32_t>> bucket_map;
+  for (uint32_t u : leaders)
+    bucket_map[{units[u].group, options.bucket_by_signature ? units[u].signature.key : 0}].push_back(u);
+  std::vector<std::vector<uint32_t>> buckets;
+  for (auto& [key, items] : bucket_map)
+    if (items.size() > 1) buckets.push_back(std::move(items));
+  stats.buckets = buckets.size();
+
+  // Large buckets one after another with parallel comparisons inside; small ones side by side.
+  Instancer instancer(model, options, units, matches);
+  std::vector<BucketCounters> counters(buckets.size());
+  const size_t kLargeBucket = 4 * size_t(threads);
+  std::vector<size_t> small, large;
+  for (size_t b = 0; b < buckets.size(); ++b) (buckets[b].size() >= kLargeBucket ? large : small).push_back(b);
+  for (size_t b : large) counters[b] = instancer.processBucket(buckets[b], threads);
+  parallelFor(small.size(), threads, [&](size_t i) { counters[small[i]] = instancer.processBucket(buckets[small[i]], 1); });
+  for (const BucketCounters& c : counters) {
+    stats.comparisons += c.comparisons;
+    stats.rejected_by_similarity += c.rejected_by_similarity;
+    stats.rejected_by_verification += c.rejected_by_verification;
+  }
+
+  // Resolve chains (exact member -> leader -> class representative) into one alignment each.
+  // Deviations add up along a chain (the Hausdorff distance is a metric); when the sum exceeds
+  // the tolerance the member is measured against the final representative directly.
+  std::vector<Match> final_matches(units.size());
+  for (uint32_t u = 0; u < units.size(); ++u) {
+    Match m = matches[u];
+    if (m.target < 0) continue;
+    bool exact = m.exact;
+    double similarity = m.similarity;
+    double deviation = m.deviation;
+    Transform alignment = m.alignment;
+    int32_t target = m.target;
+    while (matches[size_t(target)].target >= 0) {
+      const Match& next = matches[size_t(target)];
+      alignment = multiply(alignment, next.alignment);
+      deviation += next.deviation;
+      similarity = std::min(similarity, next.similarity);
+      exact = exact && next.exact;
+      target = next.target;
+    }
+    m.target = target;
+    m.alignment = alignment;
+    m.deviation = deviation;
+    m.similarity = similarity;
+    m.exact = exact;
+    final_matches[u] = m;
+  }
+  std::vector<char> recheck_ok(units.size(), 1);
+  parallelFor(units.size(), threads, [&](size_t u) {
+    Match& m = final_matches[u];
+    if (m.target < 0 || !options.verify || m.deviation <= options.tolerance) return;
+    double stretch = units[u].stretch;
+    m.deviation = symmetricDeviation(model.meshes[size_t(units[size_t(m.target)].mesh)], m.alignment,
+                                     model.meshes[size_t(units[u].mesh)], options.tolerance / stretch) * stretch;
+    if (!(m.deviation <= options.tolerance)) recheck_ok[u] = 0;
+  });
+  for (uint32_t u = 0; u < units.size(); ++u)
+    if (!recheck_ok[u]) {
+      final_matches[u] = Match{};
+      ++stats.rejected_by_verification;
+    }
+
+  // Map: components keep their node and metadata; they now reference the representative.
+  std::vector<char> dropped(model.meshes.size(), 0);
+  std::map<int32_t, InstanceClass> classes;  // by representative mesh (old index)
+  for (uint32_t u = 0; u < units.size(); ++u) {
+    const Match& m = final_matches[u];
+    if (m.target < 0) continue;
+    const Unit& rep = units[size_t(m.target)];
+    InstanceClass& cls = classes[rep.mesh];
+    if (m.exact)
+      ++cls.exact;
+    else {
+      ++cls.similar;
+      cls.min_similarity = std::min(cls.min_similarity, m.similarity);
+    }
+    bool rotated = isRotation(m.alignment);
+    if (rotated) ++cls.rotated;
+    cls.max_deviation = std::max(cls.max_deviation, m.deviation);
+    cls.triangles_saved += model.meshes[size_t(units[u].mesh)].triangleCount();
+    if (!m.exact) ++stats.similar_matches;
+    if (rotated) ++stats.rotated_matches;
+    stats.max_deviation = std::max(stats.max_deviation, m.deviation);
+    for (uint32_t c : units[u].components) {
+      Component& comp = model.components[c];
+      comp.transform = multiply(comp.transform, m.alignment);
+      comp.mesh = rep.mesh;
+    }
+    dropped[size_t(units[u].mesh)] = 1;
+  }
+  // Exact matches that a failed chain re-check undid are not matches any more.
+  size_t exact_final = 0;
+  for (const Match& m : final_matches)
+    if (m.target >= 0 && m.exact) ++exact_final;
+  stats.exact_matches = exact_final;
+
+  // Drop the merged meshes and renumber the references.
+  std::vector<int32_t> remap(model.meshes.size(), -1);
+  std::vector<Mesh> kept;
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    if (dropped[m]) continue;
+    remap[m] = int32_t(kept.size());
+    kept.push_back(std::move(model.meshes[m]));
+  }
+  model.meshes = std::move(kept);
+  for (Component& c : model.components) {
+    if (c.mesh >= 0 && size_t(c.mesh) < remap.size()) c.mesh = remap[size_t(c.mesh)];
+    for (int32_t& l : c.lod_meshes)
+      if (l >= 0 && size_t(l) < remap.size()) l = remap[size_t(l)];
+  }
+
+  // The per-class table.
+  std::vector<size_t> refs_after(model.meshes.size(), 0);
+  for (const Component& c : model.components)
+    if (c.mesh >= 0 && size_t(c.mesh) < model.meshes.size()) ++refs_after[size_t(c.mesh)];
+  for (auto& [old_mesh, cls] : classes) {
+    cls.mesh = remap[size_t(old_mesh)];
+    const Mesh& mesh = model.meshes[size_t(cls.mesh)];
+    cls.name = mesh.name;
+    cls.meshes = 1 + cls.exact + cls.similar;
+    cls.components = refs_after[size_t(cls.mesh)];
+    cls.triangles = mesh.triangleCount();
+    if (cls.similar == 0) cls.min_similarity = 1.0;
+    stats.classes.push_back(cls);
+  }
+  for (size_t m = 0; m < model.meshes.size(); ++m)
+    if (refs_after[m] > 1 && !classes.count(int32_t(m))) {
+      // Shared in the source and nothing new joined: still a class of the result.
+      InstanceClass cls;
+      cls.mesh = int32_t(m);
+      cls.name = model.meshes[m].name;
+      cls.meshes = 1;
+      cls.components = refs_after[m];
+      cls.triangles = model.meshes[m].triangleCount();
+      stats.classes.push_back(cls);
+    }
+  stats.classes_total = stats.classes.size();
+  std::sort(stats.classes.begin(), stats.classes.end(), [](const InstanceClass& a, const InstanceClass& b) {
+    if (a.triangles_saved != b.triangles_saved) return a.triangles_saved > b.triangles_saved;
+    if (a.components != b.components) return a.components > b.components;
+    return a.mesh < b.mesh;
+  });
+  if (stats.classes.size() > options.report_classes) stats.classes.resize(options.report_classes);
+
+  stats.unique_meshes_after = uniqueReferencedMeshes(model);
+  stats.stored_triangles_after = model.triangleCount();
+  stats.stored_vertices_after = model.vertexCount();
+  stats.bytes_after = geometryBytes(model);
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+}  // namespace mepack

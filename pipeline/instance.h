@@ -1,0 +1,116 @@
+// The instancing stage: find components whose geometry is the same or nearly the same up to a
+// rigid motion, store each geometry once and let the components reference it through their
+// transforms (glTF node instancing). The paper's section 4.1 "mapping-based model expression".
+//
+// Steps (each one an option):
+//  1. source sharing is kept: a mesh already referenced by several components is one unit;
+//  2. exact duplicates: units whose welded, canonicalized geometry hashes alike are translated
+//     copies (pipeline/shape_signature.h), verified and merged without any similarity work;
+//  3. buckets: the remaining units are grouped by component type (the paper's discovery
+//     judgement, step 1), materials, and a rotation-invariant shape signature;
+//  4. within a bucket, units are compared against class representatives: in `paper` mode by the
+//     paper's algorithm (translation by AABB centres, discovery judgement, Eq. 1-3 >= delta); in
+//     `full` mode after a rigid alignment (24 axis rotations, else principal axes + ICP), then
+//     the discovery judgement and Eq. 1-3 on the aligned meshes;
+//  5. verification: every accepted match is rebuilt from the representative and the transform,
+//     and its deviation from the original is measured both ways (vertices and triangle centres of
+//     each against the other's surface, a sampled symmetric Hausdorff distance) in world units;
+//     above `tolerance` the match is rejected;
+//  6. representative: the member already shared by the most components in the source, else the
+//     most central member (closest to the class mean of the shape signatures);
+//  7. mapping: each component stays a node with its own metadata; a matched one points at the
+//     representative's mesh with transform = original transform x (representative -> member).
+//
+// Buckets run in parallel (pipeline/parallel.h); the result does not depend on the thread count.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "pipeline/model.h"
+#include "pipeline/rigid_alignment.h"
+#include "pipeline/shape_signature.h"
+#include "pipeline/similarity.h"
+
+namespace mepack {
+
+enum class InstanceMode {
+  Paper,  // translation only, as the paper (Figure 2): faithful, misses rotated copies
+  Full,   // rigid motions: 24 axis-aligned rotations, principal axes + ICP for arbitrary angles
+};
+
+struct InstanceOptions {
+  InstanceMode mode = InstanceMode::Full;
+  double similarity_threshold = 0.95;  // delta: Eq. 3 must reach this (the paper: 0.95; 0.99 on the check-in island)
+  SimilarityOptions similarity;        // Eq. 1 weights, discovery judgement thresholds
+  RigidAlignmentOptions alignment;     // full mode only
+  ShapeSignatureOptions signature;
+  bool exact_duplicates = true;        // hash fast path before any similarity
+  double hash_quantum = 1e-5;          // metres: grid of the exact-duplicate hash
+  bool bucket_by_signature = true;     // false: every pair of a type is compared, as the paper (quadratic)
+  bool compare_types = true;           // discovery judgement step 1: only components of one IFC class map
+  bool merge_materials = false;        // true: meshes of different materials may map onto each other
+  bool verify = true;                  // rebuild and measure every accepted match
+  double tolerance = 0.001;            // metres (world): largest accepted deviation of a rebuilt instance
+  size_t max_comparisons = 8;          // representatives a unit is compared with before it becomes one
+  size_t report_classes = 100;         // rows of the per-class table kept in the stats (largest savings first)
+  int threads = 0;                     // 0: hardware concurrency
+};
+
+// One class of the result: a representative mesh and everything that now references it.
+struct InstanceClass {
+  std::string name;             // the representative mesh's name
+  int32_t mesh = -1;            // index of the representative in the output model
+  size_t meshes = 0;            // source meshes merged into this one (including itself)
+  size_t components = 0;        // components referencing it now
+  size_t triangles = 0;         // triangles of the representative
+  size_t triangles_saved = 0;   // stored triangles removed by the merge
+  size_t exact = 0;             // members merged by the exact-duplicate hash
+  size_t similar = 0;           // members merged by similarity (Eq. 3 >= delta)
+  size_t rotated = 0;           // members whose alignment includes a rotation
+  double min_similarity = 1.0;  // smallest Eq. 3 value among the similarity matches
+  double max_deviation = 0;     // metres, world: largest verified deviation in the class
+};
+
+struct InstanceStats {
+  size_t components = 0;
+  size_t components_with_geometry = 0;
+  size_t unique_meshes_before = 0;      // distinct meshes referenced by components
+  size_t unique_meshes_after = 0;
+  size_t stored_triangles_before = 0;   // over referenced meshes, each once
+  size_t stored_triangles_after = 0;
+  size_t stored_vertices_before = 0;
+  size_t stored_vertices_after = 0;
+  size_t bytes_before = 0;              // raw geometry arrays (pipeline/model.h byteBreakdown, without properties)
+  size_t bytes_after = 0;
+  size_t source_shared_components = 0;  // components that already shared a mesh in the source
+  size_t exact_matches = 0;             // meshes merged by the exact-duplicate hash
+  size_t similar_matches = 0;           // meshes merged after the similarity comparison
+  size_t rotated_matches = 0;           // ... of which with a rotation
+  size_t rejected_by_similarity = 0;    // comparisons below delta or failing the discovery judgement
+  size_t rejected_by_verification = 0;  // candidates (exact or similar) whose rebuilt geometry deviated too much
+  size_t buckets = 0;
+  size_t comparisons = 0;               // representative/unit pairs compared
+  double max_deviation = 0;             // metres, world: largest verified deviation of any accepted match
+  double seconds = 0;
+  size_t classes_total = 0;             // classes with more than one component
+  std::vector<InstanceClass> classes;   // the report_classes largest savings, descending
+};
+
+// Runs the stage on the model in place.
+InstanceStats instanceComponents(Model& model, const InstanceOptions& options = {});
+
+// Largest distance, both ways, between `member` and `representative` placed by `alignment`
+// (representative coordinates -> member coordinates), in member coordinates: vertices and
+// triangle centres of each against the other's surface. Primitives are compared pairwise in
+// order (counts must match, else infinity). Stops early once the value exceeds stop_above.
+double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member,
+                          double stop_above = std::numeric_limits<double>::infinity());
+
+// The largest factor by which `t` stretches a length (the spectral norm of its linear part).
+double maxStretch(const Transform& t);
+
+}  // namespace mepack

@@ -1,0 +1,200 @@
+#include "pipeline/kdtree.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace mepack {
+
+namespace {
+
+void extendBox(Vec3& mn, Vec3& mx, const Vec3& p) {
+  for (int k = 0; k < 3; ++k) {
+    mn[k] = std::min(mn[k], p[k]);
+    mx[k] = std::max(mx[k], p[k]);
+  }
+}
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+PointKdTree::PointKdTree(std::vector<Vec3> points, size_t leaf_size) : points_(std::move(points)) {
+  if (points_.empty()) return;
+  order_.resize(points_.size());
+  std::iota(order_.begin(), order_.end(), 0u);
+  nodes_.reserve(2 * points_.size() / std::max<size_t>(1, leaf_size) + 2);
+  build(0, uint32_t(points_.size()), std::max<size_t>(1, leaf_size));
+}
+
+int32_t PointKdTree::build(uint32_t begin, uint32_t end, size_t leaf_size) {
+  int32_t index = int32_t(nodes_.size());
+  nodes_.emplace_back();
+  Node node;
+  node.begin = begin;
+  node.end = end;
+  node.min = {kInfinity, kInfinity, kInfinity};
+  node.max = {-kInfinity, -kInfinity, -kInfinity};
+  for (uint32_t k = begin; k < end; ++k) extendBox(node.min, node.max, points_[order_[k]]);
+  if (end - begin > leaf_size) {
+    // Split at the median of the widest axis; ties broken by index so the tree is deterministic.
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (node.max[k] - node.min[k] > node.max[axis] - node.min[axis]) axis = k;
+    uint32_t mid = begin + (end - begin) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](uint32_t a, uint32_t b) {
+                       return points_[a][axis] < points_[b][axis] ||
+                              (points_[a][axis] == points_[b][axis] && a < b);
+                     });
+    node.left = build(begin, mid, leaf_size);
+    node.right = build(mid, end, leaf_size);
+  }
+  nodes_[size_t(index)] = node;
+  return index;
+}
+
+double PointKdTree::boxDistance2(const Node& node, const Vec3& q) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    double d = std::max({node.min[k] - q[k], 0.0, q[k] - node.max[k]});
+    d2 += d * d;
+  }
+  return d2;
+}
+
+int64_t PointKdTree::nearest(const Vec3& q, double* distance2) const {
+  // Euclidean distance is its own lower bound with scale 1.
+  double best = kInfinity;
+  int64_t index = minimize(q, 1.0, [&](size_t i) { return length(sub(points_[i], q)); }, &best);
+  if (distance2) *distance2 = best * best;
+  return index;
+}
+
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  Vec3 bp = sub(p, b);
+  double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    double v = d1 / (d1 - d3);
+    return add(a, scale(ab, v));
+  }
+  Vec3 cp = sub(p, c);
+  double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    double w = d2 / (d2 - d6);
+    return add(a, scale(ac, w));
+  }
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return add(b, scale(sub(c, b), w));
+  }
+  double denom = va + vb + vc;
+  if (!(std::fabs(denom) > 0)) return a;  // degenerate triangle: all three weights vanish
+  double v = vb / denom, w = vc / denom;
+  return add(a, add(scale(ab, v), scale(ac, w)));
+}
+
+TriangleTree::TriangleTree(std::vector<Vec3> positions, const std::vector<uint32_t>& indices)
+    : positions_(std::move(positions)) {
+  for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+    if (indices[t] >= positions_.size() || indices[t + 1] >= positions_.size() ||
+        indices[t + 2] >= positions_.size())
+      continue;
+    triangles_.push_back({indices[t], indices[t + 1], indices[t + 2]});
+  }
+  if (triangles_.empty()) return;
+  centres_.resize(triangles_.size());
+  for (size_t t = 0; t < triangles_.size(); ++t)
+    centres_[t] = scale(add(add(positions_[triangles_[t].a], positions_[triangles_[t].b]), positions_[triangles_[t].c]),
+                        1.0 / 3.0);
+  order_.resize(triangles_.size());
+  std::iota(order_.begin(), order_.end(), 0u);
+  nodes_.reserve(triangles_.size());
+  build(0, uint32_t(triangles_.size()));
+}
+
+int32_t TriangleTree::build(uint32_t begin, uint32_t end) {
+  int32_t index = int32_t(nodes_.size());
+  nodes_.emplace_back();
+  Node node;
+  node.begin = begin;
+  node.end = end;
+  node.min = {kInfinity, kInfinity, kInfinity};
+  node.max = {-kInfinity, -kInfinity, -kInfinity};
+  Vec3 cmin = node.min, cmax = node.max;
+  for (uint32_t k = begin; k < end; ++k) {
+    const Triangle& t = triangles_[order_[k]];
+    extendBox(node.min, node.max, positions_[t.a]);
+    extendBox(node.min, node.max, positions_[t.b]);
+    extendBox(node.min, node.max, positions_[t.c]);
+    extendBox(cmin, cmax, centres_[order_[k]]);
+  }
+  if (end - begin > 4) {
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (cmax[k] - cmin[k] > cmax[axis] - cmin[axis]) axis = k;
+    uint32_t mid = begin + (end - begin) / 2;
+    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                     [&](uint32_t a, uint32_t b) {
+                       return centres_[a][axis] < centres_[b][axis] ||
+                              (centres_[a][axis] == centres_[b][axis] && a < b);
+                     });
+    node.left = build(begin, mid);
+    node.right = build(mid, end);
+  }
+  nodes_[size_t(index)] = node;
+  return index;
+}
+
+double TriangleTree::distance(const Vec3& q, double stop_below) const {
+  if (nodes_.empty()) return kInfinity;
+  double best2 = kInfinity;
+  double stop2 = stop_below * stop_below;
+  auto box2 = [&](const Node& n) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      double d = std::max({n.min[k] - q[k], 0.0, q[k] - n.max[k]});
+      d2 += d * d;
+    }
+    return d2;
+  };
+  // Explicit stack, nearer child first.
+  std::vector<std::pair<double, int32_t>> stack;
+  stack.reserve(64);
+  stack.push_back({box2(nodes_[0]), 0});
+  while (!stack.empty()) {
+    auto [d2, index] = stack.back();
+    stack.pop_back();
+    if (d2 >= best2) continue;
+    const Node& node = nodes_[size_t(index)];
+    if (node.left < 0) {
+      for (uint32_t k = node.begin; k < node.end; ++k) {
+        const Triangle& t = triangles_[order_[k]];
+        Vec3 c = closestPointOnTriangle(q, positions_[t.a], positions_[t.b], positions_[t.c]);
+        Vec3 d = sub(c, q);
+        best2 = std::min(best2, dot(d, d));
+      }
+      if (best2 <= stop2) return std::sqrt(best2);
+      continue;
+    }
+    double dl = box2(nodes_[size_t(node.left)]);
+    double dr = box2(nodes_[size_t(node.right)]);
+    if (dl <= dr) {
+      stack.push_back({dr, node.right});
+      stack.push_back({dl, node.left});
+    } else {
+      stack.push_back({dl, node.left});
+      stack.push_back({dr, node.right});
+    }
+  }
+  return std::sqrt(best2);
+}
+
+}  // namespace mepack

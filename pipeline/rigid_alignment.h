@@ -1,0 +1,72 @@
+// Rigid alignment of two meshes: beyond the paper, which compares meshes after translation only
+// (its sections 5 and 6 name rotation as the main limit).
+//
+// MEP models are mostly orthogonal, so the 24 axis-aligned rotations (the rotation group of the
+// cube) are tried first; each is exact for copies turned by multiples of 90 degrees, and the
+// translation then follows from the bounding-box centres without error. For arbitrary angles the
+// principal axes of the surface's second moments give up to four candidate rotations (the sign
+// ambiguity of the eigenvectors), each refined by a few iterations of point-to-point ICP with
+// Kabsch's SVD solution. Candidates are scored by a symmetric, sampled nearest-vertex RMS.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "pipeline/kdtree.h"
+#include "pipeline/similarity.h"
+
+namespace mepack {
+
+using Matrix3 = std::array<double, 9>;  // row-major 3x3
+
+struct RigidAlignmentOptions {
+  bool axis_rotations = true;       // try the 24 axis-aligned rotations
+  bool arbitrary_rotations = true;  // principal axes + ICP when no axis-aligned rotation is good enough
+  int icp_iterations = 12;
+  size_t sample_count = 256;        // points per side used to score candidates and drive ICP
+  // Stop after the axis-aligned rotations when one scores at most this RMS (metres).
+  double good_enough_rms = 1e-4;
+  // An axis-aligned candidate must reproduce the target's box extents within this fraction of the
+  // largest extent (cheap rejection before scoring).
+  double extent_tolerance = 0.05;
+};
+
+// Area-weighted second moments of a surface about its area centroid.
+struct SurfaceMoments {
+  Vec3 centroid = {0, 0, 0};
+  Vec3 eigenvalues = {0, 0, 0};           // descending, square metres (per unit area)
+  std::array<Vec3, 3> axes = {};          // unit eigenvectors, matching eigenvalues
+};
+SurfaceMoments surfaceMoments(const SurfaceSample& surface);
+
+// A mesh prepared for alignment, in its own frame.
+struct AlignmentShape {
+  SurfaceSample surface;
+  Vec3 aabb_min = {0, 0, 0}, aabb_max = {0, 0, 0};
+  SurfaceMoments moments;
+  PointKdTree tree;
+  std::vector<uint32_t> samples;  // deterministic subset of surface.points for scoring
+};
+AlignmentShape prepareAlignmentShape(SurfaceSample surface, size_t sample_count = 256);
+
+struct RigidAlignment {
+  Transform transform = kIdentityTransform;  // maps source coordinates onto target coordinates
+  double rms = 0;           // symmetric sampled nearest-vertex RMS after alignment (metres)
+  int axis_rotation = -1;   // index into axisAlignedRotations(), -1 when principal axes + ICP won
+  bool found = false;
+};
+
+// The 24 proper rotations whose matrices have one +-1 per row and column; index 0 is the identity.
+const std::array<Matrix3, 24>& axisAlignedRotations();
+
+// The rigid transform that best maps source onto target.
+RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& target,
+                          const RigidAlignmentOptions& options = {});
+
+// Symmetric sampled nearest-vertex RMS of `transform` (source -> target), metres.
+double alignmentRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform);
+
+Transform rigidTransform(const Matrix3& rotation, const Vec3& translation);
+
+}  // namespace mepack

@@ -1,0 +1,167 @@
+#include "pipeline/similarity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace mepack {
+
+namespace {
+
+struct CellHash {
+  size_t operator()(const std::array<int64_t, 3>& c) const {
+    uint64_t h = 1469598103934665603ull;
+    for (int64_t v : c) {
+      h ^= uint64_t(v) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+      h *= 1099511628211ull;
+    }
+    return size_t(h);
+  }
+};
+
+}  // namespace
+
+SurfaceSample sampleMeshSurface(const Mesh& mesh, const Transform& transform, double weld_epsilon) {
+  SurfaceSample s;
+  // Weld on a grid of weld_epsilon: equal positions (the common case of split vertices) always
+  // land in one cell; positions within epsilon across a cell border stay apart, which only costs
+  // a duplicate vertex, never a wrong merge.
+  double eps = weld_epsilon > 0 ? weld_epsilon : 1e-9;
+  std::unordered_map<std::array<int64_t, 3>, uint32_t, CellHash> cells;
+  for (const Primitive& p : mesh.primitives) {
+    std::vector<uint32_t> remap(p.vertexCount());
+    for (size_t v = 0; v < p.vertexCount(); ++v) {
+      Vec3 q = transformPoint(transform, vertexPosition(p, v));
+      std::array<int64_t, 3> cell = {int64_t(std::llround(q[0] / eps)), int64_t(std::llround(q[1] / eps)),
+                                     int64_t(std::llround(q[2] / eps))};
+      auto [it, inserted] = cells.emplace(cell, uint32_t(s.points.size()));
+      if (inserted) s.points.push_back(q);
+      remap[v] = it->second;
+    }
+    for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+      uint32_t a = p.indices[t], b = p.indices[t + 1], c = p.indices[t + 2];
+      if (a >= remap.size() || b >= remap.size() || c >= remap.size()) continue;
+      a = remap[a], b = remap[b], c = remap[c];
+      if (a == b || b == c || a == c) continue;
+      s.triangles.insert(s.triangles.end(), {a, b, c});
+    }
+  }
+  // Area-weighted vertex normals (the cross product's length is twice the area) and A_i.
+  s.normals.assign(s.points.size(), Vec3{0, 0, 0});
+  s.areas.assign(s.points.size(), 0.0);
+  for (size_t t = 0; t < s.triangles.size(); t += 3) {
+    const uint32_t* v = &s.triangles[t];
+    Vec3 n = cross(sub(s.points[v[1]], s.points[v[0]]), sub(s.points[v[2]], s.points[v[0]]));
+    double area = 0.5 * length(n);
+    s.total_area += area;
+    for (int k = 0; k < 3; ++k) {
+      s.normals[v[k]] = add(s.normals[v[k]], n);
+      s.areas[v[k]] += area;
+    }
+  }
+  for (Vec3& n : s.normals) n = normalized(n);
+  return s;
+}
+
+SimilarityShape prepareSimilarityShape(SurfaceSample surface) {
+  SimilarityShape shape;
+  Vec3 mn = {0, 0, 0}, mx = {0, 0, 0};
+  for (size_t i = 0; i < surface.points.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      mn[k] = i == 0 ? surface.points[i][k] : std::min(mn[k], surface.points[i][k]);
+      mx[k] = i == 0 ? surface.points[i][k] : std::max(mx[k], surface.points[i][k]);
+    }
+  // Coordinate initialization: the AABB centre goes to the origin.
+  shape.centre = scale(add(mn, mx), 0.5);
+  shape.extents = sub(mx, mn);
+  shape.l_average = (shape.extents[0] + shape.extents[1] + shape.extents[2]) / 3.0;
+  for (Vec3& p : surface.points) {
+    p = sub(p, shape.centre);
+    shape.sum_squared_norm += dot(p, p);
+  }
+  // Area-weighted surface centroid: independent of how the surface is tessellated.
+  Vec3 centroid = {0, 0, 0};
+  double area_sum = 0;
+  for (size_t t = 0; t < surface.triangles.size(); t += 3) {
+    const Vec3& a = surface.points[surface.triangles[t]];
+    const Vec3& b = surface.points[surface.triangles[t + 1]];
+    const Vec3& c = surface.points[surface.triangles[t + 2]];
+    double area = 0.5 * length(cross(sub(b, a), sub(c, a)));
+    centroid = add(centroid, scale(add(add(a, b), c), area / 3.0));
+    area_sum += area;
+  }
+  if (area_sum > 0) centroid = scale(centroid, 1.0 / area_sum);
+  for (int k = 0; k < 3; ++k)
+    shape.centroid_in_box[k] = shape.extents[k] > 0 ? (centroid[k] + 0.5 * shape.extents[k]) / shape.extents[k] : 0.5;
+  shape.tree = PointKdTree(surface.points);
+  shape.surface = std::move(surface);
+  return shape;
+}
+
+SimilarityShape prepareSimilarityShape(const Mesh& mesh, const Transform& transform, const SimilarityOptions& options) {
+  return prepareSimilarityShape(sampleMeshSurface(mesh, transform, options.weld_epsilon));
+}
+
+bool passesDiscoveryJudgement(const SimilarityShape& a, const SimilarityShape& b, const SimilarityOptions& options) {
+  double size = std::max(a.l_average, b.l_average);
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(a.extents[k] - b.extents[k]) > options.aabb_tolerance * size) return false;
+    if (std::fabs(a.centroid_in_box[k] - b.centroid_in_box[k]) > options.centroid_tolerance) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// One direction of the core calculation: for every vertex of `from`, its minimiser of Eq. 1 in
+// `to`; returns sum A_i |P_i - Q_j|^2 and adds sum A_i to *area_sum.
+double nearestUnderEq1(const SimilarityShape& from, const SimilarityShape& to, double l_average,
+                       const SimilarityOptions& options, double* area_sum) {
+  double weighted = 0;
+  const std::vector<Vec3>& q_points = to.surface.points;
+  const std::vector<Vec3>& q_normals = to.surface.normals;
+  // D >= w1 |P - Q|; with w1 = 0 there is no bound and the search degenerates to a full scan.
+  double lower = options.w1 > 0 ? options.w1 : 1e-300;
+  for (size_t i = 0; i < from.surface.points.size(); ++i) {
+    const Vec3& p = from.surface.points[i];
+    const Vec3& np = from.surface.normals[i];
+    auto cost = [&](size_t j) {
+      double c = std::clamp(dot(np, q_normals[j]), -1.0, 1.0);
+      return options.w1 * length(sub(p, q_points[j])) + options.w2 * std::acos(c) * l_average;  // Eq. 1
+    };
+    int64_t j = to.tree.minimize(p, lower, cost);
+    if (j < 0) continue;
+    Vec3 d = sub(p, q_points[size_t(j)]);
+    weighted += from.surface.areas[i] * dot(d, d);
+    *area_sum += from.surface.areas[i];
+  }
+  return weighted;
+}
+
+}  // namespace
+
+SimilarityResult coreSimilarity(const SimilarityShape& a, const SimilarityShape& b, const SimilarityOptions& options) {
+  SimilarityResult r;
+  r.m = a.surface.points.size();
+  r.n = b.surface.points.size();
+  if (r.m == 0 || r.n == 0) return r;
+  double l_average = 0.5 * (a.l_average + b.l_average);
+  double area_sum = 0;
+  double weighted = nearestUnderEq1(a, b, l_average, options, &area_sum) +  // ListA
+                    nearestUnderEq1(b, a, l_average, options, &area_sum);   // ListB
+  r.sd = area_sum > 0 ? weighted / area_sum : 0;  // Eq. 2
+  double norms = a.sum_squared_norm + b.sum_squared_norm;
+  r.mean_squared_norm = norms / double(r.m + r.n);
+  if (norms > 0)
+    r.similarity = std::exp(-r.sd * double(r.m + r.n) / norms);  // Eq. 3
+  else
+    r.similarity = r.sd == 0 ? 1.0 : 0.0;  // both meshes are a single point
+  return r;
+}
+
+SimilarityResult meshSimilarity(const Mesh& a, const Mesh& b, const SimilarityOptions& options) {
+  return coreSimilarity(prepareSimilarityShape(a, kIdentityTransform, options),
+                        prepareSimilarityShape(b, kIdentityTransform, options), options);
+}
+
+}  // namespace mepack

@@ -1,0 +1,235 @@
+// Tests of the instancing stage: known answers on generated shapes (rotated and translated
+// copies map to one mesh, other shapes do not, rebuilt instances stay within tolerance).
+#include "pipeline/instance.h"
+
+#include <gtest/gtest.h>
+
+#include "pipeline/check_model.h"
+#include "tests/instance_fixtures.h"
+
+using namespace mepack;
+using namespace mepack::test;
+
+namespace {
+
+// A model whose components each own a mesh with the placement baked in (identity transforms),
+// as flattening exporters write them.
+Model bakedModel(const std::vector<std::pair<Mesh, Transform>>& parts, const std::string& ifc_class = "IfcPipeFitting") {
+  Model model;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    Mesh m = bakedMesh(parts[i].first, parts[i].second);
+    m.name = parts[i].first.name + "_" + std::to_string(i);
+    model.meshes.push_back(m);
+    Component c;
+    c.name = "part " + std::to_string(i);
+    c.id = "id" + std::to_string(i);
+    c.ifc_class = ifc_class;
+    c.properties.push_back({"Pset_Test", "Index", std::to_string(i), "", PropertyType::Integer});
+    c.mesh = int32_t(i);
+    model.components.push_back(c);
+  }
+  return model;
+}
+
+// The world-space geometry of a component as one mesh.
+Mesh worldMesh(const Model& model, size_t c) {
+  return bakedMesh(model.meshes[size_t(model.components[c].mesh)], model.components[c].transform);
+}
+
+// Largest deviation of any component's world geometry from the same component's before the stage.
+double worldDeviation(const Model& before, const Model& after) {
+  double worst = 0;
+  for (size_t c = 0; c < before.components.size(); ++c)
+    worst = std::max(worst, symmetricDeviation(worldMesh(after, c), kIdentityTransform, worldMesh(before, c)));
+  return worst;
+}
+
+}  // namespace
+
+TEST(Instance, ElbowTranslatedAndRotatedMapsToOneMesh) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, kIdentityTransform},
+                            {elbow, translation(2, 0, 1)},
+                            {elbow, rotationTransform({0, 0, 1}, kPi / 2, {0, 3, 0})},
+                            {elbow, rotationTransform({1, 0, 0}, -kPi / 2, {4, 4, 4})},
+                            {elbow, rotationTransform({0.2, 0.9, 0.4}, 0.6, {-3, 1, 2})}});
+  Model before = model;
+  InstanceStats stats = instanceComponents(model);
+  EXPECT_EQ(checkModel(model), "");
+  EXPECT_EQ(model.meshes.size(), 1u);
+  EXPECT_EQ(stats.unique_meshes_before, 5u);
+  EXPECT_EQ(stats.unique_meshes_after, 1u);
+  EXPECT_EQ(stats.stored_triangles_after * 5, stats.stored_triangles_before);
+  EXPECT_GE(stats.rotated_matches, 3u);  // relative to whichever copy represents the class
+  EXPECT_LE(stats.max_deviation, 0.001);
+  EXPECT_LE(worldDeviation(before, model), 0.001);
+  ASSERT_EQ(model.components.size(), 5u);
+  for (size_t c = 0; c < 5; ++c) {
+    EXPECT_EQ(model.components[c].id, before.components[c].id);
+    EXPECT_EQ(model.components[c].properties, before.components[c].properties);
+  }
+}
+
+TEST(Instance, PaperModeMapsTranslatedCopiesOnly) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, kIdentityTransform},
+                            {elbow, translation(2, 0, 1)},
+                            {elbow, rotationTransform({0, 0, 1}, kPi / 2, {0, 3, 0})}});
+  Model before = model;
+  InstanceOptions options;
+  options.mode = InstanceMode::Paper;
+  options.exact_duplicates = false;  // the paper's own path: Eq. 1-3 decides
+  InstanceStats stats = instanceComponents(model, options);
+  EXPECT_EQ(model.meshes.size(), 2u);
+  EXPECT_EQ(stats.similar_matches, 1u);
+  EXPECT_EQ(stats.rotated_matches, 0u);
+  EXPECT_LE(worldDeviation(before, model), 0.001);
+}
+
+TEST(Instance, TeeAndElbowOfTheSameSizeDoNotMap) {
+  Model model = bakedModel({{elbowMesh(), kIdentityTransform}, {teeMesh(0.3, 0.05), translation(1, 0, 0)}});
+  InstanceOptions options;
+  options.compare_types = false;  // even without the type judgement
+  options.bucket_by_signature = false;
+  InstanceStats stats = instanceComponents(model, options);
+  EXPECT_EQ(model.meshes.size(), 2u);
+  EXPECT_EQ(stats.comparisons, 1u);
+  EXPECT_EQ(stats.rejected_by_similarity, 1u);
+}
+
+TEST(Instance, DifferentTypesDoNotMapUnlessAsked) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, kIdentityTransform}, {elbow, translation(1, 0, 0)}});
+  model.components[1].ifc_class = "IfcDuctFitting";
+  Model copy = model;
+  instanceComponents(model);
+  EXPECT_EQ(model.meshes.size(), 2u);
+  InstanceOptions options;
+  options.compare_types = false;
+  instanceComponents(copy, options);
+  EXPECT_EQ(copy.meshes.size(), 1u);
+}
+
+TEST(Instance, DifferentMaterialsDoNotMapUnlessAsked) {
+  Mesh elbow = elbowMesh();
+  Mesh red = elbow;
+  red.primitives[0].material = 1;
+  Model model = bakedModel({{elbow, kIdentityTransform}, {red, translation(1, 0, 0)}});
+  model.materials.resize(2);
+  Model copy = model;
+  instanceComponents(model);
+  EXPECT_EQ(model.meshes.size(), 2u);
+  InstanceOptions options;
+  options.merge_materials = true;
+  instanceComponents(copy, options);
+  EXPECT_EQ(copy.meshes.size(), 1u);
+}
+
+TEST(Instance, PerturbedCopyAboveToleranceIsRejectedByVerification) {
+  Mesh elbow = elbowMesh();
+  Mesh noisy = perturbedMesh(elbow, 0.004);  // up to 4 mm per axis: Eq. 3 says similar, 1 mm says no
+  Model model = bakedModel({{elbow, kIdentityTransform}, {noisy, translation(1, 0, 0)}});
+  Model before = model;
+  InstanceOptions options;
+  options.bucket_by_signature = false;  // noise grows the area: this test is about verification
+  InstanceStats stats = instanceComponents(model, options);
+  EXPECT_EQ(model.meshes.size(), 2u);
+  EXPECT_EQ(stats.rejected_by_verification, 1u);
+
+  Model loose = before;
+  options.tolerance = 0.02;
+  stats = instanceComponents(loose, options);
+  EXPECT_EQ(loose.meshes.size(), 1u);
+  EXPECT_GT(stats.max_deviation, 0.001);
+  EXPECT_LE(stats.max_deviation, 0.02);
+  EXPECT_LE(worldDeviation(before, loose), 0.02);
+}
+
+TEST(Instance, SourceSharedMeshStaysTheRepresentative) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, translation(5, 0, 0)}, {elbow, kIdentityTransform}});
+  model.meshes[1].name = "shared";
+  // Two more components already share mesh 1 through their transforms.
+  for (int k = 0; k < 2; ++k) {
+    Component c = model.components[1];
+    c.id = "extra" + std::to_string(k);
+    c.transform = translation(0, 2.0 + k, 0);
+    model.components.push_back(c);
+  }
+  Model before = model;
+  InstanceStats stats = instanceComponents(model);
+  ASSERT_EQ(model.meshes.size(), 1u);
+  EXPECT_EQ(model.meshes[0].name, "shared");
+  EXPECT_EQ(stats.source_shared_components, 3u);
+  EXPECT_LE(worldDeviation(before, model), 0.001);
+}
+
+TEST(Instance, ComponentTransformsAreComposedNotReplaced) {
+  // Components that carry their placement in the transform (local meshes differ by a rotation).
+  Mesh elbow = elbowMesh();
+  Model model;
+  model.meshes = {elbow, bakedMesh(elbow, rotationTransform({0, 1, 0}, kPi, {0.5, 0, 0}))};
+  for (int i = 0; i < 2; ++i) {
+    Component c;
+    c.mesh = i;
+    c.transform = multiply(translation(10.0 * i, 0, 3), rotationTransform({1, 0, 0}, 0.3 * i));
+    model.components.push_back(c);
+  }
+  Model before = model;
+  instanceComponents(model);
+  EXPECT_EQ(model.meshes.size(), 1u);
+  EXPECT_LE(worldDeviation(before, model), 0.001);
+}
+
+TEST(Instance, ScaledComponentTransformsVerifyInWorldUnits) {
+  // The same local noise of 0.6 mm is 0.6 mm in the world at scale 1 and 6 mm at scale 10.
+  Mesh elbow = elbowMesh();
+  Mesh noisy = perturbedMesh(elbow, 0.0006);
+  Model model;
+  model.meshes = {elbow, noisy};
+  for (int i = 0; i < 2; ++i) {
+    Component c;
+    c.mesh = i;
+    model.components.push_back(c);
+  }
+  Model scaled = model;
+  for (Component& c : scaled.components) c.transform = {10, 0, 0, 0, 0, 10, 0, 0, 0, 0, 10, 0, 0, 0, 0, 1};
+  InstanceOptions options;
+  options.bucket_by_signature = false;
+  instanceComponents(model, options);
+  instanceComponents(scaled, options);
+  EXPECT_EQ(model.meshes.size(), 1u);
+  EXPECT_EQ(scaled.meshes.size(), 2u);
+}
+
+TEST(Instance, ResultDoesNotDependOnThreadCount) {
+  std::vector<std::pair<Mesh, Transform>> parts;
+  Mesh elbow = elbowMesh(), tube = tubeMesh(), tee = teeMesh();
+  for (int i = 0; i < 12; ++i) {
+    const Mesh& m = i % 3 == 0 ? elbow : i % 3 == 1 ? tube : tee;
+    parts.push_back({m, rotationTransform({0, 0, 1}, kPi / 2 * (i % 4), {double(i), 0, 0})});
+  }
+  Model a = bakedModel(parts, ""), b = a;
+  InstanceOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  InstanceStats sa = instanceComponents(a, one);
+  InstanceStats sb = instanceComponents(b, two);
+  EXPECT_EQ(a.meshes.size(), 3u);
+  ASSERT_EQ(a.meshes.size(), b.meshes.size());
+  for (size_t c = 0; c < a.components.size(); ++c) {
+    EXPECT_EQ(a.components[c].mesh, b.components[c].mesh);
+    EXPECT_EQ(a.components[c].transform, b.components[c].transform);
+  }
+  EXPECT_EQ(sa.classes.size(), sb.classes.size());
+}
+
+TEST(Instance, ComponentsWithLevelsOfDetailAreLeftAlone) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, kIdentityTransform}, {elbow, translation(1, 0, 0)}});
+  model.meshes.push_back(elbowMesh(0.05, 0.1, 6, 8));
+  model.components[1].lod_meshes = {2};
+  instanceComponents(model);
+  EXPECT_EQ(model.meshes.size(), 3u);
+  EXPECT_EQ(checkModel(model), "");
+}

@@ -1,0 +1,206 @@
+// Tests of the paper's similarity (Eq. 1-3), the nearest-neighbour trees, rigid alignment and
+// shape signatures, on small generated shapes with known answers.
+#include "pipeline/similarity.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/kdtree.h"
+#include "pipeline/rigid_alignment.h"
+#include "pipeline/shape_signature.h"
+#include "tests/instance_fixtures.h"
+
+using namespace mepack;
+using namespace mepack::test;
+
+namespace {
+
+std::vector<Vec3> randomPoints(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec3> points(n);
+  for (Vec3& p : points) p = {u(rng), u(rng), u(rng)};
+  return points;
+}
+
+}  // namespace
+
+TEST(KdTree, NearestMatchesBruteForce) {
+  std::vector<Vec3> points = randomPoints(2000, 1);
+  PointKdTree tree(points);
+  for (const Vec3& q : randomPoints(200, 2)) {
+    size_t best = 0;
+    for (size_t i = 1; i < points.size(); ++i)
+      if (length(sub(points[i], q)) < length(sub(points[best], q))) best = i;
+    EXPECT_EQ(tree.nearest(q), int64_t(best));
+  }
+}
+
+TEST(KdTree, BoundedCostSearchIsExactForEquationOneLikeCosts) {
+  // cost = w1 |p - q| + w2 * angle * l with random "normals": the pruning bound is w1 |p - q|.
+  std::vector<Vec3> points = randomPoints(1500, 3);
+  std::vector<Vec3> normals = randomPoints(1500, 4);
+  for (Vec3& n : normals) n = normalized(n);
+  PointKdTree tree(points);
+  std::vector<Vec3> queries = randomPoints(100, 5);
+  std::vector<Vec3> qn = randomPoints(100, 6);
+  for (size_t k = 0; k < queries.size(); ++k) {
+    Vec3 nq = normalized(qn[k]);
+    auto cost = [&](size_t i) {
+      return 0.8 * length(sub(points[i], queries[k])) + 0.2 * std::acos(std::clamp(dot(nq, normals[i]), -1.0, 1.0)) * 2.0;
+    };
+    size_t best = 0;
+    for (size_t i = 1; i < points.size(); ++i)
+      if (cost(i) < cost(best)) best = i;
+    double value = 0;
+    EXPECT_EQ(tree.minimize(queries[k], 0.8, cost, &value), int64_t(best));
+    EXPECT_DOUBLE_EQ(value, cost(best));
+  }
+}
+
+TEST(KdTree, EmptyTreeFindsNothing) {
+  PointKdTree tree;
+  EXPECT_EQ(tree.nearest({0, 0, 0}), -1);
+}
+
+TEST(TriangleTree, DistanceMatchesBruteForce) {
+  Mesh elbow = elbowMesh();
+  const Primitive& p = elbow.primitives[0];
+  std::vector<Vec3> positions(p.vertexCount());
+  for (size_t v = 0; v < positions.size(); ++v) positions[v] = vertexPosition(p, v);
+  TriangleTree tree(positions, p.indices);
+  for (Vec3 q : randomPoints(100, 8)) {
+    q = scale(q, 0.2);
+    double brute = 1e300;
+    for (size_t t = 0; t < p.triangleCount(); ++t) {
+      Vec3 c = closestPointOnTriangle(q, positions[p.indices[t * 3]], positions[p.indices[t * 3 + 1]],
+                                      positions[p.indices[t * 3 + 2]]);
+      brute = std::min(brute, length(sub(c, q)));
+    }
+    EXPECT_NEAR(tree.distance(q), brute, 1e-12);
+  }
+}
+
+TEST(Similarity, ElbowHasThePapersVertexCount) {
+  SurfaceSample s = sampleMeshSurface(elbowMesh());
+  EXPECT_EQ(s.points.size(), 456u);
+}
+
+TEST(Similarity, MeshWithItselfIsOne) {
+  Mesh elbow = elbowMesh();
+  EXPECT_DOUBLE_EQ(meshSimilarity(elbow, elbow).similarity, 1.0);
+}
+
+TEST(Similarity, TranslatedCopyIsOneAfterCoordinateInitialization) {
+  Mesh elbow = elbowMesh();
+  Mesh moved = bakedMesh(elbow, translation(3.5, -2, 10));
+  EXPECT_GT(meshSimilarity(elbow, moved).similarity, 0.9999);
+}
+
+TEST(Similarity, IsSymmetric) {
+  Mesh a = elbowMesh(), b = teeMesh();
+  EXPECT_NEAR(meshSimilarity(a, b).similarity, meshSimilarity(b, a).similarity, 1e-12);
+}
+
+TEST(Similarity, SlightlyPerturbedCopyMapsAboveDelta) {
+  Mesh elbow = elbowMesh();
+  double s = meshSimilarity(elbow, perturbedMesh(elbow, 0.002)).similarity;
+  EXPECT_GT(s, 0.95);
+  EXPECT_LT(s, 1.0);
+}
+
+TEST(Similarity, ReTessellatedCopyMapsAboveDelta) {
+  Mesh fine = elbowMesh(0.05, 0.1, 18, 24);
+  Mesh other = elbowMesh(0.05, 0.1, 11, 16);
+  EXPECT_GT(meshSimilarity(fine, other).similarity, 0.95);
+}
+
+TEST(Similarity, TeeAndElbowOfTheSameSizeDoNotMap) {
+  double s = meshSimilarity(elbowMesh(), teeMesh(0.3, 0.05)).similarity;
+  EXPECT_LT(s, 0.95);
+  EXPECT_GT(s, 0.0);
+}
+
+TEST(Similarity, NormalTermSeparatesCopiesWithFlippedWinding) {
+  // The same points, every normal reversed: Eq. 1's angle term (up to w2 pi l_average) outweighs
+  // the distance to the far side of the tube, whose normals now agree, so the pairs and SD change.
+  Mesh a = elbowMesh();
+  Mesh b = a;
+  for (size_t t = 0; t < b.primitives[0].indices.size(); t += 3) std::swap(b.primitives[0].indices[t + 1], b.primitives[0].indices[t + 2]);
+  EXPECT_LT(meshSimilarity(a, b).similarity, 0.95);
+  SimilarityOptions distance_only;
+  distance_only.w2 = 0;
+  EXPECT_DOUBLE_EQ(meshSimilarity(a, b, distance_only).similarity, 1.0);
+}
+
+TEST(Similarity, DiscoveryJudgementRejectsDifferentBoxes) {
+  SimilarityOptions options;
+  SimilarityShape a = prepareSimilarityShape(tubeMesh(0.15));
+  SimilarityShape b = prepareSimilarityShape(tubeMesh(0.30));
+  SimilarityShape c = prepareSimilarityShape(bakedMesh(tubeMesh(0.15), translation(1, 2, 3)));
+  EXPECT_FALSE(passesDiscoveryJudgement(a, b, options));
+  EXPECT_TRUE(passesDiscoveryJudgement(a, c, options));
+}
+
+TEST(RigidAlignment, TwentyFourDistinctProperAxisRotationsIdentityFirst) {
+  const auto& rotations = axisAlignedRotations();
+  EXPECT_EQ(rotations[0], (Matrix3{1, 0, 0, 0, 1, 0, 0, 0, 1}));
+  for (size_t i = 0; i < rotations.size(); ++i) {
+    const Matrix3& m = rotations[i];
+    double det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
+    EXPECT_DOUBLE_EQ(det, 1.0);
+    for (size_t j = 0; j < i; ++j) EXPECT_NE(rotations[i], rotations[j]);
+  }
+}
+
+TEST(RigidAlignment, FindsNinetyDegreeRotationExactly) {
+  Mesh elbow = elbowMesh();
+  Transform placed = rotationTransform({0, 1, 0}, kPi / 2, {1, 2, 3});
+  AlignmentShape source = prepareAlignmentShape(sampleMeshSurface(elbow));
+  AlignmentShape target = prepareAlignmentShape(sampleMeshSurface(bakedMesh(elbow, placed)));
+  RigidAlignment a = alignRigid(source, target);
+  ASSERT_TRUE(a.found);
+  EXPECT_GE(a.axis_rotation, 0);
+  EXPECT_LT(a.rms, 1e-6);
+  for (int k = 0; k < 16; ++k) EXPECT_NEAR(a.transform[k], placed[k], 1e-6);
+}
+
+TEST(RigidAlignment, FindsArbitraryRotationWithPrincipalAxesAndIcp) {
+  Mesh elbow = elbowMesh();
+  Transform placed = rotationTransform({0.3, 0.8, -0.5}, 0.7, {-4, 1, 2});
+  AlignmentShape source = prepareAlignmentShape(sampleMeshSurface(elbow));
+  AlignmentShape target = prepareAlignmentShape(sampleMeshSurface(bakedMesh(elbow, placed)));
+  RigidAlignment a = alignRigid(source, target);
+  ASSERT_TRUE(a.found);
+  EXPECT_EQ(a.axis_rotation, -1);
+  EXPECT_LT(a.rms, 1e-5);
+  for (int k = 0; k < 16; ++k) EXPECT_NEAR(a.transform[k], placed[k], 1e-4);
+}
+
+TEST(ShapeSignature, InvariantUnderRigidMotionAndDifferentForOtherShapes) {
+  Mesh elbow = elbowMesh();
+  ShapeSignature a = computeShapeSignature(sampleMeshSurface(elbow), 1);
+  ShapeSignature b = computeShapeSignature(sampleMeshSurface(bakedMesh(elbow, rotationTransform({1, 1, 0}, 1.1, {5, 5, 5}))), 1);
+  ShapeSignature c = computeShapeSignature(sampleMeshSurface(teeMesh()), 1);
+  EXPECT_NEAR(a.area, b.area, 1e-6 * a.area);
+  EXPECT_NEAR(a.principal[0], b.principal[0], 1e-6);
+  EXPECT_EQ(a.key, b.key);
+  EXPECT_NE(a.key, c.key);
+}
+
+TEST(ShapeSignature, ExactHashIgnoresTranslationAndVertexOrderButNotShape) {
+  Mesh elbow = elbowMesh();
+  Mesh moved = bakedMesh(elbow, translation(0.25, 0.5, -0.125));  // exact in binary floating point
+  Mesh reordered = elbow;
+  Primitive& p = reordered.primitives[0];
+  std::rotate(p.indices.begin(), p.indices.begin() + 30, p.indices.end());
+  EXPECT_EQ(exactGeometryHash(elbow), exactGeometryHash(moved));
+  EXPECT_EQ(exactGeometryHash(elbow), exactGeometryHash(reordered));
+  EXPECT_NE(exactGeometryHash(elbow), exactGeometryHash(elbowMesh(0.05, 0.11)));
+  Mesh other_material = elbow;
+  other_material.primitives[0].material = 2;
+  EXPECT_NE(exactGeometryHash(elbow), exactGeometryHash(other_material));
+  EXPECT_EQ(exactGeometryHash(elbow, 1e-5, false), exactGeometryHash(other_material, 1e-5, false));
+}
