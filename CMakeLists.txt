@@ -41,6 +41,7 @@ set(MEPACK_PIPELINE_SOURCES
 set(MEPACK_FORMATS_SOURCES
 )
 set(MEPACK_ASSETS_SOURCES
+  assets/generator/shapes.cpp
 )
 set(MEPACK_COMPARE_SOURCES
 )
@@ -68,6 +69,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/shapes_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
