@@ -44,6 +44,7 @@ set(MEPACK_FORMATS_SOURCES
 set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
 )
 
 add_library(mepack_lib STATIC
@@ -70,6 +71,7 @@ if(MEPACK_BUILD_TESTS)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
     tests/weld_test.cpp
+    tests/surface_distance_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
