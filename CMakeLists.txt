@@ -37,6 +37,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/weld.cpp
 )
 set(MEPACK_FORMATS_SOURCES
 )
@@ -44,6 +45,7 @@ set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
 )
 
 add_library(mepack_lib STATIC
@@ -70,6 +72,8 @@ if(MEPACK_BUILD_TESTS)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
     tests/shapes_test.cpp
+    tests/weld_test.cpp
+    tests/surface_distance_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
