@@ -37,6 +37,10 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/regenerate_normals.cpp
+  pipeline/normals_kmeans.cpp
+  pipeline/normals_onepass.cpp
+  pipeline/normals_crease.cpp
 )
 set(MEPACK_FORMATS_SOURCES
 )
@@ -68,6 +72,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

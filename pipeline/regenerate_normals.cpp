@@ -1,0 +1,373 @@
+// The driver of normal regeneration (paper section 4.3.2, Figure 9): weld positions, decide
+// whether the mesh needs it, gather each position's fan, cluster it with the chosen method,
+// give each cluster an angle-weighted normal and split the vertex once per cluster.
+#include "pipeline/regenerate_normals.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <unordered_map>
+
+#include "pipeline/parallel.h"
+
+namespace mepack {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegrees = kPi / 180.0;
+// Flat shading still lets coplanar triangles share a vertex; float noise on one plane is far
+// below this (radians).
+constexpr double kFlatAngle = 0.1 * kDegrees;
+
+struct PrimitiveResult {
+  NormalStats stats;  // this primitive's contribution
+};
+
+// Interior angle of triangle t at its corner k (radians): the angle weight of [51].
+double cornerAngle(const Primitive& p, size_t t, int k) {
+  Vec3 a = vertexPosition(p, p.indices[t * 3 + k]);
+  Vec3 b = vertexPosition(p, p.indices[t * 3 + (k + 1) % 3]);
+  Vec3 c = vertexPosition(p, p.indices[t * 3 + (k + 2) % 3]);
+  Vec3 u = sub(b, a), v = sub(c, a);
+  return std::atan2(length(cross(u, v)), dot(u, v));
+}
+
+enum class MeshVerdict { Regenerate, Planar, Dense };
+
+// The paper's first step: are the triangles already a good enough description? Interior edges
+// (two triangles over one welded edge) are classified flat, curved (between flat and beta) or
+// sharp (beta and more); face normals show flat and sharp edges exactly.
+MeshVerdict judgeMesh(const Primitive& p, const std::vector<uint32_t>& pos_id,
+                      const std::vector<Vec3>& face_normals, const NormalOptions& options) {
+  struct EdgeRecord {
+    uint64_t key;
+    uint32_t triangle;
+    bool operator<(const EdgeRecord& o) const { return key != o.key ? key < o.key : triangle < o.triangle; }
+  };
+  std::vector<EdgeRecord> edges;
+  edges.reserve(p.indices.size());
+  for (size_t t = 0; t < p.triangleCount(); ++t) {
+    if (face_normals[t][0] == 0 && face_normals[t][1] == 0 && face_normals[t][2] == 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = pos_id[p.indices[t * 3 + k]], b = pos_id[p.indices[t * 3 + (k + 1) % 3]];
+      if (a == b) continue;
+      uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      edges.push_back({key, uint32_t(t)});
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  const double flat = options.flat_edge_degrees * kDegrees;
+  const double beta = options.angle_degrees * kDegrees;
+  size_t interior = 0, curved = 0;
+  double largest_curved = 0;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i + 1;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    // Non-manifold edges: compare every further triangle with the first.
+    for (size_t m = i + 1; m < j; ++m) {
+      double angle = angleBetween(face_normals[edges[i].triangle], face_normals[edges[m].triangle]);
+      ++interior;
+      if (angle > flat && angle < beta) {
+        ++curved;
+        largest_curved = std::max(largest_curved, angle);
+      }
+    }
+    i = j;
+  }
+  if (curved == 0 || double(curved) <= options.curved_edge_share * double(interior)) return MeshVerdict::Planar;
+  if (largest_curved < options.dense_edge_degrees * kDegrees) return MeshVerdict::Dense;
+  return MeshVerdict::Regenerate;
+}
+
+// Regenerates one primitive in place and returns its statistics.
+NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options) {
+  NormalStats stats;
+  stats.primitives = 1;
+  stats.vertices_before = p.vertexCount();
+  stats.vertices_after = p.vertexCount();
+  const size_t triangle_count = p.triangleCount();
+  if (options.method == NormalMethod::Keep || triangle_count == 0) return stats;
+
+  // Weld positions first, so that triangles meet across split vertices.
+  size_t position_count = 0;
+  std::vector<uint32_t> pos_id = weldPositions(p, options.weld_tolerance, position_count);
+  std::vector<Vec3> face_normals = faceNormals(p);
+
+  NormalMethod method = options.method;
+  if (options.skip_accurate_meshes && method != NormalMethod::Flat) {
+    MeshVerdict verdict = judgeMesh(p, pos_id, face_normals, options);
+    if (verdict != MeshVerdict::Regenerate) {
+      (verdict == MeshVerdict::Planar ? stats.kept_planar : stats.kept_dense) = 1;
+      // Normals that are there stay; a mesh without any gets its face normals, as the paper says.
+      if (!p.normals.empty()) return stats;
+      method = NormalMethod::Flat;
+    }
+  }
+  if (!stats.kept_planar && !stats.kept_dense) stats.regenerated = 1;
+
+  // Fans as compressed rows: the non-degenerate triangle corners at each welded position.
+  auto degenerate = [&](size_t t) {
+    return face_normals[t][0] == 0 && face_normals[t][1] == 0 && face_normals[t][2] == 0;
+  };
+  std::vector<uint32_t> fan_offsets(position_count + 1, 0);
+  for (size_t t = 0; t < triangle_count; ++t) {
+    if (degenerate(t)) continue;
+    for (int k = 0; k < 3; ++k) ++fan_offsets[pos_id[p.indices[t * 3 + k]] + 1];
+  }
+  for (size_t i = 0; i < position_count; ++i) fan_offsets[i + 1] += fan_offsets[i];
+  std::vector<uint32_t> fan_corners(fan_offsets.back());
+  {
+    std::vector<uint32_t> fill(fan_offsets.begin(), fan_offsets.end() - 1);
+    for (size_t t = 0; t < triangle_count; ++t) {
+      if (degenerate(t)) continue;
+      for (int k = 0; k < 3; ++k) fan_corners[fill[pos_id[p.indices[t * 3 + k]]]++] = uint32_t(t * 3 + k);
+    }
+  }
+
+  // Cluster every fan; each cluster becomes one normal.
+  const double beta = options.angle_degrees * kDegrees;
+  std::vector<Vec3> cluster_normals;
+  std::vector<uint32_t> corner_cluster(p.indices.size(), UINT32_MAX);
+  std::vector<uint32_t> position_main_cluster(position_count, UINT32_MAX);
+  Fan fan;
+  std::vector<int> labels;
+  FanClusterStats fan_stats;
+  for (size_t v = 0; v < position_count; ++v) {
+    const uint32_t begin = fan_offsets[v], end = fan_offsets[v + 1];
+    if (begin == end) continue;
+    fan.normals.clear();
+    fan.weights.clear();
+    fan.others.clear();
+    for (uint32_t c = begin; c < end; ++c) {
+      uint32_t corner = fan_corners[c];
+      size_t t = corner / 3;
+      int k = int(corner % 3);
+      fan.normals.push_back(face_normals[t]);
+      // A tiny floor keeps a needle corner from vanishing from its cluster's average.
+      fan.weights.push_back(std::max(cornerAngle(p, t, k), 1e-12));
+      fan.others.push_back({pos_id[p.indices[t * 3 + (k + 1) % 3]], pos_id[p.indices[t * 3 + (k + 2) % 3]]});
+    }
+    int count = 1;
+    switch (method) {
+      case NormalMethod::KMeans:
+        count = clusterFanKMeans(fan, beta, options.max_kmeans_iterations, labels, fan_stats);
+        break;
+      case NormalMethod::OnePass: count = clusterFanOnePass(fan, beta, labels); break;
+      case NormalMethod::Crease: count = clusterFanCrease(fan, beta, labels); break;
+      default: count = clusterFanOnePass(fan, kFlatAngle, labels); break;
+    }
+    // Angle-weighted average normal per cluster.
+    const uint32_t base = uint32_t(cluster_normals.size());
+    std::vector<Vec3> sums(size_t(count), Vec3{0, 0, 0});
+    std::vector<double> weight(size_t(count), 0.0);
+    for (size_t i = 0; i < fan.normals.size(); ++i) {
+      sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(fan.normals[i], fan.weights[i]));
+      weight[size_t(labels[i])] += fan.weights[i];
+    }
+    for (int c = 0; c < count; ++c) {
+      Vec3 n = normalized(sums[size_t(c)]);
+      if (length(n) == 0) {
+        // Opposite normals cancelled: take the heaviest member's own normal.
+        double best = -1;
+        for (size_t i = 0; i < fan.normals.size(); ++i)
+          if (labels[i] == c && fan.weights[i] > best) best = fan.weights[i], n = fan.normals[i];
+      }
+      cluster_normals.push_back(n);
+    }
+    position_main_cluster[v] = base + uint32_t(std::max_element(weight.begin(), weight.end()) - weight.begin());
+    for (uint32_t c = begin; c < end; ++c) corner_cluster[fan_corners[c]] = base + uint32_t(labels[c - begin]);
+    stats.positions += 1;
+    stats.clusters += size_t(count);
+    if (count > 1) stats.split_positions += 1;
+    stats.max_clusters_at_position = std::max(stats.max_clusters_at_position, count);
+  }
+  stats.kmeans_rounds = fan_stats.kmeans_rounds;
+
+  // Corners of degenerate triangles take their position's heaviest cluster (or a fixed normal
+  // when the position touches only degenerate triangles), so every vertex has a unit normal.
+  uint32_t fallback = UINT32_MAX;
+  for (size_t corner = 0; corner < corner_cluster.size(); ++corner) {
+    if (corner_cluster[corner] != UINT32_MAX) continue;
+    uint32_t v = pos_id[p.indices[corner]];
+    if (position_main_cluster[v] == UINT32_MAX) {
+      if (fallback == UINT32_MAX) {
+        fallback = uint32_t(cluster_normals.size());
+        cluster_normals.push_back({0, 0, 1});
+      }
+      position_main_cluster[v] = fallback;
+    }
+    corner_cluster[corner] = position_main_cluster[v];
+  }
+
+  // Vertices that differ only in their normal are one before splitting: same position, uv, colour.
+  const size_t old_count = p.vertexCount();
+  std::vector<uint32_t> attribute_class(old_count);
+  if (p.uvs.empty() && p.colors.empty()) {
+    attribute_class = pos_id;
+  } else {
+    struct Key {
+      uint32_t pos;
+      std::array<uint32_t, 6> bits;
+      bool operator==(const Key& o) const { return pos == o.pos && bits == o.bits; }
+    };
+    struct KeyHash {
+      size_t operator()(const Key& k) const {
+        uint64_t h = k.pos * 0x9E3779B97F4A7C15ull;
+        for (uint32_t b : k.bits) h = (h ^ b) * 0x100000001B3ull;
+        return size_t(h ^ (h >> 29));
+      }
+    };
+    std::unordered_map<Key, uint32_t, KeyHash> classes;
+    classes.reserve(old_count);
+    for (size_t v = 0; v < old_count; ++v) {
+      Key key{pos_id[v], {}};
+      if (!p.uvs.empty()) std::memcpy(key.bits.data(), &p.uvs[v * 2], 2 * sizeof(float));
+      if (!p.colors.empty()) std::memcpy(key.bits.data() + 2, &p.colors[v * 4], 4 * sizeof(float));
+      auto it = classes.emplace(key, uint32_t(classes.size())).first;
+      attribute_class[v] = it->second;
+    }
+  }
+
+  // Split: one new vertex per (attribute class, cluster), numbered in order of first use.
+  std::unordered_map<uint64_t, uint32_t> new_index;
+  new_index.reserve(p.indices.size());
+  std::vector<uint32_t> source_vertex;
+  std::vector<uint32_t> source_cluster;
+  std::vector<uint32_t> indices(p.indices.size());
+  for (size_t corner = 0; corner < p.indices.size(); ++corner) {
+    uint32_t v = p.indices[corner];
+    uint64_t key = (uint64_t(attribute_class[v]) << 32) | corner_cluster[corner];
+    auto [it, inserted] = new_index.emplace(key, uint32_t(source_vertex.size()));
+    if (inserted) {
+      source_vertex.push_back(v);
+      source_cluster.push_back(corner_cluster[corner]);
+    }
+    indices[corner] = it->second;
+  }
+  const size_t new_count = source_vertex.size();
+  std::vector<float> positions(new_count * 3), normals(new_count * 3), uvs, colors;
+  if (!p.uvs.empty()) uvs.resize(new_count * 2);
+  if (!p.colors.empty()) colors.resize(new_count * 4);
+  for (size_t i = 0; i < new_count; ++i) {
+    uint32_t v = source_vertex[i];
+    for (int c = 0; c < 3; ++c) positions[i * 3 + c] = p.positions[v * 3 + c];
+    const Vec3& n = cluster_normals[source_cluster[i]];
+    for (int c = 0; c < 3; ++c) normals[i * 3 + c] = float(n[size_t(c)]);
+    if (!uvs.empty()) std::copy_n(&p.uvs[v * 2], 2, &uvs[i * 2]);
+    if (!colors.empty()) std::copy_n(&p.colors[v * 4], 4, &colors[i * 4]);
+  }
+  p.positions = std::move(positions);
+  p.normals = std::move(normals);
+  p.uvs = std::move(uvs);
+  p.colors = std::move(colors);
+  p.indices = std::move(indices);
+  stats.vertices_after = new_count;
+  return stats;
+}
+
+void accumulate(NormalStats& total, const NormalStats& s) {
+  total.primitives += s.primitives;
+  total.regenerated += s.regenerated;
+  total.kept_planar += s.kept_planar;
+  total.kept_dense += s.kept_dense;
+  total.vertices_before += s.vertices_before;
+  total.vertices_after += s.vertices_after;
+  total.positions += s.positions;
+  total.split_positions += s.split_positions;
+  total.clusters += s.clusters;
+  total.kmeans_rounds += s.kmeans_rounds;
+  total.max_clusters_at_position = std::max(total.max_clusters_at_position, s.max_clusters_at_position);
+}
+
+}  // namespace
+
+const char* normalMethodName(NormalMethod method) {
+  switch (method) {
+    case NormalMethod::Keep: return "keep";
+    case NormalMethod::Flat: return "flat";
+    case NormalMethod::KMeans: return "kmeans";
+    case NormalMethod::OnePass: return "onepass";
+    case NormalMethod::Crease: return "crease";
+  }
+  return "?";
+}
+
+bool parseNormalMethod(const std::string& name, NormalMethod& method) {
+  for (NormalMethod m : {NormalMethod::Keep, NormalMethod::Flat, NormalMethod::KMeans, NormalMethod::OnePass,
+                         NormalMethod::Crease}) {
+    if (name == normalMethodName(m)) {
+      method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+double angleBetween(const Vec3& a, const Vec3& b) {
+  // atan2 of |a x b| and a . b keeps full precision near 0 and pi, where acos does not.
+  return std::atan2(length(cross(a, b)), dot(a, b));
+}
+
+double largestClusterAngle(const std::vector<Vec3>& normals, const std::vector<int>& labels) {
+  double largest = 0;
+  for (size_t i = 0; i < normals.size(); ++i)
+    for (size_t j = i + 1; j < normals.size(); ++j)
+      if (labels[i] == labels[j]) largest = std::max(largest, angleBetween(normals[i], normals[j]));
+  return largest;
+}
+
+std::vector<uint32_t> weldPositions(const Primitive& p, double tolerance, size_t& count) {
+  // Snap to a grid of cell size tolerance * diagonal and merge equal cells: exact duplicates (the
+  // usual case, split vertices of one corner) always merge, near ones almost always.
+  const size_t n = p.vertexCount();
+  Bounds b = computeBounds(p);
+  double diagonal = 0;
+  for (int c = 0; c < 3; ++c) diagonal += double(b.max[size_t(c)] - b.min[size_t(c)]) * double(b.max[size_t(c)] - b.min[size_t(c)]);
+  diagonal = std::sqrt(diagonal);
+  const double cell = tolerance > 0 && diagonal > 0 ? tolerance * diagonal : 0;
+  struct CellKey {
+    std::array<int64_t, 3> q;
+    bool operator==(const CellKey& o) const { return q == o.q; }
+  };
+  struct CellHash {
+    size_t operator()(const CellKey& k) const {
+      uint64_t h = 1469598103934665603ull;
+      for (int64_t v : k.q) h = (h ^ uint64_t(v)) * 1099511628211ull;
+      return size_t(h ^ (h >> 31));
+    }
+  };
+  std::unordered_map<CellKey, uint32_t, CellHash> cells;
+  cells.reserve(n);
+  std::vector<uint32_t> ids(n);
+  for (size_t v = 0; v < n; ++v) {
+    CellKey key;
+    for (int c = 0; c < 3; ++c) {
+      double x = p.positions[v * 3 + size_t(c)];
+      if (cell > 0) {
+        key.q[size_t(c)] = int64_t(std::llround((x - b.min[size_t(c)]) / cell));
+      } else {
+        float f = float(x);
+        uint32_t bits;
+        std::memcpy(&bits, &f, sizeof bits);
+        key.q[size_t(c)] = bits;
+      }
+    }
+    ids[v] = cells.emplace(key, uint32_t(cells.size())).first->second;
+  }
+  count = cells.size();
+  return ids;
+}
+
+NormalStats regenerateNormals(Model& model, const NormalOptions& options) {
+  std::vector<NormalStats> per_mesh(model.meshes.size());
+  parallelFor(model.meshes.size(), resolveThreadCount(options.threads), [&](size_t m) {
+    for (Primitive& p : model.meshes[m].primitives) accumulate(per_mesh[m], regeneratePrimitive(p, options));
+  });
+  // Summed in mesh order, so the totals do not depend on which thread did what.
+  NormalStats total;
+  for (const NormalStats& s : per_mesh) accumulate(total, s);
+  return total;
+}
+
+}  // namespace mepack
