@@ -37,6 +37,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/weld.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
@@ -47,6 +48,7 @@ set(MEPACK_FORMATS_SOURCES
 set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
 )
 
 add_library(mepack_lib STATIC
@@ -72,6 +74,8 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/weld_test.cpp
+    tests/surface_distance_test.cpp
     tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})

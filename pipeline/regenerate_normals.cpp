@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "pipeline/parallel.h"
+#include "pipeline/weld.h"
 
 namespace mepack {
 namespace {
@@ -90,8 +91,9 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options) {
   if (options.method == NormalMethod::Keep || triangle_count == 0) return stats;
 
   // Weld positions first, so that triangles meet across split vertices.
-  size_t position_count = 0;
-  std::vector<uint32_t> pos_id = weldPositions(p, options.weld_tolerance, position_count);
+  PositionWeld weld = weldPositionsOnly(p, options.weld_epsilon);
+  const size_t position_count = weld.unique_count;
+  const std::vector<uint32_t>& pos_id = weld.remap;
   std::vector<Vec3> face_normals = faceNormals(p);
 
   NormalMethod method = options.method;
@@ -315,48 +317,6 @@ double largestClusterAngle(const std::vector<Vec3>& normals, const std::vector<i
     for (size_t j = i + 1; j < normals.size(); ++j)
       if (labels[i] == labels[j]) largest = std::max(largest, angleBetween(normals[i], normals[j]));
   return largest;
-}
-
-std::vector<uint32_t> weldPositions(const Primitive& p, double tolerance, size_t& count) {
-  // Snap to a grid of cell size tolerance * diagonal and merge equal cells: exact duplicates (the
-  // usual case, split vertices of one corner) always merge, near ones almost always.
-  const size_t n = p.vertexCount();
-  Bounds b = computeBounds(p);
-  double diagonal = 0;
-  for (int c = 0; c < 3; ++c) diagonal += double(b.max[size_t(c)] - b.min[size_t(c)]) * double(b.max[size_t(c)] - b.min[size_t(c)]);
-  diagonal = std::sqrt(diagonal);
-  const double cell = tolerance > 0 && diagonal > 0 ? tolerance * diagonal : 0;
-  struct CellKey {
-    std::array<int64_t, 3> q;
-    bool operator==(const CellKey& o) const { return q == o.q; }
-  };
-  struct CellHash {
-    size_t operator()(const CellKey& k) const {
-      uint64_t h = 1469598103934665603ull;
-      for (int64_t v : k.q) h = (h ^ uint64_t(v)) * 1099511628211ull;
-      return size_t(h ^ (h >> 31));
-    }
-  };
-  std::unordered_map<CellKey, uint32_t, CellHash> cells;
-  cells.reserve(n);
-  std::vector<uint32_t> ids(n);
-  for (size_t v = 0; v < n; ++v) {
-    CellKey key;
-    for (int c = 0; c < 3; ++c) {
-      double x = p.positions[v * 3 + size_t(c)];
-      if (cell > 0) {
-        key.q[size_t(c)] = int64_t(std::llround((x - b.min[size_t(c)]) / cell));
-      } else {
-        float f = float(x);
-        uint32_t bits;
-        std::memcpy(&bits, &f, sizeof bits);
-        key.q[size_t(c)] = bits;
-      }
-    }
-    ids[v] = cells.emplace(key, uint32_t(cells.size())).first->second;
-  }
-  count = cells.size();
-  return ids;
 }
 
 NormalStats regenerateNormals(Model& model, const NormalOptions& options) {

@@ -49,8 +49,8 @@ struct NormalOptions {
   double flat_edge_degrees = 1.0;
   // Enough triangles: every curved edge bends by less than this (degrees), so facets do not show.
   double dense_edge_degrees = 2.5;
-  // Positions closer than this share of the primitive's bounding-box diagonal are one vertex.
-  double weld_tolerance = 1e-6;
+  // Positions closer than this on every axis are one vertex position (metres; pipeline/weld.h).
+  float weld_epsilon = 1e-5f;
   int max_kmeans_iterations = 32;  // Lloyd iterations per k
   int threads = 0;                 // 0: all hardware threads
 };
@@ -99,9 +99,5 @@ double largestClusterAngle(const std::vector<Vec3>& normals, const std::vector<i
 
 // Angle between two unit vectors, radians, robust near 0 and pi.
 double angleBetween(const Vec3& a, const Vec3& b);
-
-// Welds positions: returns a welded id per vertex (ids in order of first appearance) and sets
-// count. Positions within tolerance * bounding-box diagonal share an id.
-std::vector<uint32_t> weldPositions(const Primitive& primitive, double tolerance, size_t& count);
 
 }  // namespace mepack
