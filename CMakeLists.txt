@@ -38,6 +38,10 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
   pipeline/weld.cpp
+  pipeline/regenerate_normals.cpp
+  pipeline/normals_kmeans.cpp
+  pipeline/normals_onepass.cpp
+  pipeline/normals_crease.cpp
 )
 set(MEPACK_FORMATS_SOURCES
 )
@@ -74,6 +78,7 @@ if(MEPACK_BUILD_TESTS)
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
+    tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
