@@ -70,6 +70,11 @@ add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
 target_link_libraries(mepack PRIVATE mepack_lib)
 
+# Benchmarks (compare/): executables that print measured numbers and the command that made them.
+add_executable(bench_normals compare/bench_normals.cpp)
+target_compile_options(bench_normals PRIVATE -Wall -Wextra)
+target_link_libraries(bench_normals PRIVATE mepack_lib)
+
 if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
