@@ -40,11 +40,22 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/weld.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/normal_codec.cpp
+  formats/zlib_stream.cpp
+  formats/mesh_stream_codec.cpp
+  formats/property_dictionary.cpp
+  ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
 )
+
+# The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
+set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v1.txt)
+file(READ ${MEPACK_DICTIONARY_FILE} MEPACK_DICTIONARY_TEXT)
+configure_file(formats/property_dictionary_data.cpp.in ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEPACK_DICTIONARY_FILE})
 
 add_library(mepack_lib STATIC
   ${MEPACK_PIPELINE_SOURCES} ${MEPACK_FORMATS_SOURCES} ${MEPACK_ASSETS_SOURCES} ${MEPACK_COMPARE_SOURCES})
@@ -69,6 +80,9 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/normal_codec_test.cpp
+    tests/mesh_stream_codec_test.cpp
+    tests/property_dictionary_test.cpp
     tests/weld_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})

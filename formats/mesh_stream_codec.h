@@ -1,0 +1,53 @@
+// Geometry stream of the MEPACK_mesh_compression extension: one indexed triangle primitive as
+// a compact byte stream, meant to be deflated (formats/zlib_stream.h) afterwards.
+//
+// The paper (section 4.3.1, Figure 6) sends meshes as JSON with two-byte spherical normals and
+// gzips them. Here the same data become binary: positions quantised per axis inside the mesh
+// bounds with as few bits as a stated tolerance allows, normals by formats/normal_codec.h, every
+// quantised channel delta-coded along the vertex order and split into byte planes (so deflate
+// sees runs of small bytes), and indices as varints relative to the next unseen vertex after a
+// vertex-cache and vertex-fetch reordering (meshoptimizer), which makes most codes 0..3.
+// The byte layout is specified in docs/extensions/MEPACK_mesh_compression.md.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "formats/normal_codec.h"
+#include "formats/result.h"
+#include "pipeline/model.h"
+
+namespace mepack {
+
+struct MeshStreamOptions {
+  // Bits per position axis, 1..24; 0 chooses per mesh and axis the fewest bits that keep every
+  // decoded position within `position_tolerance` of the input (Euclidean distance).
+  int position_bits = 0;
+  double position_tolerance = 0.0005;  // metres (0.5 mm: half of the 1 mm surface-error budget)
+  NormalCodec normal_codec = NormalCodec::Oct12;
+  bool keep_normals = true;  // false drops normals (the client regenerates them)
+  bool reorder = true;       // vertex-cache + vertex-fetch order (changes vertex order, not shape)
+};
+
+struct MeshStreamStats {
+  size_t vertices = 0;
+  size_t triangles = 0;
+  int position_bits[3] = {0, 0, 0};
+  double max_position_error = 0;  // metres, measured on the encoded data
+  size_t bytes = 0;               // stream bytes before deflate
+};
+
+// Encodes one primitive (positions required; normals, uvs, colors optional). Triangles whose
+// indices are out of range are a precondition violation (checkModel rejects them).
+std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStreamOptions& options,
+                                      MeshStreamStats* stats = nullptr);
+
+// Decodes a stream made by encodeMeshStream. Untrusted input: every count and length is
+// checked against the stream size before anything is allocated. The material is left at -1.
+Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
+
+// Current stream version (first byte after the magic).
+constexpr uint8_t kMeshStreamVersion = 1;
+
+}  // namespace mepack

@@ -1,0 +1,58 @@
+// Fixed-dictionary compression of component properties (the paper's section 4.3.1, Figure 7).
+//
+// Both ends hold the same versioned dictionary of frequent strings (IFC property-set and
+// quantity names, property names, enumeration values, units, the JSON keys mepack writes). The
+// encoder turns a JSON value (a node's `extras`) into tokens: dictionary strings become their
+// index, other strings are sent once and then referenced by a local index, numbers and
+// structure take one tag each. The token stream is then deflated. The dictionary's id and hash
+// travel with the data; a decoder holding a different dictionary refuses clearly instead of
+// producing wrong text. Layout: docs/extensions/MEPACK_properties.md.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "formats/result.h"
+
+namespace mepack {
+
+struct PropertyDictionary {
+  std::string id;                     // e.g. "mepack-properties-v1"
+  std::vector<std::string> entries;   // token 1 + i is entries[i]
+  std::string hash;                   // "crc32:xxxxxxxx" of the entries joined by '\n'
+  std::unordered_map<std::string, uint32_t> index;  // entry -> position
+};
+
+// Parses a dictionary file: '#' comment lines (one of them "# id: <id>"), then one entry a line.
+// Fails on a missing id, an empty or duplicate entry.
+Result<PropertyDictionary> parsePropertyDictionary(const std::string& text);
+
+// The dictionary compiled into mepack (assets/dictionary/mepack-properties-v1.txt).
+const PropertyDictionary& builtinPropertyDictionary();
+
+// The dictionary's text used as zlib preset dictionary (last 32 KiB of the entries, most frequent last).
+std::string presetDictionaryText(const PropertyDictionary& dictionary);
+
+// One target's JSON value (an object, array, string, number, bool or null).
+struct PropertyRecord {
+  uint32_t target = 0;  // 0: the asset, k + 1: node k
+  nlohmann::json value;
+};
+
+// Token stream of the records (before deflate). Records must be in increasing target order.
+std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
+                                           const PropertyDictionary& dictionary);
+
+// Decodes a token stream. Untrusted input: counts are checked against the bytes left, nesting is
+// limited to 64 levels, and a dictionary token past the dictionary's end is an error.
+Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, size_t size,
+                                                          const PropertyDictionary& dictionary);
+
+constexpr uint8_t kPropertyStreamVersion = 1;
+
+}  // namespace mepack

@@ -1,0 +1,184 @@
+#include "formats/mesh_stream_codec.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "formats/zlib_stream.h"
+
+using namespace mepack;
+
+namespace {
+
+// A cylinder (pipe) of radius r, length len along X, with per-vertex normals.
+Primitive pipe(float r, float len, int segments) {
+  Primitive p;
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int s = 0; s < segments; ++s) {
+      float a = float(2 * M_PI * s / segments);
+      p.positions.insert(p.positions.end(), {ring * len, r * std::cos(a), r * std::sin(a)});
+      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
+    }
+  }
+  for (int s = 0; s < segments; ++s) {
+    uint32_t a = s, b = (s + 1) % segments, c = a + segments, d = b + segments;
+    p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
+  }
+  return p;
+}
+
+// Maps each decoded triangle back to the input by nearest positions: the codec reorders vertices.
+double maxPositionDistance(const Primitive& a, const Primitive& b) {
+  double worst = 0;
+  for (size_t i = 0; i < b.vertexCount(); ++i) {
+    double best = 1e30;
+    for (size_t j = 0; j < a.vertexCount(); ++j) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d += std::pow(double(a.positions[j * 3 + k]) - b.positions[i * 3 + k], 2);
+      best = std::min(best, d);
+    }
+    worst = std::max(worst, std::sqrt(best));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(MeshStreamCodec, PipeRoundTripsWithinTheToleranceAndKeepsTriangleCount) {
+  Primitive p = pipe(0.05f, 3.0f, 24);
+  MeshStreamOptions options;
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
+  Result<Primitive> decoded = decodeMeshStream(bytes.data(), bytes.size());
+  ASSERT_TRUE(decoded.ok()) << decoded.error();
+  EXPECT_EQ(decoded.value().triangleCount(), p.triangleCount());
+  EXPECT_EQ(decoded.value().vertexCount(), p.vertexCount());
+  EXPECT_LE(stats.max_position_error, options.position_tolerance);
+  EXPECT_LE(maxPositionDistance(p, decoded.value()), options.position_tolerance + 1e-6);
+  // The long axis needs more bits than the short ones.
+  EXPECT_GT(stats.position_bits[0], stats.position_bits[1]);
+  ASSERT_EQ(decoded.value().normals.size(), p.normals.size());
+}
+
+TEST(MeshStreamCodec, DecodedTrianglesMatchTheInputTrianglesUpToVertexOrder) {
+  Primitive p = pipe(0.1f, 1.0f, 8);
+  MeshStreamOptions options;
+  options.position_bits = 16;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  // Every decoded triangle's corners are within tolerance of some input triangle's corners.
+  size_t matched = 0;
+  for (size_t t = 0; t < d.triangleCount(); ++t) {
+    for (size_t s = 0; s < p.triangleCount(); ++s) {
+      bool all = true;
+      for (int c = 0; c < 3 && all; ++c) {
+        bool any = false;
+        for (int e = 0; e < 3; ++e) {
+          double dist = 0;
+          for (int k = 0; k < 3; ++k) {
+            dist += std::fabs(d.positions[d.indices[t * 3 + c] * 3 + k] - p.positions[p.indices[s * 3 + e] * 3 + k]);
+          }
+          any = any || dist < 1e-4;
+        }
+        all = any;
+      }
+      if (all) {
+        ++matched;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(matched, d.triangleCount());
+}
+
+TEST(MeshStreamCodec, ExplicitBitsWithoutReorderKeepVertexOrder) {
+  Primitive p = pipe(0.2f, 2.0f, 6);
+  MeshStreamOptions options;
+  options.position_bits = 12;
+  options.reorder = false;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  EXPECT_EQ(d.indices, p.indices);
+  for (size_t i = 0; i < p.positions.size(); ++i) EXPECT_NEAR(d.positions[i], p.positions[i], 2.0 / 4095);
+}
+
+TEST(MeshStreamCodec, UvsAndColorsRoundTripExactly) {
+  Primitive p = pipe(0.2f, 2.0f, 6);
+  for (size_t v = 0; v < p.vertexCount(); ++v) {
+    p.uvs.insert(p.uvs.end(), {float(v) * 0.1f, 1.f / float(v + 1)});
+    p.colors.insert(p.colors.end(), {0.1f, 0.2f, float(v) / 12.f, 1.f});
+  }
+  MeshStreamOptions options;
+  options.reorder = false;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  EXPECT_EQ(d.uvs, p.uvs);
+  EXPECT_EQ(d.colors, p.colors);
+}
+
+TEST(MeshStreamCodec, FlatMeshUsesZeroBitsOnItsFlatAxis) {
+  Primitive p;
+  p.positions = {0, 0, 0, 1, 0, 0, 0, 0, 1};
+  p.indices = {0, 1, 2};
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, {}, &stats);
+  EXPECT_EQ(stats.position_bits[1], 0);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  for (size_t v = 0; v < 3; ++v) EXPECT_EQ(d.positions[v * 3 + 1], 0.f);
+}
+
+TEST(MeshStreamCodec, EveryTruncationFailsCleanly) {
+  Primitive p = pipe(0.05f, 3.0f, 12);
+  std::vector<uint8_t> bytes = encodeMeshStream(p, {});
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    Result<Primitive> r = decodeMeshStream(bytes.data(), n);
+    EXPECT_FALSE(r.ok()) << "prefix of " << n << " bytes decoded";
+  }
+}
+
+TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
+  Primitive p = pipe(0.05f, 3.0f, 12);
+  std::vector<uint8_t> bytes = encodeMeshStream(p, {});
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = bytes;
+    for (int k = 0; k < 3; ++k) bad[rng() % bad.size()] = uint8_t(rng());
+    Result<Primitive> r = decodeMeshStream(bad.data(), bad.size());
+    if (r.ok()) {
+      for (uint32_t i : r.value().indices) ASSERT_LT(i, r.value().vertexCount());
+    }
+  }
+}
+
+TEST(MeshStreamCodec, HugeDeclaredVertexCountIsRejectedBeforeAllocating) {
+  Primitive p = pipe(0.05f, 3.0f, 12);
+  std::vector<uint8_t> bytes = encodeMeshStream(p, {});
+  bytes[8] = bytes[9] = bytes[10] = bytes[11] = 0xFF;  // vertex count 2^32 - 1
+  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("do not fit"), std::string::npos) << r.error();
+}
+
+TEST(ZlibStream, InflateRejectsSizesOtherThanDeclared) {
+  std::vector<uint8_t> data(10000, 7);
+  std::vector<uint8_t> z = deflateBytes(data.data(), data.size());
+  EXPECT_TRUE(inflateBytes(z.data(), z.size(), data.size()).ok());
+  Result<std::vector<uint8_t>> small = inflateBytes(z.data(), z.size(), 100);  // a "bomb" past the cap
+  ASSERT_FALSE(small.ok());
+  EXPECT_NE(small.error().find("more than"), std::string::npos) << small.error();
+  EXPECT_FALSE(inflateBytes(z.data(), z.size(), 20000).ok());
+  EXPECT_FALSE(inflateBytes(z.data(), z.size() / 2, data.size()).ok());
+  EXPECT_FALSE(inflateBytes(z.data(), z.size(), kMaxInflatedBytes + 1).ok());
+}
+
+TEST(ZlibStream, PresetDictionaryIsRequiredToInflate) {
+  std::string dict = "Pset_PipeSegmentTypeCommon NominalDiameter";
+  std::string text = "Pset_PipeSegmentTypeCommon/NominalDiameter=0.05";
+  auto z = deflateBytes(reinterpret_cast<const uint8_t*>(text.data()), text.size(), 9, dict);
+  EXPECT_TRUE(inflateBytes(z.data(), z.size(), text.size(), dict).ok());
+  Result<std::vector<uint8_t>> none = inflateBytes(z.data(), z.size(), text.size());
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().find("preset dictionary"), std::string::npos);
+  EXPECT_FALSE(inflateBytes(z.data(), z.size(), text.size(), "other").ok());
+}
