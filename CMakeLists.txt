@@ -38,6 +38,10 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
   pipeline/weld.cpp
+  pipeline/regenerate_normals.cpp
+  pipeline/normals_kmeans.cpp
+  pipeline/normals_onepass.cpp
+  pipeline/normals_crease.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/normal_codec.cpp
@@ -47,8 +51,10 @@ set(MEPACK_FORMATS_SOURCES
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
+  assets/generator/shapes.cpp
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
@@ -83,7 +89,10 @@ if(MEPACK_BUILD_TESTS)
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp
+    tests/shapes_test.cpp
     tests/weld_test.cpp
+    tests/surface_distance_test.cpp
+    tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
