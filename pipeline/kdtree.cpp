@@ -70,7 +70,7 @@ int64_t PointKdTree::nearest(const Vec3& q, double* distance2) const {
   return index;
 }
 
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+Vec3 TriangleTree::closestPoint(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
   double d1 = dot(ab, ap), d2 = dot(ac, ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -177,7 +177,7 @@ double TriangleTree::distance(const Vec3& q, double stop_below) const {
     if (node.left < 0) {
       for (uint32_t k = node.begin; k < node.end; ++k) {
         const Triangle& t = triangles_[order_[k]];
-        Vec3 c = closestPointOnTriangle(q, positions_[t.a], positions_[t.b], positions_[t.c]);
+        Vec3 c = closestPoint(q, positions_[t.a], positions_[t.b], positions_[t.c]);
         Vec3 d = sub(c, q);
         best2 = std::min(best2, dot(d, d));
       }

@@ -87,9 +87,6 @@ class PointKdTree {
   std::vector<Node> nodes_;
 };
 
-// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
-
 // Point-to-surface distances against a triangle soup: a bounding-volume tree over triangles.
 class TriangleTree {
  public:
@@ -103,6 +100,9 @@ class TriangleTree {
   // Distance from q to the nearest point of the surface; infinity when empty. Stops early and
   // returns a value <= stop_below as soon as it finds a point that close (for thresholds).
   double distance(const Vec3& q, double stop_below = 0.0) const;
+
+  // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
+  static Vec3 closestPoint(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
  private:
   struct Triangle {

@@ -2,46 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+
+#include "pipeline/weld.h"
 
 namespace mepack {
 
-namespace {
-
-struct CellHash {
-  size_t operator()(const std::array<int64_t, 3>& c) const {
-    uint64_t h = 1469598103934665603ull;
-    for (int64_t v : c) {
-      h ^= uint64_t(v) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-      h *= 1099511628211ull;
-    }
-    return size_t(h);
-  }
-};
-
-}  // namespace
-
 SurfaceSample sampleMeshSurface(const Mesh& mesh, const Transform& transform, double weld_epsilon) {
   SurfaceSample s;
-  // Weld on a grid of weld_epsilon: equal positions (the common case of split vertices) always
-  // land in one cell; positions within epsilon across a cell border stay apart, which only costs
-  // a duplicate vertex, never a wrong merge.
-  double eps = weld_epsilon > 0 ? weld_epsilon : 1e-9;
-  std::unordered_map<std::array<int64_t, 3>, uint32_t, CellHash> cells;
+  // Welded per primitive with the shared position weld (pipeline/weld.h): split vertices of a
+  // flat-shaded export become one vertex. Primitives are not welded to each other.
   for (const Primitive& p : mesh.primitives) {
-    std::vector<uint32_t> remap(p.vertexCount());
+    PositionWeld weld = weldPositionsOnly(p, float(weld_epsilon));
+    uint32_t base = uint32_t(s.points.size());
+    s.points.resize(base + weld.unique_count);
+    std::vector<char> seen(weld.unique_count, 0);
     for (size_t v = 0; v < p.vertexCount(); ++v) {
-      Vec3 q = transformPoint(transform, vertexPosition(p, v));
-      std::array<int64_t, 3> cell = {int64_t(std::llround(q[0] / eps)), int64_t(std::llround(q[1] / eps)),
-                                     int64_t(std::llround(q[2] / eps))};
-      auto [it, inserted] = cells.emplace(cell, uint32_t(s.points.size()));
-      if (inserted) s.points.push_back(q);
-      remap[v] = it->second;
+      uint32_t id = weld.remap[v];
+      if (seen[id]) continue;
+      seen[id] = 1;
+      s.points[base + id] = transformPoint(transform, vertexPosition(p, v));
     }
     for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
       uint32_t a = p.indices[t], b = p.indices[t + 1], c = p.indices[t + 2];
-      if (a >= remap.size() || b >= remap.size() || c >= remap.size()) continue;
-      a = remap[a], b = remap[b], c = remap[c];
+      if (a >= weld.remap.size() || b >= weld.remap.size() || c >= weld.remap.size()) continue;
+      a = base + weld.remap[a], b = base + weld.remap[b], c = base + weld.remap[c];
       if (a == b || b == c || a == c) continue;
       s.triangles.insert(s.triangles.end(), {a, b, c});
     }

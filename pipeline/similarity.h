@@ -43,7 +43,7 @@ struct SimilarityOptions {
   // Discovery judgement: per axis, the centroids' relative positions in their boxes (0..1) differ by at most this.
   double centroid_tolerance = 0.05;
   // Positions closer than this (metres, per axis) are one vertex when the mesh is prepared.
-  double weld_epsilon = 1e-6;
+  double weld_epsilon = 1e-5;
 };
 
 // A mesh reduced to what Eq. 1-3 and rigid alignment need: welded vertices of all primitives,
@@ -58,7 +58,7 @@ struct SurfaceSample {
 
 // Welds and samples a mesh after applying `transform` (use a rigid one) to its positions.
 SurfaceSample sampleMeshSurface(const Mesh& mesh, const Transform& transform = kIdentityTransform,
-                                double weld_epsilon = 1e-6);
+                                double weld_epsilon = 1e-5);
 
 // A mesh after the paper's coordinate initialization, ready for repeated comparisons.
 struct SimilarityShape {

@@ -75,7 +75,7 @@ TEST(TriangleTree, DistanceMatchesBruteForce) {
     q = scale(q, 0.2);
     double brute = 1e300;
     for (size_t t = 0; t < p.triangleCount(); ++t) {
-      Vec3 c = closestPointOnTriangle(q, positions[p.indices[t * 3]], positions[p.indices[t * 3 + 1]],
+      Vec3 c = TriangleTree::closestPoint(q, positions[p.indices[t * 3]], positions[p.indices[t * 3 + 1]],
                                       positions[p.indices[t * 3 + 2]]);
       brute = std::min(brute, length(sub(c, q)));
     }
