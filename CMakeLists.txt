@@ -37,8 +37,14 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/pipeline.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/tinygltf_impl.cpp
+  formats/gltf_metadata.cpp
+  formats/gltf_reader.cpp
+  formats/gltf_writer.cpp
+  formats/model_io.cpp
 )
 set(MEPACK_ASSETS_SOURCES
 )
@@ -58,6 +64,12 @@ target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eige
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/cli_args.cpp
+  cli/commands.cpp
+  cli/progress.cpp
+  cli/convert_command.cpp
+  cli/inspect_command.cpp
+  cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
@@ -68,6 +80,8 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/gltf_io_test.cpp
+    tests/pipeline_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "formats/result.h"
 #include "pipeline/model.h"
@@ -13,10 +14,11 @@ struct ReadOptions {
 };
 
 struct WriteOptions {
-  bool binary = true;           // GLB; false writes .gltf with an external .bin (or embedded buffer)
+  bool binary = true;           // unused by writeModel, where the extension decides: .glb binary, .gltf JSON + .bin
   bool gpu_instancing = false;  // -mi: EXT_mesh_gpu_instancing for groups of at least min_instances
   int min_instances = 8;
   bool pretty_json = false;     // indent the JSON of a .gltf
+  bool embed_buffers = false;   // .gltf: buffer as a base64 data URI instead of an external .bin
 };
 
 // Reads any supported format; the error names the file and what is wrong with it.
@@ -26,7 +28,18 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options = {}
 // so a failure never leaves a half-written output.
 Status writeModel(const Model& model, const std::string& path, const WriteOptions& options = {});
 
-// Writes bytes to path atomically (temporary file in the same folder, then rename).
+// Writes bytes to path atomically (temporary file in the same folder, then rename). On any
+// failure the temporary file is removed and path is left as it was.
 Status writeFileAtomically(const std::string& path, const void* data, size_t size);
+
+// The same for a file made of several parts written one after the other (GLB header, JSON, BIN).
+struct ByteSpan {
+  const void* data;
+  size_t size;
+};
+Status writeFileAtomically(const std::string& path, const std::vector<ByteSpan>& parts);
+
+// Lower-case extension of path including the dot (".glb"), "" when there is none.
+std::string fileExtension(const std::string& path);
 
 }  // namespace mepack

@@ -1,9 +1,12 @@
 // Shared helpers for tests: where the real models are, temporary folders, running tools.
 #pragma once
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -52,6 +55,32 @@ inline int runCommand(const std::string& command) {
   int status = std::system(command.c_str());
   if (status == -1) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Quotes a path for the shell.
+inline std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Runs the Khronos glTF-Validator (tests/validate_gltf.mjs, npm gltf-validator) on a .gltf/.glb.
+// Returns its numErrors, or -1 when node or the validator is missing or the file could not be
+// validated (tests treat -1 as a failure: setup.sh installs both). *report gets the JSON report
+// (or the error output).
+inline int validateGltf(const std::string& path, std::string* report = nullptr) {
+  std::string command = "node " + shellQuote(sourceDir() + "/tests/validate_gltf.mjs") + " " + shellQuote(path) + " 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return -1;
+  std::string out;
+  char buffer[4096];
+  for (size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0;) out.append(buffer, n);
+  int status = pclose(pipe);
+  if (report) *report = out;
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) > 1) return -1;
+  nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  if (!j.is_object() || !j.contains("numErrors") || !j["numErrors"].is_number_integer()) return -1;
+  return j["numErrors"].get<int>();
 }
 
 }  // namespace mepack::test

@@ -1,0 +1,56 @@
+// mepack inspect: what a model holds (components, unique meshes, triangles, bytes by kind, classes).
+#include <cstdio>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_args.h"
+#include "cli/commands.h"
+#include "pipeline/pipeline.h"
+
+namespace mepack::cli {
+
+int runInspect(int argc, char** argv) {
+  ArgParser args("inspect", "Prints what a model holds: components, unique meshes, stored and drawn triangles,\n"
+                            "vertices, bytes by kind (as raw float/uint32 arrays) and components by IFC class.",
+                 "-i input [--json]");
+  CommonArgs common;
+  addCommonArgs(args, common, false, false);
+  bool as_json = false;
+  args.group("Output");
+  args.flag("--json", &as_json, "print JSON instead of text");
+  if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
+  if (int code = requireArg("inspect", common.input, "-i input"); code >= 0) return code;
+
+  Model model;
+  if (int code = loadModel(common.input, common.verbose, model); code != kExitOk) return code;
+  nlohmann::json summary = modelSummary(model);
+  std::map<std::string, size_t> classes;
+  for (const Component& c : model.components) ++classes[c.ifc_class.empty() ? "(none)" : c.ifc_class];
+  summary["file"] = common.input;
+  summary["file_bytes"] = fileBytes(common.input);
+  summary["classes"] = classes;
+  summary["warnings"] = model.warnings.size();
+
+  if (as_json) {
+    std::printf("%s\n", summary.dump(2).c_str());
+    return kExitOk;
+  }
+  const auto& b = summary["bytes"];
+  std::printf("%s: %zu bytes on disk\n", common.input.c_str(), summary["file_bytes"].get<size_t>());
+  std::printf("  components       %zu\n", model.components.size());
+  std::printf("  unique meshes    %zu\n", model.meshes.size());
+  std::printf("  materials        %zu\n", model.materials.size());
+  std::printf("  triangles        %zu stored, %zu drawn\n", model.triangleCount(), model.instancedTriangleCount());
+  std::printf("  vertices         %zu\n", model.vertexCount());
+  std::printf("  properties       %zu\n", summary["properties"].get<size_t>());
+  std::printf("  bytes (raw)      positions %zu, normals %zu, uvs %zu, colors %zu, indices %zu, properties %zu, total %zu\n",
+              b["positions"].get<size_t>(), b["normals"].get<size_t>(), b["uvs"].get<size_t>(), b["colors"].get<size_t>(),
+              b["indices"].get<size_t>(), b["properties"].get<size_t>(), b["total"].get<size_t>());
+  std::printf("  classes\n");
+  for (const auto& [name, count] : classes) std::printf("    %-28s %zu\n", name.c_str(), count);
+  if (!model.warnings.empty()) std::printf("  warnings         %zu (see -v)\n", model.warnings.size());
+  return kExitOk;
+}
+
+}  // namespace mepack::cli

@@ -1,0 +1,101 @@
+// Reading and writing by file extension, and atomic file output.
+#include "formats/model_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+#include "formats/gltf_reader.h"
+#include "formats/gltf_writer.h"
+#include "pipeline/check_model.h"
+
+namespace mepack {
+
+std::string fileExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+Result<Model> readModel(const std::string& path, const ReadOptions& options) {
+  const std::string ext = fileExtension(path);
+  Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb or .obj)");
+  if (ext == ".gltf" || ext == ".glb") {
+    result = readGltf(path, options);
+  }
+  // .obj: formats/obj_reader (next step) registers here.
+  // .ifc: formats/ifc_reader (issue 3) registers here: `else if (ext == ".ifc") result = readIfc(path, options);`
+  if (!result.ok()) return Status::error(path + ": " + result.error());
+  return result;
+}
+
+Status writeModel(const Model& model, const std::string& path, const WriteOptions& options) {
+  // A model that fails its own checks would become an invalid file: a bug upstream, said plainly.
+  std::string problem = checkModel(model);
+  if (!problem.empty()) return Status::error(path + ": refusing to write an inconsistent model: " + problem);
+  const std::string ext = fileExtension(path);
+  Status status;
+  if (ext == ".gltf" || ext == ".glb") {
+    // Codec registration spot (issue 6): choose GltfWriteHooks from options here, e.g.
+    // hooks.encode_primitive = quantizing / Draco / MEPACK encoders, hooks.encode_buffer_view = meshopt.
+    GltfWriteHooks hooks;
+    status = writeGltf(model, path, options, hooks);
+  } else {
+    status = Status::error("unknown output format '" + ext + "' (expected .gltf or .glb)");
+  }
+  if (!status.ok()) return Status::error(path + ": " + status.message());
+  return status;
+}
+
+Status writeFileAtomically(const std::string& path, const void* data, size_t size) {
+  return writeFileAtomically(path, std::vector<ByteSpan>{{data, size}});
+}
+
+Status writeFileAtomically(const std::string& path, const std::vector<ByteSpan>& parts) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  // Temporary name in the same folder so the rename is atomic (same filesystem).
+  std::string pattern = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  int fd = ::mkstemp(pattern.data());
+  if (fd < 0) return Status::error(std::string("cannot create output file (") + std::strerror(errno) + ")");
+  auto fail = [&](const char* what) {
+    std::string message = std::string(what) + " (" + std::strerror(errno) + ")";
+    ::close(fd);
+    ::unlink(pattern.c_str());
+    return Status::error(message);
+  };
+  for (const ByteSpan& part : parts) {
+    const uint8_t* p = static_cast<const uint8_t*>(part.data);
+    size_t left = part.size;
+    while (left > 0) {
+      ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return fail("cannot write output file");
+      p += n;
+      left -= size_t(n);
+    }
+  }
+  // mkstemp makes 0600 files; outputs are ordinary files (0644 less the umask).
+  mode_t mask = ::umask(0);
+  ::umask(mask);
+  if (::fchmod(fd, 0666 & ~mask) != 0) return fail("cannot set output file permissions");
+  if (::close(fd) != 0) {
+    std::string message = std::string("cannot write output file (") + std::strerror(errno) + ")";
+    ::unlink(pattern.c_str());
+    return Status::error(message);
+  }
+  if (::rename(pattern.c_str(), path.c_str()) != 0) {
+    std::string message = std::string("cannot rename output file into place (") + std::strerror(errno) + ")";
+    ::unlink(pattern.c_str());
+    return Status::error(message);
+  }
+  return Status();
+}
+
+}  // namespace mepack

@@ -1,0 +1,76 @@
+#include "pipeline/pipeline.h"
+
+#include <chrono>
+
+namespace mepack {
+
+using nlohmann::json;
+
+json modelSummary(const Model& model) {
+  ByteBreakdown bytes = byteBreakdown(model);
+  size_t properties = 0;
+  for (const Component& c : model.components) properties += c.properties.size();
+  return json{{"components", model.components.size()},
+              {"meshes", model.meshes.size()},
+              {"materials", model.materials.size()},
+              {"triangles", model.triangleCount()},
+              {"drawn_triangles", model.instancedTriangleCount()},
+              {"vertices", model.vertexCount()},
+              {"properties", properties},
+              {"bytes",
+               {{"positions", bytes.positions},
+                {"normals", bytes.normals},
+                {"uvs", bytes.uvs},
+                {"colors", bytes.colors},
+                {"indices", bytes.indices},
+                {"properties", bytes.properties},
+                {"total", bytes.total()}}}};
+}
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Runs one stage, timing it and recording the model before and after. `body` returns the
+// stage's stats as JSON; it gets the progress callback to hand to the stage's options.
+template <class Body>
+void runStage(PipelineReport& report, Model& model, const PipelineOptions& options, const char* name, Body&& body) {
+  json entry = {{"name", name}, {"before", modelSummary(model)}};
+  ProgressCallback progress;
+  if (options.progress) progress = [&options, name](double f) { options.progress(name, f); };
+  auto start = std::chrono::steady_clock::now();
+  entry["stats"] = body(progress);
+  entry["seconds"] = secondsSince(start);
+  entry["after"] = modelSummary(model);
+  if (options.progress) options.progress(name, 1.0);
+  report.json["stages"].push_back(std::move(entry));
+}
+
+}  // namespace
+
+PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
+  PipelineReport report;
+  report.json = {{"tool", "mepack"}, {"input", modelSummary(model)}, {"stages", json::array()}};
+  auto start = std::chrono::steady_clock::now();
+
+  // Stage order (each later issue adds its call here, in this order):
+  //   weld: merge duplicate vertices so later stages see connected surfaces;
+  //   instance: map similar components onto one mesh + rigid transform (paper section 4.1);
+  //   simplify: reduce complicated components (paper Eq. 3-6), LODs;
+  //   normals: regenerate display normals (paper Eq. 1-2);
+  //   encode: quantize / compress attributes and properties for the writer.
+  // Example:
+  //   if (options.weld.enabled)
+  //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
+  //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
+
+  (void)options;  // read by the stage calls above once they exist
+
+  report.json["output"] = modelSummary(model);
+  report.json["seconds"] = secondsSince(start);
+  return report;
+}
+
+}  // namespace mepack

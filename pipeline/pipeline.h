@@ -1,0 +1,46 @@
+// The optimize pipeline: every stage in order, in one visible place (runPipeline), like
+// gltfpack's process(). Each stage has its own options struct here and returns stats that
+// end up in the JSON report.
+//
+// Adding a stage (weld, instance, simplify, normals, encode, ...):
+//   1. add `XOptions x;` to PipelineOptions (with `bool enabled` or similar in XOptions),
+//   2. add one runStage(...) call in runPipeline() at its place in the order,
+//   3. add the CLI flags in cli/optimize_command.cpp (help group = the stage).
+// Stages never print and never do I/O; progress goes through the stage's own options
+// (a std::function<void(double)>), which runPipeline wires to PipelineOptions::progress.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/model.h"
+
+namespace mepack {
+
+// Progress of one stage: fraction 0..1. Called from the thread that runs the pipeline.
+using ProgressCallback = std::function<void(double fraction)>;
+
+struct PipelineOptions {
+  // One options struct per stage, in pipeline order (later issues add theirs here):
+  //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
+  //   NormalsOptions normals;  EncodeOptions encode;
+  int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
+  // Reports progress per stage ("weld", 0.5); may be empty.
+  std::function<void(const std::string& stage, double fraction)> progress;
+};
+
+// Counts that every report carries before and after each stage.
+nlohmann::json modelSummary(const Model& model);
+
+// The JSON report: {"stages": [{"name", "seconds", "before", "after", "stats"}...],
+// "input": summary, "output": summary, "seconds"}. The CLI adds file names and sizes.
+struct PipelineReport {
+  nlohmann::json json;
+};
+
+// Runs every enabled stage on model in order; the model is changed in place.
+PipelineReport runPipeline(Model& model, const PipelineOptions& options);
+
+}  // namespace mepack
