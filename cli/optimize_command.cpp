@@ -23,9 +23,29 @@ int runOptimize(int argc, char** argv) {
   args.option("--threads", &pipeline.threads, "N", "worker threads (0 = all cores)", 0, 1024);
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
+  args.group("Instancing (similarity mapping, paper section 4.1)");
+  bool no_instance = false;
+  std::string instance_mode = instanceModeName(pipeline.instance.mode);
+  args.flag("--no-instance", &no_instance, "keep every mesh as it is (no similarity mapping)");
+  args.option("--instance-mode", &instance_mode, "paper|full",
+              "paper: translation only (the paper's Figure 2); full: also rotations");
+  args.option("--similarity", &pipeline.instance.similarity_threshold, "D", "map when Eq. 3 similarity >= D", 0.0, 1.0);
+  args.option("--instance-tolerance", &pipeline.instance.tolerance, "M",
+              "reject a match whose rebuilt geometry deviates more than M metres", 0.0, 1e6);
+  args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
+  bool no_type_check = false;
+  args.flag("--no-type-check", &no_type_check, "map across IFC classes (skips discovery step 1)");
+  args.flag("-mi", &write.gpu_instancing, "also write EXT_mesh_gpu_instancing for large groups");
+  args.option("--mi-min", &write.min_instances, "N", "smallest group written with EXT_mesh_gpu_instancing", 2, 1 << 30);
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
+  pipeline.instance.enabled = !no_instance;
+  pipeline.instance.compare_types = !no_type_check;
+  if (!parseInstanceMode(instance_mode, &pipeline.instance.mode)) {
+    std::fprintf(stderr, "mepack optimize: --instance-mode must be paper or full, not '%s'\n", instance_mode.c_str());
+    return kExitUsage;
+  }
   if (int code = requireArg("optimize", common.input, "-i input"); code >= 0) return code;
   if (int code = requireArg("optimize", common.output, "-o output"); code >= 0) return code;
 

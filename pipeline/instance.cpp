@@ -15,6 +15,53 @@
 
 namespace mepack {
 
+const char* instanceModeName(InstanceMode mode) { return mode == InstanceMode::Paper ? "paper" : "full"; }
+
+bool parseInstanceMode(const std::string& text, InstanceMode* mode) {
+  if (text == "paper") *mode = InstanceMode::Paper;
+  else if (text == "full") *mode = InstanceMode::Full;
+  else return false;
+  return true;
+}
+
+nlohmann::json instanceStatsJson(const InstanceStats& s) {
+  nlohmann::json classes = nlohmann::json::array();
+  for (const InstanceClass& c : s.classes)
+    classes.push_back({{"name", c.name},
+                       {"mesh", c.mesh},
+                       {"meshes", c.meshes},
+                       {"components", c.components},
+                       {"triangles", c.triangles},
+                       {"triangles_saved", c.triangles_saved},
+                       {"exact", c.exact},
+                       {"similar", c.similar},
+                       {"rotated", c.rotated},
+                       {"min_similarity", c.min_similarity},
+                       {"max_deviation_m", c.max_deviation}});
+  auto ratio = [](size_t after, size_t before) { return before ? double(after) / double(before) : 1.0; };
+  return {{"components", s.components},
+          {"components_with_geometry", s.components_with_geometry},
+          {"unique_meshes", {{"before", s.unique_meshes_before}, {"after", s.unique_meshes_after},
+                             {"ratio", ratio(s.unique_meshes_after, s.unique_meshes_before)}}},
+          {"stored_triangles", {{"before", s.stored_triangles_before}, {"after", s.stored_triangles_after},
+                                {"ratio", ratio(s.stored_triangles_after, s.stored_triangles_before)}}},
+          {"stored_vertices", {{"before", s.stored_vertices_before}, {"after", s.stored_vertices_after}}},
+          {"geometry_bytes", {{"before", s.bytes_before}, {"after", s.bytes_after},
+                              {"ratio", ratio(s.bytes_after, s.bytes_before)}}},
+          {"source_shared_components", s.source_shared_components},
+          {"exact_matches", s.exact_matches},
+          {"similar_matches", s.similar_matches},
+          {"rotated_matches", s.rotated_matches},
+          {"rejected_by_similarity", s.rejected_by_similarity},
+          {"rejected_by_verification", s.rejected_by_verification},
+          {"buckets", s.buckets},
+          {"comparisons", s.comparisons},
+          {"max_deviation_m", s.max_deviation},
+          {"seconds", s.seconds},
+          {"classes_total", s.classes_total},
+          {"classes", std::move(classes)}};
+}
+
 double maxStretch(const Transform& t) {
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r)
@@ -433,6 +480,11 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   for (uint32_t u = 0; u < units.size(); ++u)
     if (matches[u].target < 0) leaders.push_back(u);
 
+  auto progress = [&](double f) {
+    if (options.progress) options.progress(f);
+  };
+  progress(0.2);
+
   // Buckets of leaders by group and rotation-invariant signature.
   parallelFor(leaders.size(), threads, [&](size_t i) {
     Unit& u = units[leaders[i]];
@@ -454,13 +506,19 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   const size_t kLargeBucket = 4 * size_t(threads);
   std::vector<size_t> small, large;
   for (size_t b = 0; b < buckets.size(); ++b) (buckets[b].size() >= kLargeBucket ? large : small).push_back(b);
-  for (size_t b : large) counters[b] = instancer.processBucket(buckets[b], threads);
+  progress(0.3);
+  for (size_t i = 0; i < large.size(); ++i) {
+    counters[large[i]] = instancer.processBucket(buckets[large[i]], threads);
+    progress(0.3 + 0.4 * double(i + 1) / double(large.size()));
+  }
   parallelFor(small.size(), threads, [&](size_t i) { counters[small[i]] = instancer.processBucket(buckets[small[i]], 1); });
   for (const BucketCounters& c : counters) {
     stats.comparisons += c.comparisons;
     stats.rejected_by_similarity += c.rejected_by_similarity;
     stats.rejected_by_verification += c.rejected_by_verification;
   }
+
+  progress(0.9);
 
   // Resolve chains (exact member -> leader -> class representative) into one alignment each.
   // Deviations add up along a chain (the Hausdorff distance is a metric); when the sum exceeds

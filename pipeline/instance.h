@@ -26,9 +26,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "pipeline/model.h"
 #include "pipeline/rigid_alignment.h"
@@ -43,6 +46,7 @@ enum class InstanceMode {
 };
 
 struct InstanceOptions {
+  bool enabled = true;                 // read by the optimize pipeline (pipeline/pipeline.cpp)
   InstanceMode mode = InstanceMode::Full;
   double similarity_threshold = 0.95;  // delta: Eq. 3 must reach this (the paper: 0.95; 0.99 on the check-in island)
   SimilarityOptions similarity;        // Eq. 1 weights, discovery judgement thresholds
@@ -58,6 +62,7 @@ struct InstanceOptions {
   size_t max_comparisons = 8;          // representatives a unit is compared with before it becomes one
   size_t report_classes = 100;         // rows of the per-class table kept in the stats (largest savings first)
   int threads = 0;                     // 0: hardware concurrency
+  std::function<void(double)> progress;  // fraction 0..1, called on the calling thread; may be empty
 };
 
 // One class of the result: a representative mesh and everything that now references it.
@@ -109,6 +114,13 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options = 
 // order (counts must match, else infinity). Stops early once the value exceeds stop_above.
 double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member,
                           double stop_above = std::numeric_limits<double>::infinity());
+
+// "paper" / "full" (the CLI's --instance-mode words).
+const char* instanceModeName(InstanceMode mode);
+bool parseInstanceMode(const std::string& text, InstanceMode* mode);
+
+// The stats as the JSON report's "stats" object of the instance stage (pipeline/pipeline.cpp).
+nlohmann::json instanceStatsJson(const InstanceStats& stats);
 
 // The largest factor by which `t` stretches a length (the spectral norm of its linear part).
 double maxStretch(const Transform& t);

@@ -66,7 +66,13 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
   //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
-  (void)options;  // read by the stage calls above once they exist
+  if (options.instance.enabled)
+    runStage(report, model, options, "instance", [&](const ProgressCallback& progress) {
+      InstanceOptions o = options.instance;
+      if (o.threads == 0) o.threads = options.threads;
+      o.progress = progress;
+      return instanceStatsJson(instanceComponents(model, o));
+    });
 
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);

@@ -2,9 +2,14 @@
 // copies map to one mesh, other shapes do not, rebuilt instances stay within tolerance).
 #include "pipeline/instance.h"
 
-#include <gtest/gtest.h>
+#include <fstream>
 
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "formats/model_io.h"
 #include "pipeline/check_model.h"
+#include "tests/test_support.h"
 #include "tests/instance_fixtures.h"
 
 using namespace mepack;
@@ -36,11 +41,12 @@ Mesh worldMesh(const Model& model, size_t c) {
   return bakedMesh(model.meshes[size_t(model.components[c].mesh)], model.components[c].transform);
 }
 
-// Largest deviation of any component's world geometry from the same component's before the stage.
+// Largest deviation of any component's world geometry from the same component's before the stage
+// (exact up to 5 cm; beyond, some value above 5 cm: enough for the assertions).
 double worldDeviation(const Model& before, const Model& after) {
   double worst = 0;
   for (size_t c = 0; c < before.components.size(); ++c)
-    worst = std::max(worst, symmetricDeviation(worldMesh(after, c), kIdentityTransform, worldMesh(before, c)));
+    worst = std::max(worst, symmetricDeviation(worldMesh(after, c), kIdentityTransform, worldMesh(before, c), 0.05));
   return worst;
 }
 
@@ -232,4 +238,49 @@ TEST(Instance, ComponentsWithLevelsOfDetailAreLeftAlone) {
   instanceComponents(model);
   EXPECT_EQ(model.meshes.size(), 3u);
   EXPECT_EQ(checkModel(model), "");
+}
+
+TEST(Instance, OptimizeCommandMapsRotatedCopiesAndReportsTheStage) {
+  Mesh elbow = elbowMesh();
+  Model model = bakedModel({{elbow, kIdentityTransform},
+                            {elbow, rotationTransform({0, 1, 0}, kPi / 2, {1, 0, 0})},
+                            {elbow, rotationTransform({0, 0, 1}, kPi, {0, 2, 0})}});
+  TempDir dir;
+  ASSERT_TRUE(writeModel(model, dir.file("in.glb")).ok());
+  std::string command = cliPath() + " optimize -i " + dir.file("in.glb") + " -o " + dir.file("out.glb") + " -r " +
+                        dir.file("report.json") + " --similarity 0.99 --instance-tolerance 0.0005";
+  ASSERT_EQ(runCommand(command), 0) << command;
+  std::ifstream in(dir.file("report.json"));
+  nlohmann::json report = nlohmann::json::parse(in);
+  nlohmann::json stage;
+  for (const auto& s : report["stages"])
+    if (s["name"] == "instance") stage = s;
+  ASSERT_TRUE(stage.is_object());
+  EXPECT_EQ(stage["stats"]["unique_meshes"]["before"], 3);
+  EXPECT_EQ(stage["stats"]["unique_meshes"]["after"], 1);
+  EXPECT_LE(stage["stats"]["max_deviation_m"].get<double>(), 0.0005);
+  Result<Model> out = readModel(dir.file("out.glb"));
+  ASSERT_TRUE(out.ok()) << out.error();
+  EXPECT_EQ(out.value().meshes.size(), 1u);
+  EXPECT_EQ(out.value().components.size(), 3u);
+  EXPECT_LE(worldDeviation(model, out.value()), 0.001);
+
+  EXPECT_EQ(runCommand(cliPath() + " optimize -i " + dir.file("in.glb") + " -o " + dir.file("x.glb") +
+                       " --instance-mode rotate 2>/dev/null"),
+            2);
+}
+
+TEST(Instance, RealEngineKeepsItsSharingAndEveryInstanceWithinOneMillimetre) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "gltf-2cylinderengine/2CylinderEngine.gltf");
+  Result<Model> read = readModel(path);
+  ASSERT_TRUE(read.ok()) << read.error();
+  Model model = read.take();
+  Model before = model;
+  InstanceStats stats = instanceComponents(model);
+  EXPECT_EQ(checkModel(model), "");
+  EXPECT_EQ(model.components.size(), before.components.size());
+  EXPECT_LE(stats.unique_meshes_after, stats.unique_meshes_before);
+  EXPECT_LE(stats.max_deviation, 0.001);
+  // Every component's world geometry is where it was (units of this model: its own, at most 1 mm apart).
+  EXPECT_LE(worldDeviation(before, model), 0.001);
 }
