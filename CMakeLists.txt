@@ -32,6 +32,23 @@ find_package(nlohmann_json REQUIRED)
 find_package(draco REQUIRED)
 find_package(meshoptimizer REQUIRED)
 
+# IFC++ (Debian libifcplusplus-dev) ships no CMake config and keeps its libraries outside the
+# linker's default path, so find it by hand and give our binaries an RPATH to it. Its geometry
+# part (Carve) is header-only and sets CARVE_SYSTEM_BOOST / CARVE_USE_EXACT_PREDICATES itself;
+# it needs only Boost's headers. Only formats/ifc_*.cpp include these headers.
+find_path(MEPACK_IFCPP_INCLUDE_DIR ifcpp/model/BuildingModel.h REQUIRED)
+find_path(MEPACK_CARVE_INCLUDE_DIR carve/carve.hpp REQUIRED)
+find_path(MEPACK_BOOST_INCLUDE_DIR boost/shared_ptr.hpp REQUIRED)
+find_library(MEPACK_IFCPP_LIBRARY IfcPlusPlus HINTS /usr/lib/ifcplusplus PATH_SUFFIXES ifcplusplus REQUIRED)
+find_library(MEPACK_CARVE_LIBRARY carve HINTS /usr/lib/ifcplusplus PATH_SUFFIXES ifcplusplus REQUIRED)
+add_library(mepack_ifcpp INTERFACE)
+target_include_directories(mepack_ifcpp SYSTEM INTERFACE
+  ${MEPACK_IFCPP_INCLUDE_DIR} ${MEPACK_CARVE_INCLUDE_DIR} ${MEPACK_BOOST_INCLUDE_DIR})
+target_link_libraries(mepack_ifcpp INTERFACE ${MEPACK_IFCPP_LIBRARY} ${MEPACK_CARVE_LIBRARY})
+get_filename_component(MEPACK_IFCPP_LIBRARY_DIR ${MEPACK_IFCPP_LIBRARY} DIRECTORY)
+list(APPEND CMAKE_BUILD_RPATH ${MEPACK_IFCPP_LIBRARY_DIR})
+list(APPEND CMAKE_INSTALL_RPATH ${MEPACK_IFCPP_LIBRARY_DIR})
+
 # Sources, by layer. Each area keeps its own list.
 set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
@@ -39,6 +56,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/mesh_geometry.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/ifc_reader.cpp
 )
 set(MEPACK_ASSETS_SOURCES
 )
@@ -54,6 +72,8 @@ target_compile_definitions(mepack_lib PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_
   TINYGLTF_USE_CPP14 TINYGLTF_NO_INCLUDE_JSON)
 target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eigen nlohmann_json::nlohmann_json
   draco::draco meshoptimizer::meshoptimizer)
+# IFC++ headers stay private to formats/ifc_*.cpp; the libraries still reach every executable.
+target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
 
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
