@@ -87,6 +87,7 @@ if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
+    tests/ifc_test.cpp
     tests/model_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})

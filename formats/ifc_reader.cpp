@@ -121,6 +121,10 @@
 #include <ifcpp/IFC4/include/IfcUnitEnum.h>
 #include <ifcpp/IFC4/include/IfcZone.h>
 
+#define MEPACK_IFC_VALUE_INCLUDES
+#include "formats/ifc_value_types.inc"
+#undef MEPACK_IFC_VALUE_INCLUDES
+
 #include <carve/triangulator.hpp>
 
 namespace mepack {
@@ -203,6 +207,13 @@ std::string unquoteStep(const std::string& s) {
 
 // ---------------------------------------------------------------------------------------------
 // Units
+
+struct ValueText {
+  std::string text;
+  PropertyType type = PropertyType::String;
+  std::string measure_class;  // e.g. "IfcLengthMeasure"
+};
+ValueText valueText(const shared_ptr<BuildingObject>& value);
 
 std::string siPrefixSymbol(const std::string& prefix) {
   static const std::map<std::string, std::string> kPrefixes = {
@@ -287,8 +298,8 @@ double lengthFactor(const shared_ptr<IfcNamedUnit>& unit, int depth = 0) {
   if (auto conv = dynamic_pointer_cast<IfcConversionBasedUnit>(unit)) {
     double factor = 0.0;
     if (conv->m_ConversionFactor && conv->m_ConversionFactor->m_ValueComponent) {
-      std::string v = stepText(*conv->m_ConversionFactor->m_ValueComponent);
-      factor = std::strtod(v.c_str(), nullptr);
+      ValueText v = valueText(conv->m_ConversionFactor->m_ValueComponent);
+      factor = v.type == PropertyType::String ? 0.0 : std::strtod(v.text.c_str(), nullptr);
       factor *= lengthFactor(dynamic_pointer_cast<IfcNamedUnit>(conv->m_ConversionFactor->m_UnitComponent),
                              depth + 1);
     }
@@ -384,12 +395,6 @@ std::string defaultSiSymbol(const std::string& unit_type) {
 // ---------------------------------------------------------------------------------------------
 // Property values
 
-struct ValueText {
-  std::string text;
-  PropertyType type = PropertyType::String;
-  std::string measure_class;  // e.g. "IfcLengthMeasure"
-};
-
 ValueText valueText(const shared_ptr<BuildingObject>& value) {
   ValueText out;
   if (!value) return out;
@@ -409,6 +414,22 @@ ValueText valueText(const shared_ptr<BuildingObject>& value) {
     out.type = v->m_value == LOGICAL_UNKNOWN ? PropertyType::String : PropertyType::Boolean;
     return out;
   }
+  // Numbers at full precision, from the typed value.
+#define MEPACK_IFC_REAL(T)                                          \
+  if (auto v = dynamic_cast<const T*>(value.get())) {               \
+    out.text = std::isfinite(v->m_value) ? formatReal(v->m_value) : "NaN"; \
+    out.type = PropertyType::Real;                                  \
+    return out;                                                     \
+  }
+#define MEPACK_IFC_INT(T)                             \
+  if (auto v = dynamic_cast<const T*>(value.get())) { \
+    out.text = std::to_string(v->m_value);            \
+    out.type = PropertyType::Integer;                 \
+    return out;                                       \
+  }
+#include "formats/ifc_value_types.inc"
+#undef MEPACK_IFC_REAL
+#undef MEPACK_IFC_INT
   std::string s = stepText(*value);
   if (!s.empty() && s.front() == '\'') { out.text = unquoteStep(s); return out; }
   if (s.size() >= 2 && s.front() == '.' && s.back() == '.') { out.text = s.substr(1, s.size() - 2); return out; }
