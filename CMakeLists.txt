@@ -54,14 +54,32 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/weld.cpp
+  pipeline/regenerate_normals.cpp
+  pipeline/normals_kmeans.cpp
+  pipeline/normals_onepass.cpp
+  pipeline/normals_crease.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
+  formats/normal_codec.cpp
+  formats/zlib_stream.cpp
+  formats/mesh_stream_codec.cpp
+  formats/property_dictionary.cpp
+  ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
+  assets/generator/shapes.cpp
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
 )
+
+# The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
+set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v1.txt)
+file(READ ${MEPACK_DICTIONARY_FILE} MEPACK_DICTIONARY_TEXT)
+configure_file(formats/property_dictionary_data.cpp.in ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEPACK_DICTIONARY_FILE})
 
 add_library(mepack_lib STATIC
   ${MEPACK_PIPELINE_SOURCES} ${MEPACK_FORMATS_SOURCES} ${MEPACK_ASSETS_SOURCES} ${MEPACK_COMPARE_SOURCES})
@@ -83,12 +101,24 @@ add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
 target_link_libraries(mepack PRIVATE mepack_lib)
 
+# Benchmarks (compare/): executables that print measured numbers and the command that made them.
+add_executable(bench_normals compare/bench_normals.cpp)
+target_compile_options(bench_normals PRIVATE -Wall -Wextra)
+target_link_libraries(bench_normals PRIVATE mepack_lib)
+
 if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
     tests/model_test.cpp
+    tests/normal_codec_test.cpp
+    tests/mesh_stream_codec_test.cpp
+    tests/property_dictionary_test.cpp
+    tests/shapes_test.cpp
+    tests/weld_test.cpp
+    tests/surface_distance_test.cpp
+    tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
