@@ -12,6 +12,7 @@
 
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
+#include "formats/ifc_reader.h"
 #include "pipeline/check_model.h"
 
 namespace mepack {
@@ -24,12 +25,15 @@ std::string fileExtension(const std::string& path) {
 
 Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   const std::string ext = fileExtension(path);
-  Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb or .obj)");
+  Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb, .obj or .ifc)");
   if (ext == ".gltf" || ext == ".glb") {
     result = readGltf(path, options);
+  } else if (ext == ".ifc") {
+    IfcReadOptions ifc_options;
+    ifc_options.include_spaces = options.include_spaces;
+    return readIfc(path, ifc_options);  // its errors already name the file
   }
   // .obj: formats/obj_reader (next step) registers here.
-  // .ifc: formats/ifc_reader (issue 3) registers here: `else if (ext == ".ifc") result = readIfc(path, options);`
   if (!result.ok()) return Status::error(path + ": " + result.error());
   return result;
 }
