@@ -60,6 +60,11 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
   pipeline/normals_crease.cpp
+  pipeline/kdtree.cpp
+  pipeline/similarity.cpp
+  pipeline/rigid_alignment.cpp
+  pipeline/shape_signature.cpp
+  pipeline/instance.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
@@ -133,6 +138,8 @@ if(MEPACK_BUILD_TESTS)
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/normals_test.cpp
+    tests/similarity_test.cpp
+    tests/instance_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
