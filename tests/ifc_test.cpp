@@ -1,6 +1,8 @@
 // IFC import: fixtures with known units and geometry, the shared real models, malformed input.
 #include "formats/ifc_reader.h"
 
+#include "formats/model_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -369,7 +371,7 @@ TEST(IfcReader, UnknownEntitiesAndBrokenReferencesNeverCrash) {
 // ---------------------------------------------------------------------------------------------
 // Shared real models
 
-TEST(IfcReaderSharedModels, EveryIfcModelImportsWithGeometry) {
+TEST(IfcReaderSharedModels, EveryIfcModelImportsWithGeometryAndWritesValidGltf) {
   const std::vector<std::string> models = {
       "eneff-bim/1.2_BoilerGasRadiatorDomesticHotWater.ifc", "eneff-bim/2.2_HeatPumpFloorHeating.ifc",
       "eneff-bim/4.1_AHUheating_VDI6020.ifc",                 "eneff-bim/UseCase1_1_BoilerGasRadiator_IFC2x3.ifc",
@@ -377,6 +379,7 @@ TEST(IfcReaderSharedModels, EveryIfcModelImportsWithGeometry) {
       "buildingsmart-duplex/Duplex_Electrical_20121207.ifc",  "bimserver-testfiles/PART02_Wilfer_200302_20070209_IFC.ifc",
       "bimserver-testfiles/AC11-Institute-Var-2-IFC.ifc",     "web-ifc/AC20-FZK-Haus.ifc"};
   size_t found = 0;
+  test::TempDir dir;
   for (const auto& relative : models) {
     std::string path = test::sharedModel(relative);
     if (path.empty()) continue;
@@ -398,6 +401,12 @@ TEST(IfcReaderSharedModels, EveryIfcModelImportsWithGeometry) {
       for (const auto& prim : mesh.primitives)
         for (uint32_t i : prim.indices) ASSERT_LT(i, prim.vertexCount()) << relative;
     for (const auto& w : model.warnings) EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+    // The glTF written from it passes the Khronos validator.
+    std::string glb = dir.file("model.glb");
+    Status written = writeModel(model, glb);
+    ASSERT_TRUE(written.ok()) << relative << ": " << written.message();
+    std::string report;
+    EXPECT_EQ(test::validateGltf(glb, &report), 0) << relative << ": " << report.substr(0, 2000);
   }
   if (found == 0) GTEST_SKIP() << "no shared IFC models under " << test::modelsDir();
 }
