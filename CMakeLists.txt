@@ -78,6 +78,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec.cpp
   formats/property_dictionary.cpp
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
+  formats/gltf_gpu_instancing.cpp
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
@@ -122,6 +123,9 @@ target_link_libraries(mepack PRIVATE mepack_lib)
 add_executable(bench_normals compare/bench_normals.cpp)
 target_compile_options(bench_normals PRIVATE -Wall -Wextra)
 target_link_libraries(bench_normals PRIVATE mepack_lib)
+add_executable(bench_instance compare/bench_instance.cpp)
+target_compile_options(bench_instance PRIVATE -Wall -Wextra)
+target_link_libraries(bench_instance PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()

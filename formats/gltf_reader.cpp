@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "formats/gltf_gpu_instancing.h"
 #include "formats/gltf_metadata.h"
 #include "formats/gltf_writer.h"
 #include "pipeline/check_model.h"
@@ -497,7 +498,7 @@ void readComponentMetadata(const tinygltf::Value& extras, size_t node_index, Com
 bool canRead(const std::string& extension) {
   static const char* kReadable[] = {
       "KHR_mesh_quantization", "KHR_materials_emissive_strength", "KHR_materials_unlit",
-      "KHR_texture_transform", "MSFT_lod",
+      "KHR_texture_transform", "MSFT_lod", "EXT_mesh_gpu_instancing",
 #ifdef MEPACK_TINYGLTF_DRACO
       "KHR_draco_mesh_compression",
 #endif
@@ -612,6 +613,18 @@ Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, GltfRea
     if (!ours) c.id = "node-" + std::to_string(v.node);
     c.transform = v.world;
     c.mesh = node.mesh >= 0 ? mesh_map[size_t(node.mesh)] : -1;
+    if (auto ext = node.extensions.find("EXT_mesh_gpu_instancing"); ext != node.extensions.end() && node.mesh >= 0) {
+      // One component per instance, metadata from extras.mepack.instances (formats/gltf_gpu_instancing.h).
+      json attributes = toJson(ext->second).value("attributes", json::object());
+      std::vector<float> trs[3];
+      const char* names[3] = {"TRANSLATION", "ROTATION", "SCALE"};
+      for (int k = 0; k < 3; ++k)
+        if (attributes.contains(names[k]) && attributes[names[k]].is_number_integer())
+          MEPACK_RETURN_IF_ERROR(reader.readFloats(attributes[names[k]].get<int>(), std::string("node ") + std::to_string(v.node) + " " + names[k],
+                                                   {k == 1 ? 4 : 3}, k == 1 ? 4 : 3, 0.f, trs[k]));
+      MEPACK_RETURN_IF_ERROR(expandGpuInstances(trs[0], trs[1], trs[2], toJson(node.extras), v.world, c, model.components));
+      continue;
+    }
     model.components.push_back(std::move(c));
   }
 

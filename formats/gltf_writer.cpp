@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "formats/gltf_gpu_instancing.h"
 #include "formats/gltf_metadata.h"
 
 namespace mepack {
@@ -227,14 +228,25 @@ struct Writer {
   }
 
   // One node per component, in component order.
-  // EXT_mesh_gpu_instancing (WriteOptions::gpu_instancing, issue 4) goes here: components
-  // sharing a mesh in groups of at least options.min_instances become one node carrying the
-  // extension's TRANSLATION/ROTATION/SCALE accessors, and the group's metadata moves to that
-  // node's extras (one entry per instance). The rest keeps this one-node-per-component path.
-  Status writeNodes(std::vector<int>& roots) {
+  // EXT_mesh_gpu_instancing (-mi, formats/gltf_gpu_instancing.h): components sharing a mesh in
+  // groups of at least options.min_instances become one node carrying the extension's
+  // TRANSLATION/ROTATION/SCALE accessors, with the group's metadata in that node's extras (one
+  // entry per instance). The rest keeps this one-node-per-component path.
+  Status writeNodes(std::vector<int>& roots, std::vector<int>& component_nodes) {
     json& doc = builder.document();
+    GpuInstanceGroups instancing = planGpuInstancing(model, options);  // empty unless -mi
+    component_nodes.assign(model.components.size(), -1);
     for (size_t c = 0; c < model.components.size(); ++c) {
       const Component& comp = model.components[c];
+      if (int32_t g = instancing.group_of[c]; g >= 0 && gltf_mesh[size_t(comp.mesh)] >= 0) {
+        const std::vector<uint32_t>& group = instancing.groups[size_t(g)];
+        if (group.front() != c) continue;  // written with the group's first component
+        json node = json::object();
+        MEPACK_RETURN_IF_ERROR(writeGpuInstancedNode(model, group, gltf_mesh[size_t(comp.mesh)], builder, node));
+        roots.push_back(int(doc["nodes"].size()));
+        doc["nodes"].push_back(std::move(node));
+        continue;
+      }
       json node = json::object();
       if (!comp.name.empty()) node["name"] = comp.name;
       setMatrix(node, comp.transform);
@@ -243,6 +255,7 @@ struct Writer {
       json extras = componentExtras(comp);
       if (!extras.empty()) node["extras"][kMepackExtrasKey] = std::move(extras);
       if (hooks.on_node) MEPACK_RETURN_IF_ERROR(hooks.on_node(model, c, builder, node));
+      component_nodes[c] = int(doc["nodes"].size());
       roots.push_back(int(doc["nodes"].size()));
       doc["nodes"].push_back(std::move(node));
     }
@@ -278,9 +291,9 @@ struct Writer {
     json& doc = builder.document();
     writeMaterials();
     MEPACK_RETURN_IF_ERROR(writeMeshes());
-    std::vector<int> roots;
-    MEPACK_RETURN_IF_ERROR(writeNodes(roots));
-    writeLods(roots);
+    std::vector<int> roots, component_nodes;
+    MEPACK_RETURN_IF_ERROR(writeNodes(roots, component_nodes));
+    writeLods(component_nodes);
     doc["scene"] = 0;
     doc["scenes"] = json::array({json{{"nodes", roots}}});
     if (!model.properties.empty()) doc["asset"]["extras"][kMepackExtrasKey]["properties"] = propertiesToJson(model.properties);

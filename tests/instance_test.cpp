@@ -2,11 +2,14 @@
 // copies map to one mesh, other shapes do not, rebuilt instances stay within tolerance).
 #include "pipeline/instance.h"
 
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "formats/gltf_gpu_instancing.h"
 #include "formats/model_io.h"
 #include "pipeline/check_model.h"
 #include "tests/test_support.h"
@@ -283,4 +286,93 @@ TEST(Instance, RealEngineKeepsItsSharingAndEveryInstanceWithinOneMillimetre) {
   EXPECT_LE(stats.max_deviation, 0.001);
   // Every component's world geometry is where it was (units of this model: its own, at most 1 mm apart).
   EXPECT_LE(worldDeviation(before, model), 0.001);
+}
+
+namespace {
+
+nlohmann::json glbJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < 20) return nullptr;
+  uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  return nlohmann::json::parse(bytes.substr(20, length), nullptr, false);
+}
+
+}  // namespace
+
+TEST(GpuInstancing, TrsDecompositionRebuildsTheTransform) {
+  Transform t = multiply(rotationTransform({0.3, -0.4, 0.8}, 2.1, {5, -6, 7}),
+                         Transform{2, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1});
+  std::array<double, 3> tr, sc;
+  std::array<double, 4> q;
+  ASSERT_TRUE(decomposeTrs(t, tr, q, sc));
+  double x = q[0], y = q[1], z = q[2], w = q[3];
+  // Quaternion -> matrix, times scale, plus translation.
+  double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                 2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                 2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+  for (int c = 0; c < 3; ++c)
+    for (int row = 0; row < 3; ++row) EXPECT_NEAR(t[c * 4 + row], r[row * 3 + c] * sc[size_t(c)], 1e-12);
+  for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(t[12 + k], tr[size_t(k)]);
+  Transform mirror = {-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  Transform shear = {1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  EXPECT_FALSE(decomposeTrs(mirror, tr, q, sc));
+  EXPECT_FALSE(decomposeTrs(shear, tr, q, sc));
+}
+
+TEST(GpuInstancing, LargeGroupsBecomeOneInstancedNodeWithMetadataPerInstance) {
+  Mesh elbow = elbowMesh();
+  std::vector<std::pair<Mesh, Transform>> parts;
+  for (int i = 0; i < 10; ++i) parts.push_back({elbow, rotationTransform({0, 1, 0}, kPi / 2 * i, {double(i), 0, 0})});
+  parts.push_back({teeMesh(), translation(0, 5, 0)});  // a mesh of its own stays a plain node
+  Model model = bakedModel(parts);
+  instanceComponents(model);
+  ASSERT_EQ(model.meshes.size(), 2u);
+  TempDir dir;
+  WriteOptions options;
+  options.gpu_instancing = true;
+  options.min_instances = 8;
+  ASSERT_TRUE(writeModel(model, dir.file("mi.glb"), options).ok());
+  nlohmann::json doc = glbJson(dir.file("mi.glb"));
+  ASSERT_TRUE(doc.is_object());
+  ASSERT_EQ(doc["nodes"].size(), 2u);
+  const nlohmann::json& node = doc["nodes"][0];
+  ASSERT_TRUE(node["extensions"].contains("EXT_mesh_gpu_instancing"));
+  const nlohmann::json& attributes = node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+  EXPECT_EQ(doc["accessors"][attributes["TRANSLATION"].get<size_t>()]["count"], 10);
+  EXPECT_TRUE(attributes.contains("ROTATION"));
+  EXPECT_FALSE(attributes.contains("SCALE"));
+  const nlohmann::json& instances = node["extras"]["mepack"]["instances"];
+  ASSERT_EQ(instances.size(), 10u);
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(instances[i]["id"], model.components[i].id);
+    EXPECT_EQ(instances[i]["name"], model.components[i].name);
+    EXPECT_EQ(instances[i]["properties"][0]["value"], std::to_string(i));
+  }
+  EXPECT_EQ(doc["nodes"][1]["extras"]["mepack"]["id"], model.components[10].id);
+  std::string report;
+  int errors = validateGltf(dir.file("mi.glb"), &report);
+  if (errors < 0) GTEST_SKIP() << "gltf-validator unavailable: " << report;
+  EXPECT_EQ(errors, 0) << report;
+
+  // Reading it back gives every component again, with its metadata and its placement.
+  Result<Model> back = readModel(dir.file("mi.glb"));
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().components.size(), model.components.size());
+  for (size_t c = 0; c < model.components.size(); ++c) {
+    const Component& a = model.components[c];
+    const Component* b = nullptr;
+    for (const Component& x : back.value().components)
+      if (x.id == a.id) b = &x;
+    ASSERT_NE(b, nullptr) << a.id;
+    EXPECT_EQ(b->name, a.name);
+    EXPECT_EQ(b->properties, a.properties);
+    for (int k = 0; k < 16; ++k) EXPECT_NEAR(b->transform[k], a.transform[k], 1e-6);
+  }
+
+  // Below the threshold nothing changes: one node per component.
+  options.min_instances = 11;
+  ASSERT_TRUE(writeModel(model, dir.file("plain.glb"), options).ok());
+  EXPECT_EQ(glbJson(dir.file("plain.glb"))["nodes"].size(), 11u);
 }
