@@ -48,6 +48,9 @@ set(MEPACK_FORMATS_SOURCES
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
   formats/property_dictionary.cpp
+  formats/gltf_document.cpp
+  formats/mepack_extension.cpp
+  formats/gltf_decode.cpp
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
@@ -89,6 +92,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp
+    tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp

@@ -1,0 +1,226 @@
+#include "formats/gltf_decode.h"
+
+#include <algorithm>
+#include <map>
+
+#include "formats/mepack_extension.h"
+#include "formats/mesh_stream_codec.h"
+#include "formats/zlib_stream.h"
+
+namespace mepack {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedShort = 5123, kUnsignedInt = 5125;
+
+// Bytes of bufferView `index` in buffer 0, or an error.
+Result<std::pair<const uint8_t*, size_t>> viewBytes(const GltfDocument& doc, const json& index_json) {
+  if (!isIndex(index_json)) return Status::error("bufferView is not an index");
+  size_t index = index_json.get<size_t>();
+  if (!doc.json.contains("bufferViews") || index >= doc.json["bufferViews"].size()) {
+    return Status::error("bufferView " + std::to_string(index) + " out of range");
+  }
+  const json& v = doc.json["bufferViews"][index];
+  if (v.value("buffer", size_t(0)) != 0) return Status::error("bufferView " + std::to_string(index) + " not in buffer 0");
+  size_t offset = v.value("byteOffset", size_t(0)), length = v.value("byteLength", size_t(0));
+  if (offset > doc.bin.size() || length > doc.bin.size() - offset) {
+    return Status::error("bufferView " + std::to_string(index) + " past the end of the buffer");
+  }
+  return std::make_pair(doc.bin.data() + offset, length);
+}
+
+size_t getSize(const json& obj, const char* key, const char* what) {
+  if (!obj.contains(key) || !isIndex(obj[key])) {
+    throw std::runtime_error(std::string(what) + ": missing or bad \"" + key + "\"");
+  }
+  return obj[key].get<size_t>();
+}
+
+Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary, DecodeStats& stats) {
+  json& ext = doc.json["asset"]["extensions"][kMepackProperties];
+  std::string id = ext.value("dictionary", ""), hash = ext.value("dictionaryHash", "");
+  if (id != dictionary.id || hash != dictionary.hash) {
+    return Status::error("MEPACK_properties: made with dictionary '" + id + "' (" + hash +
+                         "), but this decoder has '" + dictionary.id + "' (" + dictionary.hash + ")");
+  }
+  size_t length = getSize(ext, "byteLength", "MEPACK_properties");
+  Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
+  if (!bytes.ok()) return Status::error("MEPACK_properties: " + bytes.error());
+  std::string preset = ext.value("presetDictionary", false) ? presetDictionaryText(dictionary) : std::string();
+  Result<std::vector<uint8_t>> raw = inflateBytes(bytes.value().first, bytes.value().second, length, preset);
+  if (!raw.ok()) return Status::error("MEPACK_properties: " + raw.error());
+  Result<std::vector<PropertyRecord>> records = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
+  if (!records.ok()) return Status::error("MEPACK_properties: " + records.error());
+  size_t node_count = doc.json.contains("nodes") ? doc.json["nodes"].size() : 0;
+  for (PropertyRecord& r : records.value()) {
+    if (r.target == 0) {
+      doc.json["asset"]["extras"] = std::move(r.value);
+    } else if (r.target - 1 < node_count) {
+      doc.json["nodes"][r.target - 1]["extras"] = std::move(r.value);
+    } else {
+      return Status::error("MEPACK_properties: record for node " + std::to_string(r.target - 1) + " of " +
+                           std::to_string(node_count));
+    }
+  }
+  stats.property_records = records.value().size();
+  doc.json["asset"]["extensions"].erase(kMepackProperties);
+  if (doc.json["asset"]["extensions"].empty()) doc.json["asset"].erase("extensions");
+  return Status();
+}
+
+Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks) {
+  const json ext = prim["extensions"][kMepackMeshCompression];
+  const char* what = "MEPACK_mesh_compression";
+  size_t view = getSize(ext, "bufferView", what);
+  size_t block_length = getSize(ext, "blockLength", what);
+  size_t offset = getSize(ext, "byteOffset", what), length = getSize(ext, "byteLength", what);
+  auto it = blocks.find(view);
+  if (it == blocks.end()) {
+    Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
+    if (!bytes.ok()) return Status::error(std::string(what) + ": " + bytes.error());
+    Result<std::vector<uint8_t>> block = inflateBytes(bytes.value().first, bytes.value().second, block_length);
+    if (!block.ok()) return Status::error(std::string(what) + ": " + block.error());
+    it = blocks.emplace(view, block.take()).first;
+  }
+  const std::vector<uint8_t>& block = it->second;
+  if (block.size() != block_length) return Status::error(std::string(what) + ": primitives disagree on blockLength");
+  if (offset > block.size() || length > block.size() - offset) {
+    return Status::error(std::string(what) + ": stream past the end of its block");
+  }
+  Result<Primitive> decoded = decodeMeshStream(block.data() + offset, length);
+  if (!decoded.ok()) return Status::error(std::string(what) + ": " + decoded.error());
+  const Primitive& d = decoded.value();
+
+  // The primitive's accessors must describe exactly what the stream holds.
+  json& attributes = prim["attributes"];
+  if (!attributes.is_object()) return Status::error(std::string(what) + ": primitive without attributes");
+  auto checkAttribute = [&](const char* name, bool present, const char* type) -> Status {
+    if (!present) {
+      return attributes.contains(name) ? Status::error(std::string(what) + ": " + name + " not in the stream") : Status();
+    }
+    if (!attributes.contains(name) || !isIndex(attributes[name])) {
+      return Status::error(std::string(what) + ": stream has " + name + " but the primitive does not");
+    }
+    size_t a = attributes[name].get<size_t>();
+    if (!doc.json.contains("accessors") || a >= doc.json["accessors"].size()) return Status::error(std::string(what) + ": accessor out of range");
+    const json& acc = doc.json["accessors"][a];
+    if (acc.value("count", size_t(0)) != d.vertexCount() || acc.value("type", "") != type ||
+        acc.value("componentType", 0) != kFloat) {
+      return Status::error(std::string(what) + ": accessor of " + name + " does not match the stream");
+    }
+    return Status();
+  };
+  MEPACK_RETURN_IF_ERROR(checkAttribute("POSITION", true, "VEC3"));
+  MEPACK_RETURN_IF_ERROR(checkAttribute("NORMAL", !d.normals.empty(), "VEC3"));
+  MEPACK_RETURN_IF_ERROR(checkAttribute("TEXCOORD_0", !d.uvs.empty(), "VEC2"));
+  MEPACK_RETURN_IF_ERROR(checkAttribute("COLOR_0", !d.colors.empty(), "VEC4"));
+  for (const auto& item : attributes.items()) {
+    const std::string& k = item.key();
+    if (k != "POSITION" && k != "NORMAL" && k != "TEXCOORD_0" && k != "COLOR_0") {
+      return Status::error(std::string(what) + ": attribute " + k + " cannot come from the stream");
+    }
+  }
+  int index_type = kUnsignedInt;
+  if (prim.contains("indices")) {
+    size_t a = getSize(prim, "indices", what);
+    if (!doc.json.contains("accessors") || a >= doc.json["accessors"].size()) return Status::error(std::string(what) + ": accessor out of range");
+    const json& acc = doc.json["accessors"][a];
+    if (acc.value("count", size_t(0)) != d.indices.size()) return Status::error(std::string(what) + ": index count does not match the stream");
+    index_type = acc.value("componentType", kUnsignedInt);
+    if (index_type != kUnsignedByte && index_type != kUnsignedShort && index_type != kUnsignedInt) index_type = kUnsignedInt;
+    if (index_type == kUnsignedByte && d.vertexCount() > 255) index_type = kUnsignedInt;
+    if (index_type == kUnsignedShort && d.vertexCount() > 65535) index_type = kUnsignedInt;
+  } else if (d.indices.size() != d.vertexCount()) {
+    return Status::error(std::string(what) + ": non-indexed primitive but the stream is indexed");
+  }
+
+  // Plain data in new views and accessors; the old ones are dropped by compactDocument.
+  auto addFloat = [&](const std::vector<float>& data, const char* type, bool bounds) {
+    json acc = {{"bufferView", appendBufferView(doc, data.data(), data.size() * 4, 34962)},
+                {"componentType", kFloat}, {"count", d.vertexCount()}, {"type", type}};
+    if (bounds) {
+      std::vector<double> lo(3, 0), hi(3, 0);
+      for (size_t v = 0; v < d.vertexCount(); ++v) {
+        for (int a = 0; a < 3; ++a) {
+          double x = data[v * 3 + a];
+          if (v == 0 || x < lo[a]) lo[a] = x;
+          if (v == 0 || x > hi[a]) hi[a] = x;
+        }
+      }
+      acc["min"] = lo;
+      acc["max"] = hi;
+    }
+    return appendAccessor(doc, std::move(acc));
+  };
+  attributes["POSITION"] = addFloat(d.positions, "VEC3", true);
+  if (!d.normals.empty()) attributes["NORMAL"] = addFloat(d.normals, "VEC3", false);
+  if (!d.uvs.empty()) attributes["TEXCOORD_0"] = addFloat(d.uvs, "VEC2", false);
+  if (!d.colors.empty()) attributes["COLOR_0"] = addFloat(d.colors, "VEC4", false);
+  if (prim.contains("indices")) {
+    int view_index;
+    if (index_type == kUnsignedInt) {
+      view_index = appendBufferView(doc, d.indices.data(), d.indices.size() * 4, 34963);
+    } else if (index_type == kUnsignedShort) {
+      std::vector<uint16_t> small(d.indices.begin(), d.indices.end());
+      view_index = appendBufferView(doc, small.data(), small.size() * 2, 34963);
+    } else {
+      std::vector<uint8_t> small(d.indices.begin(), d.indices.end());
+      view_index = appendBufferView(doc, small.data(), small.size(), 34963);
+    }
+    prim["indices"] = appendAccessor(doc, {{"bufferView", view_index}, {"componentType", index_type},
+                                           {"count", d.indices.size()}, {"type", "SCALAR"}});
+  }
+  prim["extensions"].erase(kMepackMeshCompression);
+  if (prim["extensions"].empty()) prim.erase("extensions");
+  return Status();
+}
+
+}  // namespace
+
+bool usesMepack(const GltfDocument& doc) {
+  const json used = doc.json.value("extensionsUsed", json::array());
+  for (const json& name : used) {
+    if (name == kMepackMeshCompression || name == kMepackProperties) return true;
+  }
+  return false;
+}
+
+Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDictionary& dictionary) {
+  DecodeStats stats;
+  try {
+    if (doc.json.contains("asset") && doc.json["asset"].is_object() && doc.json["asset"].contains("extensions") &&
+        doc.json["asset"]["extensions"].contains(kMepackProperties)) {
+      MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats));
+    }
+    std::map<size_t, std::vector<uint8_t>> blocks;
+    if (doc.json.contains("meshes")) {
+      for (json& mesh : doc.json["meshes"]) {
+        if (!mesh.is_object() || !mesh.contains("primitives")) continue;
+        for (json& prim : mesh["primitives"]) {
+          if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].contains(kMepackMeshCompression)) continue;
+          MEPACK_RETURN_IF_ERROR(decodePrimitive(doc, prim, blocks));
+          ++stats.primitives;
+        }
+      }
+    }
+    removeExtensionUsed(doc, kMepackMeshCompression);
+    removeExtensionUsed(doc, kMepackProperties);
+    compactDocument(doc);
+  } catch (const std::exception& e) {
+    return Status::error(std::string("malformed glTF: ") + e.what());
+  }
+  if (stats_out) *stats_out = stats;
+  return Status();
+}
+
+Status decodeFile(const std::string& path, const std::string& out_path, DecodeStats* stats) {
+  Result<GltfDocument> doc = readGltfDocument(path);
+  if (!doc.ok()) return doc.status();
+  Status s = decodeMepack(doc.value(), stats);
+  if (!s.ok()) return Status::error(path + ": " + s.message());
+  return writeGltfDocument(doc.value(), out_path);
+}
+
+}  // namespace mepack

@@ -1,0 +1,29 @@
+// Decoding of compressed glTF into plain glTF 2.0: MEPACK_mesh_compression, MEPACK_properties
+// (`mepack decode in.glb -o plain.glb`). Untrusted input: every length, offset and count is
+// checked, inflation is capped by the declared sizes, and every failure is a one-line error.
+#pragma once
+
+#include <string>
+
+#include "formats/gltf_document.h"
+#include "formats/property_dictionary.h"
+#include "formats/result.h"
+
+namespace mepack {
+
+struct DecodeStats {
+  size_t primitives = 0;        // MEPACK primitives decoded
+  size_t property_records = 0;  // extras restored
+};
+
+// Decodes every MEPACK_* extension of `doc` in place; the result uses no MEPACK extension.
+Status decodeMepack(GltfDocument& doc, DecodeStats* stats = nullptr,
+                    const PropertyDictionary& dictionary = builtinPropertyDictionary());
+
+// True when the document uses any MEPACK_* extension.
+bool usesMepack(const GltfDocument& doc);
+
+// Reads path, decodes, writes plain glTF to out_path (.glb or .gltf).
+Status decodeFile(const std::string& path, const std::string& out_path, DecodeStats* stats = nullptr);
+
+}  // namespace mepack

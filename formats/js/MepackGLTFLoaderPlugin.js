@@ -1,0 +1,93 @@
+// three.js GLTFLoader plugins for MEPACK_mesh_compression and MEPACK_properties
+// (docs/extensions/). ES modules, no build step:
+//
+//   import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+//   import { registerMepack } from './formats/js/MepackGLTFLoaderPlugin.js';
+//   const loader = new GLTFLoader();
+//   registerMepack(loader);             // both extensions, with the built-in dictionary v1
+//
+// or one by one: loader.register((parser) => new MepackMeshCompressionExtension(parser)).
+// Both work in beforeRoot(): they decode the streams and rewrite the parsed glTF JSON into plain
+// glTF (new accessors whose bufferViews are served from the parser's cache), so the rest of
+// GLTFLoader (materials, instancing, node hierarchy, userData from extras) runs unchanged.
+import { decodeDocumentPrimitives, decodeDocumentProperties, makeDictionary } from './mepack_decoder.js';
+import * as dictionaryV1 from './mepack_dictionary_v1.js';
+
+export const builtinDictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+
+function viewBytesOf(parser) {
+  return (index) => {
+    const views = parser.json.bufferViews || [];
+    if (!Number.isInteger(index) || index < 0 || index >= views.length) {
+      return Promise.reject(new Error(`MEPACK: bufferView ${index} out of range`));
+    }
+    return parser.getDependency('bufferView', index).then((buffer) => new Uint8Array(buffer));
+  };
+}
+
+// Adds a bufferView whose bytes are served from the parser cache; returns its index.
+function addCachedView(parser, typedArray) {
+  const json = parser.json;
+  json.bufferViews = json.bufferViews || [];
+  const index = json.bufferViews.length;
+  json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: typedArray.byteLength });
+  const copy = typedArray.slice().buffer;
+  parser.cache.add('bufferView:' + index, Promise.resolve(copy));
+  return index;
+}
+
+export class MepackMeshCompressionExtension {
+  constructor(parser) {
+    this.parser = parser;
+    this.name = 'MEPACK_mesh_compression';
+  }
+
+  async beforeRoot() {
+    const parser = this.parser, json = parser.json;
+    if (!(json.extensionsUsed || []).includes(this.name)) return;
+    const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser));
+    for (const { primitive, geometry } of decoded) {
+      const accessor = (data, type, count, componentType, extra = {}) => {
+        json.accessors.push({ bufferView: addCachedView(parser, data), componentType, count, type, ...extra });
+        return json.accessors.length - 1;
+      };
+      const n = geometry.vertexCount;
+      const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+      for (let v = 0; v < n; v++) {
+        for (let a = 0; a < 3; a++) {
+          const x = geometry.positions[v * 3 + a];
+          if (x < lo[a]) lo[a] = x;
+          if (x > hi[a]) hi[a] = x;
+        }
+      }
+      const attributes = { POSITION: accessor(geometry.positions, 'VEC3', n, 5126, { min: lo, max: hi }) };
+      if (geometry.normals) attributes.NORMAL = accessor(geometry.normals, 'VEC3', n, 5126);
+      if (geometry.uvs) attributes.TEXCOORD_0 = accessor(geometry.uvs, 'VEC2', n, 5126);
+      if (geometry.colors) attributes.COLOR_0 = accessor(geometry.colors, 'VEC4', n, 5126);
+      primitive.attributes = attributes;
+      if (primitive.indices !== undefined) primitive.indices = accessor(geometry.indices, 'SCALAR', geometry.indices.length, 5125);
+      delete primitive.extensions.MEPACK_mesh_compression;
+    }
+  }
+}
+
+export class MepackPropertiesExtension {
+  constructor(parser, dictionary = builtinDictionary) {
+    this.parser = parser;
+    this.name = 'MEPACK_properties';
+    this.dictionary = dictionary;
+  }
+
+  async beforeRoot() {
+    const json = this.parser.json;
+    if (!(json.extensionsUsed || []).includes(this.name)) return;
+    await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
+  }
+}
+
+// Registers both plugins on a GLTFLoader.
+export function registerMepack(loader, dictionary = builtinDictionary) {
+  loader.register((parser) => new MepackMeshCompressionExtension(parser));
+  loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
+  return loader;
+}

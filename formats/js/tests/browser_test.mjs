@@ -1,0 +1,122 @@
+#!/usr/bin/env node
+// Browser test: headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core) loads a
+// MEPACK-compressed GLB with three.js GLTFLoader and our plugins (formats/js/), and the decoded
+// geometry (hashes of every primitive's positions, normals and indices) and node extras must
+// equal the C++ decoder's plain output.
+//   node formats/js/tests/browser_test.mjs encoded.glb plain-from-cpp.glb
+import fs from 'node:fs';
+import http from 'node:http';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { createRequire } from 'node:module';
+import { accessorValues, hashValues, jsonEqual, readGlb } from './glb.mjs';
+
+const require = createRequire(import.meta.url);
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../../..');  // repository root: formats/js and node_modules/three
+const [encodedPath, plainPath] = process.argv.slice(2);
+
+const page = `<!doctype html><html><head><script type="importmap">
+{"imports": {"three": "/node_modules/three/build/three.module.js", "three/addons/": "/node_modules/three/examples/jsm/"}}
+</script></head><body><script type="module">
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { registerMepack } from '/formats/js/MepackGLTFLoaderPlugin.js';
+function hash(array, asFloat) {
+  const buf = asFloat ? new Float32Array(array) : new Uint32Array(array);
+  const bytes = new Uint8Array(buf.buffer);
+  let h = 0x811c9dc5;
+  for (let i = 0; i < bytes.length; i++) h = Math.imul(h ^ bytes[i], 0x01000193) >>> 0;
+  return h.toString(16);
+}
+window.result = (async () => {
+  const loader = registerMepack(new GLTFLoader());
+  const t0 = performance.now();
+  const gltf = await loader.loadAsync('/model.glb');
+  const ms = performance.now() - t0;
+  const prims = [];
+  const extras = {};
+  gltf.scene.traverse((o) => {
+    const a = gltf.parser.associations.get(o);
+    if (!a) return;
+    if (o.isMesh && a.meshes !== undefined) {
+      const g = o.geometry;
+      prims.push({ mesh: a.meshes, primitive: a.primitives || 0,
+        position: hash(g.attributes.position.array, true),
+        normal: g.attributes.normal ? hash(g.attributes.normal.array, true) : null,
+        index: g.index ? hash(g.index.array, false) : null, count: g.attributes.position.count });
+    }
+  });
+  // Every node object, scene or not, in index order (GLTFLoader caches them).
+  const nodes = await gltf.parser.getDependencies('node');
+  nodes.forEach((o, i) => { if (Object.keys(o.userData).length) extras[i] = o.userData; });
+  return { ms, prims, extras };
+})().catch((e) => ({ error: String(e && e.stack || e) }));
+</script></body></html>`;
+
+const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html', '.glb': 'model/gltf-binary' };
+const server = http.createServer((req, res) => {
+  const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+  let file = null;
+  if (url === '/') file = null;
+  else if (url === '/model.glb') file = encodedPath;
+  else if (url.startsWith('/formats/js/') || url.startsWith('/node_modules/three/')) file = path.join(root, url);
+  if (url === '/') {
+    res.writeHead(200, { 'content-type': 'text/html' });
+    return res.end(page);
+  }
+  if (!file || !fs.existsSync(file)) {
+    res.writeHead(404);
+    return res.end();
+  }
+  res.writeHead(200, { 'content-type': types[path.extname(file)] || 'application/octet-stream' });
+  fs.createReadStream(file).pipe(res);
+});
+await new Promise((r) => server.listen(0, '127.0.0.1', r));
+const port = server.address().port;
+
+const { chromium } = require('playwright-core');
+const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mepack-chromium-'));
+// A fresh profile (--user-data-dir) each run, through playwright's persistent-context launch.
+const browser = await chromium.launchPersistentContext(userDir, {
+  executablePath: '/usr/bin/chromium',
+  headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+let exitCode = 1;
+try {
+  const tab = await browser.newPage();
+  const consoleErrors = [];
+  tab.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await tab.goto(`http://127.0.0.1:${port}/`);
+  const result = await tab.evaluate(() => window.result);
+  if (result.error) throw new Error('page: ' + result.error + ' ' + consoleErrors.join(' '));
+  const plain = readGlb(plainPath);
+  const failures = [];
+  for (const p of result.prims) {
+    const prim = plain.json.meshes[p.mesh].primitives[p.primitive];
+    const want = {
+      position: hashValues(accessorValues(plain, prim.attributes.POSITION), true),
+      normal: prim.attributes.NORMAL !== undefined ? hashValues(accessorValues(plain, prim.attributes.NORMAL), true) : null,
+      index: prim.indices !== undefined ? hashValues(accessorValues(plain, prim.indices), false) : null,
+    };
+    for (const k of ['position', 'normal', 'index']) {
+      if (want[k] !== p[k]) failures.push(`mesh ${p.mesh} primitive ${p.primitive} ${k}: ${p[k]} vs ${want[k]}`);
+    }
+  }
+  let nodesWithExtras = 0;
+  for (let n = 0; n < (plain.json.nodes || []).length; n++) {
+    const want = plain.json.nodes[n].extras;
+    if (want === undefined) continue;
+    nodesWithExtras++;
+    if (!jsonEqual(result.extras[n], want)) failures.push(`node ${n}: userData ${JSON.stringify(result.extras[n])} differs from extras ${JSON.stringify(want)}`);
+  }
+  console.log(JSON.stringify({ primitives: result.prims.length, nodesWithExtras, loadMs: Math.round(result.ms), failures: failures.slice(0, 10) }));
+  exitCode = failures.length || result.prims.length === 0 ? 1 : 0;
+} finally {
+  await browser.close();
+  server.close();
+  fs.rmSync(userDir, { recursive: true, force: true });
+}
+process.exit(exitCode);

@@ -1,0 +1,89 @@
+#!/usr/bin/env node
+// JavaScript round trip: decodes a MEPACK-compressed GLB with formats/js/mepack_decoder.js and
+// checks that every primitive's positions, normals and indices and every node's extras equal
+// those of the C++ decoder's plain output; then checks that corrupted streams throw errors.
+//   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
+import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary } from '../mepack_decoder.js';
+import * as dictionaryV1 from '../mepack_dictionary_v1.js';
+import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
+
+const [encodedPath, plainPath] = process.argv.slice(2);
+const encoded = readGlb(encodedPath), plain = readGlb(plainPath);
+const dictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+const failures = [];
+
+const t0 = performance.now();
+const records = await decodeDocumentProperties(encoded.json, (i) => viewBytes(encoded, i), dictionary);
+const decoded = await decodeDocumentPrimitives(encoded.json, (i) => viewBytes(encoded, i));
+const ms = performance.now() - t0;
+
+// Primitives come in document order in both files.
+let p = 0;
+for (let m = 0; m < plain.json.meshes.length; m++) {
+  for (let k = 0; k < plain.json.meshes[m].primitives.length; k++) {
+    const prim = plain.json.meshes[m].primitives[k];
+    const encodedPrim = encoded.json.meshes[m].primitives[k];
+    const entry = decoded.find((d) => d.primitive === encodedPrim);
+    if (!entry) continue;
+    p++;
+    const g = entry.geometry;
+    const same = (name, a, b) => {
+      if (a.length !== b.length) return failures.push(`mesh ${m} primitive ${k} ${name}: ${a.length} vs ${b.length} values`);
+      for (let i = 0; i < a.length; i++) {
+        if (a[i] !== b[i]) return failures.push(`mesh ${m} primitive ${k} ${name}[${i}]: ${a[i]} vs ${b[i]}`);
+      }
+    };
+    same('POSITION', Array.from(g.positions), accessorValues(plain, prim.attributes.POSITION));
+    if (g.normals) same('NORMAL', Array.from(g.normals), accessorValues(plain, prim.attributes.NORMAL));
+    same('indices', Array.from(g.indices), accessorValues(plain, prim.indices));
+  }
+}
+for (let n = 0; n < (plain.json.nodes || []).length; n++) {
+  if (!jsonEqual(encoded.json.nodes[n].extras, plain.json.nodes[n].extras)) failures.push(`node ${n}: extras differ`);
+}
+if (!jsonEqual(encoded.json.asset.extras, plain.json.asset.extras)) failures.push('asset extras differ');
+
+// Hostile input: truncated and corrupted streams must throw, never hang or crash.
+const fresh = readGlb(encodedPath);
+const firstPrim = fresh.json.meshes.flatMap((m) => m.primitives).find((q) => q.extensions && q.extensions.MEPACK_mesh_compression);
+let thrown = 0, trials = 0;
+if (firstPrim) {
+  const ext = firstPrim.extensions.MEPACK_mesh_compression;
+  const z = viewBytes(fresh, ext.bufferView);
+  const block = inflateSync(z, ext.blockLength);
+  const stream = block.subarray(ext.byteOffset, ext.byteOffset + ext.byteLength);
+  let seed = 1;
+  const rand = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0);
+  for (let t = 0; t < 60; t++, trials++) {
+    try {
+      if (t % 3 === 0) inflateSync(z.subarray(0, rand() % z.length), ext.blockLength);
+      else if (t % 3 === 1) {
+        const bad = z.slice();
+        bad[rand() % bad.length] ^= 1 << (rand() % 8);
+        inflateSync(bad, ext.blockLength);
+      } else {
+        const bad = stream.slice(0, rand() % stream.length);
+        decodeMeshStream(bad);
+      }
+    } catch (e) {
+      if (!(e instanceof Error) || e instanceof RangeError) failures.push(`corruption ${t}: unexpected ${e}`);
+      thrown++;
+    }
+  }
+  try {
+    inflateSync(z, Math.max(0, ext.blockLength - 1));
+    failures.push('inflating past the declared size did not throw');
+  } catch (e) { /* expected */ }
+}
+const propExt = fresh.json.asset.extensions && fresh.json.asset.extensions.MEPACK_properties;
+if (propExt) {
+  try {
+    await decodeDocumentProperties(fresh.json, (i) => viewBytes(fresh, i), makeDictionary('other', ['a', 'b']));
+    failures.push('a different dictionary did not throw');
+  } catch (e) {
+    if (!/dictionary/.test(e.message)) failures.push(`wrong dictionary message: ${e.message}`);
+  }
+}
+
+console.log(JSON.stringify({ primitives: p, records, decodeMs: Math.round(ms), corruptTrials: trials, corruptThrown: thrown, failures: failures.slice(0, 10) }));
+process.exit(failures.length || p === 0 ? 1 : 0);

@@ -1,0 +1,220 @@
+#include "formats/mepack_extension.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "formats/zlib_stream.h"
+
+namespace mepack {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr int kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
+
+struct EncodedPrimitive {
+  json* primitive = nullptr;
+  size_t block = 0;
+  size_t offset = 0;
+  size_t length = 0;
+  Primitive decoded;
+};
+
+// Reads a primitive we know how to code into a Primitive; false when it must stay plain.
+bool readCodablePrimitive(const GltfDocument& doc, const json& prim, Primitive& out, std::string& error) {
+  if (prim.value("mode", 4) != 4 || prim.contains("targets") || prim.contains("extensions")) return false;
+  if (!prim.contains("attributes") || !prim["attributes"].is_object()) return false;
+  const json& attributes = prim["attributes"];
+  static const std::vector<std::pair<std::string, int>> kCodable = {
+      {"POSITION", 3}, {"NORMAL", 3}, {"TEXCOORD_0", 2}, {"COLOR_0", 4}};
+  for (const auto& item : attributes.items()) {
+    bool known = false;
+    for (const auto& c : kCodable) known = known || item.key() == c.first;
+    if (!known) return false;
+  }
+  if (!attributes.contains("POSITION")) return false;
+  size_t vertex_count = 0;
+  for (const auto& [name, width] : kCodable) {
+    if (!attributes.contains(name)) continue;
+    if (!isIndex(attributes[name])) return false;
+    Result<AccessorData> data = readAccessor(doc, attributes[name].get<size_t>());
+    if (!data.ok()) {
+      error = data.error();
+      return false;
+    }
+    if (data.value().component_type != kFloat || data.value().components != width) return false;
+    if (name == "POSITION") vertex_count = data.value().count;
+    if (data.value().count != vertex_count) return false;
+    std::vector<float>* target = name == "POSITION" ? &out.positions
+                                 : name == "NORMAL" ? &out.normals
+                                 : name == "TEXCOORD_0" ? &out.uvs
+                                                        : &out.colors;
+    target->assign(data.value().values.begin(), data.value().values.end());
+    for (float x : *target) {
+      if (!std::isfinite(x)) return false;
+    }
+  }
+  if (prim.contains("indices")) {
+    if (!isIndex(prim["indices"])) return false;
+    Result<AccessorData> data = readAccessor(doc, prim["indices"].get<size_t>());
+    if (!data.ok()) {
+      error = data.error();
+      return false;
+    }
+    if (data.value().components != 1 || data.value().component_type == kFloat) return false;
+    out.indices.reserve(data.value().count);
+    for (double i : data.value().values) {
+      if (i >= double(vertex_count)) return false;
+      out.indices.push_back(uint32_t(i));
+    }
+  } else {
+    for (size_t i = 0; i < vertex_count; ++i) out.indices.push_back(uint32_t(i));
+  }
+  return out.indices.size() % 3 == 0 && vertex_count > 0 && !out.indices.empty();
+}
+
+json floatAccessor(size_t count, const char* type) {
+  return {{"componentType", kFloat}, {"count", count}, {"type", type}};
+}
+
+}  // namespace
+
+Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, MepackEncodeStats* stats_out,
+                    const PropertyDictionary& dictionary) {
+  MepackEncodeStats stats;
+  try {
+    for (const char* name : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", kMepackMeshCompression}) {
+      const json used = doc.json.value("extensionsUsed", json::array());
+      if (std::find(used.begin(), used.end(), name) != used.end()) {
+        return Status::error(std::string("input already uses ") + name + "; decode it first");
+      }
+    }
+    std::vector<EncodedPrimitive> encoded;
+    std::vector<std::vector<uint8_t>> blocks;
+    if (options.compress_meshes && doc.json.contains("meshes")) {
+      for (json& mesh : doc.json["meshes"]) {
+        if (!mesh.contains("primitives")) continue;
+        for (json& prim : mesh["primitives"]) {
+          Primitive p;
+          std::string error;
+          if (!readCodablePrimitive(doc, prim, p, error)) {
+            if (!error.empty()) return Status::error(error);
+            ++stats.skipped_primitives;
+            continue;
+          }
+          MeshStreamStats ms;
+          std::vector<uint8_t> stream = encodeMeshStream(p, options.mesh, &ms);
+          stats.max_position_error = std::max(stats.max_position_error, ms.max_position_error);
+          Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
+          if (!decoded.ok()) return Status::error("internal: encoded stream does not decode: " + decoded.error());
+          if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {
+            blocks.emplace_back();
+          }
+          EncodedPrimitive e;
+          e.primitive = &prim;
+          e.block = blocks.size() - 1;
+          e.offset = blocks.back().size();
+          e.length = stream.size();
+          e.decoded = decoded.take();
+          blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
+          stats.mesh_bytes_raw += stream.size();
+          encoded.push_back(std::move(e));
+        }
+      }
+    }
+    // Deflate each block into a bufferView.
+    std::vector<int> block_views;
+    for (const std::vector<uint8_t>& block : blocks) {
+      std::vector<uint8_t> z = deflateBytes(block.data(), block.size(), options.deflate_level);
+      stats.mesh_bytes += z.size();
+      block_views.push_back(appendBufferView(doc, z.data(), z.size()));
+    }
+    stats.blocks = blocks.size();
+    // New accessors: without data (required mode) or with the decoded geometry (fallback).
+    for (EncodedPrimitive& e : encoded) {
+      json& prim = *e.primitive;
+      const Primitive& d = e.decoded;
+      auto dataAccessor = [&](json accessor, const void* data, size_t size, int target) {
+        if (options.fallback) accessor["bufferView"] = appendBufferView(doc, data, size, target);
+        return appendAccessor(doc, std::move(accessor));
+      };
+      json attributes = json::object();
+      json position = floatAccessor(d.vertexCount(), "VEC3");
+      std::vector<double> lo(3, 0), hi(3, 0);
+      for (size_t v = 0; v < d.vertexCount(); ++v) {
+        for (int a = 0; a < 3; ++a) {
+          double x = d.positions[v * 3 + a];
+          if (v == 0 || x < lo[a]) lo[a] = x;
+          if (v == 0 || x > hi[a]) hi[a] = x;
+        }
+      }
+      position["min"] = lo;
+      position["max"] = hi;
+      attributes["POSITION"] = dataAccessor(position, d.positions.data(), d.positions.size() * 4, 34962);
+      if (!d.normals.empty()) {
+        attributes["NORMAL"] = dataAccessor(floatAccessor(d.vertexCount(), "VEC3"), d.normals.data(), d.normals.size() * 4, 34962);
+      }
+      if (!d.uvs.empty()) {
+        attributes["TEXCOORD_0"] = dataAccessor(floatAccessor(d.vertexCount(), "VEC2"), d.uvs.data(), d.uvs.size() * 4, 34962);
+      }
+      if (!d.colors.empty()) {
+        attributes["COLOR_0"] = dataAccessor(floatAccessor(d.vertexCount(), "VEC4"), d.colors.data(), d.colors.size() * 4, 34962);
+      }
+      json indices = {{"count", d.indices.size()}, {"type", "SCALAR"}};
+      if (d.vertexCount() <= 65535) {
+        std::vector<uint16_t> small(d.indices.begin(), d.indices.end());
+        indices["componentType"] = kUnsignedShort;
+        prim["indices"] = dataAccessor(indices, small.data(), small.size() * 2, 34963);
+      } else {
+        indices["componentType"] = kUnsignedInt;
+        prim["indices"] = dataAccessor(indices, d.indices.data(), d.indices.size() * 4, 34963);
+      }
+      prim["attributes"] = attributes;
+      prim["extensions"][kMepackMeshCompression] = {
+          {"bufferView", block_views[e.block]}, {"blockLength", blocks[e.block].size()},
+          {"byteOffset", e.offset}, {"byteLength", e.length}};
+      ++stats.primitives;
+    }
+    if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);
+
+    // Properties: node extras (target k + 1) and asset extras (target 0).
+    if (options.compress_properties) {
+      std::vector<PropertyRecord> records;
+      if (doc.json.contains("asset") && doc.json["asset"].contains("extras")) {
+        records.push_back({0, doc.json["asset"]["extras"]});
+        doc.json["asset"].erase("extras");
+      }
+      if (doc.json.contains("nodes")) {
+        for (size_t n = 0; n < doc.json["nodes"].size(); ++n) {
+          json& node = doc.json["nodes"][n];
+          if (!node.is_object() || !node.contains("extras")) continue;
+          records.push_back({uint32_t(n + 1), node["extras"]});
+          node.erase("extras");
+        }
+      }
+      if (!records.empty()) {
+        for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
+        std::vector<uint8_t> tokens = encodePropertyRecords(records, dictionary);
+        std::string preset = options.preset_dictionary ? presetDictionaryText(dictionary) : std::string();
+        std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size(), options.deflate_level, preset);
+        int view = appendBufferView(doc, z.data(), z.size());
+        json ext = {{"bufferView", view}, {"byteLength", tokens.size()}, {"dictionary", dictionary.id},
+                    {"dictionaryHash", dictionary.hash}};
+        if (options.preset_dictionary) ext["presetDictionary"] = true;
+        doc.json["asset"]["extensions"][kMepackProperties] = ext;
+        addExtensionUsed(doc, kMepackProperties, false);
+        stats.property_records = records.size();
+        stats.property_bytes_raw = tokens.size();
+        stats.property_bytes = z.size();
+      }
+    }
+    compactDocument(doc);
+  } catch (const json::exception& e) {
+    return Status::error(std::string("malformed glTF JSON: ") + e.what());
+  }
+  if (stats_out) *stats_out = stats;
+  return Status();
+}
+
+}  // namespace mepack

@@ -1,0 +1,57 @@
+// The MEPACK_mesh_compression (primitives) and MEPACK_properties (asset) glTF extensions:
+// the paper's transmission codecs (section 4.3.1, Figures 6, 7, 15) as a documented custom
+// extension. Specs: docs/extensions/MEPACK_mesh_compression.md, docs/extensions/MEPACK_properties.md.
+//
+// Encoding rewrites a glTF document: every triangle primitive with float POSITION (and
+// optionally NORMAL, TEXCOORD_0, COLOR_0 as VEC4 float) becomes a geometry stream
+// (formats/mesh_stream_codec.h); the streams are concatenated into blocks, each block deflated
+// into one bufferView. Node and asset `extras` become one dictionary-coded, deflated property
+// stream (formats/property_dictionary.h). Two modes:
+//   - required (default, smallest): the extension is in extensionsRequired and the primitive's
+//     accessors have no bufferView, as KHR_draco_mesh_compression does;
+//   - fallback: the accessors also hold the decoded geometry as plain floats, so viewers
+//     without the extension show the same model (properties are then only in the extension too).
+// Decoding (formats/gltf_decode.h) turns either back into plain glTF.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "formats/gltf_document.h"
+#include "formats/mesh_stream_codec.h"
+#include "formats/property_dictionary.h"
+#include "formats/result.h"
+
+namespace mepack {
+
+constexpr const char* kMepackMeshCompression = "MEPACK_mesh_compression";
+constexpr const char* kMepackProperties = "MEPACK_properties";
+
+struct MepackEncodeOptions {
+  MeshStreamOptions mesh;           // bits, tolerance, normal codec
+  bool compress_meshes = true;
+  bool compress_properties = true;  // node and asset extras -> MEPACK_properties
+  bool fallback = false;            // keep plain (decoded) geometry for viewers without the extension
+  bool preset_dictionary = false;   // also give zlib the dictionary text as preset dictionary
+  size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
+  int deflate_level = 9;
+};
+
+struct MepackEncodeStats {
+  size_t primitives = 0;       // primitives encoded
+  size_t skipped_primitives = 0;  // left plain (non-triangle mode or attributes we do not code)
+  size_t blocks = 0;
+  size_t mesh_bytes_raw = 0;   // geometry streams before deflate
+  size_t mesh_bytes = 0;       // after deflate
+  size_t property_records = 0;
+  size_t property_json_bytes = 0;  // the extras as compact JSON text
+  size_t property_bytes_raw = 0;   // token stream before deflate
+  size_t property_bytes = 0;       // after deflate
+  double max_position_error = 0;   // metres, over all encoded primitives
+};
+
+// Encodes `doc` in place. Fails (leaving doc unusable) on a broken document.
+Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, MepackEncodeStats* stats = nullptr,
+                    const PropertyDictionary& dictionary = builtinPropertyDictionary());
+
+}  // namespace mepack

@@ -1,0 +1,279 @@
+#include "formats/mepack_extension.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "formats/gltf_decode.h"
+#include "formats/gltf_document.h"
+#include "test_support.h"
+
+using namespace mepack;
+using nlohmann::json;
+
+namespace {
+
+// Runs the Khronos validator (npm gltf-validator) on a file; returns numErrors or -1.
+int khronosErrors(const std::string& path, std::string* report = nullptr) {
+  std::string script = test::sourceDir() + "/formats/js/tests/validate_errors.mjs";
+  std::string command = "node '" + script + "' '" + path + "' 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return -1;
+  std::string out;
+  char buffer[4096];
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  pclose(pipe);
+  if (report) *report = out;
+  json j = json::parse(out, nullptr, false);
+  return j.is_object() && j.contains("numErrors") ? j["numErrors"].get<int>() : -1;
+}
+
+void addFloats(GltfDocument& doc, json& attributes, const char* name, const std::vector<float>& data, const char* type,
+               size_t count, bool bounds) {
+  json acc = {{"bufferView", appendBufferView(doc, data.data(), data.size() * 4, 34962)},
+              {"componentType", 5126}, {"count", count}, {"type", type}};
+  if (bounds) {
+    std::vector<float> lo(3, 1e30f), hi(3, -1e30f);
+    for (size_t i = 0; i < count; ++i)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], data[i * 3 + a]);
+        hi[a] = std::max(hi[a], data[i * 3 + a]);
+      }
+    acc["min"] = lo;
+    acc["max"] = hi;
+  }
+  attributes[name] = appendAccessor(doc, acc);
+}
+
+Primitive pipe(float r, float len, int segments) {
+  Primitive p;
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int s = 0; s < segments; ++s) {
+      float a = float(2 * M_PI * s / segments);
+      p.positions.insert(p.positions.end(), {ring * len, r * std::cos(a), r * std::sin(a)});
+      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
+    }
+  }
+  for (int s = 0; s < segments; ++s) {
+    uint32_t a = s, b = (s + 1) % segments, c = a + segments, d = b + segments;
+    p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
+  }
+  return p;
+}
+
+// A plain glTF: two meshes, three nodes with mepack-style extras, asset extras.
+GltfDocument plainDocument() {
+  GltfDocument doc;
+  doc.json = {{"asset", {{"version", "2.0"}, {"extras", {{"mepack", {{"properties", json::array({{{"name", "Project"}, {"value", "Test"}}})}}}}}}}};
+  std::vector<Primitive> prims = {pipe(0.05f, 3.0f, 16), pipe(0.2f, 0.5f, 24)};
+  for (const Primitive& p : prims) {
+    json attributes = json::object();
+    addFloats(doc, attributes, "POSITION", p.positions, "VEC3", p.vertexCount(), true);
+    addFloats(doc, attributes, "NORMAL", p.normals, "VEC3", p.vertexCount(), false);
+    std::vector<uint16_t> idx(p.indices.begin(), p.indices.end());
+    int view = appendBufferView(doc, idx.data(), idx.size() * 2, 34963);
+    int ia = appendAccessor(doc, {{"bufferView", view}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
+    doc.json["meshes"].push_back({{"primitives", json::array({{{"attributes", attributes}, {"indices", ia}}})}});
+  }
+  for (int n = 0; n < 3; ++n) {
+    json props = json::array({{{"set", "Pset_PipeSegmentTypeCommon"}, {"name", "NominalDiameter"}, {"value", "0.05"}, {"unit", "m"}, {"type", "real"}},
+                              {{"set", "Pset_ManufacturerTypeInformation"}, {"name", "Manufacturer"}, {"value", "ACME " + std::to_string(n)}}});
+    doc.json["nodes"].push_back({{"name", "Pipe " + std::to_string(n)}, {"mesh", n % 2},
+                                 {"extras", {{"mepack", {{"id", "guid-" + std::to_string(n)}, {"class", "IfcPipeSegment"}, {"properties", props}}}}}});
+  }
+  doc.json["scenes"] = json::array({{{"nodes", {0, 1, 2}}}});
+  doc.json["scene"] = 0;
+  return doc;
+}
+
+std::vector<float> accessorFloats(const GltfDocument& doc, size_t accessor) {
+  AccessorData d = readAccessor(doc, accessor).take();
+  return std::vector<float>(d.values.begin(), d.values.end());
+}
+
+}  // namespace
+
+TEST(MepackExtension, RequiredModeIsValidSmallerAndHasNoGeometryOutsideTheExtension) {
+  test::TempDir dir;
+  GltfDocument doc = plainDocument();
+  size_t plain_size = serializeGlb(doc).size();
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(doc, {}, &stats).ok());
+  EXPECT_EQ(stats.primitives, 2u);
+  EXPECT_EQ(stats.property_records, 4u);
+  EXPECT_LE(stats.max_position_error, 0.0005);
+  for (const json& a : doc.json["accessors"]) EXPECT_FALSE(a.contains("bufferView"));
+  EXPECT_EQ(doc.json["extensionsRequired"], json::array({kMepackMeshCompression}));
+  for (const json& n : doc.json["nodes"]) EXPECT_FALSE(n.contains("extras"));
+  EXPECT_LT(serializeGlb(doc).size(), plain_size);
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("required.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("required.glb"), &report), 0) << report;
+}
+
+TEST(MepackExtension, DecodeGivesValidPlainGltfWithinToleranceAndExactProperties) {
+  test::TempDir dir;
+  GltfDocument original = plainDocument();
+  GltfDocument doc = original;
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  GltfDocument encoded_glb = parseGlb(serializeGlb(doc).data(), serializeGlb(doc).size()).take();
+  DecodeStats stats;
+  ASSERT_TRUE(decodeMepack(encoded_glb, &stats).ok());
+  EXPECT_EQ(stats.primitives, 2u);
+  EXPECT_FALSE(usesMepack(encoded_glb));
+  for (size_t n = 0; n < 3; ++n) EXPECT_EQ(encoded_glb.json["nodes"][n]["extras"], original.json["nodes"][n]["extras"]);
+  EXPECT_EQ(encoded_glb.json["asset"]["extras"], original.json["asset"]["extras"]);
+  // Every decoded vertex lies within tolerance of an input vertex; triangle counts are kept.
+  for (size_t m = 0; m < 2; ++m) {
+    const json& a = original.json["meshes"][m]["primitives"][0];
+    const json& b = encoded_glb.json["meshes"][m]["primitives"][0];
+    std::vector<float> pa = accessorFloats(original, a["attributes"]["POSITION"]);
+    std::vector<float> pb = accessorFloats(encoded_glb, b["attributes"]["POSITION"]);
+    EXPECT_EQ(readAccessor(encoded_glb, b["indices"]).value().count, readAccessor(original, a["indices"]).value().count);
+    for (size_t i = 0; i < pb.size() / 3; ++i) {
+      double best = 1e9;
+      for (size_t j = 0; j < pa.size() / 3; ++j) {
+        double d = 0;
+        for (int k = 0; k < 3; ++k) d += std::pow(pa[j * 3 + k] - pb[i * 3 + k], 2);
+        best = std::min(best, std::sqrt(d));
+      }
+      EXPECT_LE(best, 0.0005 + 1e-6);
+    }
+  }
+  ASSERT_TRUE(writeGltfDocument(encoded_glb, dir.file("plain.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
+}
+
+TEST(MepackExtension, FallbackModeHoldsTheDecodedGeometryAndIsValid) {
+  test::TempDir dir;
+  GltfDocument doc = plainDocument();
+  MepackEncodeOptions options;
+  options.fallback = true;
+  ASSERT_TRUE(encodeMepack(doc, options).ok());
+  EXPECT_FALSE(doc.json.contains("extensionsRequired"));
+  GltfDocument decoded = doc;
+  ASSERT_TRUE(decodeMepack(decoded).ok());
+  for (size_t m = 0; m < 2; ++m) {
+    const json& a = doc.json["meshes"][m]["primitives"][0]["attributes"]["POSITION"];
+    const json& b = decoded.json["meshes"][m]["primitives"][0]["attributes"]["POSITION"];
+    EXPECT_EQ(accessorFloats(doc, a), accessorFloats(decoded, b));
+  }
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("fallback.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("fallback.glb"), &report), 0) << report;
+}
+
+TEST(MepackExtension, PresetDictionaryModeRoundTrips) {
+  GltfDocument original = plainDocument();
+  GltfDocument doc = original;
+  MepackEncodeOptions options;
+  options.preset_dictionary = true;
+  ASSERT_TRUE(encodeMepack(doc, options).ok());
+  ASSERT_TRUE(decodeMepack(doc).ok());
+  EXPECT_EQ(doc.json["nodes"][2]["extras"], original.json["nodes"][2]["extras"]);
+}
+
+TEST(MepackExtension, DecodingWithAnotherDictionaryFailsNamingBoth) {
+  GltfDocument doc = plainDocument();
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  PropertyDictionary other = parsePropertyDictionary("# id: mepack-properties-v0\nproperties\nmepack\n").take();
+  Status s = decodeMepack(doc, nullptr, other);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("mepack-properties-v0"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(builtinPropertyDictionary().id), std::string::npos) << s.message();
+}
+
+TEST(MepackExtension, EncodedInputIsRefusedInsteadOfDoubleEncoded) {
+  GltfDocument doc = plainDocument();
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  EXPECT_FALSE(encodeMepack(doc, {}).ok());
+}
+
+TEST(MepackExtension, CorruptedFilesFailCleanly) {
+  GltfDocument doc = plainDocument();
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  std::vector<uint8_t> glb = serializeGlb(doc);
+  std::mt19937 rng(11);
+  size_t failures = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<uint8_t> bad = glb;
+    if (trial % 2) bad.resize(rng() % bad.size());
+    else for (int k = 0; k < 4; ++k) bad[rng() % bad.size()] = uint8_t(rng());
+    Result<GltfDocument> parsed = parseGlb(bad.data(), bad.size());
+    if (!parsed.ok()) {
+      ++failures;
+      continue;
+    }
+    failures += !decodeMepack(parsed.value()).ok();
+  }
+  EXPECT_GT(failures, 100u);
+}
+
+TEST(MepackExtension, RealGltfModelRoundTripsWithinTolerance) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "gltf-2cylinderengine/2CylinderEngine.gltf");
+  test::TempDir dir;
+  GltfDocument original = readGltfDocument(path).take();
+  GltfDocument doc = original;
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(doc, {}, &stats).ok());
+  EXPECT_GT(stats.primitives, 10u);
+  EXPECT_LE(stats.max_position_error, 0.0005);
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("engine.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("engine.glb"), &report), 0) << report;
+  ASSERT_TRUE(decodeFile(dir.file("engine.glb"), dir.file("plain.glb")).ok());
+  EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
+  GltfDocument plain = readGltfDocument(dir.file("plain.glb")).take();
+  ASSERT_EQ(plain.json["meshes"].size(), original.json["meshes"].size());
+  for (size_t m = 0; m < plain.json["meshes"].size(); ++m) {
+    const json& a = original.json["meshes"][m]["primitives"][0];
+    const json& b = plain.json["meshes"][m]["primitives"][0];
+    AccessorData pa = readAccessor(original, a["attributes"]["POSITION"]).take();
+    AccessorData pb = readAccessor(plain, b["attributes"]["POSITION"]).take();
+    // Bounds agree within the tolerance.
+    for (int k = 0; k < 3; ++k) {
+      double lo_a = 1e30, lo_b = 1e30;
+      for (size_t i = 0; i < pa.count; ++i) lo_a = std::min(lo_a, pa.values[i * 3 + k]);
+      for (size_t i = 0; i < pb.count; ++i) lo_b = std::min(lo_b, pb.values[i * 3 + k]);
+      EXPECT_NEAR(lo_a, lo_b, 0.0005);
+    }
+  }
+}
+
+namespace {
+
+// Encodes a real model with the C++ encoder and decodes it with the C++ decoder into `dir`.
+bool encodeAndDecodeEngine(const std::string& path, const test::TempDir& dir) {
+  GltfDocument doc = readGltfDocument(path).take();
+  // Node extras, so that properties travel too.
+  for (size_t n = 0; n < doc.json["nodes"].size(); ++n) {
+    doc.json["nodes"][n]["extras"] = {{"mepack", {{"id", "node-" + std::to_string(n)}, {"class", "IfcFlowFitting"},
+        {"properties", json::array({{{"set", "Pset_Test"}, {"name", "Index"}, {"value", std::to_string(n)}}})}}}};
+  }
+  if (!encodeMepack(doc, {}).ok() || !writeGltfDocument(doc, dir.file("encoded.glb")).ok()) return false;
+  return decodeFile(dir.file("encoded.glb"), dir.file("plain.glb")).ok();
+}
+
+}  // namespace
+
+TEST(MepackExtension, JavaScriptDecoderEqualsTheCppDecoderOnARealModel) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "gltf-2cylinderengine/2CylinderEngine.gltf");
+  test::TempDir dir;
+  ASSERT_TRUE(encodeAndDecodeEngine(path, dir));
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/roundtrip.mjs' '" + dir.file("encoded.glb") +
+                        "' '" + dir.file("plain.glb") + "'";
+  EXPECT_EQ(test::runCommand(command), 0) << command;
+}
+
+TEST(MepackExtension, ThreeJsInHeadlessChromiumDecodesTheSameGeometry) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "gltf-2cylinderengine/2CylinderEngine.gltf");
+  if (test::runCommand("test -x /usr/bin/chromium") != 0) GTEST_SKIP() << "/usr/bin/chromium not installed";
+  test::TempDir dir;
+  ASSERT_TRUE(encodeAndDecodeEngine(path, dir));
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/browser_test.mjs' '" + dir.file("encoded.glb") +
+                        "' '" + dir.file("plain.glb") + "'";
+  EXPECT_EQ(test::runCommand(command), 0) << command;
+}
