@@ -37,6 +37,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/pipeline.cpp
   pipeline/weld.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_kmeans.cpp
@@ -44,6 +45,11 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/normals_crease.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/tinygltf_impl.cpp
+  formats/gltf_metadata.cpp
+  formats/gltf_reader.cpp
+  formats/gltf_writer.cpp
+  formats/model_io.cpp
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
@@ -79,16 +85,29 @@ target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eige
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/cli_args.cpp
+  cli/commands.cpp
+  cli/progress.cpp
+  cli/convert_command.cpp
+  cli/inspect_command.cpp
+  cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
 target_link_libraries(mepack PRIVATE mepack_lib)
+
+# Benchmarks (compare/): executables that print measured numbers and the command that made them.
+add_executable(bench_normals compare/bench_normals.cpp)
+target_compile_options(bench_normals PRIVATE -Wall -Wextra)
+target_link_libraries(bench_normals PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
+    tests/gltf_io_test.cpp
+    tests/pipeline_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp
