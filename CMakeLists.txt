@@ -38,6 +38,14 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
   pipeline/weld.cpp
+  pipeline/surface_division.cpp
+  pipeline/vertex_classification.cpp
+  pipeline/volume_quadric.cpp
+  pipeline/edge_collapse.cpp
+  pipeline/simplify_paper.cpp
+  pipeline/simplify_classic.cpp
+  pipeline/simplify_similarity.cpp
+  pipeline/simplify.cpp
 )
 set(MEPACK_FORMATS_SOURCES
 )

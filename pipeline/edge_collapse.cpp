@@ -1,0 +1,410 @@
+#include "pipeline/edge_collapse.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+namespace mepack {
+
+CollapseMesh::CollapseMesh(const Mesh& mesh, SurfaceDivision division) : division_(std::move(division)) {
+  const size_t vertex_count = division_.vertex_position.size();
+  std::vector<Vec3> points(vertex_count);
+  normals_.assign(vertex_count * 3, 0.0);
+  uvs_.assign(vertex_count * 2, 0.0);
+  colors_.assign(vertex_count * 4, 0.0);
+  for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+    const Primitive& p = mesh.primitives[k];
+    const size_t base = division_.primitive_vertex_base[k];
+    for (size_t v = 0; v < p.vertexCount(); ++v) {
+      points[base + v] = vertexPosition(p, v);
+      for (int c = 0; c < 3 && !p.normals.empty(); ++c) normals_[(base + v) * 3 + c] = p.normals[v * 3 + c];
+      for (int c = 0; c < 2 && !p.uvs.empty(); ++c) uvs_[(base + v) * 2 + c] = p.uvs[v * 2 + c];
+      for (int c = 0; c < 4 && !p.colors.empty(); ++c) colors_[(base + v) * 4 + c] = p.colors[v * 4 + c];
+    }
+  }
+  vertex_position_ = division_.vertex_position;
+  triangles_ = division_.triangles;
+  const uint32_t position_count = division_.position_count;
+  position_.assign(position_count, Vec3{0, 0, 0});
+  position_alive_.assign(position_count, 0);
+  position_vertices_.assign(position_count, {});
+  position_triangles_.assign(position_count, {});
+  for (uint32_t v = uint32_t(vertex_count); v-- > 0;) position_[vertex_position_[v]] = points[v];  // lowest vertex wins
+  const size_t triangle_count = triangles_.size() / 3;
+  triangle_alive_.assign(triangle_count, 0);
+  std::vector<uint8_t> used(vertex_count, 0);
+  for (uint32_t t = 0; t < triangle_count; ++t) {
+    uint32_t p0 = trianglePosition(t, 0), p1 = trianglePosition(t, 1), p2 = trianglePosition(t, 2);
+    if (p0 == p1 || p1 == p2 || p0 == p2) continue;  // degenerate at position level: dropped
+    triangle_alive_[t] = 1;
+    ++alive_triangles_;
+    for (int c = 0; c < 3; ++c) {
+      uint32_t p = trianglePosition(t, c);
+      position_triangles_[p].push_back(t);
+      position_alive_[p] = 1;
+      used[triangles_[t * 3 + c]] = 1;
+    }
+  }
+  for (uint32_t v = 0; v < vertex_count; ++v)
+    if (used[v]) position_vertices_[vertex_position_[v]].push_back(v);
+}
+
+const std::vector<uint32_t>& CollapseMesh::trianglesAround(uint32_t p) {
+  std::vector<uint32_t>& list = position_triangles_[p];
+  list.erase(std::remove_if(list.begin(), list.end(), [this](uint32_t t) { return !triangle_alive_[t]; }), list.end());
+  return list;
+}
+
+void CollapseMesh::neighbours(uint32_t p, std::vector<uint32_t>& out) {
+  out.clear();
+  for (uint32_t t : trianglesAround(p))
+    for (int c = 0; c < 3; ++c) {
+      uint32_t q = trianglePosition(t, c);
+      if (q != p) out.push_back(q);
+    }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+void CollapseMesh::edgeTriangles(uint32_t a, uint32_t b, std::vector<uint32_t>& out) {
+  out.clear();
+  for (uint32_t t : trianglesAround(a))
+    if (trianglePosition(t, 0) == b || trianglePosition(t, 1) == b || trianglePosition(t, 2) == b) out.push_back(t);
+}
+
+namespace {
+
+struct HeapEntry {
+  double cost;
+  uint32_t a, b;
+  uint32_t version_a, version_b;
+  bool operator>(const HeapEntry& o) const {
+    if (cost != o.cost) return cost > o.cost;
+    if (a != o.a) return a > o.a;
+    return b > o.b;
+  }
+};
+
+double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return length(sub(closestPointOnTriangle(p, a, b, c), p));
+}
+
+}  // namespace
+
+bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counters, const CollapseSettings& settings) {
+  const uint32_t a = c.from, b = c.to;
+  std::vector<uint32_t>& edge = scratch_a_;
+  edgeTriangles(a, b, edge);
+  if (edge.empty()) {
+    ++counters.rejected_topology;
+    return false;
+  }
+  // Link condition: the common neighbours of a and b are exactly the apexes of the edge's triangles.
+  std::vector<uint32_t>& na = scratch_b_;
+  std::vector<uint32_t>& nb = scratch_c_;
+  neighbours(a, na);
+  neighbours(b, nb);
+  std::vector<uint32_t> common, apex;
+  std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
+  for (uint32_t t : edge)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t q = trianglePosition(t, k);
+      if (q != a && q != b) apex.push_back(q);
+    }
+  std::sort(apex.begin(), apex.end());
+  apex.erase(std::unique(apex.begin(), apex.end()), apex.end());
+  if (common != apex) {
+    ++counters.rejected_topology;
+    return false;
+  }
+
+  auto corner = [&](uint32_t t, int k) -> const Vec3& {
+    uint32_t q = trianglePosition(t, k);
+    return (q == a || q == b) ? c.position : position_[q];
+  };
+  auto in_edge = [&](uint32_t t) { return std::find(edge.begin(), edge.end(), t) != edge.end(); };
+
+  // The survivor's new fan: every surviving triangle of a or b.
+  std::vector<uint32_t> fan;
+  for (uint32_t t : trianglesAround(a))
+    if (!in_edge(t)) fan.push_back(t);
+  for (uint32_t t : trianglesAround(b))
+    if (!in_edge(t) && std::find(fan.begin(), fan.end(), t) == fan.end()) fan.push_back(t);
+
+  // No flips, no new degenerate triangles.
+  const double cos_max = std::cos(settings.max_normal_change_degrees * M_PI / 180.0);
+  for (uint32_t t : fan) {
+    const Vec3 &p0 = position_[trianglePosition(t, 0)], &p1 = position_[trianglePosition(t, 1)], &p2 = position_[trianglePosition(t, 2)];
+    Vec3 before = cross(sub(p1, p0), sub(p2, p0));
+    Vec3 after = cross(sub(corner(t, 1), corner(t, 0)), sub(corner(t, 2), corner(t, 0)));
+    double lb = length(before), la = length(after);
+    if (!(la > 1e-9 * lb) || !(la > 0)) {
+      ++counters.rejected_flip;
+      return false;
+    }
+    if (lb > 0 && dot(before, after) < cos_max * lb * la) {
+      ++counters.rejected_flip;
+      return false;
+    }
+  }
+
+  if (settings.max_error > 0 && original_bvh_) {
+    const double tol = settings.max_error;
+    auto near_original = [&](const Vec3& p) { return original_bvh_->closest(p).distance <= tol; };
+    auto near_fan = [&](const Vec3& p, const std::vector<uint32_t>& triangles) {
+      for (uint32_t t : triangles)
+        if (pointTriangleDistance(p, corner(t, 0), corner(t, 1), corner(t, 2)) <= tol) return true;
+      return false;
+    };
+    // Simplified -> original: the new vertex and samples of its new triangles.
+    bool ok = near_original(c.position);
+    for (size_t i = 0; ok && i < fan.size(); ++i) {
+      uint32_t t = fan[i];
+      Vec3 centre = scale(add(add(corner(t, 0), corner(t, 1)), corner(t, 2)), 1.0 / 3);
+      ok = near_original(centre);
+      for (int k = 0; ok && k < 3; ++k) {
+        uint32_t q = trianglePosition(t, k);
+        if (q == a || q == b) continue;
+        ok = near_original(scale(add(c.position, position_[q]), 0.5));
+      }
+    }
+    // Original -> simplified: the points the two ends own must lie near the new fan...
+    for (uint32_t owner : {a, b})
+      for (size_t i = 0; ok && i < owned_points_[owner].size(); ++i) ok = near_fan(owned_points_[owner][i], fan);
+    // ...and the neighbours' points near their own changed fans, or else near the new fan.
+    pending_moves_.clear();
+    if (ok) {
+      std::vector<uint32_t> ring;
+      std::set_union(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(ring));
+      std::vector<uint32_t> own_fan;
+      for (uint32_t u : ring) {
+        if (u == a || u == b) continue;
+        own_fan.clear();
+        for (uint32_t t : trianglesAround(u))
+          if (!in_edge(t)) own_fan.push_back(t);
+        const std::vector<Vec3>& pts = owned_points_[u];
+        for (uint32_t i = 0; ok && i < pts.size(); ++i) {
+          if (near_fan(pts[i], own_fan)) continue;
+          if (near_fan(pts[i], fan)) pending_moves_.push_back({u, i});
+          else ok = false;
+        }
+        if (!ok) break;
+      }
+    }
+    if (!ok) {
+      ++counters.rejected_error;
+      return false;
+    }
+  }
+  return true;
+}
+
+void CollapseMesh::apply(const CollapseCandidate& c) {
+  const uint32_t a = c.from, b = c.to;
+  std::vector<uint32_t> edge;
+  edgeTriangles(a, b, edge);
+  const Vec3 pa = position_[a], pb = position_[b];
+  const Vec3 d = sub(pb, pa);
+  const double dd = dot(d, d);
+  const double s = dd > 0 ? std::clamp(dot(sub(c.position, pa), d) / dd, 0.0, 1.0) : 1.0;
+
+  for (uint32_t t : edge) {
+    triangle_alive_[t] = 0;
+    --alive_triangles_;
+  }
+  std::vector<uint32_t> moved;
+  for (uint32_t va : position_vertices_[a]) {
+    // The partner of va: its neighbour at b in a triangle on the edge (lowest id if several).
+    uint32_t vb = UINT32_MAX;
+    for (uint32_t t : edge) {
+      bool has = false;
+      uint32_t cand = UINT32_MAX;
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = triangles_[t * 3 + k];
+        if (v == va) has = true;
+        if (vertex_position_[v] == b) cand = v;
+      }
+      if (has && cand != UINT32_MAX) vb = std::min(vb, cand);
+    }
+    if (vb == UINT32_MAX) {
+      // Associated vertex of another surface (or across a seam): it moves with the position.
+      vertex_position_[va] = b;
+      moved.push_back(va);
+      continue;
+    }
+    auto lerp = [&](std::vector<double>& values, int width) {
+      for (int k = 0; k < width; ++k)
+        values[vb * width + k] = (1 - s) * values[va * width + k] + s * values[vb * width + k];
+    };
+    lerp(normals_, 3);
+    Vec3 n = normalized({normals_[vb * 3], normals_[vb * 3 + 1], normals_[vb * 3 + 2]});
+    for (int k = 0; k < 3; ++k) normals_[vb * 3 + k] = n[k];
+    lerp(uvs_, 2);
+    lerp(colors_, 4);
+    for (uint32_t t : position_triangles_[a]) {
+      if (!triangle_alive_[t]) continue;
+      for (int k = 0; k < 3; ++k)
+        if (triangles_[t * 3 + k] == va) triangles_[t * 3 + k] = vb;
+    }
+    vertex_position_[va] = b;  // dead vertex; kept consistent
+  }
+  for (uint32_t v : moved) position_vertices_[b].push_back(v);
+  position_vertices_[a].clear();
+  position_[b] = c.position;
+  position_alive_[a] = 0;
+  for (uint32_t t : position_triangles_[a])
+    if (triangle_alive_[t]) position_triangles_[b].push_back(t);
+  position_triangles_[a].clear();
+  position_triangles_[a].shrink_to_fit();
+
+  if (!owned_points_.empty()) {
+    // Hand neighbours' points found near the new fan to the survivor (highest index first so
+    // the remaining indices stay valid).
+    std::sort(pending_moves_.begin(), pending_moves_.end(), [](auto& x, auto& y) {
+      return x.first != y.first ? x.first < y.first : x.second > y.second;
+    });
+    for (auto [owner, i] : pending_moves_) {
+      owned_points_[b].push_back(owned_points_[owner][i]);
+      owned_points_[owner].erase(owned_points_[owner].begin() + i);
+    }
+    pending_moves_.clear();
+    owned_points_[b].insert(owned_points_[b].end(), owned_points_[a].begin(), owned_points_[a].end());
+    owned_points_[a].clear();
+    owned_points_[a].shrink_to_fit();
+  }
+}
+
+CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSettings& settings) {
+  CollapseCounters counters;
+  policy.initialize(*this);
+  const uint32_t n = positionCount();
+  if (settings.max_error > 0) {
+    TriangleSoup soup;
+    owned_points_.assign(n, {});
+    for (uint32_t t = 0; t < triangles_.size() / 3; ++t) {
+      if (!triangle_alive_[t]) continue;
+      Vec3 centre{0, 0, 0};
+      uint32_t owner = UINT32_MAX;
+      for (int k = 0; k < 3; ++k) {
+        uint32_t p = trianglePosition(t, k);
+        soup.corners.push_back(position_[p]);
+        centre = add(centre, position_[p]);
+        owner = std::min(owner, p);
+      }
+      owned_points_[owner].push_back(scale(centre, 1.0 / 3));
+    }
+    for (uint32_t p = 0; p < n; ++p)
+      if (position_alive_[p]) owned_points_[p].push_back(position_[p]);
+    original_bvh_ = std::make_unique<TriangleBvh>(soup);
+  }
+
+  std::vector<uint32_t> version(n, 0);
+  std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<HeapEntry>> heap;
+  CollapseCandidate candidate;
+  auto push = [&](uint32_t a, uint32_t b) {
+    if (a > b) std::swap(a, b);
+    if (policy.evaluate(*this, a, b, candidate)) heap.push({candidate.cost, a, b, version[a], version[b]});
+  };
+  {
+    std::vector<uint64_t> edges;
+    for (uint32_t t = 0; t < triangles_.size() / 3; ++t) {
+      if (!triangle_alive_[t]) continue;
+      for (int k = 0; k < 3; ++k) {
+        uint32_t a = trianglePosition(t, k), b = trianglePosition(t, (k + 1) % 3);
+        if (a > b) std::swap(a, b);
+        edges.push_back((uint64_t(a) << 32) | b);
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (uint64_t e : edges) push(uint32_t(e >> 32), uint32_t(e & 0xffffffffu));
+  }
+
+  size_t next_checkpoint = 0;
+  std::vector<uint32_t> edge, surfaces, affected, around;
+  while (!heap.empty()) {
+    if (alive_triangles_ <= settings.target_triangles || policy.exhausted()) break;
+    while (next_checkpoint < settings.checkpoints.size() && alive_triangles_ < settings.checkpoints[next_checkpoint]) {
+      ++next_checkpoint;
+      if (settings.on_checkpoint && !settings.on_checkpoint(alive_triangles_)) {
+        counters.stopped_by_checkpoint = true;
+        return counters;
+      }
+    }
+    HeapEntry top = heap.top();
+    heap.pop();
+    if (!position_alive_[top.a] || !position_alive_[top.b]) continue;
+    if (version[top.a] != top.version_a || version[top.b] != top.version_b) continue;
+    if (!policy.evaluate(*this, top.a, top.b, candidate)) continue;
+    if (!validate(candidate, counters, settings)) continue;
+    edgeTriangles(candidate.from, candidate.to, edge);
+    surfaces.clear();
+    for (uint32_t t : edge) surfaces.push_back(triangleSurface(t));
+    std::sort(surfaces.begin(), surfaces.end());
+    surfaces.erase(std::unique(surfaces.begin(), surfaces.end()), surfaces.end());
+    if (!policy.admit(*this, candidate)) {
+      ++counters.rejected_policy;
+      continue;
+    }
+    apply(candidate);
+    ++counters.collapses;
+    policy.committed(*this, candidate, surfaces);
+
+    // Re-evaluate the edges whose candidates changed.
+    affected.clear();
+    affected.push_back(candidate.to);
+    if (policy.refreshNeighbourhood()) {
+      neighbours(candidate.to, around);
+      affected.insert(affected.end(), around.begin(), around.end());
+    }
+    for (uint32_t u : affected) ++version[u];
+    std::sort(affected.begin(), affected.end());
+    for (uint32_t u : affected) {
+      neighbours(u, around);
+      for (uint32_t w : around) {
+        if (w < u && std::binary_search(affected.begin(), affected.end(), w)) continue;  // pushed from w
+        push(u, w);
+      }
+    }
+  }
+  return counters;
+}
+
+Mesh CollapseMesh::extract(const Mesh& original) const {
+  Mesh out;
+  out.name = original.name;
+  for (size_t k = 0; k < original.primitives.size(); ++k) {
+    const Primitive& src = original.primitives[k];
+    Primitive p;
+    p.material = src.material;
+    const uint32_t vbase = division_.primitive_vertex_base[k];
+    const uint32_t tbase = division_.primitive_triangle_base[k];
+    const uint32_t tcount = uint32_t(src.triangleCount());
+    std::vector<uint32_t> remap(src.vertexCount(), UINT32_MAX);
+    // Vertices keep their input order.
+    for (uint32_t t = tbase; t < tbase + tcount; ++t)
+      if (triangle_alive_[t])
+        for (int c = 0; c < 3; ++c) remap[triangles_[t * 3 + c] - vbase] = 0;
+    uint32_t next = 0;
+    for (uint32_t v = 0; v < remap.size(); ++v) {
+      if (remap[v] == UINT32_MAX) continue;
+      remap[v] = next++;
+      const uint32_t g = vbase + v;
+      const Vec3& q = position_[vertex_position_[g]];
+      p.positions.insert(p.positions.end(), {float(q[0]), float(q[1]), float(q[2])});
+      if (!src.normals.empty())
+        for (int c = 0; c < 3; ++c) p.normals.push_back(float(normals_[g * 3 + c]));
+      if (!src.uvs.empty())
+        for (int c = 0; c < 2; ++c) p.uvs.push_back(float(uvs_[g * 2 + c]));
+      if (!src.colors.empty())
+        for (int c = 0; c < 4; ++c) p.colors.push_back(float(colors_[g * 4 + c]));
+    }
+    for (uint32_t t = tbase; t < tbase + tcount; ++t)
+      if (triangle_alive_[t])
+        for (int c = 0; c < 3; ++c) p.indices.push_back(remap[triangles_[t * 3 + c] - vbase]);
+    out.primitives.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace mepack

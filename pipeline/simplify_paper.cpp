@@ -1,0 +1,182 @@
+// The paper's improved QEM simplification as a collapse policy (section 4.2, Figure 5):
+//   a), b) surfaces and associated vertices come from pipeline/surface_division.cpp; the engine
+//          (pipeline/edge_collapse.cpp) collapses associated edges together;
+//   c)     vertex classes from pipeline/vertex_classification.cpp exclude irreducible edges;
+//   d)     h(v) = 0 at every vertex;
+//   e), i) Delta, position and cost C of an edge (Eq. 4-8), recomputed around a collapse;
+//   f)     the engine pops the cheapest edge;
+//   g)     admit(): a surface whose accumulated error E would exceed its budget leaves the list;
+//   h)     committed(): h(v) per Eq. 9, E += Delta, feature lines re-linked;
+//   k)     the driver's target ratio, the similarity checkpoints (Eq. 3), or all budgets spent.
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline/simplify_policies.h"
+#include "pipeline/vertex_classification.h"
+#include "pipeline/volume_quadric.h"
+
+namespace mepack {
+namespace {
+
+class PaperPolicy : public CollapsePolicy {
+ public:
+  PaperPolicy(const PaperPolicyOptions& options, PaperPolicyReport* report) : options_(options), report_(report) {}
+
+  void initialize(CollapseMesh& mesh) override {
+    const SurfaceDivision& d = mesh.division();
+    std::vector<Vec3> points(d.vertex_position.size());
+    for (size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(d.vertex_position[v]);
+    VertexClassification c = classifyVertices(d, points, options_.feature_angle_degrees);
+    kind_ = std::move(c.position_kind);
+    lines_ = std::move(c.lines);
+    const uint32_t n = mesh.positionCount();
+    history_.assign(n, 0.0);  // step d)
+    quadric_.assign(n, Quadric{});
+    quadric_valid_.assign(n, 0);
+
+    // Budgets: the volume error of displacing each surface by the tolerance.
+    budget_.assign(d.surface_count, 0.0);
+    spent_.assign(d.surface_count, 0.0);
+    surface_alive_.assign(d.surface_count, 1);
+    alive_surfaces_ = d.surface_count;
+    const double t = options_.tolerance;
+    for (uint32_t tri = 0; tri < d.triangle_surface.size(); ++tri) {
+      if (!mesh.triangleAlive(tri)) continue;
+      const Vec3 &a = mesh.position(mesh.trianglePosition(tri, 0)), &b = mesh.position(mesh.trianglePosition(tri, 1)),
+                 &c3 = mesh.position(mesh.trianglePosition(tri, 2));
+      double area = 0.5 * length(cross(sub(b, a), sub(c3, a)));
+      budget_[d.triangle_surface[tri]] += (area * t / 3) * (area * t / 3);
+    }
+    for (double& b : budget_) b *= options_.budget_scale;
+    if (report_) {
+      report_->surfaces = d.surface_count;
+      for (uint32_t p = 0; p < n; ++p) {
+        if (!mesh.positionAlive(p)) continue;
+        if (kind_[p] == Reducibility::Reducible) ++report_->reducible;
+        else if (kind_[p] == Reducibility::LaggingReducible) ++report_->lagging;
+        else ++report_->irreducible;
+      }
+    }
+  }
+
+  bool evaluate(CollapseMesh& mesh, uint32_t a, uint32_t b, CollapseCandidate& out) override {
+    const Reducibility ka = kind_[a], kb = kind_[b];
+    if (ka == Reducibility::Irreducible && kb == Reducibility::Irreducible) return false;  // rule a)
+    const bool move_a = canMove(a, b), move_b = canMove(b, a);
+    if (!move_a && !move_b) return false;
+    if (options_.tolerance > 0) {
+      mesh.edgeTriangles(a, b, scratch_);
+      for (uint32_t t : scratch_)
+        if (!surface_alive_[mesh.triangleSurface(t)]) return false;  // surface left the SurfaceList
+    }
+    const Quadric& qa = quadric(mesh, a);
+    const Quadric& qb = quadric(mesh, b);
+    const Vec3& pa = mesh.position(a);
+    const Vec3& pb = mesh.position(b);
+    const double wa = weight(ka), wb = weight(kb);
+    Quadric q = qa.scaled(wa);
+    q += qb.scaled(wb);  // Eq. 6: k1 Q1 + k2 Q2
+    if (move_a && move_b) {
+      // Rule c): both reducible. Ordinary ends take Eq. 7; a lagging end stays on its line, which
+      // the edge is part of, so the position is sought along the edge.
+      OptimalPosition o = (ka == Reducibility::Reducible && kb == Reducibility::Reducible) ? optimalPosition(q, pa, pb)
+                                                                                        : bestOnSegment(q, pa, pb);
+      out.from = b;
+      out.to = a;
+      out.position = o.position;
+      out.delta = o.error;
+    } else {
+      // Rule b): the end that cannot move keeps its place (Eq. 5 when it is irreducible).
+      const uint32_t from = move_a ? a : b, to = move_a ? b : a;
+      const Vec3& p = mesh.position(to);
+      out.from = from;
+      out.to = to;
+      out.position = p;
+      out.delta = kind_[to] == Reducibility::Irreducible ? std::max(0.0, quadric(mesh, from).evaluate(p))  // Eq. 5
+                                                         : std::max(0.0, q.evaluate(p));                   // Eq. 6 at v = to
+    }
+    out.cost = out.delta + history_[a] + history_[b];  // Eq. 8
+    return true;
+  }
+
+  bool admit(CollapseMesh& mesh, const CollapseCandidate& c) override {
+    if (options_.tolerance <= 0) return true;
+    // Step g): E += Delta for the surface(s) of the edge; a surface over budget leaves the list.
+    mesh.edgeTriangles(c.from, c.to, scratch_);
+    for (uint32_t t : scratch_) {
+      uint32_t s = mesh.triangleSurface(t);
+      if (surface_alive_[s] && spent_[s] + c.delta > budget_[s]) {
+        surface_alive_[s] = 0;
+        --alive_surfaces_;
+        if (report_) ++report_->surfaces_exhausted;
+      }
+      if (!surface_alive_[s]) return false;
+    }
+    return true;
+  }
+
+  void committed(CollapseMesh& mesh, const CollapseCandidate& c, const std::vector<uint32_t>& edge_surfaces) override {
+    for (uint32_t s : edge_surfaces) spent_[s] += c.delta;
+    // Eq. 9: the history of the new vertex is the largest collapse error it has been through.
+    history_[c.to] = std::max({c.delta, history_[c.from], history_[c.to]});
+    // A lagging vertex slid along its line: its line neighbours now continue through the survivor.
+    for (uint32_t q : lines_[c.from]) {
+      if (q == c.to) continue;
+      std::replace(lines_[q].begin(), lines_[q].end(), c.from, c.to);
+      if (kind_[c.to] == Reducibility::LaggingReducible &&
+          std::find(lines_[c.to].begin(), lines_[c.to].end(), q) == lines_[c.to].end())
+        lines_[c.to].push_back(q);
+    }
+    lines_[c.to].erase(std::remove(lines_[c.to].begin(), lines_[c.to].end(), c.from), lines_[c.to].end());
+    lines_[c.from].clear();
+    // Quadrics come from the current triangles (Eq. 4 over T(v)): the survivor's and its
+    // neighbours' fans changed.
+    quadric_valid_[c.to] = 0;
+    mesh.neighbours(c.to, scratch_);
+    for (uint32_t q : scratch_) quadric_valid_[q] = 0;
+  }
+
+  bool refreshNeighbourhood() const override { return true; }
+  bool exhausted() const override { return options_.tolerance > 0 && alive_surfaces_ == 0; }
+
+ private:
+  static double weight(Reducibility k) { return k == Reducibility::LaggingReducible ? 2.0 : 1.0; }  // Eq. 6: k
+
+  bool canMove(uint32_t p, uint32_t toward) const {
+    if (kind_[p] == Reducibility::Reducible) return true;
+    if (kind_[p] == Reducibility::Irreducible) return false;
+    return std::find(lines_[p].begin(), lines_[p].end(), toward) != lines_[p].end();
+  }
+
+  const Quadric& quadric(CollapseMesh& mesh, uint32_t p) {
+    if (!quadric_valid_[p]) {
+      Quadric q;
+      for (uint32_t t : mesh.trianglesAround(p))  // Eq. 4: sum over T(v)
+        q += volumeQuadric(mesh.position(mesh.trianglePosition(t, 0)), mesh.position(mesh.trianglePosition(t, 1)),
+                           mesh.position(mesh.trianglePosition(t, 2)));
+      quadric_[p] = q;
+      quadric_valid_[p] = 1;
+    }
+    return quadric_[p];
+  }
+
+  PaperPolicyOptions options_;
+  PaperPolicyReport* report_;
+  std::vector<Reducibility> kind_;
+  std::vector<std::vector<uint32_t>> lines_;
+  std::vector<double> history_;
+  std::vector<Quadric> quadric_;
+  std::vector<uint8_t> quadric_valid_;
+  std::vector<double> budget_, spent_;
+  std::vector<uint8_t> surface_alive_;
+  size_t alive_surfaces_ = 0;
+  std::vector<uint32_t> scratch_;
+};
+
+}  // namespace
+
+std::unique_ptr<CollapsePolicy> makePaperPolicy(const PaperPolicyOptions& options, PaperPolicyReport* report) {
+  return std::make_unique<PaperPolicy>(options, report);
+}
+
+}  // namespace mepack

@@ -1,0 +1,30 @@
+// The two collapse policies behind pipeline/simplify.h (internal to the simplification stage).
+#pragma once
+
+#include <memory>
+
+#include "pipeline/edge_collapse.h"
+
+namespace mepack {
+
+struct PaperPolicyOptions {
+  double feature_angle_degrees = 30.0;
+  double tolerance = 0.0;     // metres, for the per-surface budgets (step g); <= 0: unlimited
+  double budget_scale = 1.0;
+};
+
+struct PaperPolicyReport {
+  size_t surfaces = 0, surfaces_exhausted = 0;
+  size_t reducible = 0, lagging = 0, irreducible = 0;
+};
+
+// The paper's improved QEM (section 4.2): classification, volume quadrics recomputed from the
+// current triangles (Eq. 4), rules a)-c) with weights k (Eq. 5, 6), Eq. 7 placement, history
+// (Eq. 8, 9), per-surface budgets (step g). `report` is filled in as the policy runs.
+std::unique_ptr<CollapsePolicy> makePaperPolicy(const PaperPolicyOptions& options, PaperPolicyReport* report);
+
+// Garland-Heckbert 1997: accumulated area-weighted plane quadrics, boundary penalty planes,
+// optimal placement; no surfaces, no classes, no history.
+std::unique_ptr<CollapsePolicy> makeClassicPolicy();
+
+}  // namespace mepack
