@@ -105,6 +105,7 @@ if(MEPACK_BUILD_TESTS)
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
+    tests/simplify_test.cpp
     tests/normals_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})

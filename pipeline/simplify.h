@@ -35,7 +35,7 @@ struct SimplifyOptions {
   double feature_angle_degrees = 30.0;
   // Stop before the similarity to the original (Eq. 3) falls below this (checked at checkpoints,
   // every `similarity_check_fraction` of the triangles; 0 disables).
-  double similarity_threshold = 0.95;
+  double similarity_threshold = 0.0;
   double similarity_check_fraction = 0.1;
   // Per-surface error budget (step g): a surface takes no more collapses once its accumulated
   // Delta exceeds budget_scale times the volume error of moving the whole surface by the
