@@ -23,10 +23,45 @@ int runOptimize(int argc, char** argv) {
   args.option("--threads", &pipeline.threads, "N", "worker threads (0 = all cores)", 0, 1024);
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
+  args.group("Weld (pipeline/weld.h)");
+  bool no_weld = false;
+  args.flag("--no-weld", &no_weld, "keep vertices split as read (welding merges equal position + attributes)");
+  double weld_epsilon = pipeline.weld.position_epsilon;
+  args.option("--weld-epsilon", &weld_epsilon, "M", "positions closer than this weld, metres", 0, 1);
+  args.group("Simplification (pipeline/simplify.h, docs/simplification.md)");
+  bool no_simplify = false;
+  args.flag("--no-simplify", &no_simplify, "skip simplification");
+  args.option("-si", &pipeline.simplify.target_ratio, "R",
+              "target triangle ratio per mesh, 0..1 (0 = as far as the error bound allows, 1 = off)", 0, 1);
+  args.option("--simplify-error", &pipeline.simplify.max_error, "M",
+              "maximum deviation from the original surface, metres", 0, 1e6);
+  args.option("--simplify-error-relative", &pipeline.simplify.max_error_relative, "F",
+              "maximum deviation as a fraction of the mesh's bounding-box diagonal (smaller bound wins; 0 = off)", 0, 1);
+  std::string algorithm = "paper";
+  args.option("--simplify-algorithm", &algorithm, "paper|classic",
+              "paper: the paper's improved QEM; classic: Garland-Heckbert baseline (may open seams)", "paper");
+  args.option("--feature-angle", &pipeline.simplify.feature_angle_degrees, "DEG",
+              "dihedral angle above which an edge is a feature edge", 0, 180);
+  args.option("--simplify-similarity", &pipeline.simplify.similarity_threshold, "S",
+              "stop before the similarity to the original (paper Eq. 3) falls below S (0 = off)", 0, 1);
+  int min_triangles = int(pipeline.simplify.min_triangles);
+  args.option("--simplify-min-triangles", &min_triangles, "N",
+              "leave meshes with fewer triangles alone", 0, 1 << 30);
+  args.option("--lod", &pipeline.simplify.lod_levels, "N", "also write N coarser levels of detail (MSFT_lod)", 0, 8);
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
   if (int code = requireArg("optimize", common.input, "-i input"); code >= 0) return code;
+  pipeline.weld.enabled = !no_weld;
+  pipeline.weld.position_epsilon = float(weld_epsilon);
+  pipeline.simplify.enabled = !no_simplify && pipeline.simplify.target_ratio < 1;
+  pipeline.simplify.min_triangles = size_t(min_triangles);
+  if (algorithm == "paper") pipeline.simplify.algorithm = SimplifyAlgorithm::Paper;
+  else if (algorithm == "classic") pipeline.simplify.algorithm = SimplifyAlgorithm::Classic;
+  else {
+    printError("optimize: --simplify-algorithm must be paper or classic, not '" + algorithm + "'");
+    return kExitUsage;
+  }
   if (int code = requireArg("optimize", common.output, "-o output"); code >= 0) return code;
 
   auto seconds = [](std::chrono::steady_clock::time_point t) {

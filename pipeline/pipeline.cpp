@@ -48,6 +48,28 @@ void runStage(PipelineReport& report, Model& model, const PipelineOptions& optio
   report.json["stages"].push_back(std::move(entry));
 }
 
+json weldStatsJson(const WeldStats& s) {
+  return json{{"primitives", s.primitives},
+              {"vertices_before", s.vertices_before},
+              {"vertices_after", s.vertices_after},
+              {"degenerate_triangles_removed", s.degenerate_triangles_removed}};
+}
+
+json simplifyStatsJson(const SimplifyStats& s) {
+  return json{{"algorithm", s.algorithm},
+              {"meshes", s.meshes},
+              {"meshes_simplified", s.meshes_simplified},
+              {"meshes_skipped", s.meshes_skipped},
+              {"meshes_reverted", s.meshes_reverted},
+              {"triangles_before", s.triangles_before},
+              {"triangles_after", s.triangles_after},
+              {"collapses", s.collapses},
+              {"rejected", {{"topology", s.rejected_topology}, {"flip", s.rejected_flip}, {"error", s.rejected_error},
+                            {"budget", s.rejected_budget}}},
+              {"stopped_by_similarity", s.stopped_by_similarity},
+              {"lod_meshes_added", s.lod_meshes_added}};
+}
+
 }  // namespace
 
 PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
@@ -66,7 +88,18 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
   //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
-  (void)options;  // read by the stage calls above once they exist
+  if (options.weld.enabled)
+    runStage(report, model, options, "weld", [&](const ProgressCallback&) {
+      WeldOptions o = options.weld;
+      o.threads = options.threads;
+      return weldStatsJson(weldVertices(model, o));
+    });
+  if (options.simplify.enabled)
+    runStage(report, model, options, "simplify", [&](const ProgressCallback&) {
+      SimplifyOptions o = options.simplify;
+      o.threads = options.threads;
+      return simplifyStatsJson(simplifyModel(model, o));
+    });
 
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);

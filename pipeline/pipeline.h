@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/model.h"
+#include "pipeline/simplify.h"
+#include "pipeline/weld.h"
 
 namespace mepack {
 
@@ -26,6 +28,8 @@ struct PipelineOptions {
   // One options struct per stage, in pipeline order (later issues add theirs here):
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
+  WeldOptions weld;          // pipeline/weld.h
+  SimplifyOptions simplify;  // pipeline/simplify.h
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
   std::function<void(const std::string& stage, double fraction)> progress;

@@ -21,6 +21,7 @@ namespace mepack {
 enum class SimplifyAlgorithm : uint8_t { Paper, Classic };
 
 struct SimplifyOptions {
+  bool enabled = true;  // pipeline switch (--no-simplify, or -si 1)
   SimplifyAlgorithm algorithm = SimplifyAlgorithm::Paper;
   // Stop when a mesh has at most this fraction of its triangles (0: as far as the error allows).
   double target_ratio = 0.0;

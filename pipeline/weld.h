@@ -20,6 +20,7 @@
 namespace mepack {
 
 struct WeldOptions {
+  bool enabled = true;  // pipeline switch (--no-weld)
   // Positions closer than this on every axis are equal (metres). The effective epsilon is never
   // below two float ULPs of the primitive's largest coordinate, so far-from-origin data welds too.
   float position_epsilon = 1e-5f;
