@@ -94,6 +94,13 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       o.threads = options.threads;
       return weldStatsJson(weldVertices(model, o));
     });
+  if (options.instance.enabled)
+    runStage(report, model, options, "instance", [&](const ProgressCallback& progress) {
+      InstanceOptions o = options.instance;
+      if (o.threads == 0) o.threads = options.threads;
+      o.progress = progress;
+      return instanceStatsJson(instanceComponents(model, o));
+    });
   if (options.simplify.enabled)
     runStage(report, model, options, "simplify", [&](const ProgressCallback&) {
       SimplifyOptions o = options.simplify;

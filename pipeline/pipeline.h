@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/instance.h"
 #include "pipeline/model.h"
 #include "pipeline/simplify.h"
 #include "pipeline/weld.h"
@@ -29,6 +30,7 @@ struct PipelineOptions {
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
   WeldOptions weld;          // pipeline/weld.h
+  InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
   SimplifyOptions simplify;  // pipeline/simplify.h
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
