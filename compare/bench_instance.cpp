@@ -27,6 +27,8 @@
 #include "formats/model_io.h"
 #include "pipeline/instance.h"
 #include "pipeline/similarity.h"
+#include "pipeline/simplify.h"
+#include "pipeline/simplify_similarity.h"
 #include "pipeline/weld.h"
 
 using namespace mepack;
@@ -83,6 +85,33 @@ Mesh simplifiedTo(const Mesh& welded, size_t target_vertices) {
   return best;
 }
 
+// The simplify stage's paper algorithm (section 4.2) driven to about `target_vertices`: the
+// triangle target ratio is searched, the error bounds are opened so the ratio decides.
+Mesh paperSimplifiedTo(const Mesh& mesh, size_t target_vertices) {
+  SimplifyOptions options;
+  options.max_error = 1e9;
+  options.max_error_relative = 1e9;
+  options.budget_scale = 1e9;
+  options.min_triangles = 0;
+  options.max_normal_change_degrees = 180;
+  double lo = 0.0, hi = 1.0;
+  Mesh best = mesh;
+  size_t best_gap = SIZE_MAX;
+  for (int it = 0; it < 24; ++it) {
+    options.target_ratio = 0.5 * (lo + hi);
+    Mesh m = simplifyMesh(mesh, options, 1e9).mesh;
+    size_t v = weldedVertexCount(m);
+    size_t gap = v > target_vertices ? v - target_vertices : target_vertices - v;
+    if (gap < best_gap) best_gap = gap, best = m;
+    if (v == target_vertices) break;
+    if (v > target_vertices)
+      hi = options.target_ratio;
+    else
+      lo = options.target_ratio;
+  }
+  return best;
+}
+
 int figure10() {
   ShapeOptions options;
   options.segments_around = 24;
@@ -93,6 +122,8 @@ int figure10() {
   size_t n0 = weldedVertexCount(elbow);
   Mesh mid = simplifiedTo(elbow, size_t(std::lround(n0 * 142.0 / 456.0)));
   Mesh low = simplifiedTo(elbow, size_t(std::lround(n0 * 47.0 / 456.0)));
+  Mesh mid_paper = paperSimplifiedTo(elbow, size_t(std::lround(n0 * 142.0 / 456.0)));
+  Mesh low_paper = paperSimplifiedTo(elbow, size_t(std::lround(n0 * 47.0 / 456.0)));
 
   // Figure 10b: similar-sized fine models. The elbow's box is about 0.125 x 0.1 x 0.125 m.
   ShapeOptions fine = options;
@@ -111,24 +142,27 @@ int figure10() {
   SimilarityOptions so;
   struct Row {
     const char* figure;
+    const char* name;
     const Mesh* mesh;
     const char* paper_vertices;
     const char* paper_similarity;
   };
-  const Row rows[] = {{"10a", &elbow, "456", "1.0"},          {"10a", &mid, "142", "0.984"},
-                      {"10a", &low, "47", "0.905"},           {"10b", &tee, "-", "0.833 (best other)"},
-                      {"10b", &reducer, "-", "< 0.833"},      {"10b", &tube, "-", "< 0.833"}};
-  std::printf("# bench_instance figure10 (w1 = %.1f, w2 = %.1f; simplification: meshopt_simplify, meshoptimizer %d)\n",
-              so.w1, so.w2, MESHOPTIMIZER_VERSION);
-  std::printf("| figure | mesh against the elbow | vertices | paper vertices | similarity (Eq. 3) | paper |\n");
-  std::printf("|---|---|---:|---:|---:|---|\n");
+  const Row rows[] = {{"10a", "elbow (itself)", &elbow, "456", "1.0"},
+                      {"10a", "elbow, paper QEM (pipeline/simplify.h) to ~31%", &mid_paper, "142", "0.984"},
+                      {"10a", "elbow, paper QEM (pipeline/simplify.h) to ~10%", &low_paper, "47", "0.905"},
+                      {"10a", "elbow, meshopt_simplify to ~31%", &mid, "142", "0.984"},
+                      {"10a", "elbow, meshopt_simplify to ~10%", &low, "47", "0.905"},
+                      {"10b", "equal tee", &tee, "-", "0.833 (best other)"},
+                      {"10b", "concentric reducer", &reducer, "-", "< 0.833"},
+                      {"10b", "tube", &tube, "-", "< 0.833"}};
+  std::printf("# bench_instance figure10 (w1 = %.1f, w2 = %.1f; meshoptimizer %d)\n", so.w1, so.w2, MESHOPTIMIZER_VERSION);
+  std::printf("| figure | mesh against the elbow | vertices | paper vertices | similarity (Eq. 3) | paper | "
+              "cross-check: simplify stage's own Eq. 3 |\n");
+  std::printf("|---|---|---:|---:|---:|---|---:|\n");
   for (const Row& r : rows) {
     SimilarityResult s = meshSimilarity(elbow, *r.mesh, so);
-    std::string name = r.mesh == &elbow ? "elbow (itself)" : r.mesh == &mid ? "elbow simplified (~31%)"
-                                                           : r.mesh == &low ? "elbow simplified (~10%)"
-                                                                            : r.mesh->name;
-    std::printf("| %s | %s | %zu | %s | %.3f | %s |\n", r.figure, name.c_str(), weldedVertexCount(*r.mesh),
-                r.paper_vertices, s.similarity, r.paper_similarity);
+    std::printf("| %s | %s | %zu | %s | %.3f | %s | %.3f |\n", r.figure, r.name, weldedVertexCount(*r.mesh),
+                r.paper_vertices, s.similarity, r.paper_similarity, simplificationSimilarity(elbow, *r.mesh));
   }
   return 0;
 }
