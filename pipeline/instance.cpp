@@ -154,6 +154,8 @@ struct Unit {
   std::string group;     // component type and materials: only units of one group may map
   double stretch = 1.0;  // largest world stretch of the components' transforms
   uint64_t hash = 0;
+  size_t weight = 0;     // components using this geometry: its own and its exact duplicates'
+
   ShapeSignature signature;
 };
 
@@ -248,47 +250,69 @@ class Instancer {
     return out;
   }
 
-  // Greedy classes in rounds: the first unassigned unit becomes a representative, all remaining
-  // units are compared with it (in parallel), the accepted ones join. A unit stops being compared
-  // after max_comparisons rejections. Each unit's outcome depends only on the pair, so the
-  // classes do not depend on the thread count.
+  // Greedy classes in rounds. The most used unassigned unit becomes a representative; the
+  // unassigned units whose signatures are compatible with it (shape_signature.h) are compared
+  // with it in parallel, and the accepted ones join. A unit stops being compared after
+  // max_comparisons rejections. Each outcome depends only on the pair, and the order of
+  // representatives only on weights and indices, so the classes do not depend on the thread count.
+  //
+  // Why the most used first: with perturbed or re-tessellated variants of a design about, the
+  // clean original is the one repeated most often, and each variant is then measured against it
+  // rather than against another variant (which could be twice as far).
   BucketCounters processBucket(const std::vector<uint32_t>& items, unsigned threads) const {
     BucketCounters counters;
-    std::vector<uint32_t> unassigned = items;
-    std::vector<size_t> rejections(items.size(), 0);
-    std::map<uint32_t, size_t> position;
-    for (size_t i = 0; i < items.size(); ++i) position[items[i]] = i;
+    // Items by the first signature feature, for a window search; representatives by weight.
+    std::vector<uint32_t> by_feature = items;
+    auto feature = [&](uint32_t u) { return signatureFeatures(units_[u].signature, options_.signature)[0]; };
+    std::sort(by_feature.begin(), by_feature.end(), [&](uint32_t a, uint32_t b) {
+      return std::make_pair(feature(a), a) < std::make_pair(feature(b), b);
+    });
+    std::vector<double> keys(by_feature.size());
+    for (size_t i = 0; i < by_feature.size(); ++i) keys[i] = feature(by_feature[i]);
+    std::vector<uint32_t> by_weight = items;
+    std::sort(by_weight.begin(), by_weight.end(), [&](uint32_t a, uint32_t b) {
+      return units_[a].weight != units_[b].weight ? units_[a].weight > units_[b].weight : a < b;
+    });
+    std::map<uint32_t, size_t> rejections;
+    std::set<uint32_t> done;  // representatives and members
     std::vector<std::pair<uint32_t, std::vector<uint32_t>>> classes;
-    while (!unassigned.empty()) {
-      uint32_t r = unassigned.front();
-      unassigned.erase(unassigned.begin());
+    double widen = 1.0 + options_.signature.relative_tolerance;
+    for (uint32_t r : by_weight) {
+      if (done.count(r)) continue;
+      done.insert(r);
       std::vector<uint32_t> candidates;
-      for (uint32_t u : unassigned)
-        if (rejections[position[u]] < options_.max_comparisons) candidates.push_back(u);
-      std::vector<uint32_t> members;
-      if (!candidates.empty()) {
-        Representative rep = prepare(r);
-        std::vector<Comparison> results(candidates.size());
-        parallelFor(candidates.size(), threads, [&](size_t i) { results[i] = compare(rep, candidates[i]); });
-        std::set<uint32_t> joined;
-        for (size_t i = 0; i < candidates.size(); ++i) {
-          ++counters.comparisons;
-          if (results[i].accepted) {
-            matches_[candidates[i]] = results[i].match;
-            joined.insert(candidates[i]);
-            members.push_back(candidates[i]);
-          } else {
-            ++rejections[position[candidates[i]]];
-            if (results[i].rejected_by_verification)
-              ++counters.rejected_by_verification;
-            else
-              ++counters.rejected_by_similarity;
-          }
+      if (options_.bucket_by_signature) {
+        double f = feature(r);
+        auto lo = std::lower_bound(keys.begin(), keys.end(), f / widen);
+        auto hi = std::upper_bound(keys.begin(), keys.end(), f * widen);
+        for (auto it = lo; it != hi; ++it) {
+          uint32_t u = by_feature[size_t(it - keys.begin())];
+          if (done.count(u) || rejections[u] >= options_.max_comparisons) continue;
+          if (signaturesCompatible(units_[r].signature, units_[u].signature, options_.signature)) candidates.push_back(u);
         }
-        std::vector<uint32_t> rest;
-        for (uint32_t u : unassigned)
-          if (!joined.count(u)) rest.push_back(u);
-        unassigned.swap(rest);
+        std::sort(candidates.begin(), candidates.end());
+      } else {
+        for (uint32_t u : items)
+          if (!done.count(u) && rejections[u] < options_.max_comparisons) candidates.push_back(u);
+      }
+      if (candidates.empty()) continue;
+      Representative rep = prepare(r);
+      std::vector<Comparison> results(candidates.size());
+      parallelFor(candidates.size(), threads, [&](size_t i) { results[i] = compare(rep, candidates[i]); });
+      std::vector<uint32_t> members;
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        ++counters.comparisons;
+        if (results[i].accepted) {
+          matches_[candidates[i]] = results[i].match;
+          done.insert(candidates[i]);
+          members.push_back(candidates[i]);
+        } else {
+          ++rejections[candidates[i]];
+          if (results[i].rejected_by_verification)
+            ++counters.rejected_by_verification;
+          else
+            ++counters.rejected_by_similarity;
+        }
       }
       if (!members.empty()) classes.push_back({r, members});
     }
@@ -299,8 +323,9 @@ class Instancer {
  private:
   const Mesh& mesh(uint32_t unit) const { return model_.meshes[size_t(units_[unit].mesh)]; }
 
-  // Moves a class onto its most fitting representative: the member most shared in the source,
-  // else the one whose signature is closest to the class mean. The moved transforms are
+  // Moves a class onto its most fitting representative: the member most used (shared in the
+  // source, or with the most exact duplicates), else the one whose signature is closest to the
+  // class mean. The moved transforms are
   // re-verified; when any fails, the class keeps its first representative.
   void recentre(uint32_t first, const std::vector<uint32_t>& members, unsigned threads) const {
     std::vector<uint32_t> all = {first};
@@ -316,7 +341,7 @@ class Instancer {
     }
     uint32_t best = first;
     auto better = [&](uint32_t a, uint32_t b) {  // is a a better representative than b?
-      size_t sa = units_[a].components.size(), sb = units_[b].components.size();
+      size_t sa = units_[a].weight, sb = units_[b].weight;
       if (sa != sb) return sa > sb;
       auto fa = features(a), fb = features(b);
       double da = 0, db = 0;
@@ -477,6 +502,9 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     for (size_t i = 0; i < pairs.size(); ++i)
       if (!accepted[i]) ++stats.rejected_by_verification;
   }
+  for (uint32_t u = 0; u < units.size(); ++u) units[u].weight += units[u].components.size();
+  for (uint32_t u = 0; u < units.size(); ++u)
+    if (matches[u].target >= 0) units[size_t(matches[u].target)].weight += units[u].components.size();
   for (uint32_t u = 0; u < units.size(); ++u)
     if (matches[u].target < 0) leaders.push_back(u);
 
@@ -485,16 +513,17 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   };
   progress(0.2);
 
-  // Buckets of leaders by group and rotation-invariant signature.
+  // Signatures of the leaders (rotation-invariant; shape_signature.h).
   parallelFor(leaders.size(), threads, [&](size_t i) {
     Unit& u = units[leaders[i]];
     const Mesh& mesh = model.meshes[size_t(u.mesh)];
     u.signature = computeShapeSignature(sampleMeshSurface(mesh, kIdentityTransform, options.similarity.weld_epsilon),
                                         mesh.primitives.size(), options.signature);
   });
-  std::map<std::pair<std::string, uint64_t>, std::vector<uint32_t>> bucket_map;
-  for (uint32_t u : leaders)
-    bucket_map[{units[u].group, options.bucket_by_signature ? units[u].signature.key : 0}].push_back(u);
+  // Buckets: one per group (type, materials, primitive layout); signatures narrow the
+  // candidates inside (processBucket).
+  std::map<std::string, std::vector<uint32_t>> bucket_map;
+  for (uint32_t u : leaders) bucket_map[units[u].group].push_back(u);
   std::vector<std::vector<uint32_t>> buckets;
   for (auto& [key, items] : bucket_map)
     if (items.size() > 1) buckets.push_back(std::move(items));

@@ -18,14 +18,9 @@ uint64_t mix(uint64_t h, uint64_t v) {
   return h;
 }
 
-int64_t logBin(double value, const ShapeSignatureOptions& options) {
-  double v = std::max(value, options.length_floor);
-  return int64_t(std::llround(std::log(v) / std::log1p(options.relative_step)));
-}
-
 }  // namespace
 
-ShapeSignature computeShapeSignature(const SurfaceSample& s, size_t primitive_count, const ShapeSignatureOptions& options) {
+ShapeSignature computeShapeSignature(const SurfaceSample& s, size_t primitive_count, const ShapeSignatureOptions&) {
   ShapeSignature sig;
   sig.primitive_count = primitive_count;
   sig.vertex_count = s.points.size();
@@ -42,17 +37,23 @@ ShapeSignature computeShapeSignature(const SurfaceSample& s, size_t primitive_co
   sig.volume = std::fabs(volume);
   for (int k = 0; k < 3; ++k) sig.principal[k] = std::sqrt(std::max(0.0, moments.eigenvalues[k]));
 
-  // Every quantity as a length so that one relative step means the same everywhere.
-  uint64_t h = mix(0x6d657061636bull, sig.primitive_count);
-  h = mix(h, uint64_t(logBin(std::sqrt(sig.area), options)));
-  h = mix(h, uint64_t(logBin(std::cbrt(sig.volume), options)));
-  for (int k = 0; k < 3; ++k) h = mix(h, uint64_t(logBin(sig.principal[k], options)));
-  if (options.include_counts) {
-    h = mix(h, sig.vertex_count);
-    h = mix(h, sig.triangle_count);
-  }
-  sig.key = h;
   return sig;
+}
+
+std::array<double, 5> signatureFeatures(const ShapeSignature& s, const ShapeSignatureOptions& options) {
+  // Every quantity as a length, so that one relative tolerance means the same for all.
+  std::array<double, 5> f = {std::sqrt(s.area), std::cbrt(s.volume), s.principal[0], s.principal[1], s.principal[2]};
+  for (double& v : f) v = std::max(v, options.length_floor);
+  return f;
+}
+
+bool signaturesCompatible(const ShapeSignature& a, const ShapeSignature& b, const ShapeSignatureOptions& options) {
+  if (a.primitive_count != b.primitive_count) return false;
+  if (options.include_counts && (a.vertex_count != b.vertex_count || a.triangle_count != b.triangle_count)) return false;
+  std::array<double, 5> fa = signatureFeatures(a, options), fb = signatureFeatures(b, options);
+  for (size_t k = 0; k < fa.size(); ++k)
+    if (std::max(fa[k], fb[k]) > std::min(fa[k], fb[k]) * (1.0 + options.relative_tolerance)) return false;
+  return true;
 }
 
 uint64_t exactGeometryHash(const Mesh& mesh, double quantum, bool include_materials) {

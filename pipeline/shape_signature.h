@@ -3,12 +3,14 @@
 //
 // The paper compares every pair of components, which is quadratic; a station has 100,000+.
 // Two meshes that are equal up to a rigid motion have the same surface area, enclosed volume and
-// principal second moments, so quantized values of these form a key under which only plausible
-// pairs meet. Quantization bins are on a log scale (a relative step); two values on either side
-// of a bin border land in different buckets, which can only cost a missed match, never a wrong one.
+// principal second moments, so only pairs whose values agree within a relative tolerance need
+// the full comparison. The values are compared directly (a window search on the first one, then
+// all five), not quantized into bins: re-tessellated copies differ by about 1% in area, and
+// fixed bins would split such pairs whenever a border fell between them.
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
 
 #include "pipeline/model.h"
@@ -17,9 +19,9 @@
 namespace mepack {
 
 struct ShapeSignatureOptions {
-  double relative_step = 0.05;   // bin width on a log scale (5%: re-tessellated copies usually share a bin)
-  double length_floor = 1e-4;    // metres: lengths below this count as this (flat and tiny shapes)
-  bool include_counts = false;   // welded vertex and triangle counts in the key (only exact repeats meet)
+  double relative_tolerance = 0.03;  // features may differ by this fraction (3%)
+  double length_floor = 1e-4;        // metres: lengths below this count as this (flat and tiny shapes)
+  bool include_counts = false;       // also require equal welded vertex and triangle counts (exact repeats only)
 };
 
 struct ShapeSignature {
@@ -29,11 +31,18 @@ struct ShapeSignature {
   double area = 0;              // square metres
   double volume = 0;            // |signed volume about the area centroid|, cubic metres (open meshes too)
   Vec3 principal = {0, 0, 0};   // square roots of the surface's principal second moments, descending, metres
-  uint64_t key = 0;             // quantized hash of the above (and the counts when asked)
 };
 
 ShapeSignature computeShapeSignature(const SurfaceSample& surface, size_t primitive_count,
                                      const ShapeSignatureOptions& options = {});
+
+// The five compared features as lengths (metres): sqrt(area), cbrt(volume), principal[0..2],
+// each at least options.length_floor.
+std::array<double, 5> signatureFeatures(const ShapeSignature& s, const ShapeSignatureOptions& options = {});
+
+// True when two signatures may belong to one shape: equal primitive counts (and vertex and
+// triangle counts when asked) and every feature within the relative tolerance.
+bool signaturesCompatible(const ShapeSignature& a, const ShapeSignature& b, const ShapeSignatureOptions& options = {});
 
 // Hash of the welded, canonicalized geometry: positions relative to the mesh's AABB minimum on a
 // grid of `quantum` metres, vertices sorted, triangles rotated to start at their smallest index

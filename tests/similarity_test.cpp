@@ -186,8 +186,13 @@ TEST(ShapeSignature, InvariantUnderRigidMotionAndDifferentForOtherShapes) {
   ShapeSignature c = computeShapeSignature(sampleMeshSurface(teeMesh()), 1);
   EXPECT_NEAR(a.area, b.area, 1e-6 * a.area);
   EXPECT_NEAR(a.principal[0], b.principal[0], 1e-6);
-  EXPECT_EQ(a.key, b.key);
-  EXPECT_NE(a.key, c.key);
+  EXPECT_TRUE(signaturesCompatible(a, b));
+  EXPECT_FALSE(signaturesCompatible(a, c));
+  // A re-tessellated copy (about 1% less area) stays a candidate; a 10% longer bend does not.
+  ShapeSignature coarse = computeShapeSignature(sampleMeshSurface(elbowMesh(0.05, 0.1, 12, 20)), 1);
+  ShapeSignature longer = computeShapeSignature(sampleMeshSurface(elbowMesh(0.05, 0.11)), 1);
+  EXPECT_TRUE(signaturesCompatible(a, coarse));
+  EXPECT_FALSE(signaturesCompatible(a, longer));
 }
 
 TEST(ShapeSignature, ExactHashIgnoresTranslationAndVertexOrderButNotShape) {
