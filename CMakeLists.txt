@@ -43,6 +43,19 @@ set(MEPACK_FORMATS_SOURCES
 set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/io_util.cpp
+  compare/gltf_asset.cpp
+  compare/gltf_rewrite.cpp
+  compare/gltf_decode.cpp
+  compare/surface_metrics.cpp
+  compare/contender_raw.cpp
+  compare/contender_draco.cpp
+  compare/contender_meshopt.cpp
+  compare/contender_gltfpack.cpp
+  compare/contender_gltf_transform.cpp
+  compare/contender_mepack.cpp
+  compare/harness.cpp
+  compare/report_writer.cpp
 )
 
 add_library(mepack_lib STATIC
