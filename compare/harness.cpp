@@ -92,8 +92,8 @@ std::string firstLine(const std::string& s) {
   return out.size() > 400 ? out.substr(0, 400) + "..." : out;
 }
 
-void measureOutput(const ContenderInput& in, const ContenderRun& run, const WorldSoup& reference, double raw_bytes,
-                   const HarnessOptions& o, ContenderResult& r) {
+void measureOutput(const ContenderInput& in, const ContenderRun& run, const ReferenceSurface& reference, double raw_bytes,
+                   ContenderResult& r) {
   r.output_path = run.output_path;
   r.bytes = double(fileSize(run.output_path));
   if (r.bytes == 0) {
@@ -127,10 +127,7 @@ void measureOutput(const ContenderInput& in, const ContenderRun& run, const Worl
   r.unique_meshes = double(c.unique_meshes);
   r.nodes = double(c.nodes);
   r.draw_calls = double(c.draw_calls);
-  SurfaceMeasureOptions so;
-  so.samples = o.surface_samples;
-  so.normal_samples = o.surface_samples;
-  SurfaceMeasure m = measureSurface(reference.soup, soup.value().soup, so);
+  SurfaceMeasure m = reference.measure(soup.value().soup);
   if (!m.measured) {
     r.surface_note = "not measured: " + m.note;
     return;
@@ -298,6 +295,10 @@ HarnessReport runComparison(const HarnessOptions& o) {
       else reference = ref.take();
     }
     if (failure.empty() && reference.soup.indices.empty()) failure = "model has no triangles";
+    SurfaceMeasureOptions so;
+    so.samples = o.surface_samples;
+    std::unique_ptr<ReferenceSurface> surface;
+    if (failure.empty()) surface = std::make_unique<ReferenceSurface>(reference.soup, so);
     if (failure.empty()) {
       mr.ok = true;
       mr.components = double(model.components.size());
@@ -305,13 +306,11 @@ HarnessReport runComparison(const HarnessOptions& o) {
       mr.triangles = double(model.triangleCount());
       mr.instanced_triangles = double(model.instancedTriangleCount());
       mr.raw_bytes = double(fileSize(raw_glb));
-      Bounds b;
       Primitive& p = reference.soup;
       std::array<double, 3> lo = {1e300, 1e300, 1e300}, hi = {-1e300, -1e300, -1e300};
       for (size_t i = 0; i + 2 < p.positions.size(); i += 3)
         for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], double(p.positions[i + k])); hi[k] = std::max(hi[k], double(p.positions[i + k])); }
       mr.diagonal_m = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
-      (void)b;
     } else {
       mr.error = failure;
       say(o, "  failed: " + failure);
@@ -355,10 +354,12 @@ HarnessReport runComparison(const HarnessOptions& o) {
         continue;
       }
       r.ok = true;
-      measureOutput(in, run, reference, mr.raw_bytes, o, r);
+      double measure_start = nowSeconds();
+      measureOutput(in, run, *surface, mr.raw_bytes, r);
+      double measure_seconds = nowSeconds() - measure_start;
       char line[256];
-      std::snprintf(line, sizeof line, "  %-32s %10.0f B  gzip %10.0f B  Hausdorff %8.3f mm  (%.1f s)", r.name.c_str(), r.bytes,
-                    r.gzip_bytes, r.hausdorff_mm, nowSeconds() - t);
+      std::snprintf(line, sizeof line, "  %-30s %10.0f B  gzip %10.0f B  Hausdorff %9.3f mm  (run %.1f s, measure %.1f s)",
+                    r.name.c_str(), r.bytes, r.gzip_bytes, r.hausdorff_mm, measure_start - t, measure_seconds);
       say(o, line);
       mr.contenders.push_back(r);
     }

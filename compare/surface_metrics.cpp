@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <unordered_set>
+
+#include "pipeline/parallel.h"
 
 #if __has_include("compare/surface_distance.h")
 #include "compare/surface_distance.h"
@@ -18,10 +22,19 @@ bool surfaceMetricsAvailable() {
 #endif
 }
 
-#ifdef MEPACK_HAVE_SURFACE_DISTANCE
+#ifndef MEPACK_HAVE_SURFACE_DISTANCE
+struct ReferenceSurface::Impl {};
+ReferenceSurface::ReferenceSurface(const Primitive&, const SurfaceMeasureOptions&) {}
+ReferenceSurface::~ReferenceSurface() = default;
+SurfaceMeasure ReferenceSurface::measure(const Primitive&) const {
+  SurfaceMeasure m;
+  m.note = "compare/surface_distance.h not in this build";
+  return m;
+}
+#else
+
 namespace {
 
-// Barycentric coordinates of p (on or near triangle abc).
 Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   Vec3 v0 = sub(b, a), v1 = sub(c, a), v2 = sub(p, a);
   double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
@@ -31,7 +44,9 @@ Vec3 barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return {1 - v - w, v, w};
 }
 
-Vec3 interpolatedNormal(const Primitive& p, uint32_t triangle, const Vec3& bary) {
+Vec3 interpolatedNormal(const Primitive& p, const TriangleSoup& soup, uint32_t triangle, const Vec3& point) {
+  const Vec3* c = &soup.corners[size_t(triangle) * 3];
+  Vec3 bary = barycentric(point, c[0], c[1], c[2]);
   Vec3 n{0, 0, 0};
   for (int k = 0; k < 3; ++k) {
     uint32_t v = p.indices[size_t(triangle) * 3 + k];
@@ -40,66 +55,145 @@ Vec3 interpolatedNormal(const Primitive& p, uint32_t triangle, const Vec3& bary)
   return normalized(n);
 }
 
-}  // namespace
-#endif
+Vec3 faceNormal(const TriangleSoup& soup, uint32_t t) {
+  const Vec3* c = &soup.corners[size_t(t) * 3];
+  return normalized(cross(sub(c[1], c[0]), sub(c[2], c[0])));
+}
 
-SurfaceMeasure measureSurface(const Primitive& reference, const Primitive& candidate, const SurfaceMeasureOptions& options) {
+double angleDeg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)) * 180.0 / M_PI; }
+
+// Distinct vertex positions of a primitive, at most `cap` of them (deterministic stride).
+std::vector<Vec3> distinctVertices(const Primitive& p, size_t cap) {
+  struct Hash {
+    size_t operator()(const std::array<float, 3>& v) const {
+      uint32_t h[3];
+      std::memcpy(h, v.data(), 12);
+      return size_t(h[0]) * 73856093u ^ size_t(h[1]) * 19349663u ^ size_t(h[2]) * 83492791u;
+    }
+  };
+  std::unordered_set<std::array<float, 3>, Hash> seen;
+  std::vector<Vec3> out;
+  for (size_t v = 0; v < p.vertexCount(); ++v) {
+    std::array<float, 3> key = {p.positions[v * 3], p.positions[v * 3 + 1], p.positions[v * 3 + 2]};
+    if (seen.insert(key).second) out.push_back({key[0], key[1], key[2]});
+  }
+  if (out.size() > cap && cap > 0) {
+    std::vector<Vec3> strided;
+    double step = double(out.size()) / double(cap);
+    for (size_t i = 0; i < cap; ++i) strided.push_back(out[size_t(double(i) * step)]);
+    out.swap(strided);
+  }
+  return out;
+}
+
+struct SidePoints {
+  std::vector<SurfaceSample> area;  // area-uniform samples (with their triangle)
+  std::vector<Vec3> vertices;       // distinct vertex positions
+};
+
+SidePoints sidePoints(const Primitive& p, const TriangleSoup& soup, const SurfaceMeasureOptions& o) {
+  SidePoints s;
+  s.area = sampleSurface(soup, o.samples, false);
+  s.vertices = distinctVertices(p, o.max_vertices);
+  return s;
+}
+
+}  // namespace
+
+struct ReferenceSurface::Impl {
+  SurfaceMeasureOptions options;
+  Primitive primitive;
+  TriangleSoup soup;
+  std::unique_ptr<TriangleBvh> bvh;
+  SidePoints points;
+  double diagonal = 0;
+  bool has_normals = false;
+};
+
+ReferenceSurface::ReferenceSurface(const Primitive& reference, const SurfaceMeasureOptions& options) : impl_(new Impl) {
+  impl_->options = options;
+  impl_->primitive = reference;
+  impl_->has_normals = reference.normals.size() == reference.positions.size();
+  impl_->soup = soupFromPrimitive(reference);
+  if (impl_->soup.triangleCount() == 0) return;
+  impl_->bvh = std::make_unique<TriangleBvh>(impl_->soup);
+  impl_->points = sidePoints(reference, impl_->soup, options);
+  Bounds b = computeBounds(reference);
+  double dx = b.max[0] - b.min[0], dy = b.max[1] - b.min[1], dz = b.max[2] - b.min[2];
+  impl_->diagonal = std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+ReferenceSurface::~ReferenceSurface() = default;
+
+SurfaceMeasure ReferenceSurface::measure(const Primitive& candidate) const {
   SurfaceMeasure m;
-#ifndef MEPACK_HAVE_SURFACE_DISTANCE
-  (void)reference;
-  (void)candidate;
-  (void)options;
-  m.note = "compare/surface_distance.h not in this build";
-  return m;
-#else
-  TriangleSoup ref = soupFromPrimitive(reference);
+  const Impl& ref = *impl_;
   TriangleSoup cand = soupFromPrimitive(candidate);
-  if (ref.triangleCount() == 0 || cand.triangleCount() == 0) {
+  if (!ref.bvh || cand.triangleCount() == 0) {
     m.note = cand.triangleCount() == 0 ? "output has no triangles" : "baseline has no triangles";
     return m;
   }
-  SurfaceDistanceOptions so;
-  so.samples = options.samples;
-  SurfaceDistance d = surfaceDistance(ref, cand, so);
-  if (!d.valid) {
+  TriangleBvh cand_bvh(cand);
+  if (cand_bvh.empty()) {
+    m.note = "output has no triangles";
+    return m;
+  }
+  SidePoints cp = sidePoints(candidate, cand, ref.options);
+  if (cp.area.empty() || ref.points.area.empty()) {
     m.note = "a surface has no area";
     return m;
   }
+  unsigned threads = resolveThreadCount(int(ref.options.threads));
+  // Reference -> candidate.
+  std::vector<double> ra(ref.points.area.size()), rv(ref.points.vertices.size()), rfn(ref.points.area.size());
+  parallelFor(ra.size(), threads, [&](size_t i) {
+    TriangleBvh::Hit h = cand_bvh.closest(ref.points.area[i].point);
+    ra[i] = h.distance;
+    rfn[i] = angleDeg(faceNormal(ref.soup, ref.points.area[i].triangle), faceNormal(cand, h.triangle));
+  });
+  parallelFor(rv.size(), threads, [&](size_t i) { rv[i] = cand_bvh.closest(ref.points.vertices[i]).distance; });
+  // Candidate -> reference, with the normal comparison at the same closest points.
+  bool normals = ref.has_normals && candidate.normals.size() == candidate.positions.size();
+  std::vector<double> ca(cp.area.size()), cv(cp.vertices.size()), cfn(cp.area.size()), cn(cp.area.size(), 0);
+  parallelFor(ca.size(), threads, [&](size_t i) {
+    const SurfaceSample& s = cp.area[i];
+    TriangleBvh::Hit h = ref.bvh->closest(s.point);
+    ca[i] = h.distance;
+    cfn[i] = angleDeg(faceNormal(cand, s.triangle), faceNormal(ref.soup, h.triangle));
+    if (normals)
+      cn[i] = angleDeg(interpolatedNormal(candidate, cand, s.triangle, s.point), interpolatedNormal(ref.primitive, ref.soup, h.triangle, h.point));
+  });
+  parallelFor(cv.size(), threads, [&](size_t i) { cv[i] = ref.bvh->closest(cp.vertices[i]).distance; });
+
+  double hmax = 0, sq = 0;
+  for (const auto* v : {&ra, &rv, &ca, &cv})
+    for (double d : *v) hmax = std::max(hmax, d);
+  for (double d : ra) sq += d * d;
+  for (double d : ca) sq += d * d;
   m.measured = true;
-  m.hausdorff_m = d.hausdorff;
-  m.rms_m = d.rms;
-  m.hausdorff_relative = d.hausdorff_relative;
-  m.rms_relative = d.rms_relative;
-  m.diagonal_m = d.diagonal;
-  m.face_normal_mean_deg = d.normal_deviation_mean_degrees;
-  m.face_normal_max_deg = d.normal_deviation_max_degrees;
-  // Vertex normals: candidate samples against the closest reference point.
-  if (reference.normals.size() == reference.positions.size() && candidate.normals.size() == candidate.positions.size()) {
-    TriangleBvh bvh(ref);
-    std::vector<SurfaceSample> samples = sampleSurface(cand, options.normal_samples, false);
-    std::vector<double> angles;
-    angles.reserve(samples.size());
-    for (const SurfaceSample& s : samples) {
-      const Vec3* c = &cand.corners[size_t(s.triangle) * 3];
-      Vec3 nc = interpolatedNormal(candidate, s.triangle, barycentric(s.point, c[0], c[1], c[2]));
-      TriangleBvh::Hit hit = bvh.closest(s.point);
-      if (hit.distance < 0) continue;
-      const Vec3* r = &ref.corners[size_t(hit.triangle) * 3];
-      Vec3 nr = interpolatedNormal(reference, hit.triangle, barycentric(hit.point, r[0], r[1], r[2]));
-      if (length(nc) == 0 || length(nr) == 0) continue;
-      angles.push_back(std::acos(std::clamp(dot(nc, nr), -1.0, 1.0)) * 180.0 / M_PI);
-    }
-    if (!angles.empty()) {
-      double sum = 0;
-      for (double a : angles) sum += a;
-      m.normal_mean_deg = sum / double(angles.size());
-      std::sort(angles.begin(), angles.end());
-      m.normal_max_deg = angles.back();
-      m.normal_p99_deg = angles[std::min(angles.size() - 1, size_t(double(angles.size()) * 0.99))];
-    }
+  m.hausdorff_m = hmax;
+  m.rms_m = std::sqrt(sq / double(ra.size() + ca.size()));
+  m.diagonal_m = ref.diagonal;
+  m.hausdorff_relative = ref.diagonal > 0 ? hmax / ref.diagonal : 0;
+  m.rms_relative = ref.diagonal > 0 ? m.rms_m / ref.diagonal : 0;
+  double fsum = 0, fmax = 0;
+  for (const auto* v : {&rfn, &cfn})
+    for (double a : *v) { fsum += a; fmax = std::max(fmax, a); }
+  m.face_normal_mean_deg = fsum / double(rfn.size() + cfn.size());
+  m.face_normal_max_deg = fmax;
+  if (normals) {
+    double sum = 0;
+    for (double a : cn) sum += a;
+    m.normal_mean_deg = sum / double(cn.size());
+    std::vector<double> sorted = cn;
+    std::sort(sorted.begin(), sorted.end());
+    m.normal_max_deg = sorted.back();
+    m.normal_p99_deg = sorted[std::min(sorted.size() - 1, size_t(double(sorted.size()) * 0.99))];
+  } else {
+    m.normal_mean_deg = m.normal_max_deg = m.normal_p99_deg = NAN;
   }
   return m;
-#endif
 }
+#endif
 
 }  // namespace mepack::compare

@@ -1,10 +1,21 @@
 // Geometric error of a contender's decoded output against the raw baseline, both as world-space
-// triangle soups (compare/gltf_decode.h): symmetric Hausdorff and RMS distance and face-normal
-// deviation from compare/surface_distance.h, plus the angular error of the stored vertex
-// normals (what shading shows), measured here.
+// triangle soups (compare/gltf_decode.h).
+//
+// Built on compare/surface_distance.h (its BVH, closest-point query and deterministic
+// area-uniform sampler) with the same definitions: symmetric Hausdorff distance = max over both
+// directions of the farthest query point; RMS over the area samples of both directions;
+// relative values divide by the reference's bounding-box diagonal. Two changes for a harness
+// that measures ~20 outputs per model: the reference's BVH and sample points are built once per
+// model (ReferenceSurface), and the vertex queries use each surface's distinct vertex positions
+// (capped, deterministic stride) instead of every triangle corner, which repeats each vertex
+// about six times. Normal error: the angle between the output's interpolated vertex normal at
+// its area samples and the reference's interpolated vertex normal at the closest point (what
+// shading shows), plus the face-normal deviation at the same points.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "pipeline/model.h"
 
@@ -17,20 +28,29 @@ struct SurfaceMeasure {
   double hausdorff_relative = 0, rms_relative = 0;  // to the reference's bounding-box diagonal
   double diagonal_m = 0;
   double face_normal_mean_deg = 0, face_normal_max_deg = 0;
-  // Vertex normals, interpolated at area-uniform samples of the candidate, against the
-  // reference's interpolated vertex normals at the closest reference point.
   double normal_mean_deg = 0, normal_p99_deg = 0, normal_max_deg = 0;
 };
 
 struct SurfaceMeasureOptions {
-  size_t samples = 20000;         // per surface, besides the vertices
-  size_t normal_samples = 20000;  // for the vertex-normal error
+  size_t samples = 20000;         // area-uniform samples per surface
+  size_t max_vertices = 100000;   // distinct vertex positions queried per surface (deterministic stride beyond)
+  unsigned threads = 0;           // 0 = all cores
 };
-
-// reference and candidate: world-space primitives with unit normals (same length as positions).
-SurfaceMeasure measureSurface(const Primitive& reference, const Primitive& candidate, const SurfaceMeasureOptions& options = {});
 
 // True when compare/surface_distance.h was available at build time.
 bool surfaceMetricsAvailable();
+
+// The raw baseline's surface, prepared once per model.
+class ReferenceSurface {
+ public:
+  // reference: world-space primitive with unit normals (same length as positions).
+  ReferenceSurface(const Primitive& reference, const SurfaceMeasureOptions& options = {});
+  ~ReferenceSurface();
+  SurfaceMeasure measure(const Primitive& candidate) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace mepack::compare
