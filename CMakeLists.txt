@@ -32,17 +32,58 @@ find_package(nlohmann_json REQUIRED)
 find_package(draco REQUIRED)
 find_package(meshoptimizer REQUIRED)
 
+# IFC++ (Debian libifcplusplus-dev) ships no CMake config and keeps its libraries outside the
+# linker's default path, so find it by hand and give our binaries an RPATH to it. Its geometry
+# part (Carve) is header-only and sets CARVE_SYSTEM_BOOST / CARVE_USE_EXACT_PREDICATES itself;
+# it needs only Boost's headers. Only formats/ifc_*.cpp include these headers.
+find_path(MEPACK_IFCPP_INCLUDE_DIR ifcpp/model/BuildingModel.h REQUIRED)
+find_path(MEPACK_CARVE_INCLUDE_DIR carve/carve.hpp REQUIRED)
+find_path(MEPACK_BOOST_INCLUDE_DIR boost/shared_ptr.hpp REQUIRED)
+find_library(MEPACK_IFCPP_LIBRARY IfcPlusPlus HINTS /usr/lib/ifcplusplus PATH_SUFFIXES ifcplusplus REQUIRED)
+find_library(MEPACK_CARVE_LIBRARY carve HINTS /usr/lib/ifcplusplus PATH_SUFFIXES ifcplusplus REQUIRED)
+add_library(mepack_ifcpp INTERFACE)
+target_include_directories(mepack_ifcpp SYSTEM INTERFACE
+  ${MEPACK_IFCPP_INCLUDE_DIR} ${MEPACK_CARVE_INCLUDE_DIR} ${MEPACK_BOOST_INCLUDE_DIR})
+target_link_libraries(mepack_ifcpp INTERFACE ${MEPACK_IFCPP_LIBRARY} ${MEPACK_CARVE_LIBRARY})
+get_filename_component(MEPACK_IFCPP_LIBRARY_DIR ${MEPACK_IFCPP_LIBRARY} DIRECTORY)
+list(APPEND CMAKE_BUILD_RPATH ${MEPACK_IFCPP_LIBRARY_DIR})
+list(APPEND CMAKE_INSTALL_RPATH ${MEPACK_IFCPP_LIBRARY_DIR})
+
 # Sources, by layer. Each area keeps its own list.
 set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/pipeline.cpp
+  pipeline/weld.cpp
+  pipeline/regenerate_normals.cpp
+  pipeline/normals_kmeans.cpp
+  pipeline/normals_onepass.cpp
+  pipeline/normals_crease.cpp
+  pipeline/kdtree.cpp
+  pipeline/similarity.cpp
+  pipeline/rigid_alignment.cpp
+  pipeline/shape_signature.cpp
+  pipeline/instance.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/ifc_reader.cpp
+  formats/tinygltf_impl.cpp
+  formats/gltf_metadata.cpp
+  formats/gltf_reader.cpp
+  formats/gltf_writer.cpp
+  formats/model_io.cpp
+  formats/normal_codec.cpp
+  formats/zlib_stream.cpp
+  formats/mesh_stream_codec.cpp
+  formats/property_dictionary.cpp
+  ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
+  assets/generator/shapes.cpp
 )
 set(MEPACK_COMPARE_SOURCES
+  compare/surface_distance.cpp
   compare/io_util.cpp
   compare/gltf_asset.cpp
   compare/gltf_rewrite.cpp
@@ -58,6 +99,12 @@ set(MEPACK_COMPARE_SOURCES
   compare/report_writer.cpp
 )
 
+# The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
+set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v1.txt)
+file(READ ${MEPACK_DICTIONARY_FILE} MEPACK_DICTIONARY_TEXT)
+configure_file(formats/property_dictionary_data.cpp.in ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEPACK_DICTIONARY_FILE})
+
 add_library(mepack_lib STATIC
   ${MEPACK_PIPELINE_SOURCES} ${MEPACK_FORMATS_SOURCES} ${MEPACK_ASSETS_SOURCES} ${MEPACK_COMPARE_SOURCES})
 target_include_directories(mepack_lib PUBLIC ${CMAKE_SOURCE_DIR})
@@ -67,20 +114,47 @@ target_compile_definitions(mepack_lib PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_
   TINYGLTF_USE_CPP14 TINYGLTF_NO_INCLUDE_JSON)
 target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eigen nlohmann_json::nlohmann_json
   draco::draco meshoptimizer::meshoptimizer)
+# IFC++ headers stay private to formats/ifc_*.cpp; the libraries still reach every executable.
+target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
 
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/cli_args.cpp
+  cli/commands.cpp
+  cli/progress.cpp
+  cli/convert_command.cpp
+  cli/inspect_command.cpp
+  cli/compare_command.cpp
+  cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
 target_link_libraries(mepack PRIVATE mepack_lib)
 
+# Benchmarks (compare/): executables that print measured numbers and the command that made them.
+add_executable(bench_normals compare/bench_normals.cpp)
+target_compile_options(bench_normals PRIVATE -Wall -Wextra)
+target_link_libraries(bench_normals PRIVATE mepack_lib)
+
 if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
+    tests/ifc_test.cpp
     tests/model_test.cpp
+    tests/gltf_io_test.cpp
+    tests/pipeline_test.cpp
+    tests/normal_codec_test.cpp
+    tests/mesh_stream_codec_test.cpp
+    tests/property_dictionary_test.cpp
+    tests/shapes_test.cpp
+    tests/weld_test.cpp
+    tests/surface_distance_test.cpp
+    tests/normals_test.cpp
+    tests/similarity_test.cpp
+    tests/instance_test.cpp
+    tests/compare_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

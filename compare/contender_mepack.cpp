@@ -72,10 +72,18 @@ class MepackContender : public Contender {
     options.threads = 0;
     (void)write;
     switch (preset_) {
-      case Preset::Paper: break;
-      case Preset::Best: break;
-      case Preset::InstanceDraco: break;
-      case Preset::InstanceMeshopt: break;
+      case Preset::Paper:
+        // Section 4.1 as published: translation-only matching, delta = 0.99 as on the check-in island.
+        options.instance.mode = InstanceMode::Paper;
+        options.instance.similarity_threshold = 0.99;
+        break;
+      case Preset::Best:
+        options.instance.mode = InstanceMode::Full;
+        break;
+      case Preset::InstanceDraco:
+      case Preset::InstanceMeshopt:
+        options.instance.mode = InstanceMode::Full;
+        break;
     }
   }
 #endif
