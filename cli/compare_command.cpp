@@ -53,7 +53,7 @@ int runCompare(int argc, char** argv) {
   args.option("--docs", &docs, "DIR", "also write DIR/benchmarks.md and DIR/benchmarks/*.svg", "none");
   args.group("Measurement");
   args.option("--runs", &o.runs, "N", "timing repetitions per contender; medians are reported", 1, 100);
-  args.option("--only", &only, "NAMES", "only contenders whose name contains one of these (comma-separated)", "all");
+  args.option("--only", &only, "NAMES", "only these contenders, comma-separated exact names; a trailing * matches a prefix (draco*)", "all");
   int samples = int(o.surface_samples);
   args.option("--samples", &samples, "N", "surface samples per mesh for Hausdorff/RMS and normal error", 100, 10000000);
   args.flag("--no-validate", &no_validate, "skip gltf-validator");

@@ -44,8 +44,10 @@ std::string safeName(std::string s) {
 
 bool selected(const HarnessOptions& o, const std::string& name) {
   if (o.only.empty()) return true;
-  for (const std::string& s : o.only)
-    if (name.find(s) != std::string::npos) return true;
+  for (const std::string& s : o.only) {
+    if (name == s) return true;
+    if (!s.empty() && s.back() == '*' && name.compare(0, s.size() - 1, s, 0, s.size() - 1) == 0) return true;
+  }
   return false;
 }
 

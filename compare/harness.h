@@ -26,7 +26,7 @@ struct HarnessOptions {
   int runs = 3;                      // timing repetitions; medians are reported
   std::string source_dir;            // repository root (node_modules, compare/validate_all.mjs)
   std::string mepack_exe;            // the mepack binary, for `mepack generate`
-  std::vector<std::string> only;     // run only contenders whose name contains one of these
+  std::vector<std::string> only;     // run only these contenders (exact names; "draco*" = prefix)
   double timeout_seconds = 300;      // per external tool call
   size_t surface_samples = 20000;    // per surface, for Hausdorff/RMS
   bool validate = true;              // run gltf-validator on every output

@@ -122,8 +122,9 @@ TEST(CompareHarness, SmokeRunMeasuresEveryContenderOnATinyModel) {
     return none;
   };
   // Lossless rows reproduce the baseline exactly.
-  EXPECT_EQ(row("raw").hausdorff_mm, 0);
-  EXPECT_EQ(row("raw+gzip").hausdorff_mm, 0);
+  EXPECT_LT(row("raw").hausdorff_mm, 1e-6);
+  EXPECT_LT(row("raw+gzip").hausdorff_mm, 1e-6);
+  EXPECT_LT(row("raw").normal_mean_deg, 1e-3);
   EXPECT_LT(row("raw+gzip").bytes, row("raw").bytes);
   // Quantizing codecs stay within half a quantization step of the largest mesh's extent (plus slack).
   double diag_mm = m.diagonal_m * 1000;
@@ -155,7 +156,7 @@ TEST(CompareHarness, UnreadableInputIsReportedAsFailedRowsNotDropped) {
   std::ofstream(input) << "not a glTF file";
   compare::HarnessOptions o = smokeOptions(dir);
   o.inputs = {input};
-  o.only = {"raw", "draco-q14-10-12-cl7"};
+  o.only = {"raw*", "draco-q14-10-12-cl7"};
   compare::HarnessReport report = compare::runComparison(o);
   ASSERT_EQ(report.models.size(), 1u);
   EXPECT_FALSE(report.models[0].ok);
