@@ -56,6 +56,14 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/mesh_geometry.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
+  pipeline/surface_division.cpp
+  pipeline/vertex_classification.cpp
+  pipeline/volume_quadric.cpp
+  pipeline/edge_collapse.cpp
+  pipeline/simplify_paper.cpp
+  pipeline/simplify_classic.cpp
+  pipeline/simplify_similarity.cpp
+  pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
@@ -77,7 +85,11 @@ set(MEPACK_FORMATS_SOURCES
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
   formats/property_dictionary.cpp
+  formats/gltf_document.cpp
+  formats/mepack_extension.cpp
+  formats/gltf_decode.cpp
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
+  formats/gltf_gpu_instancing.cpp
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
@@ -136,6 +148,9 @@ target_link_libraries(mepack PRIVATE mepack_lib)
 add_executable(bench_normals compare/bench_normals.cpp)
 target_compile_options(bench_normals PRIVATE -Wall -Wextra)
 target_link_libraries(bench_normals PRIVATE mepack_lib)
+add_executable(bench_instance compare/bench_instance.cpp)
+target_compile_options(bench_instance PRIVATE -Wall -Wextra)
+target_link_libraries(bench_instance PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
@@ -148,9 +163,11 @@ if(MEPACK_BUILD_TESTS)
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp
+    tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
+    tests/simplify_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp

@@ -17,6 +17,8 @@
 
 #include "pipeline/instance.h"
 #include "pipeline/model.h"
+#include "pipeline/simplify.h"
+#include "pipeline/weld.h"
 
 namespace mepack {
 
@@ -27,7 +29,9 @@ struct PipelineOptions {
   // One options struct per stage, in pipeline order (later issues add theirs here):
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
+  WeldOptions weld;          // pipeline/weld.h
   InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
+  SimplifyOptions simplify;  // pipeline/simplify.h
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
   std::function<void(const std::string& stage, double fraction)> progress;
