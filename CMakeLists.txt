@@ -68,6 +68,7 @@ set(MEPACK_PIPELINE_SOURCES
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
+  formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
   formats/gltf_reader.cpp

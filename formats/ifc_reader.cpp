@@ -56,6 +56,7 @@
 #include <ifcpp/IFC4/include/IfcBoolean.h>
 #include <ifcpp/IFC4/include/IfcBuildingStorey.h>
 #include <ifcpp/IFC4/include/IfcComplexProperty.h>
+#include <ifcpp/IFC4/include/IfcContextDependentUnit.h>
 #include <ifcpp/IFC4/include/IfcConversionBasedUnit.h>
 #include <ifcpp/IFC4/include/IfcDerivedUnit.h>
 #include <ifcpp/IFC4/include/IfcDerivedUnitElement.h>
@@ -163,9 +164,21 @@ std::string utf8(const std::wstring& w) {
   return out;
 }
 
+// IFC++ decodes \X2\ escapes but leaves STEP's doubled quote ('') and backslash (\\) as they
+// are in the file; undo those too.
+std::string undoubleEscapes(std::string s) {
+  size_t w = 0;
+  for (size_t r = 0; r < s.size(); ++r, ++w) {
+    s[w] = s[r];
+    if ((s[r] == '\'' || s[r] == '\\') && r + 1 < s.size() && s[r + 1] == s[r]) ++r;
+  }
+  s.resize(w);
+  return s;
+}
+
 template <class T>
 std::string text(const shared_ptr<T>& label) {
-  return label ? utf8(label->m_value) : std::string();
+  return label ? undoubleEscapes(utf8(label->m_value)) : std::string();
 }
 
 // The STEP text IFC++ writes for a value ("0.05", "'Steel'", ".T.", ".RIGIDSEGMENT.").
@@ -266,6 +279,7 @@ std::string namedUnitSymbol(const shared_ptr<IfcNamedUnit>& unit) {
     auto it = kKnown.find(upper);
     return it == kKnown.end() ? name : it->second;
   }
+  if (auto context = dynamic_pointer_cast<IfcContextDependentUnit>(unit)) return text(context->m_Name);
   return {};
 }
 
@@ -400,10 +414,10 @@ ValueText valueText(const shared_ptr<BuildingObject>& value) {
   if (!value) return out;
   out.measure_class = value->className();
   // String-valued types keep their decoded text.
-  if (auto v = dynamic_pointer_cast<IfcLabel>(value)) { out.text = utf8(v->m_value); return out; }
-  if (auto v = dynamic_pointer_cast<IfcText>(value)) { out.text = utf8(v->m_value); return out; }
-  if (auto v = dynamic_pointer_cast<IfcIdentifier>(value)) { out.text = utf8(v->m_value); return out; }
-  if (auto v = dynamic_pointer_cast<IfcDescriptiveMeasure>(value)) { out.text = utf8(v->m_value); return out; }
+  if (auto v = dynamic_pointer_cast<IfcLabel>(value)) { out.text = undoubleEscapes(utf8(v->m_value)); return out; }
+  if (auto v = dynamic_pointer_cast<IfcText>(value)) { out.text = undoubleEscapes(utf8(v->m_value)); return out; }
+  if (auto v = dynamic_pointer_cast<IfcIdentifier>(value)) { out.text = undoubleEscapes(utf8(v->m_value)); return out; }
+  if (auto v = dynamic_pointer_cast<IfcDescriptiveMeasure>(value)) { out.text = undoubleEscapes(utf8(v->m_value)); return out; }
   if (auto v = dynamic_pointer_cast<IfcBoolean>(value)) {
     out.text = v->m_value ? "TRUE" : "FALSE";
     out.type = PropertyType::Boolean;

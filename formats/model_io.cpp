@@ -13,6 +13,7 @@
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
 #include "formats/ifc_reader.h"
+#include "formats/ifc_writer.h"
 #include "pipeline/check_model.h"
 
 namespace mepack {
@@ -49,8 +50,10 @@ Status writeModel(const Model& model, const std::string& path, const WriteOption
     // hooks.encode_primitive = quantizing / Draco / MEPACK encoders, hooks.encode_buffer_view = meshopt.
     GltfWriteHooks hooks;
     status = writeGltf(model, path, options, hooks);
+  } else if (ext == ".ifc") {
+    return writeIfc(model, path);  // its errors already name the file
   } else {
-    status = Status::error("unknown output format '" + ext + "' (expected .gltf or .glb)");
+    status = Status::error("unknown output format '" + ext + "' (expected .gltf, .glb or .ifc)");
   }
   if (!status.ok()) return Status::error(path + ": " + status.message());
   return status;

@@ -1,6 +1,7 @@
 // IFC import: fixtures with known units and geometry, the shared real models, malformed input.
 #include "formats/ifc_reader.h"
 
+#include "formats/ifc_writer.h"
 #include "formats/model_io.h"
 
 #include <algorithm>
@@ -474,4 +475,193 @@ TEST(IfcReaderSharedModels, HeatPumpMappedItemsStaySharedAndMatchIfcppWorldGeome
     ++compared;
   }
   EXPECT_EQ(compared, with_mesh);
+}
+
+// ---------------------------------------------------------------------------------------------
+// IFC4 writer: round trips through readIfc
+
+namespace {
+
+Primitive boxPrimitive(float sx, float sy, float sz, int32_t material) {
+  Primitive p;
+  for (int i = 0; i < 8; ++i) {
+    p.positions.push_back((i & 1) ? sx : 0.f);
+    p.positions.push_back((i & 2) ? sy : 0.f);
+    p.positions.push_back((i & 4) ? sz : 0.f);
+  }
+  // Outward-facing quads of the unit-cube corner numbering, two triangles each.
+  const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    p.indices.insert(p.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+  }
+  p.material = material;
+  return p;
+}
+
+Model handBuiltModel() {
+  Model model;
+  model.materials.push_back({"Steel", {0.2f, 0.4f, 0.6f, 1.f}, 0.f, 1.f, false});
+  model.materials.push_back({"Glass", {0.8f, 0.9f, 1.f, 0.5f}, 0.f, 1.f, false});
+  Mesh pipe;
+  pipe.name = "pipe";
+  pipe.primitives.push_back(boxPrimitive(0.1f, 0.1f, 2.f, 0));
+  Mesh valve;
+  valve.name = "valve";
+  valve.primitives.push_back(boxPrimitive(0.2f, 0.3f, 0.2f, 0));
+  valve.primitives.push_back(boxPrimitive(0.05f, 0.05f, 0.5f, 1));
+  model.meshes = {pipe, valve};
+  for (int i = 0; i < 4; ++i) {
+    Component c;
+    c.id = ifcGlobalIdFor("pipe-" + std::to_string(i));
+    c.name = "Pipe " + std::to_string(i);
+    c.ifc_class = "IfcPipeSegment";
+    c.predefined_type = "RIGIDSEGMENT";
+    c.type_name = "Steel pipe DN100";
+    c.storey = i < 2 ? "Level 0" : "Level 1";
+    c.systems = {"Heating supply"};
+    c.mesh = 0;
+    // Turned about Y by i * 30 degrees, then moved.
+    double a = i * 3.14159265358979 / 6;
+    c.transform = {std::cos(a), 0, -std::sin(a), 0, 0, 1, 0, 0, std::sin(a), 0, std::cos(a), 0, 1.5 * i, 2.8, -4.0, 1};
+    c.properties = {{"Pset_PipeSegmentTypeCommon", "NominalDiameter", "0.1", "m", PropertyType::Real},
+                    {"Pset_PipeSegmentTypeCommon", "Reference", "DN100 'heavy' \xC3\xBC back\\slash", "", PropertyType::String},
+                    {"Flow", "Volume flow", "0.0012", "m3/s", PropertyType::Real},
+                    {"Flow", "Segments", "12", "", PropertyType::Integer},
+                    {"Flow", "Insulated", "TRUE", "", PropertyType::Boolean}};
+    model.components.push_back(c);
+  }
+  Component v;
+  v.id = "not-a-guid-valve";
+  v.name = "Valve";
+  v.ifc_class = "IfcValve";
+  v.predefined_type = "ISOLATING";
+  v.object_type = "Ball valve";
+  v.mesh = 1;
+  v.transform = translation(0, 1, 0);
+  model.components.push_back(v);
+  Component scaled = v;  // a non-rigid transform: its geometry is baked, the result must match
+  scaled.id = ifcGlobalIdFor("scaled");
+  scaled.ifc_class = "NotAnIfcClass";
+  scaled.transform = {2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0.5, 0, 3, 0, 0, 1};
+  model.components.push_back(scaled);
+  return model;
+}
+
+// Checks that `back` (read from what was written from `original`) has the same components with the
+// same world geometry, and that components sharing a mesh still share one.
+void expectSameModel(const Model& original, const Model& back, bool check_classes = true) {
+  ASSERT_EQ(back.components.size(), original.components.size());
+  std::map<std::string, const Component*> by_id;
+  for (const auto& c : back.components) by_id[c.id] = &c;
+  std::map<int32_t, int32_t> mesh_map;
+  for (const auto& o : original.components) {
+    auto it = by_id.find(ifcGlobalIdFor(o.id));
+    ASSERT_NE(it, by_id.end()) << o.id;
+    const Component& b = *it->second;
+    if (check_classes) {
+      EXPECT_EQ(b.ifc_class, o.ifc_class) << o.id;
+    }
+    EXPECT_EQ(b.name, o.name);
+    EXPECT_EQ(b.object_type, o.object_type);
+    EXPECT_EQ(b.predefined_type, o.predefined_type) << o.id;
+    EXPECT_EQ(b.type_name, o.type_name);
+    EXPECT_EQ(b.systems, o.systems);
+    if (!o.storey.empty()) {
+      EXPECT_EQ(b.storey, o.storey);
+    }
+    ASSERT_EQ(b.properties.size(), o.properties.size()) << o.id;
+    for (size_t i = 0; i < o.properties.size(); ++i) {
+      const Property &p = o.properties[i], &q = b.properties[i];
+      EXPECT_EQ(q.set, p.set);
+      EXPECT_EQ(q.name, p.name);
+      EXPECT_EQ(q.type, p.type) << p.name;
+      if (p.type != PropertyType::String) {
+        EXPECT_EQ(q.unit, p.unit) << p.name;
+      }
+      if (p.type == PropertyType::Real) {
+        EXPECT_DOUBLE_EQ(std::stod(q.value), std::stod(p.value)) << p.name;
+      } else {
+        EXPECT_EQ(q.value, p.value) << p.name;
+      }
+    }
+    ASSERT_EQ(b.mesh >= 0, o.mesh >= 0) << o.id;
+    if (o.mesh < 0) continue;
+    auto ours = worldCorners(original, o), theirs = worldCorners(back, b);
+    EXPECT_LT(maxNearestDistance(ours, theirs, 1e-3), 1e-5) << o.id;
+    EXPECT_LT(maxNearestDistance(theirs, ours, 1e-3), 1e-5) << o.id;
+    EXPECT_NEAR(soupArea(ours), soupArea(theirs), 1e-5 * std::max(1.0, soupArea(ours))) << o.id;
+    // Sharing preserved: one original mesh -> one mesh read back (for rigid placements).
+    if (isIdentity(o.transform) || std::fabs(o.transform[0] * o.transform[0] + o.transform[1] * o.transform[1] +
+                                             o.transform[2] * o.transform[2] - 1) < 1e-9) {
+      auto [m, inserted] = mesh_map.emplace(o.mesh, b.mesh);
+      if (!inserted) {
+        EXPECT_EQ(m->second, b.mesh) << o.id;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TEST(IfcWriter, HandBuiltModelRoundTripsThroughIfc4) {
+  Model model = handBuiltModel();
+  test::TempDir dir;
+  std::string path = dir.file("hand.ifc");
+  IfcWriteStats stats;
+  Status s = writeIfc(model, path, {}, &stats);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(stats.products, 6u);
+  EXPECT_EQ(stats.representation_maps, 2u);  // the pipe mesh, and the valve mesh for the rigid valve
+  auto r = readIfc(path);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_TRUE(r.value().warnings.empty()) << r.value().warnings.front();
+  // The unknown class becomes a proxy; everything else comes back as written.
+  const Component* scaled = findComponent(r.value(), ifcGlobalIdFor("scaled"));
+  ASSERT_NE(scaled, nullptr);
+  EXPECT_EQ(scaled->ifc_class, "IfcBuildingElementProxy");
+  Model expected = model;
+  expected.components.back().ifc_class = "IfcBuildingElementProxy";
+  expected.components.back().predefined_type = "";  // ISOLATING is no proxy type
+  expectSameModel(expected, r.value());
+  // Colours survive (sRGB in the file, linear in the model).
+  std::set<std::string> names;
+  for (const auto& m : r.value().materials) {
+    names.insert(m.name);
+    if (m.name == "Glass") {
+      EXPECT_NEAR(m.base_color[3], 0.5f, 1e-6);
+    }
+    if (m.name == "Steel") {
+      EXPECT_NEAR(m.base_color[1], 0.4f, 1e-5);
+    }
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"Steel", "Glass"}));
+  // The same model written twice gives the same bytes.
+  ASSERT_TRUE(writeIfc(model, dir.file("again.ifc")).ok());
+  std::string first = readText(path), second = readText(dir.file("again.ifc"));
+  first.erase(0, first.find("DATA;"));
+  second.erase(0, second.find("DATA;"));
+  EXPECT_EQ(first, second);
+}
+
+TEST(IfcWriter, WriteModelDispatchesIfcAndFailsCleanlyOnABadPath) {
+  Model model = handBuiltModel();
+  test::TempDir dir;
+  ASSERT_TRUE(writeModel(model, dir.file("dispatch.ifc")).ok());
+  auto r = readModel(dir.file("dispatch.ifc"));
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r.value().components.size(), model.components.size());
+  Status bad = writeIfc(model, dir.file("no/such/folder/x.ifc"));
+  EXPECT_FALSE(bad.ok());
+}
+
+TEST(IfcWriterSharedModels, HeatPumpModelRoundTripsWithItsSharing) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "eneff-bim/2.2_HeatPumpFloorHeating.ifc");
+  auto first = readIfc(path);
+  ASSERT_TRUE(first.ok()) << first.error();
+  test::TempDir dir;
+  ASSERT_TRUE(writeIfc(first.value(), dir.file("heatpump.ifc")).ok());
+  auto back = readIfc(dir.file("heatpump.ifc"));
+  ASSERT_TRUE(back.ok()) << back.error();
+  expectSameModel(first.value(), back.value());
+  EXPECT_EQ(back.value().meshes.size(), first.value().meshes.size());
 }
