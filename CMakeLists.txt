@@ -56,6 +56,14 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/mesh_geometry.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
+  pipeline/surface_division.cpp
+  pipeline/vertex_classification.cpp
+  pipeline/volume_quadric.cpp
+  pipeline/edge_collapse.cpp
+  pipeline/simplify_paper.cpp
+  pipeline/simplify_classic.cpp
+  pipeline/simplify_similarity.cpp
+  pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
@@ -142,6 +150,7 @@ if(MEPACK_BUILD_TESTS)
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
+    tests/simplify_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
