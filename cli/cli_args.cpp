@@ -174,7 +174,7 @@ std::string ArgParser::help() const {
 
 void addCommonArgs(ArgParser& args, CommonArgs& common, bool with_output, bool with_report) {
   args.group("Input/output");
-  args.option("-i", &common.input, "FILE", "input model (.gltf, .glb, .obj)", "required");
+  args.option("-i", &common.input, "FILE", "input model (.gltf, .glb, .obj, .ifc)", "required");
   if (with_output) args.option("-o", &common.output, "FILE", "output model (.glb or .gltf with a .bin beside it)", "required");
   if (with_report) args.option("-r", &common.report, "FILE", "write a JSON report of what each stage did", "none");
   args.flag("-v", &common.verbose, "print what happens (warnings, counts, times) to stderr");

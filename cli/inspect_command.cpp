@@ -12,7 +12,8 @@ namespace mepack::cli {
 
 int runInspect(int argc, char** argv) {
   ArgParser args("inspect", "Prints what a model holds: components, unique meshes, stored and drawn triangles,\n"
-                            "vertices, bytes by kind (as raw float/uint32 arrays) and components by IFC class.",
+                            "vertices, bytes by kind (as raw float/uint32 arrays), components by IFC class, property\n"
+                            "sets and systems.",
                  "-i input [--json]");
   CommonArgs common;
   addCommonArgs(args, common, false, false);
@@ -31,6 +32,29 @@ int runInspect(int argc, char** argv) {
   summary["file_bytes"] = fileBytes(common.input);
   summary["classes"] = classes;
   summary["warnings"] = model.warnings.size();
+  // IFC view (issue 3): property sets and systems by the number of components that carry them, and
+  // per class the components with geometry and their drawn triangles (for the web-ifc cross-check).
+  std::map<std::string, size_t> property_sets, systems;
+  nlohmann::json by_class = nlohmann::json::object();
+  size_t with_geometry = 0;
+  for (const Component& c : model.components) {
+    std::map<std::string, bool> sets;
+    for (const Property& p : c.properties) sets[p.set] = true;
+    for (const auto& entry : sets) ++property_sets[entry.first];
+    for (const std::string& system : c.systems) ++systems[system];
+    auto& k = by_class[c.ifc_class.empty() ? "(none)" : c.ifc_class];
+    if (k.is_null()) k = {{"components", 0}, {"with_geometry", 0}, {"triangles", 0}};
+    k["components"] = k["components"].get<size_t>() + 1;
+    if (c.mesh >= 0 && c.mesh < static_cast<int32_t>(model.meshes.size())) {
+      ++with_geometry;
+      k["with_geometry"] = k["with_geometry"].get<size_t>() + 1;
+      k["triangles"] = k["triangles"].get<size_t>() + model.meshes[c.mesh].triangleCount();
+    }
+  }
+  summary["components_with_geometry"] = with_geometry;
+  summary["property_sets"] = property_sets;
+  summary["systems"] = systems;
+  summary["class_geometry"] = by_class;
 
   if (as_json) {
     std::printf("%s\n", summary.dump(2).c_str());
@@ -49,6 +73,15 @@ int runInspect(int argc, char** argv) {
               b["indices"].get<size_t>(), b["properties"].get<size_t>(), b["total"].get<size_t>());
   std::printf("  classes\n");
   for (const auto& [name, count] : classes) std::printf("    %-28s %zu\n", name.c_str(), count);
+  if (!property_sets.empty()) {
+    std::printf("  property sets    %zu (components carrying each)\n", property_sets.size());
+    for (const auto& [name, count] : property_sets)
+      std::printf("    %-28s %zu\n", name.empty() ? "(loose)" : name.c_str(), count);
+  }
+  if (!systems.empty()) {
+    std::printf("  systems          %zu (components in each)\n", systems.size());
+    for (const auto& [name, count] : systems) std::printf("    %-28s %zu\n", name.c_str(), count);
+  }
   if (!model.warnings.empty()) std::printf("  warnings         %zu (see -v)\n", model.warnings.size());
   return kExitOk;
 }
