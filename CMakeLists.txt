@@ -168,5 +168,13 @@ if(MEPACK_BUILD_TESTS)
   target_link_libraries(mepack_tests PRIVATE mepack_lib GTest::gtest GTest::gtest_main)
   add_dependencies(mepack_tests mepack)
   include(GoogleTest)
+  # Cross-check of the IFC import against web-ifc (compare/webifc_crosscheck.mjs): products with
+  # geometry within 10 %, triangles within 25 %, for every IFC file in ../shared/models (skips when absent).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME ifc_webifc_crosscheck COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/compare/webifc_crosscheck.mjs
+      --check --mepack $<TARGET_FILE:mepack> --json ${CMAKE_BINARY_DIR}/webifc_crosscheck.json)
+    set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
+  endif()
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()

@@ -610,7 +610,11 @@ bool isSolidRepresentationType(const std::string& type) {
 }
 
 // The representations that make up the product's body: "Body" ones; else "Body-FallBack" or
-// "Facetation"; else unlabelled ones of a 3D type.
+// "Facetation"; else ones of a 3D type that are not labelled as something else (Revit labels
+// terrain "Mesh", for instance).
+const std::set<std::string> kNotBody = {"axis", "footprint", "box", "annotation", "profile", "clearance",
+                                        "lighting", "cog", "reference", "surface", "plan", "survey"};
+
 std::vector<shared_ptr<IfcRepresentation>> bodyRepresentations(const shared_ptr<IfcProduct>& product) {
   std::vector<shared_ptr<IfcRepresentation>> body, fallback, unlabelled;
   if (!product->m_Representation) return body;
@@ -620,7 +624,7 @@ std::vector<shared_ptr<IfcRepresentation>> bodyRepresentations(const shared_ptr<
     std::string type = text(rep->m_RepresentationType);
     if (id == "body") body.push_back(rep);
     else if (id == "body-fallback" || id == "facetation") fallback.push_back(rep);
-    else if (id.empty() && isSolidRepresentationType(type)) unlabelled.push_back(rep);
+    else if (!kNotBody.count(id) && isSolidRepresentationType(type)) unlabelled.push_back(rep);
   }
   if (!body.empty()) return body;
   if (!fallback.empty()) return fallback;
