@@ -165,3 +165,8 @@ if(MEPACK_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
+
+add_executable(bench_simplify compare/bench_simplify.cpp)
+target_compile_options(bench_simplify PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_simplify PRIVATE MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_simplify PRIVATE mepack_lib)

@@ -172,8 +172,8 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3& query) const {
   return hit;
 }
 
-std::vector<SurfaceSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices) {
-  std::vector<SurfaceSample> out;
+std::vector<SurfacePointSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices) {
+  std::vector<SurfacePointSample> out;
   const size_t n = soup.triangleCount();
   if (n == 0) return out;
   std::vector<double> cumulative(n);
@@ -218,7 +218,7 @@ struct OneSided {
 
 OneSided measure(const TriangleSoup& from, const TriangleBvh& to_bvh, const TriangleSoup& to, const SurfaceDistanceOptions& o) {
   OneSided r;
-  for (const SurfaceSample& s : sampleSurface(from, o.samples, o.include_vertices)) {
+  for (const SurfacePointSample& s : sampleSurface(from, o.samples, o.include_vertices)) {
     TriangleBvh::Hit h = to_bvh.closest(s.point);
     r.max = std::max(r.max, h.distance);
     r.sum_squares += h.distance * h.distance;

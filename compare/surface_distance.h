@@ -83,11 +83,11 @@ SurfaceDistance surfaceDistance(const TriangleSoup& a, const TriangleSoup& b, co
 
 // Deterministic area-uniform sample points of a soup (stratified along the cumulative area,
 // barycentric coordinates from the R2 low-discrepancy sequence). Each sample keeps its triangle.
-struct SurfaceSample {
+struct SurfacePointSample {
   Vec3 point;
   uint32_t triangle;
 };
-std::vector<SurfaceSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices);
+std::vector<SurfacePointSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices);
 
 struct EdgeCounts {
   size_t boundary_edges = 0;      // edges of exactly one triangle

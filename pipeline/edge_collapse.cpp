@@ -151,22 +151,32 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
   if (settings.max_error > 0 && original_bvh_) {
     const double tol = settings.max_error;
     auto near_original = [&](const Vec3& p) { return original_bvh_->closest(p).distance <= tol; };
-    auto near_fan = [&](const Vec3& p, const std::vector<uint32_t>& triangles) {
-      for (uint32_t t : triangles)
-        if (pointTriangleDistance(p, corner(t, 0), corner(t, 1), corner(t, 2)) <= tol) return true;
+    // An original point must stay near simplified triangles that face the same way as its own
+    // original triangle (within max_normal_change): near any triangle is not enough, since a
+    // chord cut across a cylinder's rim stays close to the cap while the side moves in by the
+    // chord's sagitta.
+    auto near_fan = [&](const OwnedPoint& p, const std::vector<uint32_t>& triangles) {
+      for (uint32_t t : triangles) {
+        const Vec3 &q0 = corner(t, 0), &q1 = corner(t, 1), &q2 = corner(t, 2);
+        Vec3 n = cross(sub(q1, q0), sub(q2, q0));
+        double ln = length(n);
+        if (!(ln > 0) || dot(n, p.normal) < cos_max * ln) continue;
+        if (pointTriangleDistance(p.point, q0, q1, q2) <= tol) return true;
+      }
       return false;
     };
-    // Simplified -> original: the new vertex and samples of its new triangles.
+    // Simplified -> original: the new vertex and samples of its new triangles (centre, the
+    // centres of the three corner sub-triangles, the midpoints of the edges).
     bool ok = near_original(c.position);
     for (size_t i = 0; ok && i < fan.size(); ++i) {
       uint32_t t = fan[i];
-      Vec3 centre = scale(add(add(corner(t, 0), corner(t, 1)), corner(t, 2)), 1.0 / 3);
-      ok = near_original(centre);
-      for (int k = 0; ok && k < 3; ++k) {
-        uint32_t q = trianglePosition(t, k);
-        if (q == a || q == b) continue;
-        ok = near_original(scale(add(c.position, position_[q]), 0.5));
-      }
+      const Vec3 &p0 = corner(t, 0), &p1 = corner(t, 1), &p2 = corner(t, 2);
+      const Vec3 samples[7] = {scale(add(add(p0, p1), p2), 1.0 / 3),
+                               add(add(scale(p0, 4.0 / 6), scale(p1, 1.0 / 6)), scale(p2, 1.0 / 6)),
+                               add(add(scale(p0, 1.0 / 6), scale(p1, 4.0 / 6)), scale(p2, 1.0 / 6)),
+                               add(add(scale(p0, 1.0 / 6), scale(p1, 1.0 / 6)), scale(p2, 4.0 / 6)),
+                               scale(add(p0, p1), 0.5), scale(add(p1, p2), 0.5), scale(add(p2, p0), 0.5)};
+      for (int k = 0; ok && k < 7; ++k) ok = near_original(samples[k]);
     }
     // Original -> simplified: the points the two ends own must lie near the new fan...
     for (uint32_t owner : {a, b})
@@ -182,7 +192,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
         own_fan.clear();
         for (uint32_t t : trianglesAround(u))
           if (!in_edge(t)) own_fan.push_back(t);
-        const std::vector<Vec3>& pts = owned_points_[u];
+        const std::vector<OwnedPoint>& pts = owned_points_[u];
         for (uint32_t i = 0; ok && i < pts.size(); ++i) {
           if (near_fan(pts[i], own_fan)) continue;
           if (near_fan(pts[i], fan)) pending_moves_.push_back({u, i});
@@ -281,20 +291,27 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
   if (settings.max_error > 0) {
     TriangleSoup soup;
     owned_points_.assign(n, {});
+    // Each original point is owned by one position and tagged with the unit normal of the
+    // original triangle it samples: the triangle's centre (owned by its lowest corner), its edge
+    // midpoints (by the lower end) and its corners (by themselves; one copy per direction).
     for (uint32_t t = 0; t < triangles_.size() / 3; ++t) {
       if (!triangle_alive_[t]) continue;
-      Vec3 centre{0, 0, 0};
-      uint32_t owner = UINT32_MAX;
+      uint32_t p[3] = {trianglePosition(t, 0), trianglePosition(t, 1), trianglePosition(t, 2)};
+      for (uint32_t q : p) soup.corners.push_back(position_[q]);
+      Vec3 n = normalized(cross(sub(position_[p[1]], position_[p[0]]), sub(position_[p[2]], position_[p[0]])));
+      if (!(dot(n, n) > 0)) continue;
+      uint32_t owner = std::min({p[0], p[1], p[2]});
+      owned_points_[owner].push_back({scale(add(add(position_[p[0]], position_[p[1]]), position_[p[2]]), 1.0 / 3), n});
       for (int k = 0; k < 3; ++k) {
-        uint32_t p = trianglePosition(t, k);
-        soup.corners.push_back(position_[p]);
-        centre = add(centre, position_[p]);
-        owner = std::min(owner, p);
+        uint32_t a = std::min(p[k], p[(k + 1) % 3]), b = std::max(p[k], p[(k + 1) % 3]);
+        owned_points_[a].push_back({scale(add(position_[a], position_[b]), 0.5), n});
+        std::vector<OwnedPoint>& own = owned_points_[p[k]];
+        bool have = false;
+        for (const OwnedPoint& o : own)
+          if (o.point == position_[p[k]] && dot(o.normal, n) > 0.94) have = true;  // within ~20 degrees
+        if (!have) own.push_back({position_[p[k]], n});
       }
-      owned_points_[owner].push_back(scale(centre, 1.0 / 3));
     }
-    for (uint32_t p = 0; p < n; ++p)
-      if (position_alive_[p]) owned_points_[p].push_back(position_[p]);
     original_bvh_ = std::make_unique<TriangleBvh>(soup);
   }
 

@@ -11,10 +11,10 @@
 //  - no flipped triangles: a collapse that turns any surviving triangle's normal by more than
 //    max_normal_change_degrees, or makes it degenerate, is rejected;
 //  - bounded deviation (when max_error > 0): the new vertex, the centres and edge midpoints of its
-//    new triangles stay within max_error of the original surface, and every original vertex and
-//    triangle centre stays within max_error of the simplified surface (each such point is owned
-//    by a vertex and checked against that vertex's triangles, so the bound holds after every
-//    collapse, not only locally);
+//    new triangles stay within max_error of the original surface, and every original vertex,
+//    edge midpoint and triangle centre stays within max_error of simplified triangles facing
+//    the same way (within max_normal_change_degrees) (each such point is owned by a vertex and checked against that vertex's
+//    triangles, so the bound holds after every collapse, not only locally);
 //  - materials: triangles keep their primitive and vertices only merge within a triangle, so
 //    nothing is merged across materials; attributes of merged vertices are interpolated.
 #pragma once
@@ -101,7 +101,11 @@ class CollapseMesh {
   size_t alive_triangles_ = 0;
   // Deviation guard state.
   std::unique_ptr<TriangleBvh> original_bvh_;
-  std::vector<std::vector<Vec3>> owned_points_;
+  struct OwnedPoint {
+    Vec3 point;
+    Vec3 normal;  // unit normal of the original triangle the point samples
+  };
+  std::vector<std::vector<OwnedPoint>> owned_points_;
   // Points of neighbours that validate() found near the survivor's new triangles rather than
   // their owner's: (owner, point index), handed to the survivor when the collapse happens.
   std::vector<std::pair<uint32_t, uint32_t>> pending_moves_;

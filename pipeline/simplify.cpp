@@ -13,6 +13,8 @@
 namespace mepack {
 namespace {
 
+constexpr double kGuardMargin = 0.8;
+
 double boundsDiagonal(const Mesh& mesh) {
   Bounds b = computeBounds(mesh);
   if (b.empty) return 0;
@@ -60,7 +62,10 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
 
   CollapseSettings settings;
   settings.target_triangles = size_t(std::floor(std::max(0.0, options.target_ratio) * double(start)));
-  settings.max_error = tolerance;
+  // The guard checks the deviation at sample points (vertices, edge midpoints, centres, and on
+  // new triangles seven points each); between them a dense measurement finds up to ~10 % more
+  // on real parts, so the guard works to a fraction of the bound and the bound holds.
+  settings.max_error = tolerance * kGuardMargin;
   settings.max_normal_change_degrees = options.max_normal_change_degrees;
   // Similarity (Eq. 3) at checkpoints: cheaper than before every collapse and, since the bound
   // is checked after each step, the result is the last state that still met the threshold.

@@ -101,11 +101,11 @@ class PaperPolicy : public CollapsePolicy {
 
   bool admit(CollapseMesh& mesh, const CollapseCandidate& c) override {
     if (options_.tolerance <= 0) return true;
-    // Step g): E += Delta for the surface(s) of the edge; a surface over budget leaves the list.
-    mesh.edgeTriangles(c.from, c.to, scratch_);
-    for (uint32_t t : scratch_) {
-      uint32_t s = mesh.triangleSurface(t);
-      if (surface_alive_[s] && spent_[s] + c.delta > budget_[s]) {
+    // Step g): each surface of the edge accumulates its own part of Delta (the edge collapses in
+    // that surface and, associated, in the others); a surface over budget leaves the list.
+    surfaceDeltas(mesh, c);
+    for (const auto& [s, delta] : deltas_) {
+      if (surface_alive_[s] && spent_[s] + delta > budget_[s]) {
         surface_alive_[s] = 0;
         --alive_surfaces_;
         if (report_) ++report_->surfaces_exhausted;
@@ -116,7 +116,9 @@ class PaperPolicy : public CollapsePolicy {
   }
 
   void committed(CollapseMesh& mesh, const CollapseCandidate& c, const std::vector<uint32_t>& edge_surfaces) override {
-    for (uint32_t s : edge_surfaces) spent_[s] += c.delta;
+    (void)edge_surfaces;  // deltas_ holds them with their shares, from admit()
+    if (options_.tolerance > 0)
+      for (const auto& [s, delta] : deltas_) spent_[s] += delta;
     // Eq. 9: the history of the new vertex is the largest collapse error it has been through.
     history_[c.to] = std::max({c.delta, history_[c.from], history_[c.to]});
     // A lagging vertex slid along its line: its line neighbours now continue through the survivor.
@@ -148,6 +150,31 @@ class PaperPolicy : public CollapsePolicy {
     return std::find(lines_[p].begin(), lines_[p].end(), toward) != lines_[p].end();
   }
 
+  // Delta split by surface: each triangle of T(from) (and of T(to) unless `to` is irreducible,
+  // Eq. 5) contributes its Eq. 4 term at the new position, weighted by k of its end (Eq. 6).
+  // Only surfaces of the edge itself are kept (they are the ones the collapse happens in).
+  void surfaceDeltas(CollapseMesh& mesh, const CollapseCandidate& c) {
+    deltas_.clear();
+    mesh.edgeTriangles(c.from, c.to, scratch_);
+    for (uint32_t t : scratch_) {
+      uint32_t s = mesh.triangleSurface(t);
+      if (std::find_if(deltas_.begin(), deltas_.end(), [s](auto& d) { return d.first == s; }) == deltas_.end()) deltas_.push_back({s, 0.0});
+    }
+    const bool eq5 = kind_[c.to] == Reducibility::Irreducible;
+    for (uint32_t end : {c.from, c.to}) {
+      if (end == c.to && eq5) continue;
+      const double k = eq5 ? 1.0 : weight(kind_[end]);
+      for (uint32_t t : mesh.trianglesAround(end)) {
+        uint32_t s = mesh.triangleSurface(t);
+        auto it = std::find_if(deltas_.begin(), deltas_.end(), [s](auto& d) { return d.first == s; });
+        if (it == deltas_.end()) continue;
+        Quadric q = volumeQuadric(mesh.position(mesh.trianglePosition(t, 0)), mesh.position(mesh.trianglePosition(t, 1)),
+                                  mesh.position(mesh.trianglePosition(t, 2)));
+        it->second += k * std::max(0.0, q.evaluate(c.position));
+      }
+    }
+  }
+
   const Quadric& quadric(CollapseMesh& mesh, uint32_t p) {
     if (!quadric_valid_[p]) {
       Quadric q;
@@ -171,6 +198,7 @@ class PaperPolicy : public CollapsePolicy {
   std::vector<uint8_t> surface_alive_;
   size_t alive_surfaces_ = 0;
   std::vector<uint32_t> scratch_;
+  std::vector<std::pair<uint32_t, double>> deltas_;  // (surface, its share of Delta) of the last admit()
 };
 
 }  // namespace

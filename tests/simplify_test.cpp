@@ -261,9 +261,12 @@ TEST(Simplify, ResultStaysWithinTheErrorBound) {
 }
 
 TEST(Simplify, NoTriangleIsFlipped) {
+  // One closed solid (no overlapping parts), so the nearest original triangle of any point of
+  // the result is the one it came from: a flipped triangle would show as ~180 degrees.
   ShapeOptions so;
   so.segments_around = 32;
-  Mesh m = meshOf(makeValve({}, so));
+  so.segments_bend = 16;
+  Mesh m = meshOf(makeElbow({0.1, 0.15, 90, 0.09}, so));
   SimplifyOptions o;
   o.max_error_relative = 0;
   MeshSimplifyResult r = simplifyMesh(m, o, 5e-3);
@@ -271,7 +274,9 @@ TEST(Simplify, NoTriangleIsFlipped) {
   d.samples = 20000;
   d.include_vertices = false;
   SurfaceDistance s = surfaceDistance(soupFromMesh(m), soupFromMesh(r.mesh), d);
-  EXPECT_LT(s.normal_deviation_max_degrees, 179.0);
+  EXPECT_LT(r.mesh.triangleCount(), m.triangleCount() / 2);
+  // Samples on a crease may find the face across it (90 degrees); a flip shows as ~180.
+  EXPECT_LT(s.normal_deviation_max_degrees, 135.0);
 }
 
 TEST(Simplify, MaterialsKeepTheirTrianglesAndTheSeamBetweenThemHolds) {

@@ -111,7 +111,7 @@ TEST(SurfaceDistance, FlippedSurfaceShowsAsNormalDeviation) {
 
 TEST(SurfaceDistance, SamplingIsDeterministicAndAreaUniform) {
   TriangleSoup s = soupFromPrimitive(grid(1, 1, 0));  // two triangles of equal area
-  std::vector<SurfaceSample> a = sampleSurface(s, 1000, false), b = sampleSurface(s, 1000, false);
+  std::vector<SurfacePointSample> a = sampleSurface(s, 1000, false), b = sampleSurface(s, 1000, false);
   ASSERT_EQ(a.size(), 1000u);
   size_t first = 0;
   for (size_t i = 0; i < a.size(); ++i) {
