@@ -76,6 +76,7 @@ set(MEPACK_PIPELINE_SOURCES
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
+  formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
   formats/gltf_reader.cpp
@@ -96,6 +97,19 @@ set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
+  compare/io_util.cpp
+  compare/gltf_asset.cpp
+  compare/gltf_rewrite.cpp
+  compare/gltf_decode.cpp
+  compare/surface_metrics.cpp
+  compare/contender_raw.cpp
+  compare/contender_draco.cpp
+  compare/contender_meshopt.cpp
+  compare/contender_gltfpack.cpp
+  compare/contender_gltf_transform.cpp
+  compare/contender_mepack.cpp
+  compare/harness.cpp
+  compare/report_writer.cpp
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
@@ -124,6 +138,7 @@ set(MEPACK_CLI_SOURCES
   cli/progress.cpp
   cli/convert_command.cpp
   cli/inspect_command.cpp
+  cli/compare_command.cpp
   cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
@@ -157,6 +172,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/compare_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
@@ -167,5 +183,18 @@ if(MEPACK_BUILD_TESTS)
   target_link_libraries(mepack_tests PRIVATE mepack_lib GTest::gtest GTest::gtest_main)
   add_dependencies(mepack_tests mepack)
   include(GoogleTest)
+  # Cross-check of the IFC import against web-ifc (compare/webifc_crosscheck.mjs): products with
+  # geometry within 10 %, triangles within 25 %, for every IFC file in ../shared/models (skips when absent).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME ifc_webifc_crosscheck COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/compare/webifc_crosscheck.mjs
+      --check --mepack $<TARGET_FILE:mepack> --json ${CMAKE_BINARY_DIR}/webifc_crosscheck.json)
+    set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
+  endif()
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
+
+add_executable(bench_simplify compare/bench_simplify.cpp)
+target_compile_options(bench_simplify PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_simplify PRIVATE MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_simplify PRIVATE mepack_lib)
