@@ -87,7 +87,7 @@ std::vector<Vec3> distinctVertices(const Primitive& p, size_t cap) {
 }
 
 struct SidePoints {
-  std::vector<SurfaceSample> area;  // area-uniform samples (with their triangle)
+  std::vector<SurfacePointSample> area;  // area-uniform samples (with their triangle)
   std::vector<Vec3> vertices;       // distinct vertex positions
 };
 
@@ -156,7 +156,7 @@ SurfaceMeasure ReferenceSurface::measure(const Primitive& candidate) const {
   bool normals = ref.has_normals && candidate.normals.size() == candidate.positions.size();
   std::vector<double> ca(cp.area.size()), cv(cp.vertices.size()), cfn(cp.area.size()), cn(cp.area.size(), 0);
   parallelFor(ca.size(), threads, [&](size_t i) {
-    const SurfaceSample& s = cp.area[i];
+    const SurfacePointSample& s = cp.area[i];
     TriangleBvh::Hit h = ref.bvh->closest(s.point);
     ca[i] = h.distance;
     cfn[i] = angleDeg(faceNormal(cand, s.triangle), faceNormal(ref.soup, h.triangle));
