@@ -8,7 +8,7 @@ sudo_cmd=""
 [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
 
 packages=(
-  cmake g++ make pkg-config ccache
+  cmake g++ make pkg-config ccache time
   libtinygltf-dev nlohmann-json3-dev
   libdraco-dev draco
   libmeshoptimizer-dev gltfpack
