@@ -133,12 +133,12 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3& query) const {
     uint32_t node;
     double d2;
   };
-  std::vector<Item> stack;
-  stack.reserve(64);
-  stack.push_back({0, boxDistanceSquared(query, nodes_[0].min, nodes_[0].max)});
-  while (!stack.empty()) {
-    Item item = stack.back();
-    stack.pop_back();
+  // Median splits keep the depth below 2 log2(n) + 2; 128 slots cover any 32-bit count.
+  Item stack[128];
+  int top = 0;
+  stack[top++] = {0, boxDistanceSquared(query, nodes_[0].min, nodes_[0].max)};
+  while (top > 0) {
+    Item item = stack[--top];
     if (item.d2 >= best) continue;
     const Node& node = nodes_[item.node];
     if (node.count > 0) {
@@ -161,15 +161,38 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3& query) const {
     double dr = boxDistanceSquared(query, nodes_[right].min, nodes_[right].max);
     // Push the farther child first so the nearer one is searched first.
     if (dl < dr) {
-      stack.push_back({right, dr});
-      stack.push_back({left, dl});
+      stack[top++] = {right, dr};
+      stack[top++] = {left, dl};
     } else {
-      stack.push_back({left, dl});
-      stack.push_back({right, dr});
+      stack[top++] = {left, dl};
+      stack[top++] = {right, dr};
     }
   }
   hit.distance = std::sqrt(best);
   return hit;
+}
+
+bool TriangleBvh::within(const Vec3& query, double radius) const {
+  if (nodes_.empty()) return false;
+  const double r2 = radius * radius;
+  uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (boxDistanceSquared(query, node.min, node.max) > r2) continue;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        uint32_t t = order_[i];
+        Vec3 d = sub(closestPointOnTriangle(query, soup_.corners[t * 3], soup_.corners[t * 3 + 1], soup_.corners[t * 3 + 2]), query);
+        if (dot(d, d) <= r2) return true;
+      }
+      continue;
+    }
+    stack[top++] = node.right;
+    stack[top++] = node.first;
+  }
+  return false;
 }
 
 std::vector<SurfacePointSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices) {

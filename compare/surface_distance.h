@@ -40,6 +40,8 @@ class TriangleBvh {
     Vec3 point{0, 0, 0};
   };
   Hit closest(const Vec3& query) const;
+  // True when some triangle is within `radius` of the query (stops at the first one found).
+  bool within(const Vec3& query, double radius) const;
   bool empty() const { return nodes_.empty(); }
 
  private:

@@ -150,7 +150,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
 
   if (settings.max_error > 0 && original_bvh_) {
     const double tol = settings.max_error;
-    auto near_original = [&](const Vec3& p) { return original_bvh_->closest(p).distance <= tol; };
+    auto near_original = [&](const Vec3& p) { return original_bvh_->within(p, tol); };
     // An original point must stay near simplified triangles that face the same way as its own
     // original triangle (within max_normal_change): near any triangle is not enough, since a
     // chord cut across a cylinder's rim stays close to the cap while the side moves in by the

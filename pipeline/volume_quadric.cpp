@@ -64,7 +64,8 @@ OptimalPosition optimalPosition(const Quadric& q, const Vec3& v1, const Vec3& v2
   Eigen::Vector3d rhs(-q.q[3], -q.q[6], -q.q[8]);
   // Eq. 7 needs the 3x3 block invertible; we also require it well conditioned, since a nearly
   // singular block (a flat or cylindrical patch) throws the minimiser far along the flat direction.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(A);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(A);  // closed form for 3x3: much cheaper than the iterative solver
   const Eigen::Vector3d ev = eigen.eigenvalues();
   const double largest = std::fabs(ev(2));
   if (largest > 0 && ev(0) > 1e-8 * largest) {

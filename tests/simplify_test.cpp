@@ -1,17 +1,21 @@
 #include "pipeline/simplify.h"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "assets/generator/shapes.h"
 #include "compare/surface_distance.h"
+#include "formats/model_io.h"
 #include "pipeline/edge_collapse.h"
 #include "pipeline/surface_division.h"
 #include "pipeline/vertex_classification.h"
 #include "pipeline/volume_quadric.h"
 #include "pipeline/weld.h"
+#include "tests/test_support.h"
 
 namespace mepack {
 namespace {
@@ -383,6 +387,35 @@ TEST(Simplify, LevelsOfDetailGetCoarserAndAreLinkedFromTheComponents) {
     EXPECT_EQ(countEdges(model.meshes[lod]).boundary_edges, 0u);
     previous = n;
   }
+}
+
+TEST(Simplify, LevelsOfDetailAreWrittenAsMsftLodThatValidates) {
+  ShapeOptions so;
+  so.segments_around = 32;
+  so.segments_bend = 16;
+  so.normals = ShapeNormals::Smooth;
+  Model model;
+  model.meshes.push_back(meshOf(makeElbow({0.1, 0.15, 90, 0.09}, so)));
+  Component c;
+  c.name = "elbow";
+  c.mesh = 0;
+  model.components.push_back(c);
+  SimplifyOptions o;
+  o.lod_levels = 2;
+  simplifyModel(model, o);
+  ASSERT_FALSE(model.components[0].lod_meshes.empty());
+  test::TempDir dir;
+  std::string path = dir.file("lod.glb");
+  ASSERT_TRUE(writeModel(model, path).ok());
+  auto back = readModel(path);
+  ASSERT_TRUE(back.ok()) << back.error();
+  std::string report;
+  int errors = test::validateGltf(path, &report);
+  if (errors < 0) GTEST_SKIP() << "gltf-validator unavailable: " << report;
+  EXPECT_EQ(errors, 0) << report;
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(bytes.find("\"MSFT_lod\":{\"ids\""), std::string::npos);
 }
 
 }  // namespace
