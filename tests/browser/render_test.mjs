@@ -1,0 +1,199 @@
+#!/usr/bin/env node
+// Browser render test: headless Chromium (Debian's /usr/bin/chromium, software WebGL through
+// SwiftShader) driven by playwright-core renders fixed views of real models before and after
+// `mepack optimize` in the viewer (viewer/), saves the PNGs and fails when an optimized render
+// differs from its original beyond the thresholds below. docs/normals.md shows the pictures.
+//
+//   node tests/browser/render_test.mjs --mepack build/mepack [--models ../shared/models]
+//        [--out build/browser] [--docs docs/images]
+//
+// Exit codes: 0 pass, 1 fail, 77 skipped (no models folder, no chromium, or too few models the
+// build can read), as ctest's SKIP_RETURN_CODE.
+//
+// The image difference is taken over the pixels that are foreground in either render (the mask):
+// mean absolute difference (0..255, averaged over RGB), PSNR in dB, and the silhouette IoU.
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, copyFileSync, writeFileSync, rmSync, statSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '..', '..');
+
+// Thresholds (documented in docs/normals.md): an optimized render passes when its masked PSNR is
+// at least kMinPsnr, its mean absolute difference at most kMaxMeanAbs and its silhouette IoU at
+// least kMinIou, all against the original under the same camera.
+export const kMinPsnr = 20.0;
+export const kMaxMeanAbs = 12.0;
+export const kMinIou = 0.9;
+const kSkip = 77;
+const kWidth = 480, kHeight = 360;
+
+// Real models, small ones first; each renders from two fixed views.
+const kModels = [
+  { name: '2CylinderEngine', file: 'gltf-2cylinderengine/2CylinderEngine.gltf', curved: true },
+  { name: 'AHUheating', file: 'eneff-bim/4.1_AHUheating_VDI6020.ifc' },
+  { name: 'Wilfer-valve', file: 'bimserver-testfiles/PART02_Wilfer_200302_20070209_IFC.ifc', curved: true },
+  { name: 'BoilerGasRadiator', file: 'eneff-bim/UseCase1_1_BoilerGasRadiator_IFC2x3.ifc' },
+];
+const kViews = ['iso', 'front'];
+
+function parseArgs(argv) {
+  const a = { mepack: path.join(root, 'build', 'mepack'), models: process.env.MEPACK_MODELS || path.resolve(root, '..', 'shared', 'models'), out: '', docs: '' };
+  for (let i = 0; i < argv.length; ++i) {
+    const key = argv[i].replace(/^--/, '');
+    if (!(key in a) || i + 1 >= argv.length) {
+      console.error('usage: render_test.mjs --mepack PATH [--models DIR] [--out DIR] [--docs DIR]');
+      process.exit(2);
+    }
+    a[key] = argv[++i];
+  }
+  return a;
+}
+
+function skip(message) {
+  console.log(`render_test: SKIPPED: ${message}`);
+  process.exit(kSkip);
+}
+
+function run(command, args) {
+  return execFileSync(command, args, { stdio: ['ignore', 'pipe', 'pipe'], timeout: 120000 }).toString();
+}
+
+async function main() {
+  const started = Date.now();
+  const args = parseArgs(process.argv.slice(2));
+  if (!existsSync(args.models)) skip(`models folder ${args.models} not found (set MEPACK_MODELS)`);
+  if (!existsSync('/usr/bin/chromium')) skip('/usr/bin/chromium not installed (setup.sh installs it)');
+  if (!existsSync(args.mepack)) skip(`mepack binary ${args.mepack} not built`);
+  const { chromium } = await import('playwright-core');
+  const { createStaticServer } = await import(path.join(root, 'viewer', 'serve.mjs'));
+
+  const out = args.out ? path.resolve(args.out) : mkdtempSync(path.join(os.tmpdir(), 'mepack-render-'));
+  const work = path.join(out, 'models');
+  mkdirSync(work, { recursive: true });
+
+  // 1. Originals (mepack convert) and optimized versions (mepack optimize), plus, for curved
+  //    models, a faceted and a regenerated version for the Figure 12 pair.
+  const prepared = [];
+  for (const m of kModels) {
+    const source = path.join(args.models, m.file);
+    if (!existsSync(source)) {
+      console.log(`render_test: ${m.file} absent, skipped`);
+      continue;
+    }
+    const original = path.join(work, `${m.name}.glb`);
+    const optimized = path.join(work, `${m.name}.opt.glb`);
+    try {
+      run(args.mepack, ['convert', '-i', source, '-o', original]);
+    } catch (e) {
+      console.log(`render_test: mepack convert cannot read ${m.file} in this build, skipped: ${String(e.stderr || e.message).trim().split('\n')[0]}`);
+      continue;
+    }
+    run(args.mepack, ['optimize', '-i', original, '-o', optimized, '-r', path.join(work, `${m.name}.report.json`)]);
+    const entry = { ...m, original, optimized };
+    if (m.curved && !prepared.some((p) => p.faceted)) {
+      entry.faceted = path.join(work, `${m.name}.faceted.glb`);
+      entry.regenerated = path.join(work, `${m.name}.kmeans.glb`);
+      run(args.mepack, ['optimize', '-i', original, '-o', entry.faceted, '--normals', 'flat']);
+      run(args.mepack, ['optimize', '-i', original, '-o', entry.regenerated, '--normals', 'kmeans', '--normals-all']);
+    }
+    prepared.push(entry);
+  }
+  if (prepared.length === 0) skip('no real model could be converted by this build');
+
+  // 2. Render in one browser.
+  const server = await createStaticServer({ port: 0, files: work });
+  const profile = mkdtempSync(path.join(os.tmpdir(), 'mepack-chromium-'));
+  const browser = await chromium.launchPersistentContext(profile, {
+    executablePath: '/usr/bin/chromium',
+    headless: true,
+    viewport: { width: 2 * kWidth, height: kHeight },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  });
+  const failures = [];
+  const results = [];
+  const page = await browser.newPage();
+  page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
+
+  async function renderPair(left, right, view, png) {
+    const url = `${server.url}/viewer/?test=1&w=${kWidth}&h=${kHeight}&view=${view}` +
+      `&left=/files/${path.basename(left)}` + (right ? `&right=/files/${path.basename(right)}` : '');
+    await page.goto(url);
+    const ready = await page.evaluate(() => window.viewer.ready);
+    if (!ready.ok) throw new Error(`viewer could not load ${url}: ${ready.error}`);
+    const metrics = await page.evaluate(() => window.viewer.compare());
+    const stats = await page.evaluate(() => window.viewer.stats());
+    await page.screenshot({ path: path.join(out, png), clip: { x: 0, y: 0, width: 2 * kWidth, height: kHeight } });
+    return { metrics, stats };
+  }
+  const passes = (m) => m.psnr_db >= kMinPsnr && m.mean_abs_diff <= kMaxMeanAbs && m.silhouette_iou >= kMinIou;
+  const fmt = (m) => `PSNR ${m.psnr_db.toFixed(1)} dB, MAD ${m.mean_abs_diff.toFixed(2)}, IoU ${m.silhouette_iou.toFixed(3)}, mask ${m.mask_pixels} px`;
+
+  try {
+    for (const m of prepared) {
+      for (const view of kViews) {
+        const png = `${m.name}-${view}.png`;
+        const { metrics, stats } = await renderPair(m.original, m.optimized, view, png);
+        if (metrics.foreground_original < 500) failures.push(`${m.name} ${view}: the original render is (nearly) empty`);
+        const ok = passes(metrics);
+        results.push({ model: m.name, view, png, metrics, stats, ok });
+        console.log(`render_test: ${m.name} ${view}: original vs optimized: ${fmt(metrics)} ${ok ? 'ok' : 'FAIL'} ` +
+          `(${stats[0].stored_triangles} -> ${stats[1].stored_triangles} triangles, ${stats[0].bytes} -> ${stats[1].bytes} bytes)`);
+        if (!ok) failures.push(`${m.name} ${view}: optimized render differs beyond the thresholds: ${fmt(metrics)}`);
+      }
+    }
+
+    // Control: the metric must reject a different model, else it proves nothing.
+    if (prepared.length >= 2) {
+      const { metrics } = await renderPair(prepared[0].original, prepared[1].original, 'iso', 'control-different-models.png');
+      console.log(`render_test: control (two different models): ${fmt(metrics)}`);
+      results.push({ model: 'control', view: 'iso', metrics, ok: !passes(metrics) });
+      if (passes(metrics)) failures.push('control: two different models passed the thresholds; the metric is too lax');
+    }
+
+    // Figure 12: faceted versus regenerated normals, each against the original's own normals.
+    const curved = prepared.find((p) => p.faceted);
+    if (curved) {
+      const faceted = await renderPair(curved.original, curved.faceted, 'iso', `${curved.name}-faceted.png`);
+      const regenerated = await renderPair(curved.original, curved.regenerated, 'iso', `${curved.name}-regenerated.png`);
+      await renderPair(curved.faceted, curved.regenerated, 'iso', `${curved.name}-faceted-vs-regenerated.png`);
+      console.log(`render_test: ${curved.name} faceted vs original: ${fmt(faceted.metrics)}`);
+      console.log(`render_test: ${curved.name} regenerated (kmeans) vs original: ${fmt(regenerated.metrics)}`);
+      results.push({ model: curved.name, view: 'faceted', metrics: faceted.metrics });
+      results.push({ model: curved.name, view: 'regenerated', metrics: regenerated.metrics });
+      if (!(regenerated.metrics.mean_abs_diff < faceted.metrics.mean_abs_diff))
+        failures.push(`${curved.name}: regenerated normals are not closer to the original than face normals`);
+    }
+  } finally {
+    await browser.close();
+    await server.close();
+    rmSync(profile, { recursive: true, force: true });
+  }
+
+  writeFileSync(path.join(out, 'render_results.json'), JSON.stringify({ thresholds: { kMinPsnr, kMaxMeanAbs, kMinIou }, results }, null, 2));
+  if (args.docs) {
+    mkdirSync(args.docs, { recursive: true });
+    for (const r of results) if (r.png) copyFileSync(path.join(out, r.png), path.join(args.docs, r.png));
+    const curved = prepared.find((p) => p.faceted);
+    if (curved)
+      for (const suffix of ['faceted', 'regenerated', 'faceted-vs-regenerated'])
+        copyFileSync(path.join(out, `${curved.name}-${suffix}.png`), path.join(args.docs, `${curved.name}-${suffix}.png`));
+  }
+  const seconds = ((Date.now() - started) / 1000).toFixed(1);
+  console.log(`render_test: ${prepared.length} models, PNGs in ${out}, ${seconds} s`);
+  if (prepared.length < 3) console.log(`render_test: note: only ${prepared.length} real models readable by this build (3 wanted)`);
+  if (failures.length) {
+    for (const f of failures) console.log(`render_test: FAIL: ${f}`);
+    console.log(`${results.filter((r) => r.ok !== false).length} passed, ${failures.length} failed`);
+    process.exit(1);
+  }
+  console.log(`${results.length} passed, 0 failed`);
+}
+
+main().catch((e) => {
+  console.error(`render_test: error: ${e.stack || e}`);
+  process.exit(1);
+});

@@ -1,0 +1,16 @@
+import { chromium } from 'playwright-core';
+import { mkdtempSync } from 'node:fs';
+import os from 'node:os'; import path from 'node:path';
+import { createStaticServer } from '../../viewer/serve.mjs';
+const srv = await createStaticServer({ port: 0, files: process.argv[2] });
+const ctx = await chromium.launchPersistentContext(mkdtempSync(path.join(os.tmpdir(),'mepack-chrome-')), {
+  executablePath: '/usr/bin/chromium', headless: true, viewport: { width: 1280, height: 720 },
+  args: ['--headless','--no-sandbox','--disable-gpu','--disable-quic','--no-first-run','--disable-background-networking','--disable-component-update','--disable-sync','--use-angle=swiftshader','--enable-unsafe-swiftshader'],
+});
+const page = await ctx.newPage();
+page.on('console', m => console.log('console:', m.text()));
+await page.goto(srv.url + '/viewer/' + process.argv[3]);
+console.log(JSON.stringify(await page.evaluate(() => window.viewer.ready)));
+await page.waitForTimeout(500);
+await page.screenshot({ path: process.argv[4] });
+await ctx.close(); await srv.close();
