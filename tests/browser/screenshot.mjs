@@ -1,3 +1,6 @@
+#!/usr/bin/env node
+// Screenshot of the viewer page for the docs: node tests/browser/screenshot.mjs FILES_DIR 'QUERY' out.png
+// e.g. QUERY = '?left=/files/a.glb&right=/files/a.opt.glb&normals=1' (FILES_DIR is served at /files/).
 import { chromium } from 'playwright-core';
 import { mkdtempSync } from 'node:fs';
 import os from 'node:os'; import path from 'node:path';
@@ -8,7 +11,6 @@ const ctx = await chromium.launchPersistentContext(mkdtempSync(path.join(os.tmpd
   args: ['--headless','--no-sandbox','--disable-gpu','--disable-quic','--no-first-run','--disable-background-networking','--disable-component-update','--disable-sync','--use-angle=swiftshader','--enable-unsafe-swiftshader'],
 });
 const page = await ctx.newPage();
-page.on('console', m => console.log('console:', m.text()));
 await page.goto(srv.url + '/viewer/' + process.argv[3]);
 console.log(JSON.stringify(await page.evaluate(() => window.viewer.ready)));
 await page.waitForTimeout(500);
