@@ -23,9 +23,25 @@ int runOptimize(int argc, char** argv) {
   args.option("--threads", &pipeline.threads, "N", "worker threads (0 = all cores)", 0, 1024);
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
+  args.group("Normals (paper section 4.3.2)");
+  std::string normals_method = normalMethodName(pipeline.normals.method);
+  args.option("--normals", &normals_method, "METHOD",
+              "display normals: kmeans (the paper's clustering), onepass (agglomerative, no search over k), "
+              "crease (crease-angle smoothing), flat (face normals) or keep");
+  args.option("--normal-angle", &pipeline.normals.angle_degrees, "BETA",
+              "degrees: largest angle between two normals of one cluster (crease: between neighbours)", 0.0, 180.0);
+  bool normals_all = false;
+  args.flag("--normals-all", &normals_all,
+            "also regenerate meshes that are mostly planar or finely tessellated (the paper keeps their normals)");
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
+  if (!parseNormalMethod(normals_method, pipeline.normals.method)) {
+    std::fprintf(stderr, "mepack optimize: --normals: unknown method '%s' (kmeans, onepass, crease, flat, keep)\n",
+                 normals_method.c_str());
+    return kExitUsage;
+  }
+  pipeline.normals.skip_accurate_meshes = !normals_all;
   if (int code = requireArg("optimize", common.input, "-i input"); code >= 0) return code;
   if (int code = requireArg("optimize", common.output, "-o output"); code >= 0) return code;
 

@@ -48,6 +48,20 @@ void runStage(PipelineReport& report, Model& model, const PipelineOptions& optio
   report.json["stages"].push_back(std::move(entry));
 }
 
+json toJson(const NormalStats& s) {
+  return json{{"primitives", s.primitives},
+              {"regenerated", s.regenerated},
+              {"kept_planar", s.kept_planar},
+              {"kept_dense", s.kept_dense},
+              {"vertices_before", s.vertices_before},
+              {"vertices_after", s.vertices_after},
+              {"positions", s.positions},
+              {"split_positions", s.split_positions},
+              {"clusters", s.clusters},
+              {"kmeans_rounds", s.kmeans_rounds},
+              {"max_clusters_at_position", s.max_clusters_at_position}};
+}
+
 }  // namespace
 
 PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
@@ -66,7 +80,16 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
   //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
-  (void)options;  // read by the stage calls above once they exist
+  // normals: after simplification (which leaves facets) and before encoding (which quantizes them).
+  if (options.normals.method != NormalMethod::Keep)
+    runStage(report, model, options, "normals", [&](const ProgressCallback&) {
+      NormalOptions o = options.normals;
+      if (o.threads == 0) o.threads = options.threads;
+      json stats = toJson(regenerateNormals(model, o));
+      stats["method"] = normalMethodName(o.method);
+      stats["angle_degrees"] = o.angle_degrees;
+      return stats;
+    });
 
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);

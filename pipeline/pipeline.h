@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/model.h"
+#include "pipeline/regenerate_normals.h"
 
 namespace mepack {
 
@@ -26,6 +27,7 @@ struct PipelineOptions {
   // One options struct per stage, in pipeline order (later issues add theirs here):
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
+  NormalOptions normals;  // display normals, after simplification (paper section 4.3.2)
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
   std::function<void(const std::string& stage, double fraction)> progress;
