@@ -22,6 +22,7 @@
 #include <meshoptimizer.h>
 
 #include "assets/generator/shapes.h"
+#include "formats/model_io.h"
 #include "pipeline/regenerate_normals.h"
 #include "pipeline/weld.h"
 
@@ -339,6 +340,22 @@ int main(int argc, char** argv) {
     printSet(title, simple, repeat, share == 0.25);
   }
 
-  // REAL_MODELS
+  // Real models: their own normals are the reference.
+  for (const std::string& path : model_paths) {
+    Result<Model> read = readModel(path);
+    if (!read.ok()) {
+      std::fprintf(stderr, "bench_normals: %s\n", read.error().c_str());
+      return 1;
+    }
+    std::vector<Case> real, real_simple;
+    for (const Mesh& mesh : read.value().meshes)
+      for (const Primitive& p : mesh.primitives)
+        if (!p.normals.empty() && p.triangleCount() > 0) {
+          real.push_back({mesh.name, p, {}});
+          real_simple.push_back(simplified(real.back(), 0.5));
+        }
+    printSet(path + " (reference: its own normals)", real, repeat, false);
+    printSet(path + " after meshopt_simplify to 50% (reference: its own normals)", real_simple, repeat, false);
+  }
   return 0;
 }

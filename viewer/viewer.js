@@ -95,13 +95,18 @@ class Pane {
     this.element = element;
     this.camera = camera;
     this.statsElement = element.querySelector('.stats');
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: testMode });
+    // Test mode clears to transparent, so that the alpha channel is an exact silhouette mask
+    // (the page behind shows the same background colour).
+    this.renderer = new THREE.WebGLRenderer({ antialias: !testMode, alpha: testMode, preserveDrawingBuffer: testMode });
     this.renderer.setPixelRatio(testMode ? 1 : window.devicePixelRatio);
     element.prepend(this.renderer.domElement);
     this.scene = new THREE.Scene();
-    this.scene.background = kBackground;
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x606870, 1.6));
-    this.headlight = new THREE.DirectionalLight(0xffffff, 2.2);
+    if (testMode) this.renderer.setClearColor(0x000000, 0);
+    else this.scene.background = kBackground;
+    // Soft sky light plus a key light from above the camera's left shoulder: enough contrast for
+    // shading (and so normals) to show on white materials without clipping.
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404850, 0.7));
+    this.headlight = new THREE.DirectionalLight(0xffffff, 1.7);
     this.scene.add(this.headlight, this.headlight.target);
     this.controls = new OrbitControls(camera, this.renderer.domElement);
     this.model = null;
@@ -162,7 +167,9 @@ class Pane {
   }
 
   render() {
-    this.headlight.position.copy(this.camera.position);
+    const offset = new THREE.Vector3(-0.35, 0.5, 0).applyQuaternion(this.camera.quaternion)
+      .multiplyScalar(this.camera.position.distanceTo(this.controls.target));
+    this.headlight.position.copy(this.camera.position).add(offset);
     this.headlight.target.position.copy(this.controls.target);
     this.renderer.render(this.scene, this.camera);
     // The model's own draw calls: counted while no normal helpers are shown.
@@ -193,6 +200,7 @@ const panes = [new Pane(document.getElementById('left'), camera), new Pane(docum
 let frameBox = new THREE.Box3();
 let options = { wireframe: params.get('wireframe') === '1', normals: params.get('normals') === '1', flat: params.get('flat') === '1' };
 let currentView = params.get('view') || 'iso';
+let zoom = Number(params.get('zoom') || 1) || 1;  // > 1 moves the camera closer to the centre
 
 // One camera, two controls: moving either view moves both.
 for (const pane of panes) {
@@ -220,17 +228,31 @@ function layout() {
 
 const kViews = { iso: [1, 0.75, 1.25], front: [0, 0, 1], side: [1, 0, 0], top: [0, 1, 0.001] };
 
+// Frames the box tightly: the camera distance at which every corner of the box is inside the
+// view (with a small margin), looking at the box centre from the named direction.
 function setView(name) {
   currentView = kViews[name] ? name : 'iso';
   if (frameBox.isEmpty()) return;
   const center = frameBox.getCenter(new THREE.Vector3());
-  const radius = Math.max(1e-6, frameBox.getSize(new THREE.Vector3()).length() / 2);
-  const fov = THREE.MathUtils.degToRad(camera.fov);
-  const distance = (radius / Math.sin(Math.min(fov, fov * camera.aspect) / 2)) * 0.92;
-  const direction = new THREE.Vector3(...kViews[currentView]).normalize();
-  camera.position.copy(center).addScaledVector(direction, distance);
-  camera.near = distance / 100;
-  camera.far = distance * 10;
+  const forward = new THREE.Vector3(...kViews[currentView]).normalize();  // from centre to camera
+  const up = Math.abs(forward.y) > 0.99 ? new THREE.Vector3(0, 0, -1) : new THREE.Vector3(0, 1, 0);
+  const right = new THREE.Vector3().crossVectors(up, forward).normalize();
+  const trueUp = new THREE.Vector3().crossVectors(forward, right);
+  const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2) * 0.94;
+  const tanH = tanV * camera.aspect;
+  let distance = 0, depth = 0;
+  for (let i = 0; i < 8; ++i) {
+    const c = new THREE.Vector3(i & 1 ? frameBox.max.x : frameBox.min.x, i & 2 ? frameBox.max.y : frameBox.min.y,
+      i & 4 ? frameBox.max.z : frameBox.min.z).sub(center);
+    const along = c.dot(forward);
+    distance = Math.max(distance, along + Math.abs(c.dot(right)) / tanH, along + Math.abs(c.dot(trueUp)) / tanV);
+    depth = Math.max(depth, c.length());
+  }
+  distance /= zoom;
+  camera.up.copy(trueUp);
+  camera.position.copy(center).addScaledVector(forward, distance);
+  camera.near = Math.max(distance - depth, distance / 1000) * 0.5;
+  camera.far = (distance + depth) * 2;
   camera.updateProjectionMatrix();
   camera.lookAt(center);
   for (const p of panes) {
@@ -282,9 +304,9 @@ async function loadBoth(leftUrl, rightUrl) {
   if (!mepackModule) console.warn('MEPACK decoder: ' + mepackError);
 }
 
-// Pixel comparison of the two panes (test mode): over the pixels that are not background in
-// either image, the mean absolute difference (0..255, averaged over RGB), the PSNR (dB) and the
-// intersection over union of the two silhouettes.
+// Pixel comparison of the two panes (test mode): over the pixels covered in either render (alpha
+// > 0; uncovered pixels count as the background colour), the mean absolute difference (0..255,
+// averaged over RGB), the PSNR (dB) and the intersection over union of the two silhouettes.
 function compare() {
   const read = (canvas) => {
     const c = document.createElement('canvas');
@@ -298,17 +320,18 @@ function compare() {
   const a = read(panes[0].renderer.domElement), b = read(panes[1].renderer.domElement);
   const hex = kBackground.getHex();
   const bg = [(hex >> 16) & 255, (hex >> 8) & 255, hex & 255];
-  const isForeground = (d, i) => Math.abs(d[i] - bg[0]) > 6 || Math.abs(d[i + 1] - bg[1]) > 6 || Math.abs(d[i + 2] - bg[2]) > 6;
+  // Colour over the background, as the page shows it.
+  const over = (d, i, c) => (d[i + c] * d[i + 3] + bg[c] * (255 - d[i + 3])) / 255;
   let mask = 0, inter = 0, fgA = 0, fgB = 0, sumAbs = 0, sumSq = 0;
   for (let i = 0; i < a.length && i < b.length; i += 4) {
-    const fa = isForeground(a, i), fb = isForeground(b, i);
+    const fa = a[i + 3] > 0, fb = b[i + 3] > 0;
     fgA += fa;
     fgB += fb;
     if (fa && fb) inter += 1;
     if (!fa && !fb) continue;
     mask += 1;
     for (let c = 0; c < 3; ++c) {
-      const d = a[i + c] - b[i + c];
+      const d = over(a, i, c) - over(b, i, c);
       sumAbs += Math.abs(d);
       sumSq += d * d;
     }
@@ -368,6 +391,12 @@ const ready = loadMepackModule()
 
 window.viewer = {
   ready,
+  // Loads another pair in the same page (keeps the WebGL contexts and their compiled shaders).
+  load: (left, right, view, newZoom) => {
+    if (view) currentView = view;
+    zoom = Number(newZoom || 1) || 1;
+    return loadBoth(left, right).then(() => ({ ok: true }), (e) => ({ ok: false, error: String(e && e.message ? e.message : e) }));
+  },
   setView: (name) => setView(name),
   setOptions: (o) => {
     options = { ...options, ...o };

@@ -94,10 +94,21 @@ async function main() {
     run(args.mepack, ['optimize', '-i', original, '-o', optimized, '-r', path.join(work, `${m.name}.report.json`)]);
     const entry = { ...m, original, optimized };
     if (m.curved && !prepared.some((p) => p.faceted)) {
+      // Figure 12: a simplified version (gltfpack -si, which keeps the source normals at the
+      // vertices it keeps), then its normals replaced by face normals or regenerated.
+      entry.simplified = path.join(work, `${m.name}.simplified.glb`);
       entry.faceted = path.join(work, `${m.name}.faceted.glb`);
       entry.regenerated = path.join(work, `${m.name}.kmeans.glb`);
-      run(args.mepack, ['optimize', '-i', original, '-o', entry.faceted, '--normals', 'flat']);
-      run(args.mepack, ['optimize', '-i', original, '-o', entry.regenerated, '--normals', 'kmeans', '--normals-all']);
+      run('gltfpack', ['-i', original, '-o', entry.simplified, '-si', '0.35', '-noq']);
+      run(args.mepack, ['optimize', '-i', entry.simplified, '-o', entry.faceted, '--normals', 'flat']);
+      run(args.mepack, ['optimize', '-i', entry.simplified, '-o', entry.regenerated, '--normals', 'kmeans', '--normals-all']);
+    }
+    if (prepared.length === 0) {
+      // The other encoders' outputs of the first model: the viewer must open them too.
+      entry.meshopt = path.join(work, `${m.name}.meshopt.glb`);
+      entry.draco = path.join(work, `${m.name}.draco.glb`);
+      run('gltfpack', ['-i', original, '-o', entry.meshopt, '-cc']);
+      run(process.execPath, [path.join(root, 'node_modules', '@gltf-transform', 'cli', 'bin', 'cli.js'), 'draco', original, entry.draco]);
     }
     prepared.push(entry);
   }
@@ -118,15 +129,26 @@ async function main() {
   const page = await browser.newPage();
   page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
 
-  async function renderPair(left, right, view, png) {
-    const url = `${server.url}/viewer/?test=1&w=${kWidth}&h=${kHeight}&view=${view}` +
-      `&left=/files/${path.basename(left)}` + (right ? `&right=/files/${path.basename(right)}` : '');
-    await page.goto(url);
-    const ready = await page.evaluate(() => window.viewer.ready);
-    if (!ready.ok) throw new Error(`viewer could not load ${url}: ${ready.error}`);
+  // The first pair opens the page; later pairs load into the same page.
+  let opened = false;
+  async function renderPair(left, right, view, png, zoom = 1) {
+    const t0 = Date.now();
+    const leftUrl = `/files/${path.basename(left)}`, rightUrl = right ? `/files/${path.basename(right)}` : '';
+    let ready;
+    if (!opened) {
+      await page.goto(`${server.url}/viewer/?test=1&w=${kWidth}&h=${kHeight}&view=${view}&zoom=${zoom}&left=${leftUrl}&right=${rightUrl}`);
+      ready = await page.evaluate(() => window.viewer.ready);
+      opened = true;
+    } else {
+      ready = await page.evaluate(([l, r, v, z]) => window.viewer.load(l, r, v, z), [leftUrl, rightUrl, view, zoom]);
+    }
+    if (!ready.ok) throw new Error(`viewer could not load ${leftUrl} and ${rightUrl}: ${ready.error}`);
+    const t1 = Date.now();
     const metrics = await page.evaluate(() => window.viewer.compare());
     const stats = await page.evaluate(() => window.viewer.stats());
+    const t2 = Date.now();
     await page.screenshot({ path: path.join(out, png), clip: { x: 0, y: 0, width: 2 * kWidth, height: kHeight } });
+    if (process.env.MEPACK_RENDER_TIMING) console.log(`render_test: ${png}: load ${t1 - t0} ms, compare ${t2 - t1} ms, screenshot ${Date.now() - t2} ms`);
     return { metrics, stats };
   }
   const passes = (m) => m.psnr_db >= kMinPsnr && m.mean_abs_diff <= kMaxMeanAbs && m.silhouette_iou >= kMinIou;
@@ -154,18 +176,37 @@ async function main() {
       if (passes(metrics)) failures.push('control: two different models passed the thresholds; the metric is too lax');
     }
 
-    // Figure 12: faceted versus regenerated normals, each against the original's own normals.
+    // Draco (KHR_draco_mesh_compression) and meshopt (EXT_meshopt_compression) of the first model.
+    const first = prepared[0];
+    for (const kind of ['draco', 'meshopt']) {
+      if (!first[kind]) continue;
+      const png = `${first.name}-${kind}.png`;
+      const { metrics, stats } = await renderPair(first.original, first[kind], 'iso', png);
+      const ok = passes(metrics) && stats[1].extensions !== 'none';
+      results.push({ model: first.name, view: kind, png, metrics, stats, ok });
+      console.log(`render_test: ${first.name} original vs ${kind} (${stats[1].extensions}): ${fmt(metrics)} ${ok ? 'ok' : 'FAIL'} (${stats[1].bytes} bytes)`);
+      if (!ok) failures.push(`${first.name}: the ${kind} output does not render like the original: ${fmt(metrics)}`);
+    }
+
+    // Figure 12: a simplified model with face normals and with regenerated normals. Both are
+    // compared with the same simplified geometry carrying the source's own normals (gltfpack keeps
+    // them at the vertices it keeps), so that only the normals differ; regeneration must come closer.
     const curved = prepared.find((p) => p.faceted);
     if (curved) {
-      const faceted = await renderPair(curved.original, curved.faceted, 'iso', `${curved.name}-faceted.png`);
-      const regenerated = await renderPair(curved.original, curved.regenerated, 'iso', `${curved.name}-regenerated.png`);
-      await renderPair(curved.faceted, curved.regenerated, 'iso', `${curved.name}-faceted-vs-regenerated.png`);
-      console.log(`render_test: ${curved.name} faceted vs original: ${fmt(faceted.metrics)}`);
-      console.log(`render_test: ${curved.name} regenerated (kmeans) vs original: ${fmt(regenerated.metrics)}`);
-      results.push({ model: curved.name, view: 'faceted', metrics: faceted.metrics });
-      results.push({ model: curved.name, view: 'regenerated', metrics: regenerated.metrics });
-      if (!(regenerated.metrics.mean_abs_diff < faceted.metrics.mean_abs_diff))
-        failures.push(`${curved.name}: regenerated normals are not closer to the original than face normals`);
+      const zoom = 1.6;
+      const against = {};
+      for (const kind of ['faceted', 'regenerated']) {
+        const png = `${curved.name}-${kind}.png`;
+        const { metrics } = await renderPair(curved.simplified, curved[kind], 'iso', png, zoom);
+        against[kind] = metrics;
+        results.push({ model: curved.name, view: kind, png, metrics });
+        console.log(`render_test: ${curved.name} simplified, ${kind} vs source normals: ${fmt(metrics)}`);
+      }
+      const png = `${curved.name}-faceted-vs-regenerated.png`;
+      await renderPair(curved.faceted, curved.regenerated, 'iso', png, zoom);
+      results.push({ model: curved.name, view: 'faceted-vs-regenerated', png });
+      const ok = against.regenerated.mean_abs_diff < against.faceted.mean_abs_diff;
+      if (!ok) failures.push(`${curved.name}: regenerated normals are not closer to the source normals than face normals`);
     }
   } finally {
     await browser.close();
@@ -177,10 +218,6 @@ async function main() {
   if (args.docs) {
     mkdirSync(args.docs, { recursive: true });
     for (const r of results) if (r.png) copyFileSync(path.join(out, r.png), path.join(args.docs, r.png));
-    const curved = prepared.find((p) => p.faceted);
-    if (curved)
-      for (const suffix of ['faceted', 'regenerated', 'faceted-vs-regenerated'])
-        copyFileSync(path.join(out, `${curved.name}-${suffix}.png`), path.join(args.docs, `${curved.name}-${suffix}.png`));
   }
   const seconds = ((Date.now() - started) / 1000).toFixed(1);
   console.log(`render_test: ${prepared.length} models, PNGs in ${out}, ${seconds} s`);
