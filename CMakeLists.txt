@@ -151,4 +151,15 @@ if(MEPACK_BUILD_TESTS)
   add_dependencies(mepack_tests mepack)
   include(GoogleTest)
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # Browser render test (viewer/ in headless Chromium): original vs optimized renders of real
+  # models; PNGs land in the build tree. Exit code 77 = skipped (no models, no chromium).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME BrowserRender.OptimizedModelsRenderLikeTheOriginals
+             COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/tests/browser/render_test.mjs
+                     --mepack $<TARGET_FILE:mepack> --models ${MEPACK_MODELS_DIR} --out ${CMAKE_BINARY_DIR}/browser)
+    set_tests_properties(BrowserRender.OptimizedModelsRenderLikeTheOriginals PROPERTIES
+                         SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
 endif()

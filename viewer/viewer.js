@@ -103,6 +103,7 @@ class Pane {
     this.scene = new THREE.Scene();
     if (testMode) this.renderer.setClearColor(0x000000, 0);
     else this.scene.background = kBackground;
+
     // Soft sky light plus a key light from above the camera's left shoulder: enough contrast for
     // shading (and so normals) to show on white materials without clipping.
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404850, 0.7));
@@ -132,8 +133,22 @@ class Pane {
     const used = (gltf.parser.json.extensionsUsed || []).join(', ') || 'none';
     this.info = { url, bytes, decode_ms: decodeMs, extensions: used, ...modelStats(this.model) };
     this.materials = new Set();
+    const neutral = new THREE.MeshStandardMaterial({ color: 0xb8bcc2, metalness: 0, roughness: 0.6 });
     this.model.traverse((o) => {
-      if (o.isMesh) for (const m of [].concat(o.material)) this.materials.add(m);
+      if (!o.isMesh) return;
+      // Primitives without a material get glTF's default, which is fully metallic and renders
+      // black without an environment map: show them as neutral grey instead, as BIM viewers do.
+      if (o.material && o.material.name === '' && o.material.metalness === 1 && !o.material.userData.gltfExtensions &&
+          gltf.parser.json.materials === undefined) {
+        o.material = neutral;
+      }
+      // glTF: a primitive without normals is drawn with flat normals.
+      if (!o.geometry.attributes.normal) {
+        o.material = o.material.clone();
+        o.material.flatShading = true;
+        o.material.userData.flatByDefault = true;
+      }
+      for (const m of [].concat(o.material)) this.materials.add(m);
     });
   }
 
@@ -143,7 +158,7 @@ class Pane {
 
   setFlat(on) {
     for (const m of this.materials || []) {
-      m.flatShading = on;
+      m.flatShading = on || !!m.userData.flatByDefault;
       m.needsUpdate = true;
     }
   }

@@ -35,7 +35,7 @@ const kModels = [
   { name: '2CylinderEngine', file: 'gltf-2cylinderengine/2CylinderEngine.gltf', curved: true },
   { name: 'AHUheating', file: 'eneff-bim/4.1_AHUheating_VDI6020.ifc' },
   { name: 'Wilfer-valve', file: 'bimserver-testfiles/PART02_Wilfer_200302_20070209_IFC.ifc', curved: true },
-  { name: 'BoilerGasRadiator', file: 'eneff-bim/UseCase1_1_BoilerGasRadiator_IFC2x3.ifc' },
+  { name: 'hvac-heating', file: 'bim2sim/hvac_heating.ifc' },
 ];
 const kViews = ['iso', 'front'];
 
@@ -49,6 +49,7 @@ function parseArgs(argv) {
     }
     a[key] = argv[++i];
   }
+  if (process.env.MEPACK_MODELS) a.models = process.env.MEPACK_MODELS;  // as the C++ tests
   return a;
 }
 
