@@ -80,6 +80,14 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
   //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
+  if (options.instance.enabled)
+    runStage(report, model, options, "instance", [&](const ProgressCallback& progress) {
+      InstanceOptions o = options.instance;
+      if (o.threads == 0) o.threads = options.threads;
+      o.progress = progress;
+      return instanceStatsJson(instanceComponents(model, o));
+    });
+
   // normals: after simplification (which leaves facets) and before encoding (which quantizes them).
   if (options.normals.method != NormalMethod::Keep)
     runStage(report, model, options, "normals", [&](const ProgressCallback&) {

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/instance.h"
 #include "pipeline/model.h"
 #include "pipeline/regenerate_normals.h"
 
@@ -27,6 +28,7 @@ struct PipelineOptions {
   // One options struct per stage, in pipeline order (later issues add theirs here):
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
+  InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
   NormalOptions normals;  // display normals, after simplification (paper section 4.3.2)
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
