@@ -56,6 +56,14 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/mesh_geometry.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
+  pipeline/surface_division.cpp
+  pipeline/vertex_classification.cpp
+  pipeline/volume_quadric.cpp
+  pipeline/edge_collapse.cpp
+  pipeline/simplify_paper.cpp
+  pipeline/simplify_classic.cpp
+  pipeline/simplify_similarity.cpp
+  pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
@@ -81,6 +89,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mepack_extension.cpp
   formats/gltf_decode.cpp
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
+  formats/gltf_gpu_instancing.cpp
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
@@ -125,6 +134,9 @@ target_link_libraries(mepack PRIVATE mepack_lib)
 add_executable(bench_normals compare/bench_normals.cpp)
 target_compile_options(bench_normals PRIVATE -Wall -Wextra)
 target_link_libraries(bench_normals PRIVATE mepack_lib)
+add_executable(bench_instance compare/bench_instance.cpp)
+target_compile_options(bench_instance PRIVATE -Wall -Wextra)
+target_link_libraries(bench_instance PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
@@ -141,6 +153,7 @@ if(MEPACK_BUILD_TESTS)
     tests/shapes_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
+    tests/simplify_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp

@@ -21,12 +21,16 @@ import { fileURLToPath } from 'node:url';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '..', '..');
 
-// Thresholds (documented in docs/normals.md): an optimized render passes when its masked PSNR is
-// at least kMinPsnr, its mean absolute difference at most kMaxMeanAbs and its silhouette IoU at
-// least kMinIou, all against the original under the same camera.
-export const kMinPsnr = 20.0;
-export const kMaxMeanAbs = 12.0;
-export const kMinIou = 0.9;
+// Thresholds (docs/normals.md): an optimized render passes when, against the original under the
+// same camera, its masked PSNR is at least kMinPsnr, its mean absolute difference at most
+// kMaxMeanAbs and its silhouette IoU at least kMinIou. They leave room for what optimization
+// changes on purpose: an IFC original without normals is drawn faceted (glTF's rule) and its
+// optimized version smooth, which alone costs up to MAD 7 / 27 dB on the valve; simplification
+// adds up to about MAD 7 more. Broken output (black or missing parts, another model) is far off:
+// the control pair of two different models measures PSNR 7.5 dB, MAD 94, IoU 0.
+export const kMinPsnr = 16.0;
+export const kMaxMeanAbs = 20.0;
+export const kMinIou = 0.95;
 const kSkip = 77;
 const kWidth = 480, kHeight = 360;
 
