@@ -189,3 +189,8 @@ if(MEPACK_BUILD_TESTS)
                          SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
   endif()
 endif()
+
+add_executable(bench_simplify compare/bench_simplify.cpp)
+target_compile_options(bench_simplify PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_simplify PRIVATE MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_simplify PRIVATE mepack_lib)
