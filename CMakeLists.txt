@@ -97,6 +97,19 @@ set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
+  compare/io_util.cpp
+  compare/gltf_asset.cpp
+  compare/gltf_rewrite.cpp
+  compare/gltf_decode.cpp
+  compare/surface_metrics.cpp
+  compare/contender_raw.cpp
+  compare/contender_draco.cpp
+  compare/contender_meshopt.cpp
+  compare/contender_gltfpack.cpp
+  compare/contender_gltf_transform.cpp
+  compare/contender_mepack.cpp
+  compare/harness.cpp
+  compare/report_writer.cpp
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
@@ -125,6 +138,7 @@ set(MEPACK_CLI_SOURCES
   cli/progress.cpp
   cli/convert_command.cpp
   cli/inspect_command.cpp
+  cli/compare_command.cpp
   cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
@@ -158,6 +172,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/compare_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
@@ -177,6 +192,17 @@ if(MEPACK_BUILD_TESTS)
     set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
   endif()
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # Browser render test (viewer/ in headless Chromium): original vs optimized renders of real
+  # models; PNGs land in the build tree. Exit code 77 = skipped (no models, no chromium).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME BrowserRender.OptimizedModelsRenderLikeTheOriginals
+             COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/tests/browser/render_test.mjs
+                     --mepack $<TARGET_FILE:mepack> --models ${MEPACK_MODELS_DIR} --out ${CMAKE_BINARY_DIR}/browser)
+    set_tests_properties(BrowserRender.OptimizedModelsRenderLikeTheOriginals PROPERTIES
+                         SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
 endif()
 
 add_executable(bench_simplify compare/bench_simplify.cpp)

@@ -70,6 +70,20 @@ json simplifyStatsJson(const SimplifyStats& s) {
               {"lod_meshes_added", s.lod_meshes_added}};
 }
 
+json toJson(const NormalStats& s) {
+  return json{{"primitives", s.primitives},
+              {"regenerated", s.regenerated},
+              {"kept_planar", s.kept_planar},
+              {"kept_dense", s.kept_dense},
+              {"vertices_before", s.vertices_before},
+              {"vertices_after", s.vertices_after},
+              {"positions", s.positions},
+              {"split_positions", s.split_positions},
+              {"clusters", s.clusters},
+              {"kmeans_rounds", s.kmeans_rounds},
+              {"max_clusters_at_position", s.max_clusters_at_position}};
+}
+
 }  // namespace
 
 PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
@@ -106,6 +120,17 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       SimplifyOptions o = options.simplify;
       o.threads = options.threads;
       return simplifyStatsJson(simplifyModel(model, o));
+    });
+
+  // normals: after simplification (which leaves facets) and before encoding (which quantizes them).
+  if (options.normals.method != NormalMethod::Keep)
+    runStage(report, model, options, "normals", [&](const ProgressCallback&) {
+      NormalOptions o = options.normals;
+      if (o.threads == 0) o.threads = options.threads;
+      json stats = toJson(regenerateNormals(model, o));
+      stats["method"] = normalMethodName(o.method);
+      stats["angle_degrees"] = o.angle_degrees;
+      return stats;
     });
 
   report.json["output"] = modelSummary(model);
