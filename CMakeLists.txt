@@ -47,6 +47,7 @@ set(MEPACK_FORMATS_SOURCES
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
+  assets/generator/mep_generator.cpp
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
@@ -76,6 +77,7 @@ if(MEPACK_BUILD_TESTS)
   set(MEPACK_TEST_SOURCES
     tests/model_test.cpp
     tests/shapes_test.cpp
+    tests/generator_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/normals_test.cpp
