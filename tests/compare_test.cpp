@@ -1,0 +1,193 @@
+// Smoke run of the comparison harness on a tiny hand-made model: every contender appears,
+// outputs validate, the lossless rows have no surface error, the lossy codecs stay within their
+// quantization bounds, and a failing input is reported as failed rows, not dropped.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "compare/gltf_decode.h"
+#include "compare/harness.h"
+#include "compare/report_writer.h"
+#include "compare/surface_metrics.h"
+#include "formats/model_io.h"
+#include "tests/test_support.h"
+
+namespace mepack {
+namespace {
+
+// A closed cylinder along Y: radius r, height h, `segments` around, with split normals at the caps.
+Mesh pipeMesh(float r, float h, int segments) {
+  Mesh mesh;
+  mesh.name = "pipe";
+  Primitive p;
+  auto vertex = [&](float x, float y, float z, float nx, float ny, float nz) {
+    p.positions.insert(p.positions.end(), {x, y, z});
+    p.normals.insert(p.normals.end(), {nx, ny, nz});
+    return uint32_t(p.positions.size() / 3 - 1);
+  };
+  for (int i = 0; i < segments; ++i) {
+    float a0 = float(2 * M_PI * i / segments), a1 = float(2 * M_PI * (i + 1) / segments);
+    float c0 = std::cos(a0), s0 = std::sin(a0), c1 = std::cos(a1), s1 = std::sin(a1);
+    uint32_t b0 = vertex(r * c0, 0, r * s0, c0, 0, s0), b1 = vertex(r * c1, 0, r * s1, c1, 0, s1);
+    uint32_t t0 = vertex(r * c0, h, r * s0, c0, 0, s0), t1 = vertex(r * c1, h, r * s1, c1, 0, s1);
+    p.indices.insert(p.indices.end(), {b0, t1, b1, b0, t0, t1});
+    uint32_t cb = vertex(0, 0, 0, 0, -1, 0), bb0 = vertex(r * c0, 0, r * s0, 0, -1, 0), bb1 = vertex(r * c1, 0, r * s1, 0, -1, 0);
+    p.indices.insert(p.indices.end(), {cb, bb0, bb1});
+    uint32_t ct = vertex(0, h, 0, 0, 1, 0), tt0 = vertex(r * c0, h, r * s0, 0, 1, 0), tt1 = vertex(r * c1, h, r * s1, 0, 1, 0);
+    p.indices.insert(p.indices.end(), {ct, tt1, tt0});
+  }
+  mesh.primitives.push_back(p);
+  return mesh;
+}
+
+Model tinyModel() {
+  Model model;
+  model.meshes.push_back(pipeMesh(0.05f, 1.0f, 24));
+  model.meshes.push_back(pipeMesh(0.05f, 1.0f, 24));  // a duplicate: instancing has work
+  model.meshes.push_back(pipeMesh(0.2f, 0.3f, 40));
+  Material steel;
+  steel.name = "steel";
+  steel.base_color = {0.6f, 0.6f, 0.65f, 1.f};
+  model.materials.push_back(steel);
+  for (auto& mesh : model.meshes) mesh.primitives[0].material = 0;
+  for (int i = 0; i < 4; ++i) {
+    Component c;
+    c.name = "Pipe " + std::to_string(i);
+    c.id = "pipe-" + std::to_string(i);
+    c.ifc_class = "IfcPipeSegment";
+    c.mesh = i % 2;
+    c.transform = translation(i * 0.5, 0, 0);
+    c.properties.push_back({"Pset_PipeSegmentTypeCommon", "NominalDiameter", "0.1", "m", PropertyType::Real});
+    model.components.push_back(c);
+  }
+  Component pump;
+  pump.name = "Pump";
+  pump.id = "pump-0";
+  pump.ifc_class = "IfcPump";
+  pump.mesh = 2;
+  pump.transform = translation(0, 2, 1);
+  model.components.push_back(pump);
+  return model;
+}
+
+compare::HarnessOptions smokeOptions(const test::TempDir& dir) {
+  compare::HarnessOptions o;
+  o.output_dir = dir.file("report");
+  o.runs = 1;
+  o.source_dir = test::sourceDir();
+  o.mepack_exe = test::cliPath();
+  o.surface_samples = 2000;
+  return o;
+}
+
+TEST(CompareHarness, SmokeRunMeasuresEveryContenderOnATinyModel) {
+  test::TempDir dir;
+  std::string input = dir.file("tiny.glb");
+  ASSERT_TRUE(writeModel(tinyModel(), input).ok());
+  compare::HarnessOptions o = smokeOptions(dir);
+  o.inputs = {input};
+  compare::HarnessReport report = compare::runComparison(o);
+
+  ASSERT_EQ(report.models.size(), 1u);
+  const compare::ModelResult& m = report.models[0];
+  ASSERT_TRUE(m.ok) << m.error;
+  EXPECT_EQ(m.components, 5);
+  // Every contender is a row, none left out.
+  std::set<std::string> names;
+  for (const auto& c : m.contenders) names.insert(c.name);
+  for (const auto& c : compare::makeAllContenders()) EXPECT_TRUE(names.count(c->name())) << c->name() << " missing";
+  EXPECT_EQ(names.size(), m.contenders.size());
+
+  for (const auto& c : m.contenders) {
+    SCOPED_TRACE(c.name);
+    ASSERT_TRUE(c.ok) << c.error;
+    EXPECT_GT(c.bytes, 0);
+    EXPECT_GT(c.gzip_bytes, 0);
+    EXPECT_TRUE(c.decode_error.empty()) << c.decode_error;
+    EXPECT_TRUE(std::isfinite(c.encode_seconds));
+    EXPECT_TRUE(std::isfinite(c.decode_seconds));
+    EXPECT_EQ(c.validator_errors, 0) << (c.validator_messages.empty() ? "" : c.validator_messages[0]);
+    EXPECT_GT(c.stored_triangles, 0);
+    ASSERT_TRUE(std::isfinite(c.hausdorff_mm)) << c.surface_note;
+    EXPECT_LE(c.rms_mm, c.hausdorff_mm + 1e-12);
+  }
+  auto row = [&](const std::string& name) -> const compare::ContenderResult& {
+    for (const auto& c : m.contenders)
+      if (c.name == name) return c;
+    static compare::ContenderResult none;
+    ADD_FAILURE() << name << " not found";
+    return none;
+  };
+  // Lossless rows reproduce the baseline exactly.
+  EXPECT_LT(row("raw").hausdorff_mm, 1e-6);
+  EXPECT_LT(row("raw+gzip").hausdorff_mm, 1e-6);
+  EXPECT_LT(row("raw").normal_mean_deg, 1e-3);
+  EXPECT_LT(row("raw+gzip").bytes, row("raw").bytes);
+  // Quantizing codecs stay within half a quantization step of the largest mesh's extent (plus slack).
+  double diag_mm = m.diagonal_m * 1000;
+  EXPECT_GT(row("draco-q14-10-12-cl7").hausdorff_mm, 0);
+  EXPECT_LT(row("draco-q14-10-12-cl7").hausdorff_mm, diag_mm / (1 << 12));
+  EXPECT_LT(row("draco-q11-8-10-cl10").hausdorff_mm, diag_mm / (1 << 9));
+  EXPECT_LT(row("meshopt").hausdorff_mm, diag_mm / (1 << 12));
+  EXPECT_LT(row("meshopt").bytes, row("raw").bytes);
+  EXPECT_LT(row("draco-q14-10-12-cl7").bytes, row("raw").bytes);
+  // 8-bit normals: a few degrees at most on smooth cylinders.
+  EXPECT_LT(row("meshopt").normal_mean_deg, 2.0);
+
+  // Report files: one CSV line per row, charts and the page.
+  ASSERT_TRUE(compare::writeReport(report, o.output_dir).ok());
+  std::ifstream csv(o.output_dir + "/results.csv");
+  size_t lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, m.contenders.size() + 1);
+  EXPECT_TRUE(std::filesystem::exists(o.output_dir + "/charts/scatter_tiny.svg"));
+  EXPECT_TRUE(std::filesystem::exists(o.output_dir + "/charts/bars_tiny.svg"));
+  EXPECT_TRUE(std::filesystem::exists(o.output_dir + "/index.html"));
+  std::string md = compare::reportToMarkdown(report, "charts");
+  EXPECT_NE(md.find("| tiny |"), std::string::npos);
+}
+
+TEST(CompareHarness, UnreadableInputIsReportedAsFailedRowsNotDropped) {
+  test::TempDir dir;
+  std::string input = dir.file("broken.glb");
+  std::ofstream(input) << "not a glTF file";
+  compare::HarnessOptions o = smokeOptions(dir);
+  o.inputs = {input};
+  o.only = {"raw*", "draco-q14-10-12-cl7"};
+  compare::HarnessReport report = compare::runComparison(o);
+  ASSERT_EQ(report.models.size(), 1u);
+  EXPECT_FALSE(report.models[0].ok);
+  ASSERT_EQ(report.models[0].contenders.size(), 3u);  // raw, raw+gzip, draco-q14-10-12-cl7
+  for (const auto& c : report.models[0].contenders) {
+    EXPECT_FALSE(c.ok);
+    EXPECT_NE(c.error.find("input failed"), std::string::npos) << c.error;
+  }
+  std::string md = compare::reportToMarkdown(report, "charts");
+  EXPECT_NE(md.find("failed"), std::string::npos);
+}
+
+TEST(CompareDecode, MeshoptAndDracoOutputsDecodeToTheBaselineTriangleCount) {
+  test::TempDir dir;
+  std::string input = dir.file("tiny.glb");
+  ASSERT_TRUE(writeModel(tinyModel(), input).ok());
+  compare::HarnessOptions o = smokeOptions(dir);
+  o.inputs = {input};
+  o.only = {"raw", "draco-q14-10-12-cl10", "meshopt"};
+  o.validate = false;
+  compare::HarnessReport report = compare::runComparison(o);
+  ASSERT_EQ(report.models.size(), 1u);
+  ASSERT_TRUE(report.models[0].ok);
+  for (const auto& c : report.models[0].contenders) {
+    ASSERT_TRUE(c.ok) << c.name << ": " << c.error;
+    // 5 components: 4 pipes of 24*4 triangles, one pump of 40*4.
+    EXPECT_EQ(c.drawn_triangles, 4 * 96 + 160) << c.name;
+    EXPECT_EQ(c.nodes, 5) << c.name;
+    EXPECT_EQ(c.draw_calls, 5) << c.name;
+  }
+}
+
+}  // namespace
+}  // namespace mepack
