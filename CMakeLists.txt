@@ -141,6 +141,7 @@ set(MEPACK_CLI_SOURCES
   cli/inspect_command.cpp
   cli/compare_command.cpp
   cli/optimize_command.cpp
+  cli/generate_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
@@ -153,6 +154,9 @@ target_link_libraries(bench_normals PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
+add_executable(bench_generate compare/bench_generate.cpp)
+target_compile_options(bench_generate PRIVATE -Wall -Wextra)
+target_link_libraries(bench_generate PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()

@@ -12,6 +12,7 @@ int runConvert(int argc, char** argv);
 int runOptimize(int argc, char** argv);
 int runInspect(int argc, char** argv);
 int runCompare(int argc, char** argv);
+int runGenerate(int argc, char** argv);
 }  // namespace mepack::cli
 
 namespace {
@@ -27,6 +28,7 @@ const Command kCommands[] = {
     {"optimize", mepack::cli::runOptimize, "run the optimization pipeline and write glTF/GLB (+ JSON report)"},
     {"inspect", mepack::cli::runInspect, "print components, meshes, triangles and bytes by kind"},
     {"compare", mepack::cli::runCompare, "benchmark against Draco, meshopt, gltfpack, glTF-Transform (bytes, time, error)"},
+    {"generate", mepack::cli::runGenerate, "write a synthetic MEP model: tiny, checkin or station preset"},
 };
 
 void printUsage(std::FILE* out) {

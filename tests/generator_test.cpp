@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "formats/model_io.h"
 #include "pipeline/check_model.h"
 #include "tests/test_support.h"
 
@@ -229,4 +230,60 @@ TEST(Generator, CheckinPresetIsTheScaleOfThePapersCheckinIsland) {
   EXPECT_LE(distinct, 0.32);
   EXPECT_GT(truth.arbitrary_rotations, 0u);
   EXPECT_GT(truth.baked_rotations, 0u);
+}
+
+namespace {
+std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+TEST(Generator, SameSeedWritesIdenticalGlbBytesAndTheValidatorFindsNoErrors) {
+  test::TempDir dir;
+  GeneratorOptions o = tinyOptions(11);
+  ASSERT_TRUE(writeModel(generateMepModel(o), dir.file("a.glb")).ok());
+  o.threads = 1;
+  ASSERT_TRUE(writeModel(generateMepModel(o), dir.file("b.glb")).ok());
+  std::string a = readBytes(dir.file("a.glb")), b = readBytes(dir.file("b.glb"));
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b);
+  o.seed = 12;
+  ASSERT_TRUE(writeModel(generateMepModel(o), dir.file("c.glb")).ok());
+  EXPECT_FALSE(readBytes(dir.file("c.glb")) == a);
+  std::string report;
+  EXPECT_EQ(test::validateGltf(dir.file("a.glb"), &report), 0) << report;
+}
+
+TEST(Generator, GeneratedGlbReadsBackWithClassesPropertiesAndTransforms) {
+  test::TempDir dir;
+  Model model = generateMepModel(tinyOptions());
+  ASSERT_TRUE(writeModel(model, dir.file("tiny.glb")).ok());
+  Result<Model> back = readModel(dir.file("tiny.glb"));
+  ASSERT_TRUE(back.ok()) << back.error();
+  const Model& m = back.value();
+  ASSERT_EQ(m.components.size(), model.components.size());
+  EXPECT_EQ(m.triangleCount(), model.triangleCount());
+  for (size_t i = 0; i < m.components.size(); ++i) {
+    EXPECT_EQ(m.components[i].ifc_class, model.components[i].ifc_class);
+    EXPECT_EQ(m.components[i].id, model.components[i].id);
+    EXPECT_EQ(m.components[i].properties.size(), model.components[i].properties.size());
+    for (int k = 0; k < 16; ++k) EXPECT_NEAR(m.components[i].transform[k], model.components[i].transform[k], 1e-9);
+  }
+}
+
+TEST(Generator, CommandLineWritesTheModelAndRejectsBadArguments) {
+  test::TempDir dir;
+  std::string cli = test::shellQuote(test::cliPath());
+  std::string out = dir.file("cli.glb");
+  EXPECT_EQ(test::runCommand(cli + " generate tiny -o " + test::shellQuote(out) + " --seed 5 2>/dev/null"), 0);
+  ASSERT_TRUE(std::ifstream(out).good());
+  test::TempDir other;
+  ASSERT_TRUE(writeModel(generateMepModel(tinyOptions(5)), other.file("lib.glb")).ok());
+  EXPECT_TRUE(readBytes(out) == readBytes(other.file("lib.glb")));  // the CLI is the library, byte for byte
+  EXPECT_EQ(test::runCommand(cli + " generate airport -o " + test::shellQuote(dir.file("x.glb")) + " 2>/dev/null"), 2);
+  EXPECT_EQ(test::runCommand(cli + " generate tiny 2>/dev/null"), 2);
+  EXPECT_EQ(test::runCommand(cli + " generate tiny -o " + test::shellQuote(dir.file("y.glb")) + " --seed -3 2>/dev/null"), 2);
+  EXPECT_EQ(test::runCommand(cli + " generate --help >/dev/null"), 0);
+  EXPECT_FALSE(std::ifstream(dir.file("x.glb")).good());
 }
