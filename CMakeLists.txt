@@ -76,6 +76,7 @@ set(MEPACK_PIPELINE_SOURCES
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
+  formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
   formats/gltf_reader.cpp
@@ -93,9 +94,23 @@ set(MEPACK_FORMATS_SOURCES
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
+  assets/generator/mep_generator.cpp
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
+  compare/io_util.cpp
+  compare/gltf_asset.cpp
+  compare/gltf_rewrite.cpp
+  compare/gltf_decode.cpp
+  compare/surface_metrics.cpp
+  compare/contender_raw.cpp
+  compare/contender_draco.cpp
+  compare/contender_meshopt.cpp
+  compare/contender_gltfpack.cpp
+  compare/contender_gltf_transform.cpp
+  compare/contender_mepack.cpp
+  compare/harness.cpp
+  compare/report_writer.cpp
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
@@ -124,7 +139,9 @@ set(MEPACK_CLI_SOURCES
   cli/progress.cpp
   cli/convert_command.cpp
   cli/inspect_command.cpp
+  cli/compare_command.cpp
   cli/optimize_command.cpp
+  cli/generate_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
@@ -137,6 +154,9 @@ target_link_libraries(bench_normals PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
+add_executable(bench_generate compare/bench_generate.cpp)
+target_compile_options(bench_generate PRIVATE -Wall -Wextra)
+target_link_libraries(bench_generate PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
@@ -151,12 +171,14 @@ if(MEPACK_BUILD_TESTS)
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
+    tests/generator_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/simplify_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/compare_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
@@ -167,5 +189,29 @@ if(MEPACK_BUILD_TESTS)
   target_link_libraries(mepack_tests PRIVATE mepack_lib GTest::gtest GTest::gtest_main)
   add_dependencies(mepack_tests mepack)
   include(GoogleTest)
+  # Cross-check of the IFC import against web-ifc (compare/webifc_crosscheck.mjs): products with
+  # geometry within 10 %, triangles within 25 %, for every IFC file in ../shared/models (skips when absent).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME ifc_webifc_crosscheck COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/compare/webifc_crosscheck.mjs
+      --check --mepack $<TARGET_FILE:mepack> --json ${CMAKE_BINARY_DIR}/webifc_crosscheck.json)
+    set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
+  endif()
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # Browser render test (viewer/ in headless Chromium): original vs optimized renders of real
+  # models; PNGs land in the build tree. Exit code 77 = skipped (no models, no chromium).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME BrowserRender.OptimizedModelsRenderLikeTheOriginals
+             COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/tests/browser/render_test.mjs
+                     --mepack $<TARGET_FILE:mepack> --models ${MEPACK_MODELS_DIR} --out ${CMAKE_BINARY_DIR}/browser)
+    set_tests_properties(BrowserRender.OptimizedModelsRenderLikeTheOriginals PROPERTIES
+                         SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
 endif()
+
+add_executable(bench_simplify compare/bench_simplify.cpp)
+target_compile_options(bench_simplify PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_simplify PRIVATE MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_simplify PRIVATE mepack_lib)
