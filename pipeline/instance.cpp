@@ -219,7 +219,11 @@ class Instancer {
       alignment = translation(t[0], t[1], t[2]);
     } else {
       AlignmentShape b = prepareAlignmentShape(s, options_.alignment.sample_count);
-      RigidAlignment ra = alignRigid(rep.alignment, b, options_.alignment);
+      // A candidate within half the tolerance (RMS) is good enough to stop searching: the
+      // verification below decides anyway.
+      RigidAlignmentOptions ao = options_.alignment;
+      ao.good_enough_rms = std::max(ao.good_enough_rms, 0.5 * options_.tolerance / units_[unit].stretch);
+      RigidAlignment ra = alignRigid(rep.alignment, b, ao);
       if (!ra.found) return out;
       alignment = ra.transform;
       // The paper's judgement and Eq. 1-3 on the aligned pair: the representative moved onto the unit.

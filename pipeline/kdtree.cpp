@@ -62,12 +62,39 @@ double PointKdTree::boxDistance2(const Node& node, const Vec3& q) {
   return d2;
 }
 
+// The plain Euclidean query is the hot path of alignment scoring and ICP: squared distances,
+// no square roots, nearer child first.
+void PointKdTree::nearestSearch(int32_t index, const Vec3& q, int64_t& best, double& best2) const {
+  const Node& node = nodes_[size_t(index)];
+  if (node.left < 0) {
+    for (uint32_t k = node.begin; k < node.end; ++k) {
+      uint32_t i = order_[k];
+      Vec3 d = sub(points_[i], q);
+      double d2 = dot(d, d);
+      if (d2 < best2 || (d2 == best2 && int64_t(i) < best)) {
+        best2 = d2;
+        best = i;
+      }
+    }
+    return;
+  }
+  double dl = boxDistance2(nodes_[size_t(node.left)], q);
+  double dr = boxDistance2(nodes_[size_t(node.right)], q);
+  if (dl <= dr) {
+    if (dl <= best2) nearestSearch(node.left, q, best, best2);
+    if (dr <= best2) nearestSearch(node.right, q, best, best2);
+  } else {
+    if (dr <= best2) nearestSearch(node.right, q, best, best2);
+    if (dl <= best2) nearestSearch(node.left, q, best, best2);
+  }
+}
+
 int64_t PointKdTree::nearest(const Vec3& q, double* distance2) const {
-  // Euclidean distance is its own lower bound with scale 1.
-  double best = kInfinity;
-  int64_t index = minimize(q, 1.0, [&](size_t i) { return length(sub(points_[i], q)); }, &best);
-  if (distance2) *distance2 = best * best;
-  return index;
+  int64_t best = -1;
+  double best2 = kInfinity;
+  if (!nodes_.empty()) nearestSearch(0, q, best, best2);
+  if (distance2) *distance2 = best2;
+  return best;
 }
 
 Vec3 TriangleTree::closestPoint(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {

@@ -52,6 +52,7 @@ class PointKdTree {
   };
   int32_t build(uint32_t begin, uint32_t end, size_t leaf_size);
   static double boxDistance2(const Node& node, const Vec3& q);
+  void nearestSearch(int32_t index, const Vec3& q, int64_t& best, double& best2) const;
 
   template <class Cost>
   void search(int32_t index, const Vec3& q, double lower_scale, Cost& cost, int64_t& best,

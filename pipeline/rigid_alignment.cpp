@@ -224,7 +224,10 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
     }
     // The best axis-aligned candidate, if any, is refined too (a nearly orthogonal copy).
     if (best.found) starts.push_back(best.transform);
-    for (const Transform& start : starts) consider(refineIcp(source, target, start, options.icp_iterations), -1);
+    for (const Transform& start : starts) {
+      consider(refineIcp(source, target, start, options.icp_iterations), -1);
+      if (best.rms <= options.good_enough_rms) break;  // the remaining starts cannot matter
+    }
   }
   return best;
 }

@@ -3,29 +3,35 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pipeline/weld.h"
 
 namespace mepack {
 
 SurfaceSample sampleMeshSurface(const Mesh& mesh, const Transform& transform, double weld_epsilon) {
   SurfaceSample s;
-  // Welded per primitive with the shared position weld (pipeline/weld.h): split vertices of a
-  // flat-shaded export become one vertex. Primitives are not welded to each other.
+  // Welded per primitive on a grid of weld_epsilon: split vertices of a flat-shaded export
+  // (bit-identical copies) always share a cell and become one vertex; two positions within
+  // epsilon across a cell border stay apart, which only costs a duplicate vertex. (The shared
+  // union-find weld of pipeline/weld.h is exact about epsilon but several times slower, and
+  // this runs for every comparison.) Primitives are not welded to each other.
+  double eps = weld_epsilon > 0 ? weld_epsilon : 1e-9;
   for (const Primitive& p : mesh.primitives) {
-    PositionWeld weld = weldPositionsOnly(p, float(weld_epsilon));
-    uint32_t base = uint32_t(s.points.size());
-    s.points.resize(base + weld.unique_count);
-    std::vector<char> seen(weld.unique_count, 0);
-    for (size_t v = 0; v < p.vertexCount(); ++v) {
-      uint32_t id = weld.remap[v];
-      if (seen[id]) continue;
-      seen[id] = 1;
-      s.points[base + id] = transformPoint(transform, vertexPosition(p, v));
+    size_t n = p.vertexCount();
+    std::vector<std::pair<std::array<int64_t, 3>, uint32_t>> cells(n);
+    for (size_t v = 0; v < n; ++v) {
+      for (int k = 0; k < 3; ++k) cells[v].first[size_t(k)] = std::llround(double(p.positions[v * 3 + size_t(k)]) / eps);
+      cells[v].second = uint32_t(v);
+    }
+    std::sort(cells.begin(), cells.end());
+    std::vector<uint32_t> remap(n);
+    for (size_t i = 0; i < n; ++i) {
+      if (i == 0 || cells[i].first != cells[i - 1].first)
+        s.points.push_back(transformPoint(transform, vertexPosition(p, cells[i].second)));
+      remap[cells[i].second] = uint32_t(s.points.size() - 1);
     }
     for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
       uint32_t a = p.indices[t], b = p.indices[t + 1], c = p.indices[t + 2];
-      if (a >= weld.remap.size() || b >= weld.remap.size() || c >= weld.remap.size()) continue;
-      a = base + weld.remap[a], b = base + weld.remap[b], c = base + weld.remap[c];
+      if (a >= n || b >= n || c >= n) continue;
+      a = remap[a], b = remap[b], c = remap[c];
       if (a == b || b == c || a == c) continue;
       s.triangles.insert(s.triangles.end(), {a, b, c});
     }

@@ -172,11 +172,15 @@ TEST(RigidAlignment, FindsArbitraryRotationWithPrincipalAxesAndIcp) {
   Transform placed = rotationTransform({0.3, 0.8, -0.5}, 0.7, {-4, 1, 2});
   AlignmentShape source = prepareAlignmentShape(sampleMeshSurface(elbow));
   AlignmentShape target = prepareAlignmentShape(sampleMeshSurface(bakedMesh(elbow, placed)));
-  RigidAlignment a = alignRigid(source, target);
+  RigidAlignment a = alignRigid(source, target);  // stops at good_enough_rms (0.1 mm)
   ASSERT_TRUE(a.found);
   EXPECT_EQ(a.axis_rotation, -1);
-  EXPECT_LT(a.rms, 1e-5);
-  for (int k = 0; k < 16; ++k) EXPECT_NEAR(a.transform[k], placed[k], 1e-4);
+  EXPECT_LT(a.rms, 1e-4);
+  RigidAlignmentOptions precise;
+  precise.good_enough_rms = 0;  // every start, to convergence
+  RigidAlignment b = alignRigid(source, target, precise);
+  EXPECT_LT(b.rms, 1e-5);
+  for (int k = 0; k < 16; ++k) EXPECT_NEAR(b.transform[k], placed[k], 1e-4);
 }
 
 TEST(ShapeSignature, InvariantUnderRigidMotionAndDifferentForOtherShapes) {
