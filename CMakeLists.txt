@@ -50,6 +50,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/gltf_reader.cpp
   formats/gltf_writer.cpp
   formats/model_io.cpp
+  formats/obj_reader.cpp
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
@@ -105,6 +106,9 @@ if(MEPACK_BUILD_TESTS)
     tests/model_test.cpp
     tests/gltf_io_test.cpp
     tests/pipeline_test.cpp
+    tests/obj_reader_test.cpp
+    tests/malformed_input_test.cpp
+    tests/cli_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp

@@ -222,6 +222,16 @@ struct Reader {
   const tinygltf::Model& gltf;
   uint64_t input_bytes;
   std::vector<std::string>& warnings;
+  // Bytes decoded so far. Primitives may share accessors, so a small file could otherwise ask
+  // for the same large accessor thousands of times.
+  mutable uint64_t decoded_bytes = 0;
+
+  Status spend(uint64_t bytes, const std::string& where) const {
+    decoded_bytes += bytes;
+    if (decoded_bytes > 32 * input_bytes + (uint64_t(64) << 20))
+      return Status::error(where + ": decoded geometry out of proportion to the file (accessors reused too often)");
+    return Status();
+  }
 
   // Checks that `count` elements of `element_size` bytes with `stride` starting at `offset`
   // of bufferView `view` lie inside the view and the view inside its buffer; returns the start.
@@ -264,7 +274,6 @@ struct Reader {
       return Status::error(where + ": count " + std::to_string(a.count) + " out of range");
     const uint64_t count = a.count;
     const uint64_t element = uint64_t(csize) * components;
-    out.assign(count * out_components, fill);
     auto store = [&](uint64_t i, const uint8_t* p) {
       for (int k = 0; k < std::min(components, out_components); ++k)
         out[i * out_components + k] = float(readComponent(p + k * csize, a.componentType, a.normalized));
@@ -278,12 +287,15 @@ struct Reader {
       Result<const uint8_t*> start = viewRange(a.bufferView, a.byteOffset, count, element, stride, where);
       if (!start.ok()) return start.status();
       const uint8_t* base = start.value();
+      MEPACK_RETURN_IF_ERROR(spend(count * out_components * sizeof(float), where));
+      out.assign(count * out_components, fill);  // only now: the range check bounds count by the file size
       for (uint64_t i = 0; i < count; ++i) store(i, base + i * stride);
-    } else if (!a.sparse.isSparse) {
-      // No bufferView and not sparse: all zeros by the spec. Bounded by the input size so a
-      // tiny file cannot ask for gigabytes.
+    } else {
+      // No bufferView: all zeros by the spec (sparse values may follow). Bounded by the input
+      // size so a tiny file cannot ask for gigabytes.
       if (count * element > 16 * input_bytes + (1u << 20)) return Status::error(where + ": count out of proportion to the file");
-      std::fill(out.begin(), out.end(), 0.f);
+      MEPACK_RETURN_IF_ERROR(spend(count * out_components * sizeof(float), where));
+      out.assign(count * out_components, 0.f);
       if (out_components > components)
         for (uint64_t i = 0; i < count; ++i)
           for (int k = components; k < out_components; ++k) out[i * out_components + k] = fill;
@@ -327,6 +339,7 @@ struct Reader {
       return Status::error(where + ": index bufferView has a byteStride");
     Result<const uint8_t*> start = viewRange(a.bufferView, a.byteOffset, a.count, uint64_t(csize), uint64_t(csize), where);
     if (!start.ok()) return start.status();
+    MEPACK_RETURN_IF_ERROR(spend(uint64_t(a.count) * 4, where));
     out.resize(a.count);
     for (size_t i = 0; i < a.count; ++i) {
       uint32_t v = uint32_t(readComponent(start.value() + i * size_t(csize), a.componentType, false));

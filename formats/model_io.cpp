@@ -12,6 +12,7 @@
 
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
+#include "formats/obj_reader.h"
 #include "pipeline/check_model.h"
 
 namespace mepack {
@@ -27,8 +28,9 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb or .obj)");
   if (ext == ".gltf" || ext == ".glb") {
     result = readGltf(path, options);
+  } else if (ext == ".obj") {
+    result = readObj(path, options);
   }
-  // .obj: formats/obj_reader (next step) registers here.
   // .ifc: formats/ifc_reader (issue 3) registers here: `else if (ext == ".ifc") result = readIfc(path, options);`
   if (!result.ok()) return Status::error(path + ": " + result.error());
   return result;
