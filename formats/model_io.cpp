@@ -62,6 +62,12 @@ Status writeFileAtomically(const std::string& path, const std::vector<ByteSpan>&
   namespace fs = std::filesystem;
   fs::path target(path);
   fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  // Missing folders are created (`-o out/model.glb` on a fresh checkout), as mkdir -p would.
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) return Status::error("cannot create folder " + dir.string() + " (" + ec.message() + ")");
+  }
   // Temporary name in the same folder so the rename is atomic (same filesystem).
   std::string pattern = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
   int fd = ::mkstemp(pattern.data());

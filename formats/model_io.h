@@ -28,8 +28,9 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options = {}
 // so a failure never leaves a half-written output.
 Status writeModel(const Model& model, const std::string& path, const WriteOptions& options = {});
 
-// Writes bytes to path atomically (temporary file in the same folder, then rename). On any
-// failure the temporary file is removed and path is left as it was.
+// Writes bytes to path atomically (temporary file in the same folder, then rename). Missing
+// parent folders are created. On any failure the temporary file is removed and path is left
+// as it was.
 Status writeFileAtomically(const std::string& path, const void* data, size_t size);
 
 // The same for a file made of several parts written one after the other (GLB header, JSON, BIN).

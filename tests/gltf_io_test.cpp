@@ -429,8 +429,12 @@ TEST(GltfIo, AtomicWriteLeavesNoTemporaryFiles) {
     ++files;
   }
   EXPECT_EQ(files, 1u);
-  // A folder that does not exist: an error, nothing created.
-  Status status = writeModel(fixtureModel(), dir.file("missing/out.glb"));
+
+  // Missing folders are created.
+  ASSERT_TRUE(writeModel(fixtureModel(), dir.file("new/folder/out.glb")).ok());
+  EXPECT_TRUE(std::filesystem::exists(dir.file("new/folder/out.glb")));
+  // A folder that cannot exist (its parent is a file): an error naming the output, nothing left.
+  Status status = writeModel(fixtureModel(), dir.file("atomic.glb/out.glb"));
   EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("missing/out.glb"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("atomic.glb/out.glb"), std::string::npos) << status.message();
 }
