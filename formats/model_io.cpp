@@ -12,6 +12,7 @@
 
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
+#include "formats/ifc_reader.h"
 #include "formats/obj_reader.h"
 #include "pipeline/check_model.h"
 
@@ -25,13 +26,16 @@ std::string fileExtension(const std::string& path) {
 
 Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   const std::string ext = fileExtension(path);
-  Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb or .obj)");
+  Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb, .obj or .ifc)");
   if (ext == ".gltf" || ext == ".glb") {
     result = readGltf(path, options);
   } else if (ext == ".obj") {
     result = readObj(path, options);
+  } else if (ext == ".ifc") {
+    IfcReadOptions ifc_options;
+    ifc_options.include_spaces = options.include_spaces;
+    return readIfc(path, ifc_options);  // its errors already name the file
   }
-  // .ifc: formats/ifc_reader (issue 3) registers here: `else if (ext == ".ifc") result = readIfc(path, options);`
   if (!result.ok()) return Status::error(path + ": " + result.error());
   return result;
 }
