@@ -82,12 +82,19 @@ TEST(Cli, EverySubcommandHasHelpWithDefaults) {
     EXPECT_EQ(run.exit_code, 0);
     EXPECT_EQ(run.output.rfind(std::string("Usage: mepack ") + command, 0), 0u) << run.output;
     EXPECT_NE(run.output.find("Input/output:"), std::string::npos);
-    // Every option line states its default (or that it is required).
+    // Every option states its default (or that it is required); long option names put their
+    // help on the next, indented line.
+    std::vector<std::string> entries;
     std::stringstream lines(run.output);
-    for (std::string line; std::getline(lines, line);)
-      if (line.rfind("  -", 0) == 0 && line.find("--help") == std::string::npos) {
-        EXPECT_TRUE(line.find("(default: ") != std::string::npos || line.find("(required)") != std::string::npos) << line;
-      }
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("  -", 0) == 0) entries.push_back(line);
+      else if (!entries.empty() && line.rfind(std::string(26, ' '), 0) == 0) entries.back() += line;
+    }
+    EXPECT_GE(entries.size(), 3u);
+    for (const std::string& entry : entries) {
+      if (entry.find("--help") != std::string::npos) continue;
+      EXPECT_TRUE(entry.find("(default: ") != std::string::npos || entry.find("(required)") != std::string::npos) << entry;
+    }
   }
 }
 
