@@ -95,6 +95,7 @@ set(MEPACK_FORMATS_SOURCES
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
+  assets/generator/mep_generator.cpp
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
@@ -141,6 +142,7 @@ set(MEPACK_CLI_SOURCES
   cli/inspect_command.cpp
   cli/compare_command.cpp
   cli/optimize_command.cpp
+  cli/generate_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
@@ -153,6 +155,9 @@ target_link_libraries(bench_normals PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
+add_executable(bench_generate compare/bench_generate.cpp)
+target_compile_options(bench_generate PRIVATE -Wall -Wextra)
+target_link_libraries(bench_generate PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
@@ -170,6 +175,7 @@ if(MEPACK_BUILD_TESTS)
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
+    tests/generator_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/simplify_test.cpp
