@@ -16,15 +16,12 @@
 #include "compare/gltf_asset.h"
 #include "compare/gltf_rewrite.h"
 #include "compare/io_util.h"
+#include "compare/standard_codecs.h"
 
 namespace mepack::compare {
 namespace {
 
 using nlohmann::json;
-
-struct DracoSettings {
-  int position_bits, normal_bits, texcoord_bits, level;
-};
 
 struct EncodedPrimitive {
   size_t mesh, primitive;
@@ -43,10 +40,11 @@ int addAttribute(draco::Mesh& mesh, draco::GeometryAttribute::Type type, const s
   return int(attr->unique_id());
 }
 
-// Encodes every triangle primitive of `asset`; returns the rewritten asset.
-// `verify_seconds` accumulates the time of the check decode, which the caller subtracts.
-Result<GltfAsset> encodeDraco(const GltfAsset& raw, const DracoSettings& s, std::vector<std::string>& notes,
-                              double& verify_seconds) {
+}  // namespace
+
+// Encodes every triangle primitive of `raw`; returns the rewritten asset.
+Result<GltfAsset> encodeDracoAsset(const GltfAsset& raw, const DracoSettings& s, std::vector<std::string>& notes,
+                                   double& verify_seconds) {
   GltfAsset out = raw;
   AccessorReader reader(raw);
   json& meshes = out.json["meshes"];
@@ -122,6 +120,8 @@ Result<GltfAsset> encodeDraco(const GltfAsset& raw, const DracoSettings& s, std:
   return out;
 }
 
+namespace {
+
 class DracoContender : public Contender {
  public:
   explicit DracoContender(DracoSettings s) : s_(s) {}
@@ -147,7 +147,7 @@ class DracoContender : public Contender {
       std::vector<std::string> notes;
       double verify = 0;
       double t = nowSeconds();
-      out = encodeDraco(raw.value(), s_, notes, verify);
+      out = encodeDracoAsset(raw.value(), s_, notes, verify);
       r.encode_seconds.push_back(nowSeconds() - t - verify);
       if (!out.ok()) { r.status = out.status(); return r; }
       if (i == 0) r.notes = notes;

@@ -1,24 +1,27 @@
-// mepack's own presets, run in-process through pipeline/pipeline.h's runPipeline and
-// formats/model_io.h's writeModel on a copy of the input model:
-//   mepack-paper            the paper's pipeline as published (section 4: similarity mapping,
-//                           improved QEM, spherical normals, fixed dictionary + gzip);
-//   mepack-best             our best-compression pipeline;
-//   mepack-instance-draco   our instancing and simplification feeding Draco;
-//   mepack-instance-meshopt the same feeding the meshopt codec.
-// Each preset runs whatever stages exist in this build; the stages that ran (from the
-// pipeline's own report) are listed in the row's notes, so a preset whose stages are not yet
-// merged is visibly the plain writer, not a silent stand-in.
+// mepack's own presets, run in-process on a copy of the input model: runPipeline
+// (pipeline/pipeline.h), writeModel, then the output codec.
+//   mepack-paper            the paper's pipeline as published: translation-only similarity
+//                           mapping at delta 0.99 (section 4.1, as on the check-in island), the
+//                           improved QEM (4.2), spherical normals 8+8 bits and the fixed
+//                           dictionary + deflate (4.3.1) in MEPACK_mesh_compression/_properties;
+//   mepack-best             our best compression: rigid-motion instancing, improved QEM,
+//                           MEPACK_* with octahedral 12+12 normals and quantization chosen per
+//                           mesh within 0.5 mm;
+//   mepack-instance-draco   our instancing + simplification feeding Draco (14/10/12, level 7);
+//   mepack-instance-meshopt the same feeding the meshopt codec (compare/standard_codecs.h).
+// The stages that ran (from the pipeline's own report) are listed in the row's notes.
+// Decoding MEPACK_* for measurement uses mepack's C++ decoder (formats/gltf_decode.h).
 #include <filesystem>
-#include <fstream>
 
 #include "compare/contender.h"
+#include "compare/gltf_asset.h"
 #include "compare/io_util.h"
+#include "compare/standard_codecs.h"
+#include "formats/gltf_decode.h"
+#include "formats/gltf_document.h"
+#include "formats/mepack_extension.h"
 #include "formats/model_io.h"
-
-#if __has_include("pipeline/pipeline.h")
 #include "pipeline/pipeline.h"
-#define MEPACK_HAVE_PIPELINE 1
-#endif
 
 namespace mepack::compare {
 namespace {
@@ -36,21 +39,20 @@ class MepackContender : public Contender {
 
   ContenderRun run(const ContenderInput& in) const override {
     ContenderRun r;
-    r.output_path = (std::filesystem::path(in.work_dir) / (name_ + ".glb")).string();
-#ifndef MEPACK_HAVE_PIPELINE
-    r.status = Status::error("pipeline/pipeline.h is not in this build");
-    return r;
-#else
+    std::filesystem::path dir(in.work_dir);
+    r.output_path = (dir / (name_ + ".glb")).string();
+    std::string plain = (dir / "pipeline.glb").string();
     PipelineOptions options;
-    WriteOptions write;
-    configure(options, write);
-    r.command = "runPipeline + writeModel (" + name_ + ")";
+    MepackEncodeOptions encode;
+    configure(options, encode);
+    r.command = "runPipeline + writeModel + " + std::string(codecName());
     nlohmann::json stages_json;
     for (int i = 0; i < in.runs; ++i) {
       Model model = *in.model;
       double t = nowSeconds();
       PipelineReport report = runPipeline(model, options);
-      Status s = writeModel(model, r.output_path, write);
+      Status s = writeModel(model, plain);
+      if (s.ok()) s = encodeOutput(plain, r.output_path, encode, r.notes, i == 0);
       r.encode_seconds.push_back(nowSeconds() - t);
       if (!s.ok()) { r.status = s; return r; }
       if (i == 0) {
@@ -60,33 +62,77 @@ class MepackContender : public Contender {
     }
     std::string ran;
     for (const auto& st : stages_json) ran += (ran.empty() ? "" : ", ") + st.value("name", std::string("?"));
-    r.notes.push_back("stages ran: " + (ran.empty() ? std::string("none (plain writer)") : ran));
+    r.notes.insert(r.notes.begin(), "stages ran: " + (ran.empty() ? std::string("none") : ran) + ", then " + codecName());
+    if (preset_ == Preset::Paper || preset_ == Preset::Best) {
+      // MEPACK_* is only readable by mepack's decoder: decode once to plain glTF for the surface
+      // error, and time decoding (parse + decodeMepack) from bytes in memory.
+      r.decoded_path = (dir / "decoded.glb").string();
+      Status s = decodeFile(r.output_path, r.decoded_path);
+      if (!s.ok()) { r.status = Status::error("mepack decode failed: " + s.message()); return r; }
+      auto bytes = readFile(r.output_path);
+      if (!bytes.ok()) { r.status = bytes.status(); return r; }
+      for (int i = 0; i < in.runs; ++i) {
+        double t = nowSeconds();
+        auto doc = mepack::parseGlb(bytes.value().data(), bytes.value().size());
+        Status d = doc.ok() ? decodeMepack(doc.value()) : doc.status();
+        r.decode_seconds.push_back(nowSeconds() - t);
+        if (!d.ok()) { r.status = Status::error("mepack decode failed: " + d.message()); return r; }
+      }
+    }
     return r;
-#endif
   }
 
  private:
-#ifdef MEPACK_HAVE_PIPELINE
-  // Stage options per preset; each stage's block joins here when its options are in PipelineOptions.
-  void configure(PipelineOptions& options, WriteOptions& write) const {
-    options.threads = 0;
-    (void)write;
+  const char* codecName() const {
+    switch (preset_) {
+      case Preset::Paper: return "MEPACK_* (spherical normals, dictionary)";
+      case Preset::Best: return "MEPACK_* (oct12 normals, dictionary)";
+      case Preset::InstanceDraco: return "Draco 14/10/12 cl7";
+      case Preset::InstanceMeshopt: return "meshopt";
+    }
+    return "?";
+  }
+
+  void configure(PipelineOptions& options, MepackEncodeOptions& encode) const {
     switch (preset_) {
       case Preset::Paper:
-        // Section 4.1 as published: translation-only matching, delta = 0.99 as on the check-in island.
         options.instance.mode = InstanceMode::Paper;
         options.instance.similarity_threshold = 0.99;
+        options.simplify.algorithm = SimplifyAlgorithm::Paper;
+        encode.mesh.normal_codec = NormalCodec::Spherical8;
         break;
       case Preset::Best:
-        options.instance.mode = InstanceMode::Full;
-        break;
       case Preset::InstanceDraco:
       case Preset::InstanceMeshopt:
         options.instance.mode = InstanceMode::Full;
+        options.simplify.algorithm = SimplifyAlgorithm::Paper;
         break;
     }
   }
-#endif
+
+  Status encodeOutput(const std::string& plain, const std::string& out, const MepackEncodeOptions& encode,
+                      std::vector<std::string>& notes, bool first) const {
+    if (preset_ == Preset::Paper || preset_ == Preset::Best) {
+      auto doc = readGltfDocument(plain);
+      if (!doc.ok()) return doc.status();
+      MEPACK_RETURN_IF_ERROR(encodeMepack(doc.value(), encode));
+      return writeGltfDocument(doc.value(), out);
+    }
+    auto asset = readGltfAsset(plain);
+    if (!asset.ok()) return asset.status();
+    Result<GltfAsset> coded = Status::error("not run");
+    if (preset_ == Preset::InstanceDraco) {
+      std::vector<std::string> codec_notes;
+      double verify = 0;
+      coded = encodeDracoAsset(asset.value(), DracoSettings{}, codec_notes, verify);
+      if (first) notes.insert(notes.end(), codec_notes.begin(), codec_notes.end());
+    } else {
+      coded = encodeMeshoptAsset(asset.value());
+    }
+    if (!coded.ok()) return coded.status();
+    return writeGlb(coded.value(), out);
+  }
+
   std::string name_;
   Preset preset_;
   std::string description_;
@@ -97,12 +143,14 @@ class MepackContender : public Contender {
 ContenderList makeMepackContenders() {
   ContenderList list;
   list.push_back(std::make_unique<MepackContender>(
-      "mepack-paper", Preset::Paper, "mepack, the paper's pipeline as published (similarity 0.99, improved QEM, spherical normals, dictionary + gzip)"));
-  list.push_back(std::make_unique<MepackContender>("mepack-best", Preset::Best, "mepack, best-compression pipeline"));
+      "mepack-paper", Preset::Paper,
+      "mepack, the paper's pipeline as published: translation-only mapping at 0.99, improved QEM, spherical normals, dictionary + deflate"));
+  list.push_back(std::make_unique<MepackContender>(
+      "mepack-best", Preset::Best, "mepack, best compression: rigid-motion instancing, improved QEM, MEPACK_* with oct12 normals"));
   list.push_back(std::make_unique<MepackContender>("mepack-instance-draco", Preset::InstanceDraco,
-                                                   "mepack instancing + simplification, then Draco"));
+                                                   "mepack instancing + simplification, then Draco 14/10/12 level 7"));
   list.push_back(std::make_unique<MepackContender>("mepack-instance-meshopt", Preset::InstanceMeshopt,
-                                                   "mepack instancing + simplification, then meshopt"));
+                                                   "mepack instancing + simplification, then the meshopt codec"));
   return list;
 }
 

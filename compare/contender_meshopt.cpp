@@ -20,6 +20,7 @@
 #include "compare/gltf_asset.h"
 #include "compare/gltf_rewrite.h"
 #include "compare/io_util.h"
+#include "compare/standard_codecs.h"
 
 namespace mepack::compare {
 namespace {
@@ -249,13 +250,17 @@ Status compressViews(GltfAsset& out) {
   return {};
 }
 
-Result<GltfAsset> encodeMeshopt(const GltfAsset& raw) {
-  if (raw.buffers.size() != 1) return Status::error("raw GLB must have exactly one buffer");
+}  // namespace
+
+Result<GltfAsset> encodeMeshoptAsset(const GltfAsset& raw) {
+  if (raw.buffers.size() != 1) return Status::error("input GLB must have exactly one buffer");
   GltfAsset out = raw;
   MEPACK_RETURN_IF_ERROR(quantize(out, raw));
   MEPACK_RETURN_IF_ERROR(compressViews(out));
   return out;
 }
+
+namespace {
 
 class MeshoptContender : public Contender {
  public:
@@ -273,7 +278,7 @@ class MeshoptContender : public Contender {
     Result<GltfAsset> out = Status::error("not run");
     for (int i = 0; i < in.runs; ++i) {
       double t = nowSeconds();
-      out = encodeMeshopt(raw.value());
+      out = encodeMeshoptAsset(raw.value());
       r.encode_seconds.push_back(nowSeconds() - t);
       if (!out.ok()) { r.status = out.status(); return r; }
     }
