@@ -17,6 +17,7 @@
 
 #include "pipeline/instance.h"
 #include "pipeline/model.h"
+#include "pipeline/regenerate_normals.h"
 #include "pipeline/simplify.h"
 #include "pipeline/weld.h"
 
@@ -32,6 +33,7 @@ struct PipelineOptions {
   WeldOptions weld;          // pipeline/weld.h
   InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
   SimplifyOptions simplify;  // pipeline/simplify.h
+  NormalOptions normals;  // display normals, after simplification (paper section 4.3.2)
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
   std::function<void(const std::string& stage, double fraction)> progress;
