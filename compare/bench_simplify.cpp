@@ -11,7 +11,7 @@
 // (compare/surface_distance.h); "new boundary edges" are counted on the position-welded mesh.
 //
 // Usage: bench_simplify [--section table|rates|storage|station|all] [--models DIR] [--no-js]
-//                       [--station-components N]
+//                       [--station-components N] [--station-scale S]
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -26,6 +26,7 @@
 
 #include <meshoptimizer.h>
 
+#include "assets/generator/mep_generator.h"
 #include "assets/generator/shapes.h"
 #include "compare/surface_distance.h"
 #include "formats/model_io.h"
@@ -297,6 +298,34 @@ void sectionStorage(const std::vector<std::string>& models) {
   }
 }
 
+double peakRssMb() {
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_maxrss) / 1024.0;
+}
+
+// The generator's station preset end to end through the default pipeline (weld, instance,
+// simplify), with the time of each stage and the peak memory.
+void sectionStationPreset(double scale) {
+  std::printf("\n## Station preset (scale %.2f) through the default pipeline\n\n", scale);
+  GeneratorOptions g;
+  g.preset = GeneratorPreset::Station;
+  g.scale = scale;
+  double t0 = now();
+  Model m = generateMepModel(g);
+  double generated = now() - t0;
+  std::printf("generated %zu components, %zu meshes, %zu triangles in %.1f s (peak RSS %.0f MB)\n", m.components.size(),
+              m.meshes.size(), m.triangleCount(), generated, peakRssMb());
+  PipelineOptions po;
+  PipelineReport report = runPipeline(m, po);
+  for (const auto& stage : report.json["stages"])
+    std::printf("  %-9s %7.1f s  triangles %zu -> %zu, meshes %zu -> %zu\n", stage["name"].get<std::string>().c_str(),
+                stage["seconds"].get<double>(), stage["before"]["triangles"].get<size_t>(), stage["after"]["triangles"].get<size_t>(),
+                stage["before"]["meshes"].get<size_t>(), stage["after"]["meshes"].get<size_t>());
+  std::printf("pipeline %.1f s on %u threads, peak RSS %.0f MB\n", report.json["seconds"].get<double>(), resolveThreadCount(0),
+              peakRssMb());
+}
+
 void sectionStation(size_t components) {
   // A station-scale synthetic model: many distinct, densely tessellated fittings, valves and pumps.
   std::printf("\n## Station scale: simplifyModel on %zu distinct component meshes\n\n", components);
@@ -344,15 +373,17 @@ int main(int argc, char** argv) {
   std::string models = MEPACK_DEFAULT_MODELS_DIR;
   if (const char* env = std::getenv("MEPACK_MODELS"); env && *env) models = env;
   bool js = true;
-  size_t station = 2000;
+  size_t station = 300;
+  double station_scale = 1.0;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--section" && i + 1 < argc) section = argv[++i];
     else if (a == "--models" && i + 1 < argc) models = argv[++i];
     else if (a == "--no-js") js = false;
     else if (a == "--station-components" && i + 1 < argc) station = size_t(std::atol(argv[++i]));
+    else if (a == "--station-scale" && i + 1 < argc) station_scale = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|all] [--models DIR] [--no-js] [--station-components N]\n");
+      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|all] [--models DIR] [--no-js] [--station-components N] [--station-scale S]\n");
       return 2;
     }
   }
@@ -395,6 +426,9 @@ int main(int argc, char** argv) {
     }
     sectionStorage(files);
   }
-  if (section == "station" || section == "all") sectionStation(station);
+  if (section == "station" || section == "all") {
+    sectionStationPreset(station_scale);
+    sectionStation(station);
+  }
   return 0;
 }
