@@ -112,6 +112,9 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options = 
 // (representative coordinates -> member coordinates), in member coordinates: vertices and
 // triangle centres of each against the other's surface. Primitives are compared pairwise in
 // order (counts must match, else infinity). Stops early once the value exceeds stop_above.
+// When the two primitives have the same triangles and a finite stop_above, the largest
+// displacement of corresponding vertices may be returned instead: an upper bound of the
+// deviation, and only when it is at most stop_above (so "<= stop_above" answers stay exact).
 double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member,
                           double stop_above = std::numeric_limits<double>::infinity());
 

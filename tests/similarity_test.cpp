@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pipeline/instance.h"
 #include "pipeline/kdtree.h"
 #include "pipeline/rigid_alignment.h"
 #include "pipeline/shape_signature.h"
@@ -180,7 +181,11 @@ TEST(RigidAlignment, FindsArbitraryRotationWithPrincipalAxesAndIcp) {
   precise.good_enough_rms = 0;  // every start, to convergence
   RigidAlignment b = alignRigid(source, target, precise);
   EXPECT_LT(b.rms, 1e-5);
-  for (int k = 0; k < 16; ++k) EXPECT_NEAR(b.transform[k], placed[k], 1e-4);
+  // The elbow is symmetric (a half-turn swaps its ends), so the transform need not be `placed`;
+  // the rebuilt surface must be the target's.
+  Mesh target_mesh = bakedMesh(elbow, placed);
+  EXPECT_LT(symmetricDeviation(elbow, a.transform, target_mesh, 1e-3), 1e-3);
+  EXPECT_LT(symmetricDeviation(elbow, b.transform, target_mesh, 1e-3), 1e-4);
 }
 
 TEST(ShapeSignature, InvariantUnderRigidMotionAndDifferentForOtherShapes) {
