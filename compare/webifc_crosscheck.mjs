@@ -115,6 +115,9 @@ const relDiff = (a, b) => (Math.max(a, b) === 0 ? 0 : Math.abs(a - b) / Math.max
 
 const api = new WebIFC.IfcAPI();
 await api.Init();
+// web-ifc logs an error for every representation it does not mesh (bounding boxes, 2D curves):
+// hundreds of lines per file that say nothing about the counts compared here.
+if (WebIFC.LogLevel && api.SetLogLevel) api.SetLogLevel(WebIFC.LogLevel.LOG_LEVEL_OFF);
 const results = [];
 for (const file of files) {
   const w = webIfcCounts(api, file);

@@ -1,0 +1,141 @@
+// Benchmark: IFC import time and peak memory (readIfc on IFC++), one child process per file so
+// that each peak resident set size is that file's own (wait4's ru_maxrss of the child).
+//
+// Usage: bench_ifc_import [--repeat N] [--json] [file.ifc | folder]...
+//   default input: $MEPACK_MODELS or ../shared/models (every *.ifc below it).
+// Prints, per file: size, products, products with geometry, distinct meshes, drawn triangles,
+// the best import time of N runs, and the child's peak RSS, then the command line.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "formats/ifc_reader.h"
+
+using namespace mepack;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ChildReport {
+  double seconds = 0;
+  size_t components = 0, with_mesh = 0, meshes = 0, triangles = 0, warnings = 0;
+  int ok = 0;
+};
+
+// Runs readIfc `repeat` times in a child; returns the best time and the counts, and the child's
+// peak RSS in KiB through `peak_kib`.
+bool measure(const std::string& path, int repeat, ChildReport& report, long& peak_kib) {
+  int fds[2];
+  std::fflush(stdout);  // the child must not write our buffered output a second time
+  if (pipe(fds) != 0) return false;
+  pid_t pid = fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    close(fds[0]);
+    ChildReport r;
+    r.seconds = 1e30;
+    for (int i = 0; i < repeat; ++i) {
+      auto t0 = std::chrono::steady_clock::now();
+      auto model = readIfc(path);
+      double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.seconds = std::min(r.seconds, s);
+      if (!model.ok()) break;
+      r.ok = 1;
+      const Model& m = model.value();
+      r.components = m.components.size();
+      r.with_mesh = 0;
+      for (const auto& c : m.components) r.with_mesh += c.mesh >= 0;
+      r.meshes = m.meshes.size();
+      r.triangles = m.instancedTriangleCount();
+      r.warnings = m.warnings.size();
+    }
+    ssize_t n = write(fds[1], &r, sizeof(r));
+    _exit(n == static_cast<ssize_t>(sizeof(r)) ? 0 : 1);
+  }
+  close(fds[1]);
+  ssize_t got = read(fds[0], &report, sizeof(report));
+  close(fds[0]);
+  int status = 0;
+  struct rusage usage {};
+  wait4(pid, &status, 0, &usage);
+  peak_kib = usage.ru_maxrss;
+  return got == static_cast<ssize_t>(sizeof(report)) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+void collect(const fs::path& p, std::vector<std::string>& out) {
+  std::error_code ec;
+  if (fs::is_regular_file(p, ec)) {
+    out.push_back(p.string());
+    return;
+  }
+  if (!fs::is_directory(p, ec)) return;
+  std::vector<std::string> found;
+  for (const auto& e : fs::recursive_directory_iterator(p, ec)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (e.is_regular_file() && ext == ".ifc") found.push_back(e.path().string());
+  }
+  std::sort(found.begin(), found.end());
+  out.insert(out.end(), found.begin(), found.end());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeat = 3;
+  bool json = false;
+  std::vector<std::string> files;
+  std::string command = argv[0];
+  for (int i = 1; i < argc; ++i) {
+    command += " ";
+    command += argv[i];
+    if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
+      command += " " + std::string(argv[i]);
+    } else if (!std::strcmp(argv[i], "--json")) {
+      json = true;
+    } else {
+      collect(argv[i], files);
+    }
+  }
+  if (files.empty()) {
+    const char* env = std::getenv("MEPACK_MODELS");
+    collect(env && *env ? env : MEPACK_DEFAULT_MODELS_DIR, files);
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "bench_ifc_import: no IFC files found\n");
+    return 1;
+  }
+  if (json) std::printf("[\n");
+  else
+    std::printf("%-44s %10s %8s %8s %7s %10s %9s %9s\n", "file", "bytes", "products", "w/geom", "meshes", "triangles",
+                "time s", "peak MiB");
+  for (size_t i = 0; i < files.size(); ++i) {
+    ChildReport r;
+    long peak_kib = 0;
+    bool ok = measure(files[i], repeat, r, peak_kib) && r.ok;
+    size_t bytes = fs::file_size(files[i]);
+    std::string name = fs::path(files[i]).filename().string();
+    if (json) {
+      std::printf("  {\"file\": \"%s\", \"ok\": %s, \"bytes\": %zu, \"products\": %zu, \"with_geometry\": %zu, "
+                  "\"meshes\": %zu, \"triangles\": %zu, \"seconds\": %.4f, \"peak_rss_kib\": %ld}%s\n",
+                  name.c_str(), ok ? "true" : "false", bytes, r.components, r.with_mesh, r.meshes, r.triangles,
+                  r.seconds, peak_kib, i + 1 < files.size() ? "," : "");
+    } else {
+      std::printf("%-44s %10zu %8zu %8zu %7zu %10zu %9.3f %9.1f%s\n", name.c_str(), bytes, r.components, r.with_mesh,
+                  r.meshes, r.triangles, r.seconds, peak_kib / 1024.0, ok ? "" : "  FAILED");
+    }
+  }
+  if (json) std::printf("]\n");
+  std::fprintf(stderr, "command: %s (best of %d runs per file, one child process per file)\n", command.c_str(), repeat);
+  return 0;
+}
