@@ -94,6 +94,7 @@ set(MEPACK_FORMATS_SOURCES
 )
 set(MEPACK_ASSETS_SOURCES
   assets/generator/shapes.cpp
+  assets/generator/mep_generator.cpp
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
@@ -140,6 +141,7 @@ set(MEPACK_CLI_SOURCES
   cli/inspect_command.cpp
   cli/compare_command.cpp
   cli/optimize_command.cpp
+  cli/generate_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
@@ -156,6 +158,9 @@ target_link_libraries(bench_ifc_import PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
+add_executable(bench_generate compare/bench_generate.cpp)
+target_compile_options(bench_generate PRIVATE -Wall -Wextra)
+target_link_libraries(bench_generate PRIVATE mepack_lib)
 
 if(MEPACK_BUILD_TESTS)
   enable_testing()
@@ -170,6 +175,7 @@ if(MEPACK_BUILD_TESTS)
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
+    tests/generator_test.cpp
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/simplify_test.cpp
@@ -196,6 +202,17 @@ if(MEPACK_BUILD_TESTS)
     set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
   endif()
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # Browser render test (viewer/ in headless Chromium): original vs optimized renders of real
+  # models; PNGs land in the build tree. Exit code 77 = skipped (no models, no chromium).
+  find_program(MEPACK_NODE node)
+  if(MEPACK_NODE)
+    add_test(NAME BrowserRender.OptimizedModelsRenderLikeTheOriginals
+             COMMAND ${MEPACK_NODE} ${CMAKE_SOURCE_DIR}/tests/browser/render_test.mjs
+                     --mepack $<TARGET_FILE:mepack> --models ${MEPACK_MODELS_DIR} --out ${CMAKE_BINARY_DIR}/browser)
+    set_tests_properties(BrowserRender.OptimizedModelsRenderLikeTheOriginals PROPERTIES
+                         SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endif()
 endif()
 
 add_executable(bench_simplify compare/bench_simplify.cpp)
