@@ -14,6 +14,7 @@
 #include "formats/gltf_writer.h"
 #include "formats/ifc_reader.h"
 #include "formats/ifc_writer.h"
+#include "formats/obj_reader.h"
 #include "pipeline/check_model.h"
 
 namespace mepack {
@@ -29,12 +30,13 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb, .obj or .ifc)");
   if (ext == ".gltf" || ext == ".glb") {
     result = readGltf(path, options);
+  } else if (ext == ".obj") {
+    result = readObj(path, options);
   } else if (ext == ".ifc") {
     IfcReadOptions ifc_options;
     ifc_options.include_spaces = options.include_spaces;
     return readIfc(path, ifc_options);  // its errors already name the file
   }
-  // .obj: formats/obj_reader (next step) registers here.
   if (!result.ok()) return Status::error(path + ": " + result.error());
   return result;
 }
@@ -67,6 +69,12 @@ Status writeFileAtomically(const std::string& path, const std::vector<ByteSpan>&
   namespace fs = std::filesystem;
   fs::path target(path);
   fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  // Missing folders are created (`-o out/model.glb` on a fresh checkout), as mkdir -p would.
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) return Status::error("cannot create folder " + dir.string() + " (" + ec.message() + ")");
+  }
   // Temporary name in the same folder so the rename is atomic (same filesystem).
   std::string pattern = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
   int fd = ::mkstemp(pattern.data());
