@@ -1,6 +1,7 @@
 // IFC import: fixtures with known units and geometry, the shared real models, malformed input.
 #include "formats/ifc_reader.h"
 
+#include "assets/generator/mep_generator.h"
 #include "formats/ifc_writer.h"
 #include "formats/model_io.h"
 
@@ -664,4 +665,25 @@ TEST(IfcWriterSharedModels, HeatPumpModelRoundTripsWithItsSharing) {
   ASSERT_TRUE(back.ok()) << back.error();
   expectSameModel(first.value(), back.value());
   EXPECT_EQ(back.value().meshes.size(), first.value().meshes.size());
+}
+
+TEST(IfcWriter, GeneratedTinyModelRoundTripsWithSharingPreserved) {
+  GeneratorOptions options;
+  options.preset = GeneratorPreset::Tiny;
+  options.share_exact_repeats = true;
+  Model model = generateMepModel(options);
+  ASSERT_GT(model.components.size(), 20u);
+  ASSERT_LT(model.meshes.size(), model.components.size());  // the generator shares exact repeats
+  test::TempDir dir;
+  std::string path = dir.file("tiny.ifc");
+  IfcWriteStats stats;
+  Status s = writeIfc(model, path, {}, &stats);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_GT(stats.mapped_items, 0u);
+  auto back = readIfc(path);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_TRUE(back.value().warnings.empty()) << back.value().warnings.front();
+  expectSameModel(model, back.value());
+  EXPECT_EQ(back.value().meshes.size(), model.meshes.size());
+  EXPECT_EQ(back.value().instancedTriangleCount(), model.instancedTriangleCount());
 }
