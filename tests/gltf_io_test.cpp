@@ -438,3 +438,93 @@ TEST(GltfIo, AtomicWriteLeavesNoTemporaryFiles) {
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find("atomic.glb/out.glb"), std::string::npos) << status.message();
 }
+
+TEST(GltfIo, WriterHooksAddPrimitiveNodeAndDocumentExtensions) {
+  GltfWriteHooks hooks;
+  size_t primitives = 0;
+  hooks.encode_primitive = [&](const Primitive& p, GltfBuilder& builder, json& out) {
+    ++primitives;
+    MEPACK_RETURN_IF_ERROR(encodePrimitiveDefault(p, builder, out));
+    out["extensions"]["MEPACK_test"] = {{"triangles", p.triangleCount()}};
+    builder.addExtensionUsed("MEPACK_test");
+    return Status();
+  };
+  hooks.on_node = [](const Model& model, size_t c, GltfBuilder&, json& node) {
+    node["extensions"]["MEPACK_test"] = {{"component", model.components[c].id}};
+    return Status();
+  };
+  hooks.on_document = [](const Model& model, GltfBuilder& builder) {
+    builder.document()["extensions"]["MEPACK_test"] = {{"components", model.components.size()}};
+    return Status();
+  };
+  test::TempDir dir;
+  std::string path = dir.file("hooks.gltf");
+  ASSERT_TRUE(writeGltf(fixtureModel(), path, {}, hooks).ok());
+  EXPECT_EQ(primitives, 3u);  // pipe 1 + valve 2; the shared mesh is written once
+  json doc = readJsonFile(path);
+  EXPECT_EQ(doc["extensionsUsed"], json({"MEPACK_test"}));
+  EXPECT_EQ(doc["meshes"][1]["primitives"][1]["extensions"]["MEPACK_test"]["triangles"], 12);
+  EXPECT_EQ(doc["nodes"][2]["extensions"]["MEPACK_test"]["component"], "valve-1");
+  EXPECT_EQ(doc["extensions"]["MEPACK_test"]["components"], 4);
+  std::string report;
+  EXPECT_EQ(test::validateGltf(path, &report), 0) << report;
+  // Unknown extensions that are not required do not stop our own reader.
+  Result<Model> back = readModel(path);
+  ASSERT_TRUE(back.ok()) << back.error();
+  expectSameModel(fixtureModel(), back.value());
+}
+
+TEST(GltfIo, BufferViewHookCanReplaceBytesAndMoveViewsToAFallbackBuffer) {
+  // The shape EXT_meshopt_compression needs: the view's real bytes live in buffer 0 under the
+  // extension, the view itself points into a fallback buffer without data.
+  GltfWriteHooks hooks;
+  hooks.encode_buffer_view = [](GltfBuilder& builder, int view) -> Status {
+    if (builder.viewJson(view).value("target", 0) != gltf::kElementArrayBuffer) return Status();
+    std::vector<uint8_t>& bytes = builder.viewBytes(view);
+    size_t offset = builder.appendToMainBuffer(bytes.data(), bytes.size());
+    int fallback = builder.addBuffer({{"byteLength", bytes.size()}});
+    json& v = builder.viewJson(view);
+    v["extensions"]["TEST_compressed"] = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes.size()}};
+    v["buffer"] = fallback;
+    v["byteOffset"] = 0;
+    bytes.clear();
+    return Status();
+  };
+  Result<GltfOutput> out = buildGltf(fixtureModel(), {}, hooks, "", false);
+  ASSERT_TRUE(out.ok()) << out.error();
+  json doc = json::parse(out.value().json);
+  ASSERT_EQ(doc["buffers"].size(), 2u);
+  int moved = 0;
+  for (const json& v : doc["bufferViews"])
+    if (v.contains("extensions")) {
+      ++moved;
+      EXPECT_EQ(v["buffer"], 1);
+      EXPECT_EQ(v["byteLength"], doc["buffers"][1]["byteLength"]);
+      EXPECT_LE(v["extensions"]["TEST_compressed"]["byteOffset"].get<size_t>() + v["byteLength"].get<size_t>(),
+                out.value().bin.size());
+    }
+  EXPECT_EQ(moved, 1);  // one shared index view
+  EXPECT_EQ(doc["buffers"][0]["byteLength"], out.value().bin.size());
+}
+
+TEST(GltfIo, LodMeshesAreWrittenAsMsftLodNodes) {
+  Model model = fixtureModel();
+  model.meshes.push_back(model.meshes[1]);
+  model.meshes.back().primitives.resize(1);
+  model.components[2].lod_meshes = {2};
+  test::TempDir dir;
+  std::string path = dir.file("lod.gltf");
+  ASSERT_TRUE(writeModel(model, path).ok());
+  json doc = readJsonFile(path);
+  EXPECT_EQ(doc["extensionsUsed"], json({"MSFT_lod"}));
+  ASSERT_EQ(doc["nodes"].size(), 5u);
+  EXPECT_EQ(doc["nodes"][2]["extensions"]["MSFT_lod"]["ids"], json({4}));
+  EXPECT_EQ(doc["nodes"][4]["mesh"], 2);
+  EXPECT_EQ(doc["nodes"][4]["matrix"], doc["nodes"][2]["matrix"]);
+  EXPECT_EQ(doc["scenes"][0]["nodes"].size(), 4u);  // LOD nodes are reached through MSFT_lod only
+  std::string report;
+  EXPECT_EQ(test::validateGltf(path, &report), 0) << report;
+  Result<Model> back = readModel(path);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back.value().components.size(), 4u);
+}
