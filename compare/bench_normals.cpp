@@ -24,6 +24,7 @@
 #include "assets/generator/shapes.h"
 #include "formats/model_io.h"
 #include "pipeline/regenerate_normals.h"
+#include "pipeline/simplify.h"
 #include "pipeline/weld.h"
 
 using namespace mepack;
@@ -309,6 +310,30 @@ void printSet(const std::string& title, const std::vector<Case>& cases, int repe
   }
 }
 
+// The stage as the pipeline runs it (the paper's first step on, all threads) on a whole model:
+// what it decided and what it cost.
+void printStageOnModel(const std::string& title, const Model& model, int repeat) {
+  std::printf("\n### %s: the stage with its defaults (%zu meshes, %zu triangles)\n\n", title.c_str(), model.meshes.size(),
+              model.triangleCount());
+  std::printf("| method | primitives regenerated / kept planar / kept dense | vertices before -> after | split positions | time (ms, all threads) |\n");
+  std::printf("|---|---|---|---:|---:|\n");
+  for (NormalMethod method : {NormalMethod::KMeans, NormalMethod::OnePass, NormalMethod::Crease, NormalMethod::Flat}) {
+    NormalOptions options;
+    options.method = method;
+    double best = 1e30;
+    NormalStats stats;
+    for (int r = 0; r < repeat; ++r) {
+      Model copy = model;
+      auto start = std::chrono::steady_clock::now();
+      stats = regenerateNormals(copy, options);
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::printf("| %s | %zu / %zu / %zu | %zu -> %zu | %zu | %.1f |\n", normalMethodName(method), stats.regenerated,
+                stats.kept_planar, stats.kept_dense, stats.vertices_before, stats.vertices_after, stats.split_positions,
+                best * 1e3);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -347,6 +372,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_normals: %s\n", read.error().c_str());
       return 1;
     }
+    printStageOnModel(path, read.value(), repeat);
+    {
+      Model simple = read.value();
+      SimplifyStats ss = simplifyModel(simple);
+      char title[64];
+      std::snprintf(title, sizeof title, " after mepack's simplify stage (%zu -> %zu triangles)", ss.triangles_before,
+                    ss.triangles_after);
+      printStageOnModel(path + title, simple, repeat);
+    }
     std::vector<Case> real, real_simple;
     for (const Mesh& mesh : read.value().meshes)
       for (const Primitive& p : mesh.primitives)
@@ -354,6 +388,7 @@ int main(int argc, char** argv) {
           real.push_back({mesh.name, p, {}});
           real_simple.push_back(simplified(real.back(), 0.5));
         }
+    if (real.empty()) continue;  // no source normals to compare with
     printSet(path + " (reference: its own normals)", real, repeat, false);
     printSet(path + " after meshopt_simplify to 50% (reference: its own normals)", real_simple, repeat, false);
   }

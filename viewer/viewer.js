@@ -21,7 +21,7 @@ const kMaxNormalHelperVertices = 400000;
 let mepackModule = null;
 let mepackError = '';
 async function loadMepackModule() {
-  for (const candidate of ['/formats/js/mepack_three.js', '/formats/js/mepack_gltf_plugin.js']) {
+  for (const candidate of ['/formats/js/MepackGLTFLoaderPlugin.js']) {
     try {
       mepackModule = await import(candidate);
       return;
@@ -39,9 +39,7 @@ function makeLoader() {
   loader.setDRACOLoader(dracoLoader);
   loader.setMeshoptDecoder(MeshoptDecoder);
   if (mepackModule) {
-    const Plugin = mepackModule.MepackLoaderPlugin || mepackModule.default;
     if (typeof mepackModule.registerMepack === 'function') mepackModule.registerMepack(loader);
-    else if (typeof Plugin === 'function') loader.register((parser) => new Plugin(parser));
   }
   return loader;
 }
