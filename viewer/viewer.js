@@ -118,6 +118,7 @@ class Pane {
   }
 
   async load(url) {
+    this.setNormals(false);
     if (this.model) this.scene.remove(this.model);
     this.model = null;
     this.info = { url };
@@ -311,6 +312,7 @@ async function loadBoth(leftUrl, rightUrl) {
   for (const p of panes) if (p.model) frameBox.union(new THREE.Box3().setFromObject(p.model));
   if (panes[0].model) frameBox = new THREE.Box3().setFromObject(panes[0].model);
   setView(currentView);
+  renderNow();  // counts the models' own draw calls, before any helper is added
   applyOptions();
   renderNow();
   message.textContent = mepackModule ? '' : 'MEPACK_mesh_compression decoder (formats/js/) not available: such files will not load';
