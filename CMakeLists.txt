@@ -180,6 +180,7 @@ if(MEPACK_BUILD_TESTS)
     tests/instance_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp
+    tests/bad_input_corpus_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

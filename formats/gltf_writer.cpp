@@ -295,7 +295,8 @@ struct Writer {
     MEPACK_RETURN_IF_ERROR(writeNodes(roots, component_nodes));
     writeLods(component_nodes);
     doc["scene"] = 0;
-    doc["scenes"] = json::array({json{{"nodes", roots}}});
+    // glTF forbids empty arrays: an empty model gets a scene without a "nodes" member.
+    doc["scenes"] = roots.empty() ? json::array({json::object()}) : json::array({json{{"nodes", roots}}});
     if (!model.properties.empty()) doc["asset"]["extras"][kMepackExtrasKey]["properties"] = propertiesToJson(model.properties);
     if (hooks.on_document) MEPACK_RETURN_IF_ERROR(hooks.on_document(model, builder));
     return builder.finish(hooks.encode_buffer_view);
