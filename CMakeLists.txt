@@ -80,6 +80,8 @@ set(MEPACK_FORMATS_SOURCES
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
   formats/gltf_decode.cpp
+  formats/draco_compression.cpp
+  formats/output_encoding.cpp
   ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp
 )
 set(MEPACK_ASSETS_SOURCES
@@ -110,6 +112,7 @@ target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/decode_command.cpp
   cli/cli_args.cpp
   cli/commands.cpp
   cli/progress.cpp
@@ -156,3 +159,9 @@ if(MEPACK_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
+
+# Codec benchmark (issue 6): build/bench_codecs [models...] prints the tables of docs/codecs.md.
+add_executable(bench_codecs compare/bench_codecs.cpp)
+target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_codecs PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_codecs PRIVATE mepack_lib)

@@ -11,6 +11,7 @@ namespace mepack::cli {
 int runConvert(int argc, char** argv);
 int runOptimize(int argc, char** argv);
 int runInspect(int argc, char** argv);
+int runDecode(int argc, char** argv);
 }  // namespace mepack::cli
 
 namespace {
@@ -25,6 +26,7 @@ const Command kCommands[] = {
     {"convert", mepack::cli::runConvert, "read any supported model, write glTF/GLB unchanged"},
     {"optimize", mepack::cli::runOptimize, "run the optimization pipeline and write glTF/GLB (+ JSON report)"},
     {"inspect", mepack::cli::runInspect, "print components, meshes, triangles and bytes by kind"},
+    {"decode", mepack::cli::runDecode, "compressed glTF (MEPACK_*, Draco) -> plain glTF"},
 };
 
 void printUsage(std::FILE* out) {

@@ -37,9 +37,46 @@ int runOptimize(int argc, char** argv) {
   args.flag("--no-type-check", &no_type_check, "map across IFC classes (skips discovery step 1)");
   args.flag("-mi", &write.gpu_instancing, "also write EXT_mesh_gpu_instancing for large groups");
   args.option("--mi-min", &write.min_instances, "N", "smallest group written with EXT_mesh_gpu_instancing", 2, 1 << 30);
+  // Transmission encoding (issue 6, paper section 4.3.1): formats/output_encoding.h.
+  args.group("Encoding (transmission codecs, paper section 4.3.1)");
+  std::string codec_name = "mepack", normal_codec_name = normalCodecName(write.encode.mepack.mesh.normal_codec);
+  bool use_mepack = false, use_draco = false, use_meshopt = false, use_meshopt2 = false, no_compress = false;
+  int position_bits = 0, normal_bits = 0;
+  args.option("--codec", &codec_name, "none|mepack|draco|meshopt", "geometry/property codec of the output");
+  args.flag("--mepack", &use_mepack, "= --codec mepack: MEPACK_mesh_compression + MEPACK_properties (default)");
+  args.flag("--draco", &use_draco, "= --codec draco: KHR_draco_mesh_compression (libdraco)");
+  args.flag("-c", &use_meshopt, "= --codec meshopt: EXT_meshopt_compression (libmeshoptimizer)");
+  args.flag("-cc", &use_meshopt2, "meshopt with higher compression");
+  args.flag("--no-compress", &no_compress, "= --codec none: plain float glTF");
+  args.option("-vp", &position_bits, "N", "position bits per axis (0: mepack picks per mesh from --vp-tolerance; draco: 14)", 0, 24);
+  args.option("--vp-tolerance", &write.encode.mepack.mesh.position_tolerance, "M",
+              "mepack: largest position error in metres when -vp is 0", 1e-7, 1.0);
+  args.option("-vn", &normal_bits, "N", "normal bits (mepack: 8 -> oct8, 12 -> oct12; draco: default 10)", 0, 16);
+  args.option("--normal-codec", &normal_codec_name, "spherical|oct8|oct12", "mepack normal mapping (spherical is the paper's)");
+  args.flag("--fallback", &write.encode.mepack.fallback, "mepack: keep plain geometry for viewers without the extension");
+  args.flag("--preset-dictionary", &write.encode.mepack.preset_dictionary, "mepack: also use the dictionary as zlib preset");
+  args.option("--draco-level", &write.encode.draco.level, "N", "Draco compression level", 0, 10);
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
+  if (use_mepack) codec_name = "mepack";
+  if (use_draco) codec_name = "draco";
+  if (use_meshopt || use_meshopt2) codec_name = "meshopt";
+  if (no_compress) codec_name = "none";
+  if (use_meshopt2) write.encode.meshopt_level = 3;
+  if (!parseOutputCodec(codec_name, write.encode.codec)) {
+    std::fprintf(stderr, "mepack optimize: --codec must be none, mepack, draco or meshopt, not '%s'\n", codec_name.c_str());
+    return kExitUsage;
+  }
+  if (normal_bits == 8) normal_codec_name = "oct8";
+  if (normal_bits == 12) normal_codec_name = "oct12";
+  if (!parseNormalCodec(normal_codec_name.c_str(), write.encode.mepack.mesh.normal_codec)) {
+    std::fprintf(stderr, "mepack optimize: --normal-codec must be spherical, oct8 or oct12, not '%s'\n", normal_codec_name.c_str());
+    return kExitUsage;
+  }
+  write.encode.mepack.mesh.position_bits = position_bits;
+  if (position_bits) write.encode.draco.position_bits = position_bits;
+  if (normal_bits) write.encode.draco.normal_bits = normal_bits;
   pipeline.instance.enabled = !no_instance;
   pipeline.instance.compare_types = !no_type_check;
   if (!parseInstanceMode(instance_mode, &pipeline.instance.mode)) {
@@ -64,8 +101,18 @@ int runOptimize(int argc, char** argv) {
   bar.clear();
 
   auto write_start = std::chrono::steady_clock::now();
-  if (int code = saveModel(model, common.output, write); code != kExitOk) return code;
+  nlohmann::json encode_stats;
+  if (write.encode.codec == OutputCodec::None) {
+    if (int code = saveModel(model, common.output, write); code != kExitOk) return code;
+  } else {
+    Status status = writeEncodedModel(model, common.output, write, &encode_stats);
+    if (!status.ok()) {
+      printError(status.message());
+      return kExitBadInput;
+    }
+  }
   double write_seconds = seconds(write_start);
+  report.json["encode"] = encode_stats.is_null() ? nlohmann::json{{"codec", "none"}} : encode_stats;
 
   nlohmann::json& r = report.json;
   r["input"]["file"] = common.input;

@@ -27,7 +27,17 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   const std::string ext = fileExtension(path);
   Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb, .obj or .ifc)");
   if (ext == ".gltf" || ext == ".glb") {
-    result = readGltf(path, options);
+    // Compressed glTF (MEPACK_*, KHR_draco_mesh_compression): decode to plain glTF in memory first.
+    GltfDocument compressed;
+    if (readIfCompressed(path, &compressed)) {
+      Status decoded = decodeDocument(compressed);
+      if (!decoded.ok()) return Status::error(path + ": " + decoded.message());
+      std::vector<uint8_t> glb = serializeGlb(compressed);
+      std::string dir = std::filesystem::path(path).parent_path().string();
+      result = readGltfFromMemory(glb.data(), glb.size(), dir.empty() ? "." : dir, options);
+    } else {
+      result = readGltf(path, options);
+    }
   } else if (ext == ".ifc") {
     IfcReadOptions ifc_options;
     ifc_options.include_spaces = options.include_spaces;
@@ -48,6 +58,7 @@ Status writeModel(const Model& model, const std::string& path, const WriteOption
     // Codec registration spot (issue 6): choose GltfWriteHooks from options here, e.g.
     // hooks.encode_primitive = quantizing / Draco / MEPACK encoders, hooks.encode_buffer_view = meshopt.
     GltfWriteHooks hooks;
+    if (options.encode.codec != OutputCodec::None) return writeEncodedModel(model, path, options);
     status = writeGltf(model, path, options, hooks);
   } else {
     status = Status::error("unknown output format '" + ext + "' (expected .gltf or .glb)");

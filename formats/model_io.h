@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/output_encoding.h"
 #include "formats/result.h"
 #include "pipeline/model.h"
 
@@ -19,6 +20,7 @@ struct WriteOptions {
   int min_instances = 8;
   bool pretty_json = false;     // indent the JSON of a .gltf
   bool embed_buffers = false;   // .gltf: buffer as a base64 data URI instead of an external .bin
+  EncodeOptions encode;         // transmission codec (formats/output_encoding.h); plain by default
 };
 
 // Reads any supported format; the error names the file and what is wrong with it.

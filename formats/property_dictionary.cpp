@@ -22,10 +22,21 @@ constexpr int kMaxDepth = 64;
 constexpr size_t kMaxDecodedStringBytes = size_t(256) << 20;
 
 // Value tags; tags >= kStringBase are strings: kStringBase + 0 a new literal, + t a reference.
+// kTable is an array of objects stored column by column (keys once, then each key's values for
+// every row, kAbsent where a row lacks the key): property lists repeat the same keys in every
+// entry, and a column of set names or units is a run that deflate codes in a few bits.
 enum Tag : uint64_t {
   kNull = 0, kFalse = 1, kTrue = 2, kInt = 3, kUnsigned = 4, kDouble = 5, kArray = 6, kObject = 7,
-  kStringBase = 8,
+  kTable = 8, kAbsent = 9, kStringBase = 10,
 };
+
+bool isTable(const nlohmann::json& v) {
+  if (!v.is_array() || v.size() < 2) return false;
+  for (const auto& e : v) {
+    if (!e.is_object() || e.empty()) return false;
+  }
+  return true;
+}
 
 struct StringTable {
   const PropertyDictionary& dictionary;
@@ -67,6 +78,26 @@ void writeValue(ByteWriter& w, StringTable& table, const nlohmann::json& v) {
     case nlohmann::json::value_t::number_float: w.varint(kDouble); w.f64(v.get<double>()); break;
     case nlohmann::json::value_t::string: writeString(w, table, v.get_ref<const std::string&>(), kStringBase); break;
     case nlohmann::json::value_t::array:
+      if (isTable(v)) {
+        // Keys in first-seen order over the rows.
+        std::vector<std::string> keys;
+        std::unordered_map<std::string, size_t> seen;
+        for (const auto& row : v)
+          for (auto it = row.begin(); it != row.end(); ++it)
+            if (seen.emplace(it.key(), keys.size()).second) keys.push_back(it.key());
+        w.varint(kTable);
+        w.varint(v.size());
+        w.varint(keys.size());
+        for (const std::string& k : keys) writeString(w, table, k, 0);
+        for (const std::string& k : keys) {
+          for (const auto& row : v) {
+            auto it = row.find(k);
+            if (it == row.end()) w.varint(kAbsent);
+            else writeValue(w, table, *it);
+          }
+        }
+        break;
+      }
       w.varint(kArray);
       w.varint(v.size());
       for (const auto& e : v) writeValue(w, table, e);
@@ -124,10 +155,16 @@ struct Decoder {
     return fail("string reference " + std::to_string(token) + " past the dictionary and the local table");
   }
 
-  bool readValue(nlohmann::json& out, int depth) {
+  // `absent` non-null: a table cell, where kAbsent is allowed.
+  bool readValue(nlohmann::json& out, int depth, bool* absent = nullptr) {
     if (depth > kMaxDepth) return fail("values nested deeper than 64 levels");
     uint64_t tag = r.varint();
     if (r.failed()) return fail("truncated value");
+    if (tag == kAbsent) {
+      if (!absent) return fail("absent marker outside a table");
+      *absent = true;
+      return true;
+    }
     switch (tag) {
       case kNull: out = nullptr; return true;
       case kFalse: out = false; return true;
@@ -147,6 +184,31 @@ struct Decoder {
           nlohmann::json e;
           if (!readValue(e, depth + 1)) return false;
           out.push_back(std::move(e));
+        }
+        return true;
+      }
+      case kTable: {
+        uint64_t rows = r.varint();
+        uint64_t key_count = r.varint();
+        if (r.failed() || rows > r.remaining() || key_count > r.remaining() ||
+            (key_count && rows > r.remaining() / key_count)) {
+          return fail("table size past the end");
+        }
+        std::vector<std::string> keys(static_cast<size_t>(key_count));
+        for (std::string& k : keys) {
+          uint64_t token = r.varint();
+          if (r.failed()) return fail("truncated key");
+          if (!readString(token, k)) return false;
+        }
+        out = nlohmann::json::array();
+        for (uint64_t i = 0; i < rows; ++i) out.push_back(nlohmann::json::object());
+        for (const std::string& k : keys) {
+          for (uint64_t i = 0; i < rows; ++i) {
+            nlohmann::json e;
+            bool absent = false;
+            if (!readValue(e, depth + 1, &absent)) return false;
+            if (!absent) out[size_t(i)][k] = std::move(e);
+          }
         }
         return true;
       }

@@ -239,6 +239,10 @@ export function presetDictionaryBytes(dictionary) {
 }
 
 const kMaxDepth = 64;
+// An own property even for keys like "__proto__" (as JSON.parse does).
+function setOwn(o, key, value) {
+  Object.defineProperty(o, key, { value, enumerable: true, writable: true, configurable: true });
+}
 const kMaxDecodedStringBytes = 256 << 20;
 
 // Decodes the token stream: [{target, value}] (target 0 the asset, k + 1 node k).
@@ -277,9 +281,15 @@ export function decodePropertyRecords(bytes, dictionary) {
     if (decodedBytes > kMaxDecodedStringBytes) r.fail('decoded text exceeds 256 MiB');
     return s;
   };
-  const readValue = (depth) => {
+  const kAbsent = {};
+  // inTable: a table cell, where the absent marker (9) is allowed.
+  const readValue = (depth, inTable = false) => {
     if (depth > kMaxDepth) r.fail('values nested deeper than 64 levels');
     const tag = r.varint('truncated value');
+    if (tag === 9) {
+      if (!inTable) r.fail('absent marker outside a table');
+      return kAbsent;
+    }
     switch (tag) {
       case 0: return null;
       case 1: return false;
@@ -303,12 +313,29 @@ export function decodePropertyRecords(bytes, dictionary) {
         const o = {};
         for (let i = 0; i < n; i++) {
           const key = readString(r.varint('truncated key'));
-          o[key] = readValue(depth + 1);
+          setOwn(o, key, readValue(depth + 1));
         }
         return o;
       }
+      case 8: {
+        const rows = r.varint(), keyCount = r.varint();
+        if (rows > r.remaining() || keyCount > r.remaining() || (keyCount && rows > r.remaining() / keyCount)) {
+          r.fail('table size past the end');
+        }
+        const keys = [];
+        for (let i = 0; i < keyCount; i++) keys.push(readString(r.varint('truncated key')));
+        const out = [];
+        for (let i = 0; i < rows; i++) out.push({});
+        for (const k of keys) {
+          for (let i = 0; i < rows; i++) {
+            const v = readValue(depth + 1, true);
+            if (v !== kAbsent) setOwn(out[i], k, v);
+          }
+        }
+        return out;
+      }
       default:
-        return readString(tag - 8);
+        return readString(tag - 10);
     }
   };
   const records = [];

@@ -1,0 +1,271 @@
+// Benchmark of the transmission codecs (issue 6): per model, bytes on disk and after gzip, encode
+// and decode time for raw glTF, ours (MEPACK_*), Draco levels 7 and 10 and the meshopt codec;
+// the normal-error table; the property-compression table on held-out models.
+//
+//   build/bench_codecs [model files...]      (default: every shared real model)
+//
+// Every model is converted to plain glTF by the writer first (one node per component, properties
+// in extras, no instancing), and each codec then rewrites that same document. Times are the
+// best of 3 runs, single thread.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <meshoptimizer.h>
+
+#include "formats/draco_compression.h"
+#include "formats/gltf_decode.h"
+#include "formats/gltf_writer.h"
+#include "formats/mepack_extension.h"
+#include "formats/model_io.h"
+#include "formats/normal_codec.h"
+#include "formats/zlib_stream.h"
+#include "pipeline/mesh_geometry.h"
+
+using namespace mepack;
+using nlohmann::json;
+
+namespace {
+
+double bestMs(int runs, const std::function<void()>& f) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) {
+    auto t = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+  }
+  return best;
+}
+
+size_t gz(const std::vector<uint8_t>& bytes) { return deflateBytes(bytes.data(), bytes.size(), 9).size() + 12; }
+
+std::vector<std::string> defaultModels(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& sub : std::filesystem::directory_iterator(dir)) {
+    if (!sub.is_directory()) continue;
+    for (const auto& f : std::filesystem::directory_iterator(sub.path())) {
+      std::string ext = f.path().extension().string();
+      if (ext == ".ifc" || ext == ".gltf" || ext == ".glb") out.push_back(f.path().string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Training files of assets/dictionary/mepack-properties-v1.txt (everything else is held out).
+bool inTraining(const std::string& path) {
+  for (const char* t : {"hvac_heating.ifc", "Elektro_080729.ifc", "1.2_BoilerGasRadiatorDomesticHotWater.ifc",
+                        "2.2_HeatPumpFloorHeating.ifc", "AC11-Institute-Var-2-IFC.ifc"}) {
+    if (std::filesystem::path(path).filename() == t) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
+  if (files.empty()) files = defaultModels(models_dir);
+  std::printf("# bench_codecs: %s\n", argc > 1 ? "given models" : ("every model under " + models_dir).c_str());
+  std::printf("# command: build/bench_codecs%s\n\n", argc > 1 ? " <models>" : "");
+
+  struct NormalSet {
+    std::string source;
+    std::vector<float> normals;
+  };
+  std::vector<NormalSet> normal_sets;
+  std::vector<std::string> byte_rows, prop_rows;
+  const PropertyDictionary& dict = builtinPropertyDictionary();
+
+  for (const std::string& path : files) {
+    std::string name = std::filesystem::path(path).stem().string();
+    Result<Model> model = readModel(path);
+    if (!model.ok()) {
+      std::fprintf(stderr, "bench_codecs: %s\n", model.error().c_str());
+      continue;
+    }
+    // Normals: stored ones, else the area-weighted vertex normals a client would compute.
+    NormalSet ns;
+    bool stored = false;
+    for (const Mesh& m : model.value().meshes) {
+      for (const Primitive& p : m.primitives) {
+        if (!p.normals.empty()) {
+          stored = true;
+          ns.normals.insert(ns.normals.end(), p.normals.begin(), p.normals.end());
+        } else {
+          for (const Vec3& n : areaWeightedVertexNormals(p)) {
+            if (length(n) > 0) ns.normals.insert(ns.normals.end(), {float(n[0]), float(n[1]), float(n[2])});
+          }
+        }
+      }
+    }
+    ns.source = name + (stored ? " (stored)" : " (area-weighted)");
+    normal_sets.push_back(std::move(ns));
+
+    Result<GltfOutput> built = buildGltf(model.value(), WriteOptions{}, GltfWriteHooks{}, "", false);
+    if (!built.ok()) {
+      std::fprintf(stderr, "bench_codecs: %s: %s\n", name.c_str(), built.error().c_str());
+      continue;
+    }
+    GltfDocument plain;
+    plain.json = json::parse(built.value().json);
+    plain.bin = built.value().bin;
+    std::vector<uint8_t> plain_glb = serializeGlb(plain);
+    char row[512];
+    std::snprintf(row, sizeof row, "| %s | raw glTF | %zu | %zu | - | - | - |", name.c_str(), plain_glb.size(), gz(plain_glb));
+    byte_rows.push_back(row);
+
+    // Ours.
+    {
+      GltfDocument enc;
+      MepackEncodeStats stats;
+      double enc_ms = bestMs(3, [&] {
+        enc = plain;
+        encodeMepack(enc, {}, &stats);
+      });
+      std::vector<uint8_t> glb = serializeGlb(enc);
+      double dec_ms = bestMs(3, [&] {
+        GltfDocument d = parseGlb(glb.data(), glb.size()).take();
+        decodeMepack(d);
+      });
+      std::snprintf(row, sizeof row, "| %s | ours (MEPACK, required) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(), glb.size(),
+                    gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
+      byte_rows.push_back(row);
+    }
+    // Draco.
+    for (int level : {7, 10}) {
+      GltfDocument enc;
+      DracoOptions options;
+      options.level = level;
+      DracoStats stats;
+      double enc_ms = bestMs(3, [&] {
+        enc = plain;
+        encodeDraco(enc, options, &stats);
+      });
+      std::vector<uint8_t> glb = serializeGlb(enc);
+      double dec_ms = bestMs(3, [&] {
+        GltfDocument d = parseGlb(glb.data(), glb.size()).take();
+        decodeDraco(d);
+      });
+      std::snprintf(row, sizeof row, "| %s | Draco level %d (14/10 bits) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(), level,
+                    glb.size(), gz(glb), stats.bytes, enc_ms, dec_ms);
+      byte_rows.push_back(row);
+    }
+    // meshopt codec on the geometry: positions quantized to 16 bits in the mesh bounds (4 x
+    // uint16), normals as 4 x int8, indices with the index codec; then deflate (as gltfpack -cc
+    // output is served). Payload only: the JSON would be the plain document's.
+    {
+      std::vector<std::vector<uint8_t>> parts;
+      auto encode = [&] {
+        parts.clear();
+        for (const Mesh& m : model.value().meshes) {
+          for (const Primitive& p : m.primitives) {
+            Bounds b = computeBounds(p);
+            size_t n = p.vertexCount();
+            std::vector<uint16_t> q(n * 4, 0);
+            for (size_t v = 0; v < n; ++v)
+              for (int a = 0; a < 3; ++a) {
+                float ext = std::max(1e-9f, b.max[a] - b.min[a]);
+                q[v * 4 + a] = uint16_t(meshopt_quantizeUnorm((p.positions[v * 3 + a] - b.min[a]) / ext, 16));
+              }
+            std::vector<uint8_t> vb(meshopt_encodeVertexBufferBound(n, 8));
+            vb.resize(meshopt_encodeVertexBuffer(vb.data(), vb.size(), q.data(), n, 8));
+            parts.push_back(std::move(vb));
+            if (!p.normals.empty()) {
+              std::vector<int8_t> nq(n * 4, 0);
+              for (size_t v = 0; v < n * 3; ++v) nq[v / 3 * 4 + v % 3] = int8_t(meshopt_quantizeSnorm(p.normals[v], 8));
+              std::vector<uint8_t> nb(meshopt_encodeVertexBufferBound(n, 4));
+              nb.resize(meshopt_encodeVertexBuffer(nb.data(), nb.size(), nq.data(), n, 4));
+              parts.push_back(std::move(nb));
+            }
+            std::vector<uint8_t> ib(meshopt_encodeIndexBufferBound(p.indices.size(), n));
+            ib.resize(meshopt_encodeIndexBuffer(ib.data(), ib.size(), p.indices.data(), p.indices.size()));
+            parts.push_back(std::move(ib));
+          }
+        }
+      };
+      double enc_ms = bestMs(3, encode);
+      std::vector<uint8_t> all;
+      for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
+      double dec_ms = bestMs(3, [&] {
+        size_t k = 0;
+        for (const Mesh& m : model.value().meshes) {
+          for (const Primitive& p : m.primitives) {
+            size_t n = p.vertexCount();
+            std::vector<uint16_t> q(n * 4);
+            meshopt_decodeVertexBuffer(q.data(), n, 8, parts[k].data(), parts[k].size());
+            ++k;
+            if (!p.normals.empty()) {
+              std::vector<int8_t> nq(n * 4);
+              meshopt_decodeVertexBuffer(nq.data(), n, 4, parts[k].data(), parts[k].size());
+              ++k;
+            }
+            std::vector<uint32_t> idx(p.indices.size());
+            meshopt_decodeIndexBuffer(idx.data(), idx.size(), parts[k].data(), parts[k].size());
+            ++k;
+          }
+        }
+      });
+      std::snprintf(row, sizeof row, "| %s | meshopt codec (16-bit positions, payload only) | %zu | %zu | %zu | %.1f | %.1f |",
+                    name.c_str(), all.size(), gz(all), all.size(), enc_ms, dec_ms);
+      byte_rows.push_back(row);
+    }
+
+    // Properties: every node's extras (and the asset's).
+    {
+      std::vector<PropertyRecord> records;
+      if (plain.json["asset"].contains("extras")) records.push_back({0, plain.json["asset"]["extras"]});
+      for (size_t n = 0; n < plain.json["nodes"].size(); ++n) {
+        if (plain.json["nodes"][n].contains("extras")) records.push_back({uint32_t(n + 1), plain.json["nodes"][n]["extras"]});
+      }
+      json all = json::array();
+      for (const PropertyRecord& r : records) all.push_back(r.value);
+      std::string text = all.dump();
+      const uint8_t* t = reinterpret_cast<const uint8_t*>(text.data());
+      std::string preset = presetDictionaryText(dict);
+      std::vector<uint8_t> tokens = encodePropertyRecords(records, dict);
+      size_t json_gz = deflateBytes(t, text.size(), 9).size() + 12;
+      size_t json_preset = deflateBytes(t, text.size(), 9, preset).size();
+      size_t ours = deflateBytes(tokens.data(), tokens.size(), 9).size();
+      size_t ours_preset = deflateBytes(tokens.data(), tokens.size(), 9, preset).size();
+      std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %zu | %zu | %zu | %.3f |", name.c_str(),
+                    inTraining(path) ? "train" : "held out", records.size(), text.size(), json_gz, json_preset, ours,
+                    ours_preset, double(ours) / double(json_gz));
+      prop_rows.push_back(row);
+    }
+    std::fprintf(stderr, "bench_codecs: %s done\n", name.c_str());
+  }
+
+  std::printf("## Bytes and times per model\n\n");
+  std::printf("| model | encoding | file bytes | gzip -9 bytes | geometry payload bytes | encode ms | decode ms |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|\n");
+  for (const std::string& r : byte_rows) std::printf("%s\n", r.c_str());
+
+  std::printf("\n## Normal error (degrees) of each mapping\n\n");
+  std::printf("| normals of | count | spherical 8+8 mean | max | oct 8+8 mean | max | oct 12+12 mean | max |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::vector<float> everything;
+  for (const NormalSet& ns : normal_sets) everything.insert(everything.end(), ns.normals.begin(), ns.normals.end());
+  normal_sets.push_back({"all models", everything});
+  for (const NormalSet& ns : normal_sets) {
+    std::printf("| %s | %zu", ns.source.c_str(), ns.normals.size() / 3);
+    for (NormalCodec c : {NormalCodec::Spherical8, NormalCodec::Oct8, NormalCodec::Oct12}) {
+      NormalErrorStats e = measureNormalError(c, ns.normals.data(), ns.normals.size() / 3);
+      std::printf(" | %.4f | %.4f", e.mean_degrees, e.max_degrees);
+    }
+    std::printf(" |\n");
+  }
+
+  std::printf("\n## Property compression (dictionary %s, %s, %zu entries)\n\n", dict.id.c_str(), dict.hash.c_str(),
+              dict.entries.size());
+  std::printf("| model | dictionary | records | JSON bytes | JSON + gzip | JSON + deflate, preset dictionary | ours (tokens + deflate) | ours + preset dictionary | ours / JSON+gzip |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& r : prop_rows) std::printf("%s\n", r.c_str());
+  return 0;
+}
