@@ -13,6 +13,7 @@
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
 #include "formats/ifc_reader.h"
+#include "formats/ifc_writer.h"
 #include "pipeline/check_model.h"
 
 namespace mepack {
@@ -60,8 +61,10 @@ Status writeModel(const Model& model, const std::string& path, const WriteOption
     GltfWriteHooks hooks;
     if (options.encode.codec != OutputCodec::None) return writeEncodedModel(model, path, options);
     status = writeGltf(model, path, options, hooks);
+  } else if (ext == ".ifc") {
+    return writeIfc(model, path);  // its errors already name the file
   } else {
-    status = Status::error("unknown output format '" + ext + "' (expected .gltf or .glb)");
+    status = Status::error("unknown output format '" + ext + "' (expected .gltf, .glb or .ifc)");
   }
   if (!status.ok()) return Status::error(path + ": " + status.message());
   return status;
