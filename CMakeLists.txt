@@ -182,6 +182,11 @@ if(MEPACK_BUILD_TESTS)
   gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
 
+add_executable(bench_simplify compare/bench_simplify.cpp)
+target_compile_options(bench_simplify PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_simplify PRIVATE MEPACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_simplify PRIVATE mepack_lib)
+
 # Codec benchmark (issue 6): build/bench_codecs [models...] prints the tables of docs/codecs.md.
 add_executable(bench_codecs compare/bench_codecs.cpp)
 target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
