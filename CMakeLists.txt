@@ -99,6 +99,19 @@ set(MEPACK_ASSETS_SOURCES
 )
 set(MEPACK_COMPARE_SOURCES
   compare/surface_distance.cpp
+  compare/io_util.cpp
+  compare/gltf_asset.cpp
+  compare/gltf_rewrite.cpp
+  compare/gltf_decode.cpp
+  compare/surface_metrics.cpp
+  compare/contender_raw.cpp
+  compare/contender_draco.cpp
+  compare/contender_meshopt.cpp
+  compare/contender_gltfpack.cpp
+  compare/contender_gltf_transform.cpp
+  compare/contender_mepack.cpp
+  compare/harness.cpp
+  compare/report_writer.cpp
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
@@ -128,6 +141,7 @@ set(MEPACK_CLI_SOURCES
   cli/progress.cpp
   cli/convert_command.cpp
   cli/inspect_command.cpp
+  cli/compare_command.cpp
   cli/optimize_command.cpp
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
@@ -161,6 +175,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/compare_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

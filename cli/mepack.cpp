@@ -12,6 +12,7 @@ int runConvert(int argc, char** argv);
 int runOptimize(int argc, char** argv);
 int runInspect(int argc, char** argv);
 int runDecode(int argc, char** argv);
+int runCompare(int argc, char** argv);
 }  // namespace mepack::cli
 
 namespace {
@@ -27,6 +28,7 @@ const Command kCommands[] = {
     {"optimize", mepack::cli::runOptimize, "run the optimization pipeline and write glTF/GLB (+ JSON report)"},
     {"inspect", mepack::cli::runInspect, "print components, meshes, triangles and bytes by kind"},
     {"decode", mepack::cli::runDecode, "compressed glTF (MEPACK_*, Draco) -> plain glTF"},
+    {"compare", mepack::cli::runCompare, "benchmark against Draco, meshopt, gltfpack, glTF-Transform (bytes, time, error)"},
 };
 
 void printUsage(std::FILE* out) {
