@@ -13,6 +13,7 @@ int runOptimize(int argc, char** argv);
 int runInspect(int argc, char** argv);
 int runDecode(int argc, char** argv);
 int runCompare(int argc, char** argv);
+int runGenerate(int argc, char** argv);
 }  // namespace mepack::cli
 
 namespace {
@@ -29,6 +30,7 @@ const Command kCommands[] = {
     {"inspect", mepack::cli::runInspect, "print components, meshes, triangles and bytes by kind"},
     {"decode", mepack::cli::runDecode, "compressed glTF (MEPACK_*, Draco) -> plain glTF"},
     {"compare", mepack::cli::runCompare, "benchmark against Draco, meshopt, gltfpack, glTF-Transform (bytes, time, error)"},
+    {"generate", mepack::cli::runGenerate, "write a synthetic MEP model: tiny, checkin or station preset"},
 };
 
 void printUsage(std::FILE* out) {
