@@ -224,3 +224,28 @@ add_executable(bench_codecs compare/bench_codecs.cpp)
 target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_codecs PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
 target_link_libraries(bench_codecs PRIVATE mepack_lib)
+
+# Fuzz targets of the decoders (issue 6, docs/codecs.md "Fuzzing"). With clang:
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DMEPACK_FUZZ=ON && cmake --build build-fuzz
+# builds libFuzzer binaries fuzz_<target>; with any compiler, fuzz_<target>_standalone use
+# tests/fuzz/standalone_driver.cpp (random mutation for -seconds=N).
+option(MEPACK_FUZZ "Build the decoder fuzz targets" OFF)
+if(MEPACK_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # Coverage instrumentation and sanitizers in the library the targets call.
+    target_compile_options(mepack_lib PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+    target_link_options(mepack_lib INTERFACE -fsanitize=address,undefined)
+  endif()
+  add_executable(fuzz_make_seeds tests/fuzz/make_seeds.cpp)
+  target_link_libraries(fuzz_make_seeds PRIVATE mepack_lib)
+  foreach(target mesh_stream property_stream gltf_decode)
+    add_executable(fuzz_${target}_standalone tests/fuzz/fuzz_${target}.cpp tests/fuzz/standalone_driver.cpp)
+    target_link_libraries(fuzz_${target}_standalone PRIVATE mepack_lib)
+    if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      add_executable(fuzz_${target} tests/fuzz/fuzz_${target}.cpp)
+      target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+      target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+      target_link_libraries(fuzz_${target} PRIVATE mepack_lib)
+    endif()
+  endforeach()
+endif()

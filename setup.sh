@@ -15,6 +15,7 @@ packages=(
   libeigen3-dev zlib1g-dev libgtest-dev
   libifcplusplus-dev libboost-dev
   chromium
+  clang libclang-rt-14-dev
 )
 # Node.js may come from another Debian source that bundles npm; only add what is absent.
 command -v node >/dev/null 2>&1 || packages+=(nodejs)

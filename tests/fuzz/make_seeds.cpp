@@ -1,0 +1,73 @@
+// Writes the seed corpus of the fuzz targets: tests/fuzz/make_seeds <corpus folder>
+// (mesh_stream/, property_stream/, gltf_decode/ inside it), from small generated inputs.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "formats/gltf_document.h"
+#include "formats/mepack_extension.h"
+#include "formats/mesh_stream_codec.h"
+#include "formats/property_dictionary.h"
+#include "formats/zlib_stream.h"
+
+using namespace mepack;
+
+static void save(const std::filesystem::path& p, const std::vector<uint8_t>& bytes) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) return 2;
+  std::filesystem::path dir = argv[1];
+  Primitive p;
+  for (int ring = 0; ring < 2; ++ring)
+    for (int s = 0; s < 8; ++s) {
+      float a = float(2 * M_PI * s / 8);
+      p.positions.insert(p.positions.end(), {ring * 1.f, 0.05f * std::cos(a), 0.05f * std::sin(a)});
+      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
+    }
+  for (uint32_t s = 0; s < 8; ++s) p.indices.insert(p.indices.end(), {s, (s + 1) % 8, (s + 1) % 8 + 8, s, (s + 1) % 8 + 8, s + 8});
+  int k = 0;
+  for (NormalCodec c : {NormalCodec::Spherical8, NormalCodec::Oct8, NormalCodec::Oct12}) {
+    MeshStreamOptions o;
+    o.normal_codec = c;
+    save(dir / "mesh_stream" / ("pipe" + std::to_string(k++) + ".bin"), encodeMeshStream(p, o));
+  }
+  Primitive q = p;
+  q.normals.clear();
+  for (size_t v = 0; v < q.vertexCount(); ++v) q.uvs.insert(q.uvs.end(), {float(v), 0.5f});
+  save(dir / "mesh_stream" / "uvs.bin", encodeMeshStream(q, {}));
+
+  nlohmann::json extras = {{"mepack", {{"id", "x"}, {"class", "IfcPipeSegment"}, {"properties", nlohmann::json::array({
+      {{"set", "Pset_PipeSegmentTypeCommon"}, {"name", "NominalDiameter"}, {"value", "0.05"}, {"unit", "m"}, {"type", "real"}},
+      {{"set", "Dimensions"}, {"name", "Length"}, {"value", "2.5"}}})}}}, {"n", -3}, {"f", 0.25}, {"b", true}};
+  std::vector<uint8_t> tokens = encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary());
+  save(dir / "property_stream" / "records.bin", tokens);
+  std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
+  std::vector<uint8_t> framed = {uint8_t(tokens.size()), uint8_t(tokens.size() >> 8), uint8_t(tokens.size() >> 16), 0};
+  framed.insert(framed.end(), z.begin(), z.end());
+  save(dir / "property_stream" / "deflated.bin", framed);
+
+  for (bool fallback : {false, true}) {
+    GltfDocument doc;
+    doc.json = {{"asset", {{"version", "2.0"}}}};
+    nlohmann::json attributes;
+    attributes["POSITION"] = appendAccessor(doc, {{"bufferView", appendBufferView(doc, p.positions.data(), p.positions.size() * 4, 34962)},
+        {"componentType", 5126}, {"count", p.vertexCount()}, {"type", "VEC3"}, {"min", {0, -0.05, -0.05}}, {"max", {1, 0.05, 0.05}}});
+    attributes["NORMAL"] = appendAccessor(doc, {{"bufferView", appendBufferView(doc, p.normals.data(), p.normals.size() * 4, 34962)},
+        {"componentType", 5126}, {"count", p.vertexCount()}, {"type", "VEC3"}});
+    int idx = appendAccessor(doc, {{"bufferView", appendBufferView(doc, p.indices.data(), p.indices.size() * 4, 34963)},
+        {"componentType", 5125}, {"count", p.indices.size()}, {"type", "SCALAR"}});
+    doc.json["meshes"] = {{{"primitives", {{{"attributes", attributes}, {"indices", idx}}}}}};
+    doc.json["nodes"] = {{{"mesh", 0}, {"extras", extras}}, {{"mesh", 0}, {"extras", extras}}};
+    doc.json["scenes"] = {{{"nodes", {0, 1}}}};
+    MepackEncodeOptions o;
+    o.fallback = fallback;
+    encodeMepack(doc, o);
+    save(dir / "gltf_decode" / (fallback ? "fallback.glb" : "required.glb"), serializeGlb(doc));
+  }
+  std::printf("seeds written under %s\n", dir.string().c_str());
+  return 0;
+}
