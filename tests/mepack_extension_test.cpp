@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "formats/draco_compression.h"
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "test_support.h"
@@ -276,4 +277,21 @@ TEST(MepackExtension, ThreeJsInHeadlessChromiumDecodesTheSameGeometry) {
   std::string command = "node '" + test::sourceDir() + "/formats/js/tests/browser_test.mjs' '" + dir.file("encoded.glb") +
                         "' '" + dir.file("plain.glb") + "'";
   EXPECT_EQ(test::runCommand(command), 0) << command;
+}
+
+TEST(StandardCompression, DracoOutputAndItsDecodingAreValidGltf) {
+  test::TempDir dir;
+  GltfDocument doc = plainDocument();
+  DracoStats stats;
+  ASSERT_TRUE(encodeDraco(doc, {}, &stats).ok());
+  EXPECT_EQ(stats.primitives, 2u);
+  EXPECT_EQ(doc.json["extensionsRequired"], json::array({"KHR_draco_mesh_compression"}));
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("draco.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("draco.glb"), &report), 0) << report;
+  ASSERT_TRUE(decodeDraco(doc).ok());
+  EXPECT_FALSE(doc.json.contains("extensionsRequired"));
+  EXPECT_EQ(readAccessor(doc, doc.json["meshes"][0]["primitives"][0]["indices"]).value().count, 16u * 6);
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("plain.glb")).ok());
+  EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
 }
