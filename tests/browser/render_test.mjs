@@ -108,6 +108,11 @@ async function main() {
       run(args.mepack, ['optimize', '-i', entry.simplified, '-o', entry.faceted, '--normals', 'flat']);
       run(args.mepack, ['optimize', '-i', entry.simplified, '-o', entry.regenerated, '--normals', 'kmeans', '--normals-all']);
     }
+    if (prepared.length === 0 && run(args.mepack, ['optimize', '-h']).includes('--codec')) {
+      // Our extension explicitly (MEPACK_mesh_compression), when this build's optimize writes it.
+      entry.mepack = path.join(work, `${m.name}.mepack.glb`);
+      run(args.mepack, ['optimize', '-i', original, '-o', entry.mepack, '--codec', 'mepack']);
+    }
     if (prepared.length === 0) {
       // The other encoders' outputs of the first model: the viewer must open them too.
       entry.meshopt = path.join(work, `${m.name}.meshopt.glb`);
@@ -183,11 +188,13 @@ async function main() {
 
     // Draco (KHR_draco_mesh_compression) and meshopt (EXT_meshopt_compression) of the first model.
     const first = prepared[0];
-    for (const kind of ['draco', 'meshopt']) {
+    if (!first.mepack) console.log('render_test: this build of mepack optimize has no --codec: MEPACK output not rendered');
+    for (const kind of ['mepack', 'draco', 'meshopt']) {
       if (!first[kind]) continue;
       const png = `${first.name}-${kind}.png`;
       const { metrics, stats } = await renderPair(first.original, first[kind], 'iso', png);
-      const ok = passes(metrics) && stats[1].extensions !== 'none';
+      const wanted = { mepack: 'MEPACK_mesh_compression', draco: 'KHR_draco_mesh_compression', meshopt: 'EXT_meshopt_compression' }[kind];
+      const ok = passes(metrics) && stats[1].extensions.includes(wanted);
       results.push({ model: first.name, view: kind, png, metrics, stats, ok });
       console.log(`render_test: ${first.name} original vs ${kind} (${stats[1].extensions}): ${fmt(metrics)} ${ok ? 'ok' : 'FAIL'} (${stats[1].bytes} bytes)`);
       if (!ok) failures.push(`${first.name}: the ${kind} output does not render like the original: ${fmt(metrics)}`);
