@@ -11,6 +11,7 @@ namespace mepack::cli {
 int runConvert(int argc, char** argv);
 int runOptimize(int argc, char** argv);
 int runInspect(int argc, char** argv);
+int runDecode(int argc, char** argv);
 int runCompare(int argc, char** argv);
 int runGenerate(int argc, char** argv);
 }  // namespace mepack::cli
@@ -27,6 +28,7 @@ const Command kCommands[] = {
     {"convert", mepack::cli::runConvert, "read any supported model, write glTF/GLB unchanged"},
     {"optimize", mepack::cli::runOptimize, "run the optimization pipeline and write glTF/GLB (+ JSON report)"},
     {"inspect", mepack::cli::runInspect, "print components, meshes, triangles and bytes by kind"},
+    {"decode", mepack::cli::runDecode, "compressed glTF (MEPACK_*, Draco) -> plain glTF"},
     {"compare", mepack::cli::runCompare, "benchmark against Draco, meshopt, gltfpack, glTF-Transform (bytes, time, error)"},
     {"generate", mepack::cli::runGenerate, "write a synthetic MEP model: tiny, checkin or station preset"},
 };
