@@ -21,7 +21,7 @@ const kMaxNormalHelperVertices = 400000;
 let mepackModule = null;
 let mepackError = '';
 async function loadMepackModule() {
-  for (const candidate of ['/formats/js/mepack_three.js', '/formats/js/mepack_gltf_plugin.js']) {
+  for (const candidate of ['/formats/js/MepackGLTFLoaderPlugin.js']) {
     try {
       mepackModule = await import(candidate);
       return;
@@ -39,9 +39,7 @@ function makeLoader() {
   loader.setDRACOLoader(dracoLoader);
   loader.setMeshoptDecoder(MeshoptDecoder);
   if (mepackModule) {
-    const Plugin = mepackModule.MepackLoaderPlugin || mepackModule.default;
     if (typeof mepackModule.registerMepack === 'function') mepackModule.registerMepack(loader);
-    else if (typeof Plugin === 'function') loader.register((parser) => new Plugin(parser));
   }
   return loader;
 }
@@ -120,6 +118,7 @@ class Pane {
   }
 
   async load(url) {
+    this.setNormals(false);
     if (this.model) this.scene.remove(this.model);
     this.model = null;
     this.info = { url };
@@ -313,6 +312,7 @@ async function loadBoth(leftUrl, rightUrl) {
   for (const p of panes) if (p.model) frameBox.union(new THREE.Box3().setFromObject(p.model));
   if (panes[0].model) frameBox = new THREE.Box3().setFromObject(panes[0].model);
   setView(currentView);
+  renderNow();  // counts the models' own draw calls, before any helper is added
   applyOptions();
   renderNow();
   message.textContent = mepackModule ? '' : 'MEPACK_mesh_compression decoder (formats/js/) not available: such files will not load';
