@@ -203,7 +203,7 @@ Result<AccessorData> readAccessor(const GltfDocument& doc, size_t index) {
   bool normalized = a.value("normalized", false);
   size_t element = size_t(csize) * size_t(out.components);
   if (!a.contains("bufferView")) {
-    if (out.count > (size_t(1) << 28)) return Status::error("accessor without data is too large");
+    if (out.count > (size_t(1) << 24)) return Status::error("accessor without data is too large");
     out.values.assign(out.count * size_t(out.components), 0.0);
     return out;
   }

@@ -249,6 +249,9 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   }
   // A varint index takes at least one byte.
   if (uint64_t(index_count) > r.remaining()) return Status::error("mesh stream: index count past the end");
+  // With zero-bit positions a vertex costs no stream bytes: bound the count by the indices (every
+  // vertex an encoder keeps is referenced), so memory stays proportional to the input.
+  if (planes == 0 && vertex_count > index_count) return Status::error("mesh stream: more vertices than indices");
 
   Primitive prim;
   prim.positions.resize(size_t(vertex_count) * 3);

@@ -182,3 +182,19 @@ TEST(ZlibStream, PresetDictionaryIsRequiredToInflate) {
   EXPECT_NE(none.error().find("preset dictionary"), std::string::npos);
   EXPECT_FALSE(inflateBytes(z.data(), z.size(), text.size(), "other").ok());
 }
+
+TEST(MeshStreamCodec, ZeroBitStreamWithHugeVertexCountIsRejected) {
+  // Found by fuzz_mesh_stream: all-zero position bits made vertices free in the stream, so a
+  // declared count of 2^32 - 1 passed the size check and allocated 48 GiB.
+  Primitive p;
+  p.positions = {1, 1, 1, 1, 1, 1, 1, 1, 1};  // one point three times: zero extent on every axis
+  p.indices = {0, 1, 2};
+  MeshStreamOptions options;
+  options.reorder = false;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
+  ASSERT_TRUE(decodeMeshStream(bytes.data(), bytes.size()).ok());
+  bytes[8] = bytes[9] = bytes[10] = bytes[11] = 0xFF;
+  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("more vertices than indices"), std::string::npos) << r.error();
+}

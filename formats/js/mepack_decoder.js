@@ -163,6 +163,7 @@ export function decodeMeshStream(bytes) {
   if (hasColors) planes += 16;
   if (vertexCount * planes + 4 > r.remaining()) r.fail(`${vertexCount} vertices do not fit in the stream`);
   if (indexCount > r.remaining()) r.fail('index count past the end');
+  if (planes === 0 && vertexCount > indexCount) r.fail('more vertices than indices');
 
   const out = { vertexCount, positions: new Float32Array(vertexCount * 3) };
   for (let a = 0; a < 3; a++) {
