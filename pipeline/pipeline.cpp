@@ -91,14 +91,14 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   report.json = {{"tool", "mepack"}, {"input", modelSummary(model)}, {"stages", json::array()}};
   auto start = std::chrono::steady_clock::now();
 
-  // Stage order (each later issue adds its call here, in this order):
+  // Stage order:
   //   weld: merge duplicate vertices so later stages see connected surfaces;
-  //   instance: map similar components onto one mesh + rigid transform (paper section 4.1);
-  //   simplify: reduce complicated components (paper Eq. 3-6), LODs;
-  //   normals: regenerate display normals (paper Eq. 1-2);
-  //   encode: quantize / compress attributes and properties for the writer.
-  // Example:
-  //   if (options.weld.enabled)
+  //   instance: map similar components onto one mesh + rigid transform (paper 4.1, Eq. 1-3);
+  //   simplify: reduce complicated components (paper 4.2, Eq. 4-9), LODs;
+  //   normals: regenerate display normals by clustering (paper 4.3.2);
+  //   encode: quantize / compress attributes and properties for the writer (paper 4.3.1).
+
+  if (options.weld.enabled)
   //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
   //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
