@@ -57,8 +57,6 @@ class TriangleBvh {
   std::vector<uint32_t> order_;
 };
 
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 struct SurfaceDistanceOptions {
   size_t samples = 40000;        // area-uniform samples per surface, besides its vertices

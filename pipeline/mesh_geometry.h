@@ -30,6 +30,9 @@ Vec3 triangleCross(const Primitive& p, size_t t);
 double triangleArea(const Primitive& p, size_t t);
 double surfaceArea(const Primitive& p);
 
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 // Unit normal per triangle ((0,0,0) for degenerate triangles).
 std::vector<Vec3> faceNormals(const Primitive& p);
 
