@@ -94,6 +94,7 @@ Result<GltfDocument> parseGlb(const uint8_t* data, size_t size) {
   if (readU32(data + 4) != 2) return Status::error("GLB version is not 2");
   size_t length = readU32(data + 8);
   if (length > size) return Status::error("truncated GLB: header length past end of file");
+  if (length < 20) return Status::error("GLB: header length shorter than the header");
   size_t json_length = readU32(data + 12);
   if (readU32(data + 16) != kChunkJson) return Status::error("GLB: first chunk is not JSON");
   if (json_length > length - 20) return Status::error("truncated GLB: JSON chunk past end");

@@ -295,3 +295,14 @@ TEST(StandardCompression, DracoOutputAndItsDecodingAreValidGltf) {
   ASSERT_TRUE(writeGltfDocument(doc, dir.file("plain.glb")).ok());
   EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
 }
+
+TEST(MepackExtension, GlbWhoseHeaderLengthIsShorterThanTheHeaderIsRejected) {
+  // Found by fuzz_gltf_decode: length < 20 underflowed the JSON-chunk bound (heap over-read).
+  GltfDocument doc = plainDocument();
+  std::vector<uint8_t> glb = serializeGlb(doc);
+  glb[8] = 4;
+  glb[9] = glb[10] = glb[11] = 0;
+  Result<GltfDocument> r = parseGlb(glb.data(), glb.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("shorter than the header"), std::string::npos) << r.error();
+}
