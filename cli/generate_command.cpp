@@ -83,13 +83,14 @@ int runGenerate(int argc, char** argv) {
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr,
                  "mepack: generated %s (seed %llu, scale %g): %zu components, %zu meshes, %zu triangles, %zu vertices\n"
-                 "mepack: ground truth: %zu part designs (%.1f%% of components), %zu exact geometries; %zu retessellated,"
+                 "mepack: ground truth: %zu part designs (%.1f%% of components), %zu with their materials, %zu exact"
+                 " geometries; %zu retessellated,"
                  " %zu perturbed, %zu baked rotations, %zu arbitrary rotations\n"
                  "mepack: %s: %zu bytes; generation %.2f s, total %.2f s\n",
                  generatorPresetName(options.preset), (unsigned long long)options.seed, options.scale,
                  model.components.size(), model.meshes.size(), model.triangleCount(), model.vertexCount(),
                  truth.part_designs, 100.0 * double(truth.part_designs) / double(std::max<size_t>(1, truth.components)),
-                 truth.exact_geometries, truth.retessellated, truth.perturbed, truth.baked_rotations,
+                 truth.design_materials, truth.exact_geometries, truth.retessellated, truth.perturbed, truth.baked_rotations,
                  truth.arbitrary_rotations, common.output.c_str(), fileBytes(common.output), generate_seconds, total);
   }
   return kExitOk;

@@ -69,9 +69,10 @@ int main(int argc, char** argv) {
               options.scale);
   std::printf("components %zu, meshes %zu, stored triangles %zu, stored vertices %zu\n", model.components.size(),
               model.meshes.size(), model.triangleCount(), model.vertexCount());
-  std::printf("ground truth: part designs %zu (%.1f%% of components), exact geometries %zu, retessellated %zu, "
-              "perturbed %zu, baked rotations %zu, arbitrary rotations %zu\n",
-              truth.part_designs, 100.0 * double(truth.part_designs) / double(truth.components), truth.exact_geometries,
+  std::printf("ground truth: part designs %zu (%.1f%% of components), design-material pairs %zu, exact geometries %zu, "
+              "retessellated %zu, perturbed %zu, baked rotations %zu, arbitrary rotations %zu\n",
+              truth.part_designs, 100.0 * double(truth.part_designs) / double(truth.components), truth.design_materials,
+              truth.exact_geometries,
               truth.retessellated, truth.perturbed, truth.baked_rotations, truth.arbitrary_rotations);
   std::printf("%-28s %10s %8s %12s\n", "class", "components", "designs", "triangles");
   for (const auto& [cls, row] : by_class)

@@ -86,7 +86,8 @@ TEST(Generator, TinyPresetHasEveryKindOfComponentAndPassesTheModelCheck) {
   EXPECT_LE(model.components.size(), 200u);
   EXPECT_EQ(truth.components, model.components.size());
   EXPECT_LT(truth.part_designs, truth.components);
-  EXPECT_LE(truth.part_designs, truth.exact_geometries);
+  EXPECT_LE(truth.part_designs, truth.design_materials);
+  EXPECT_LE(truth.design_materials, truth.components);
 }
 
 TEST(Generator, EveryComponentHasClassIdPropertiesMeshAndMaterial) {

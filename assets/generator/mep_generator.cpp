@@ -1020,6 +1020,12 @@ Model generateMepModel(const GeneratorOptions& options, GeneratorTruth* truth_ou
   GeneratorTruth truth;
   truth.components = n;
   truth.part_designs = designs.size();
+  {
+    std::vector<std::pair<int32_t, uint8_t>> pairs(n);
+    for (size_t i = 0; i < n; ++i) pairs[i] = {component_design[i], placements[i].material};
+    std::sort(pairs.begin(), pairs.end());
+    truth.design_materials = size_t(std::unique(pairs.begin(), pairs.end()) - pairs.begin());
+  }
   std::vector<Variation> variation(n);
   for (size_t i = 0; i < n; ++i) {
     Rng r(hash64(options.seed ^ 0xA5A5A5A5ull, i));
@@ -1062,7 +1068,13 @@ Model generateMepModel(const GeneratorOptions& options, GeneratorTruth* truth_ou
     if (inserted) geometries.push_back(key);
     component_geometry[i] = it->second;
   }
-  truth.exact_geometries = geometries.size() + truth.perturbed;
+  {
+    // A perturbed component is a geometry of its own; the others share by key.
+    std::vector<bool> used(geometries.size(), false);
+    for (size_t i = 0; i < n; ++i)
+      if (variation[i].jitter == 0) used[size_t(component_geometry[i])] = true;
+    truth.exact_geometries = size_t(std::count(used.begin(), used.end(), true)) + truth.perturbed;
+  }
 
   // 5. Build each distinct geometry once (in parallel), in its local (or baked) frame.
   std::vector<Primitive> built(geometries.size());
@@ -1142,6 +1154,7 @@ Model generateMepModel(const GeneratorOptions& options, GeneratorTruth* truth_ou
   meta("MepackGenerator", "Scale", formatReal(options.scale), PropertyType::Real);
   meta("MepackGenerator", "Components", std::to_string(truth.components), PropertyType::Integer);
   meta("MepackGenerator", "DistinctPartDesigns", std::to_string(truth.part_designs), PropertyType::Integer);
+  meta("MepackGenerator", "DistinctDesignMaterialPairs", std::to_string(truth.design_materials), PropertyType::Integer);
   meta("MepackGenerator", "ExactGeometries", std::to_string(truth.exact_geometries), PropertyType::Integer);
   meta("MepackGenerator", "Retessellated", std::to_string(truth.retessellated), PropertyType::Integer);
   meta("MepackGenerator", "Perturbed", std::to_string(truth.perturbed), PropertyType::Integer);

@@ -58,6 +58,7 @@ struct GeneratorOptions {
 struct GeneratorTruth {
   size_t components = 0;
   size_t part_designs = 0;       // distinct designs: what an ideal similarity mapper keeps
+  size_t design_materials = 0;   // distinct (design, material) pairs: the same, keeping materials apart
   size_t exact_geometries = 0;   // distinct byte-identical vertex/index arrays
   size_t retessellated = 0;      // components drawn with another segment count
   size_t perturbed = 0;          // components with 0.1-0.5 mm vertex noise
