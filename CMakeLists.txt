@@ -82,6 +82,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/gltf_reader.cpp
   formats/gltf_writer.cpp
   formats/model_io.cpp
+  formats/obj_reader.cpp
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
@@ -151,6 +152,10 @@ target_link_libraries(mepack PRIVATE mepack_lib)
 add_executable(bench_normals compare/bench_normals.cpp)
 target_compile_options(bench_normals PRIVATE -Wall -Wextra)
 target_link_libraries(bench_normals PRIVATE mepack_lib)
+add_executable(bench_ifc_import compare/bench_ifc_import.cpp)
+target_compile_options(bench_ifc_import PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_ifc_import PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_ifc_import PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
@@ -166,6 +171,9 @@ if(MEPACK_BUILD_TESTS)
     tests/model_test.cpp
     tests/gltf_io_test.cpp
     tests/pipeline_test.cpp
+    tests/obj_reader_test.cpp
+    tests/malformed_input_test.cpp
+    tests/cli_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/property_dictionary_test.cpp
