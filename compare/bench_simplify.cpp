@@ -10,7 +10,7 @@
 // error bound lifted. Distances are world-space, symmetric, by dense sampling
 // (compare/surface_distance.h); "new boundary edges" are counted on the position-welded mesh.
 //
-// Usage: bench_simplify [--section table|rates|storage|station|all] [--models DIR] [--no-js]
+// Usage: bench_simplify [--section table|rates|storage|station|diag|all] [--models DIR] [--no-js] [--only NAME]
 //                       [--station-components N] [--station-scale S]
 #include <sys/resource.h>
 
@@ -33,6 +33,8 @@
 #include "pipeline/parallel.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/simplify.h"
+#include "pipeline/surface_division.h"
+#include "pipeline/vertex_classification.h"
 #include "pipeline/weld.h"
 
 using namespace mepack;
@@ -73,6 +75,9 @@ Outcome measure(const Case& c, const Mesh& simplified, double seconds) {
 
 Outcome runOurs(const Case& c, SimplifyAlgorithm algorithm, size_t target, double tolerance) {
   SimplifyOptions o;
+  if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
+  if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
+  if (const char* e = std::getenv("ABL_FLIP")) o.max_normal_change_degrees = std::atof(e);
   o.algorithm = algorithm;
   o.verify_topology = false;  // measure the algorithm, not the safety net
   o.min_triangles = 0;
@@ -240,6 +245,86 @@ void sectionTable(const std::vector<Case>& cases, bool js, const std::string& tm
   }
 }
 
+// Diagnosis of one case: ours' counters and classes, and the error curve of every method at
+// the same triangle counts along the way.
+void sectionDiag(const std::vector<Case>& cases) {
+  for (const Case& c : cases) {
+    double tol = defaultTolerance(c.mesh);
+    SimplifyOptions o;
+    if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
+    if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
+    if (const char* e = std::getenv("ABL_FLIP")) o.max_normal_change_degrees = std::atof(e);
+    o.verify_topology = false;
+    o.min_triangles = 0;
+    MeshSimplifyResult r = simplifyMesh(c.mesh, o, tol);
+    std::printf("\n## %s (%zu triangles, tolerance %.3f mm)\n", c.name.c_str(), c.mesh.triangleCount(), tol * 1e3);
+    std::printf("surfaces %zu, positions reducible %zu lagging %zu irreducible %zu; collapses %zu, rejected topology %zu flip %zu error %zu budget %zu -> %zu triangles\n",
+                r.surfaces, r.reducible_positions, r.lagging_positions, r.irreducible_positions, r.collapses, r.rejected_topology,
+                r.rejected_flip, r.rejected_error, r.rejected_budget, r.mesh.triangleCount());
+    {
+      SurfaceDivision d = divideSurfaces(c.mesh, true, o.weld_epsilon);
+      std::vector<Vec3> pts;
+      for (const Primitive& p : c.mesh.primitives)
+        for (size_t v = 0; v < p.vertexCount(); ++v) pts.push_back(vertexPosition(p, v));
+      VertexClassification vc = classifyVertices(d, pts, o.feature_angle_degrees);
+      size_t types[5] = {0, 0, 0, 0, 0};
+      for (VertexType t : vc.vertex_type) ++types[int(t)];
+      {
+        // Duplicate triangles (same three positions) and edges of more than two triangles.
+        std::map<std::array<uint32_t, 3>, int> faces;
+        std::map<std::pair<uint32_t, uint32_t>, int> edge_use;
+        for (size_t t = 0; t < d.triangle_surface.size(); ++t) {
+          std::array<uint32_t, 3> f = {d.vertex_position[d.triangles[t * 3]], d.vertex_position[d.triangles[t * 3 + 1]], d.vertex_position[d.triangles[t * 3 + 2]]};
+          for (int k = 0; k < 3; ++k) ++edge_use[{std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])}];
+          std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());  // same orientation only
+          ++faces[f];
+        }
+        size_t duplicates = 0, over2 = 0;
+        for (auto& [f, n] : faces) duplicates += size_t(n - 1);
+        for (auto& [e, n] : edge_use) over2 += n > 2;
+        std::printf("positions %u, duplicate triangles %zu, edges %zu of which over two triangles %zu\n", d.position_count, duplicates, edge_use.size(), over2);
+      }
+      std::printf("vertices: ordinary %zu inner-edge %zu poignant %zu complex %zu boundary %zu; feature edges %zu\n", types[0], types[1],
+                  types[2], types[3], types[4], vc.feature_edges);
+    }
+    {
+      // Where the largest deviations are, both directions.
+      TriangleSoup a = soupFromMesh(c.mesh, c.transform), b = soupFromMesh(r.mesh, c.transform);
+      for (int dir = 0; dir < 2; ++dir) {
+        const TriangleSoup& from = dir == 0 ? a : b;
+        TriangleBvh bvh(dir == 0 ? b : a);
+        std::vector<SurfacePointSample> samples = sampleSurface(from, 100000, true);
+        std::vector<std::pair<double, size_t>> worst;
+        for (size_t i = 0; i < samples.size(); ++i) worst.push_back({bvh.closest(samples[i].point).distance, i});
+        std::sort(worst.rbegin(), worst.rend());
+        std::printf("%s: ", dir == 0 ? "original->ours" : "ours->original");
+        for (size_t k = 0; k < 4 && k < worst.size(); ++k) {
+          const Vec3& p = samples[worst[k].second].point;
+          std::printf("%.3f mm at (%.4f %.4f %.4f) tri %u; ", worst[k].first * 1e3, p[0], p[1], p[2], samples[worst[k].second].triangle);
+        }
+        const SurfacePointSample& w = samples[worst[0].second];
+        std::printf("\n  worst triangle edges mm: %.2f %.2f %.2f\n", length(sub(from.corners[w.triangle * 3], from.corners[w.triangle * 3 + 1])) * 1e3,
+                    length(sub(from.corners[w.triangle * 3 + 1], from.corners[w.triangle * 3 + 2])) * 1e3,
+                    length(sub(from.corners[w.triangle * 3 + 2], from.corners[w.triangle * 3])) * 1e3);
+      }
+    }
+    const size_t n = c.mesh.triangleCount(), end = r.mesh.triangleCount();
+    std::printf("| triangles | ours | classic | meshopt | meshopt LockBorder |\n|---|---|---|---|---|\n");
+    const int steps = std::getenv("DIAG_STEPS") ? std::atoi(std::getenv("DIAG_STEPS")) : 5;
+    const size_t from = std::getenv("DIAG_FROM") ? size_t(std::atol(std::getenv("DIAG_FROM"))) : n;
+    for (int step = 1; step <= steps; ++step) {
+      size_t target = from - (from - end) * step / steps;
+      Outcome ours = runOurs(c, SimplifyAlgorithm::Paper, target, tol);
+      Outcome classic = runOurs(c, SimplifyAlgorithm::Classic, target, std::getenv("DIAG_CLASSIC_TOL") ? tol : 0);
+      Outcome mo = runMeshopt(c, target, false), ml = runMeshopt(c, target, true);
+      std::printf("| %zu | %zu: %.3f | %zu: %.3f (%ld) | %zu: %.3f | %zu: %.3f |\n", target, ours.triangles, ours.hausdorff * 1e3,
+                  classic.triangles, classic.hausdorff * 1e3, classic.new_boundary, mo.triangles, mo.hausdorff * 1e3,
+                  ml.triangles, ml.hausdorff * 1e3);
+    }
+    std::fflush(stdout);
+  }
+}
+
 void sectionRates(const std::vector<Case>& cases) {
   std::printf("\n## Figure 11: reduction rate at our default error (1 mm, at most 1 %% of the diagonal)\n\n");
   std::printf("| component | group | triangles | after | reduction | paper (Figure 11) | Hausdorff mm |\n|---|---|---|---|---|---|---|\n");
@@ -373,6 +458,7 @@ int main(int argc, char** argv) {
   std::string models = MEPACK_DEFAULT_MODELS_DIR;
   if (const char* env = std::getenv("MEPACK_MODELS"); env && *env) models = env;
   bool js = true;
+  std::string only;
   size_t station = 300;
   double station_scale = 1.0;
   for (int i = 1; i < argc; ++i) {
@@ -380,10 +466,11 @@ int main(int argc, char** argv) {
     if (a == "--section" && i + 1 < argc) section = argv[++i];
     else if (a == "--models" && i + 1 < argc) models = argv[++i];
     else if (a == "--no-js") js = false;
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--station-components" && i + 1 < argc) station = size_t(std::atol(argv[++i]));
     else if (a == "--station-scale" && i + 1 < argc) station_scale = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|all] [--models DIR] [--no-js] [--station-components N] [--station-scale S]\n");
+      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|diag|all] [--models DIR] [--no-js] [--only NAME] [--station-components N] [--station-scale S]\n");
       return 2;
     }
   }
@@ -394,7 +481,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(tmp);
 
   std::vector<Case> cases = generatedCases();
-  if (section == "table" || section == "rates" || section == "all") {
+  const bool per_case = section == "table" || section == "rates" || section == "diag" || section == "all";
+  if (per_case) {
     struct Source {
       const char* path;
       const char* label;
@@ -412,7 +500,10 @@ int main(int argc, char** argv) {
         for (Case& c : realCases(p, s.label, s.count)) cases.push_back(std::move(c));
     }
   }
+  if (!only.empty())
+    cases.erase(std::remove_if(cases.begin(), cases.end(), [&](const Case& c) { return c.name.find(only) == std::string::npos; }), cases.end());
   if (section == "table" || section == "all") sectionTable(cases, js, tmp);
+  if (section == "diag") sectionDiag(cases);
   if (section == "rates" || section == "all") sectionRates(cases);
   if (section == "storage" || section == "all") {
     std::vector<std::string> files;

@@ -164,6 +164,38 @@ bool TriangleBvh::within(const Vec3& query, double radius) const {
   return false;
 }
 
+double TriangleBvh::distanceWithin(const Vec3& query, double radius) const {
+  const double r2 = radius * radius;
+  double best = std::nextafter(r2, 1e300);
+  if (nodes_.empty()) return 2 * radius + 1;
+  uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (boxDistanceSquared(query, node.min, node.max) >= best) continue;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        uint32_t t = order_[i];
+        Vec3 d = sub(closestPointOnTriangle(query, soup_.corners[t * 3], soup_.corners[t * 3 + 1], soup_.corners[t * 3 + 2]), query);
+        best = std::min(best, dot(d, d));
+      }
+      if (best == 0) return 0;
+      continue;
+    }
+    // Nearer child first (pushed last), so `best` shrinks early.
+    const uint32_t left = node.first, right = node.right;
+    if (boxDistanceSquared(query, nodes_[left].min, nodes_[left].max) < boxDistanceSquared(query, nodes_[right].min, nodes_[right].max)) {
+      stack[top++] = right;
+      stack[top++] = left;
+    } else {
+      stack[top++] = left;
+      stack[top++] = right;
+    }
+  }
+  return best <= r2 ? std::sqrt(best) : 2 * radius + 1;
+}
+
 std::vector<SurfacePointSample> sampleSurface(const TriangleSoup& soup, size_t samples, bool include_vertices) {
   std::vector<SurfacePointSample> out;
   const size_t n = soup.triangleCount();

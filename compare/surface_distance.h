@@ -42,6 +42,9 @@ class TriangleBvh {
   Hit closest(const Vec3& query) const;
   // True when some triangle is within `radius` of the query (stops at the first one found).
   bool within(const Vec3& query, double radius) const;
+  // Distance to the closest triangle when it is at most `radius`; otherwise a value > radius
+  // (the search prunes everything farther than radius, so it is cheaper than closest()).
+  double distanceWithin(const Vec3& query, double radius) const;
   bool empty() const { return nodes_.empty(); }
 
  private:

@@ -1,6 +1,7 @@
 #include "pipeline/edge_collapse.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <queue>
 
@@ -33,9 +34,27 @@ CollapseMesh::CollapseMesh(const Mesh& mesh, SurfaceDivision division) : divisio
   const size_t triangle_count = triangles_.size() / 3;
   triangle_alive_.assign(triangle_count, 0);
   std::vector<uint8_t> used(vertex_count, 0);
+  // Exact duplicates (same primitive, same positions in the same cyclic order) are dropped: they
+  // add nothing visible, and they make every edge they touch non-manifold, which would freeze
+  // the whole part (some IFC exporters write a body once per representation item). A copy
+  // with the opposite orientation (a double-sided face) is kept.
+  std::vector<std::array<uint32_t, 4>> keys;
+  keys.reserve(triangle_count);
+  for (uint32_t t = 0; t < triangle_count; ++t) {
+    std::array<uint32_t, 3> f = {trianglePosition(t, 0), trianglePosition(t, 1), trianglePosition(t, 2)};
+    std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+    keys.push_back({division_.triangle_primitive[t], f[0], f[1], f[2]});
+  }
+  std::vector<uint32_t> order(triangle_count);
+  for (uint32_t t = 0; t < triangle_count; ++t) order[t] = t;
+  std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return keys[x] != keys[y] ? keys[x] < keys[y] : x < y; });
+  std::vector<uint8_t> duplicate(triangle_count, 0);
+  for (size_t i = 1; i < order.size(); ++i)
+    if (keys[order[i]] == keys[order[i - 1]]) duplicate[order[i]] = 1;  // the lowest index stays
   for (uint32_t t = 0; t < triangle_count; ++t) {
     uint32_t p0 = trianglePosition(t, 0), p1 = trianglePosition(t, 1), p2 = trianglePosition(t, 2);
     if (p0 == p1 || p1 == p2 || p0 == p2) continue;  // degenerate at position level: dropped
+    if (duplicate[t]) continue;
     triangle_alive_[t] = 1;
     ++alive_triangles_;
     for (int c = 0; c < 3; ++c) {
@@ -84,6 +103,9 @@ struct HeapEntry {
     return b > o.b;
   }
 };
+
+// Spacing of the grid on new triangles, in units of the error bound.
+constexpr double kGridSpacing = 4.0;
 
 double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return length(sub(closestPointOnTriangle(p, a, b, c), p));
@@ -148,56 +170,102 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
     }
   }
 
+  measured_error_ = 0;
   if (settings.max_error > 0 && original_bvh_) {
     const double tol = settings.max_error;
-    auto near_original = [&](const Vec3& p) { return original_bvh_->within(p, tol); };
+    double worst = 0;
+    auto near_original = [&](const Vec3& p) {
+      double d = original_bvh_->distanceWithin(p, tol);
+      worst = std::max(worst, d);
+      return d <= tol;
+    };
     // An original point must stay near simplified triangles that face the same way as its own
     // original triangle (within max_normal_change): near any triangle is not enough, since a
     // chord cut across a cylinder's rim stays close to the cap while the side moves in by the
-    // chord's sagitta.
-    auto near_fan = [&](const OwnedPoint& p, const std::vector<uint32_t>& triangles) {
+    // chord's sagitta. Returns the distance to the nearest such triangle (> tol: none in reach).
+    auto fan_distance = [&](const OwnedPoint& p, const std::vector<uint32_t>& triangles, uint32_t* nearest = nullptr) {
+      double best = 2 * tol + 1;
       for (uint32_t t : triangles) {
         const Vec3 &q0 = corner(t, 0), &q1 = corner(t, 1), &q2 = corner(t, 2);
         Vec3 n = cross(sub(q1, q0), sub(q2, q0));
         double ln = length(n);
         if (!(ln > 0) || dot(n, p.normal) < cos_max * ln) continue;
-        if (pointTriangleDistance(p.point, q0, q1, q2) <= tol) return true;
+        double d = pointTriangleDistance(p.point, q0, q1, q2);
+        if (d < best) {
+          best = d;
+          if (nearest) *nearest = t;
+          if (best == 0) break;
+        }
       }
-      return false;
+      return best;
     };
-    // Simplified -> original: the new vertex and samples of its new triangles (centre, the
-    // centres of the three corner sub-triangles, the midpoints of the edges).
+    // Simplified -> original: the new vertex and a barycentric grid on each new triangle (n
+    // steps per side: 3 for small triangles -- the centre and the edge thirds -- up to 8 for
+    // long ones, where the surface under a sliver can leave a coarse grid's points).
     bool ok = near_original(c.position);
     for (size_t i = 0; ok && i < fan.size(); ++i) {
       uint32_t t = fan[i];
       const Vec3 &p0 = corner(t, 0), &p1 = corner(t, 1), &p2 = corner(t, 2);
-      const Vec3 samples[7] = {scale(add(add(p0, p1), p2), 1.0 / 3),
-                               add(add(scale(p0, 4.0 / 6), scale(p1, 1.0 / 6)), scale(p2, 1.0 / 6)),
-                               add(add(scale(p0, 1.0 / 6), scale(p1, 4.0 / 6)), scale(p2, 1.0 / 6)),
-                               add(add(scale(p0, 1.0 / 6), scale(p1, 1.0 / 6)), scale(p2, 4.0 / 6)),
-                               scale(add(p0, p1), 0.5), scale(add(p1, p2), 0.5), scale(add(p2, p0), 0.5)};
-      for (int k = 0; ok && k < 7; ++k) ok = near_original(samples[k]);
+      const double longest = std::max({length(sub(p1, p0)), length(sub(p2, p1)), length(sub(p0, p2))});
+      const int n = int(std::clamp(std::ceil(longest / (kGridSpacing * tol)), 3.0, 8.0));
+      for (int u = 0; ok && u <= n; ++u)
+        for (int v = 0; ok && u + v <= n; ++v) {
+          const int w = n - u - v;
+          if (u == n || v == n || w == n) continue;  // corners: checked as vertices
+          ok = near_original(add(add(scale(p0, double(u) / n), scale(p1, double(v) / n)), scale(p2, double(w) / n)));
+        }
     }
-    // Original -> simplified: the points the two ends own must lie near the new fan...
-    for (uint32_t owner : {a, b})
-      for (size_t i = 0; ok && i < owned_points_[owner].size(); ++i) ok = near_fan(owned_points_[owner][i], fan);
-    // ...and the neighbours' points near their own changed fans, or else near the new fan.
+    // Original -> simplified. Each original point is owned by a position and lies near one
+    // of its triangles. The points of the two ends must lie near the new fan, the neighbours'
+    // points near their own changed fans; a point that does not is looked up among all
+    // triangles of the neighbourhood after the collapse and handed to a corner of the nearest
+    // (so ownership follows the surface instead of failing where the surface is still close).
     pending_moves_.clear();
+    std::vector<uint32_t>& ring = ring_;
+    ring.clear();
+    std::set_union(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(ring));
+    std::vector<uint32_t>& wide = wide_;
+    wide.clear();
+    bool have_wide = false;
+    auto ensure_wide = [&]() {
+      if (have_wide) return;
+      have_wide = true;
+      wide = fan;
+      for (uint32_t u : ring) {
+        if (u == a || u == b) continue;
+        for (uint32_t t : trianglesAround(u))
+          if (!in_edge(t)) wide.push_back(t);
+      }
+      std::sort(wide.begin(), wide.end());
+      wide.erase(std::unique(wide.begin(), wide.end()), wide.end());
+    };
+    auto check = [&](uint32_t owner, uint32_t i, const std::vector<uint32_t>& first) {
+      const OwnedPoint& p = owned_points_[owner][i];
+      double d = fan_distance(p, first);
+      if (d > tol) {
+        ensure_wide();
+        uint32_t t = UINT32_MAX;
+        double w = fan_distance(p, wide, &t);
+        if (w <= tol) {
+          uint32_t to = trianglePosition(t, 0);
+          if (to == a) to = b;
+          if (to != owner) pending_moves_.push_back({owner, i, to});
+        }
+        d = std::min(d, w);
+      }
+      worst = std::max(worst, d);
+      return d <= tol;
+    };
+    for (uint32_t owner : {a, b})
+      for (uint32_t i = 0; ok && i < owned_points_[owner].size(); ++i) ok = check(owner, i, fan);
     if (ok) {
-      std::vector<uint32_t> ring;
-      std::set_union(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(ring));
-      std::vector<uint32_t> own_fan;
+      std::vector<uint32_t>& own_fan = own_fan_;
       for (uint32_t u : ring) {
         if (u == a || u == b) continue;
         own_fan.clear();
         for (uint32_t t : trianglesAround(u))
           if (!in_edge(t)) own_fan.push_back(t);
-        const std::vector<OwnedPoint>& pts = owned_points_[u];
-        for (uint32_t i = 0; ok && i < pts.size(); ++i) {
-          if (near_fan(pts[i], own_fan)) continue;
-          if (near_fan(pts[i], fan)) pending_moves_.push_back({u, i});
-          else ok = false;
-        }
+        for (uint32_t i = 0; ok && i < owned_points_[u].size(); ++i) ok = check(u, i, own_fan);
         if (!ok) break;
       }
     }
@@ -205,6 +273,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
       ++counters.rejected_error;
       return false;
     }
+    measured_error_ = worst;
   }
   return true;
 }
@@ -268,14 +337,15 @@ void CollapseMesh::apply(const CollapseCandidate& c) {
   position_triangles_[a].shrink_to_fit();
 
   if (!owned_points_.empty()) {
-    // Hand neighbours' points found near the new fan to the survivor (highest index first so
-    // the remaining indices stay valid).
-    std::sort(pending_moves_.begin(), pending_moves_.end(), [](auto& x, auto& y) {
-      return x.first != y.first ? x.first < y.first : x.second > y.second;
+    // Hand points found near other triangles to their new owners (per owner, highest index
+    // first, so the remaining indices stay valid); the vanishing end's remaining points go to
+    // the survivor.
+    std::sort(pending_moves_.begin(), pending_moves_.end(), [](const PendingMove& x, const PendingMove& y) {
+      return x.owner != y.owner ? x.owner < y.owner : x.index > y.index;
     });
-    for (auto [owner, i] : pending_moves_) {
-      owned_points_[b].push_back(owned_points_[owner][i]);
-      owned_points_[owner].erase(owned_points_[owner].begin() + i);
+    for (const PendingMove& m : pending_moves_) {
+      owned_points_[m.to].push_back(owned_points_[m.owner][m.index]);
+      owned_points_[m.owner].erase(owned_points_[m.owner].begin() + m.index);
     }
     pending_moves_.clear();
     owned_points_[b].insert(owned_points_[b].end(), owned_points_[a].begin(), owned_points_[a].end());
@@ -337,8 +407,11 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
     for (uint64_t e : edges) push(uint32_t(e >> 32), uint32_t(e & 0xffffffffu));
   }
 
+  const bool measure = settings.max_error > 0 && policy.measuresError();
   size_t next_checkpoint = 0;
   std::vector<uint32_t> edge, surfaces, affected, around;
+  std::vector<CollapseCandidate> alternatives;
+  std::vector<PendingMove> best_moves;
   while (!heap.empty()) {
     if (alive_triangles_ <= settings.target_triangles || policy.exhausted()) break;
     while (next_checkpoint < settings.checkpoints.size() && alive_triangles_ < settings.checkpoints[next_checkpoint]) {
@@ -353,7 +426,41 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
     if (!position_alive_[top.a] || !position_alive_[top.b]) continue;
     if (version[top.a] != top.version_a || version[top.b] != top.version_b) continue;
     if (!policy.evaluate(*this, top.a, top.b, candidate)) continue;
-    if (!validate(candidate, counters, settings)) continue;
+    if (measure) {
+      // Measure every candidate of the edge; keep the one with the lowest measured cost.
+      policy.alternatives(*this, top.a, top.b, alternatives);
+      if (alternatives.empty()) alternatives.push_back(candidate);
+      CollapseCounters trial;
+      double best_key = 0;
+      bool found = false;
+      for (CollapseCandidate& alt : alternatives) {
+        if (!validate(alt, trial, settings)) continue;
+        alt.error = measured_error_;
+        const double key = policy.measuredCost(alt);
+        if (!found || key < best_key) {
+          found = true;
+          best_key = key;
+          candidate = alt;
+          best_moves.swap(pending_moves_);
+        }
+      }
+      if (!found) {
+        // Count the rejection once, by the first reason.
+        if (trial.rejected_topology) ++counters.rejected_topology;
+        else if (trial.rejected_flip) ++counters.rejected_flip;
+        else ++counters.rejected_error;
+        continue;
+      }
+      pending_moves_.swap(best_moves);
+      // Lazy update: the key was an estimate (or a measurement before the neighbourhood
+      // changed); collapse only if the measured cost does not rank it later.
+      if (best_key > top.cost * (1 + 1e-9) + 1e-300) {
+        heap.push({best_key, top.a, top.b, top.version_a, top.version_b});
+        continue;
+      }
+    } else if (!validate(candidate, counters, settings)) {
+      continue;
+    }
     edgeTriangles(candidate.from, candidate.to, edge);
     surfaces.clear();
     for (uint32_t t : edge) surfaces.push_back(triangleSurface(t));

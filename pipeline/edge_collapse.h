@@ -37,6 +37,7 @@ struct CollapseCandidate {
   Vec3 position{0, 0, 0};
   double delta = 0;    // the collapse error (the paper's Delta(v))
   double cost = 0;     // priority (the paper's C, Eq. 8)
+  double error = 0;    // deviation from the original measured by the engine's guard (metres)
 };
 
 class CollapsePolicy;
@@ -108,9 +109,14 @@ class CollapseMesh {
   std::vector<std::vector<OwnedPoint>> owned_points_;
   // Points of neighbours that validate() found near the survivor's new triangles rather than
   // their owner's: (owner, point index), handed to the survivor when the collapse happens.
-  std::vector<std::pair<uint32_t, uint32_t>> pending_moves_;
+  struct PendingMove {
+    uint32_t owner, index, to;
+  };
+  std::vector<PendingMove> pending_moves_;
+  // The largest deviation validate() measured at its samples for the last candidate (metres).
+  double measured_error_ = 0;
   // Scratch.
-  std::vector<uint32_t> scratch_a_, scratch_b_, scratch_c_;
+  std::vector<uint32_t> scratch_a_, scratch_b_, scratch_c_, ring_, wide_, own_fan_;
 };
 
 class CollapsePolicy {
@@ -128,6 +134,16 @@ class CollapsePolicy {
   virtual bool refreshNeighbourhood() const = 0;
   // True when nothing more may collapse (e.g. every surface's budget spent).
   virtual bool exhausted() const { return false; }
+  // When true (and the engine has an error bound), the engine measures every candidate's
+  // deviation from the original surface before collapsing it and re-keys it with
+  // measuredCost(): an entry is collapsed only when its key is its measured cost (lazy
+  // updates). evaluate()'s cost must then be an estimate of the measured cost (a lower bound,
+  // ideally), in the same units.
+  virtual bool measuresError() const { return false; }
+  virtual double measuredCost(const CollapseCandidate& c) const { return c.cost; }
+  // Every candidate collapse of edge {a, b} the engine should measure when it pops the edge
+  // (evaluate()'s is one of them); empty: only evaluate()'s.
+  virtual void alternatives(CollapseMesh&, uint32_t, uint32_t, std::vector<CollapseCandidate>& out) { out.clear(); }
 };
 
 }  // namespace mepack

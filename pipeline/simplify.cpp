@@ -47,6 +47,10 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
   CollapseMesh work(mesh, divideSurfaces(mesh, paper, options.weld_epsilon));
   result.surfaces = work.division().surface_count;
   const size_t start = work.aliveTriangles();
+  // The topology check compares with the input as the engine sees it: without its degenerate
+  // and duplicate triangles (dropping a duplicate can turn a doubled edge into a boundary).
+  EdgeCounts before;
+  if (options.verify_topology) before = countEdges(start < mesh.triangleCount() ? work.extract(mesh) : mesh, options.weld_epsilon);
 
   PaperPolicyReport report;
   std::unique_ptr<CollapsePolicy> policy;
@@ -55,6 +59,8 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
     po.feature_angle_degrees = options.feature_angle_degrees;
     po.tolerance = tolerance;
     po.budget_scale = options.budget_scale;
+    po.measured_order = options.measured_order;
+    po.history_in_cost = options.history_in_cost;
     policy = makePaperPolicy(po, &report);
   } else {
     policy = makeClassicPolicy();
@@ -102,7 +108,7 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
     }
   }
   if (options.verify_topology) {
-    EdgeCounts before = countEdges(mesh, options.weld_epsilon), after = countEdges(result.mesh, options.weld_epsilon);
+    EdgeCounts after = countEdges(result.mesh, options.weld_epsilon);
     if (after.boundary_edges > before.boundary_edges || after.non_manifold_edges > before.non_manifold_edges) {
       result.reverted = true;
       result.mesh = mesh;

@@ -42,6 +42,12 @@ struct SimplifyOptions {
   // Delta exceeds budget_scale times the volume error of moving the whole surface by the
   // tolerance, sum over its triangles of (S_p t / 3)^2.
   double budget_scale = 1.0;
+  // Beyond the paper (docs/simplification.md): order collapses by their deviation from the
+  // original surface as measured by the guard, in metres, instead of by the volume error alone;
+  // Eq. 7 still places the vertex and the volume error still charges the budgets.
+  bool measured_order = false;
+  // Eq. 8: the historical errors h(v1) + h(v2) are part of the cost.
+  bool history_in_cost = true;
   // Collapses that turn a surviving triangle's normal by more than this are rejected, degrees.
   double max_normal_change_degrees = 60.0;
   // Policy: meshes with fewer triangles are left alone (the paper: simple components gain little).

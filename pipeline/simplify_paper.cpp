@@ -26,7 +26,18 @@ class PaperPolicy : public CollapsePolicy {
     const SurfaceDivision& d = mesh.division();
     std::vector<Vec3> points(d.vertex_position.size());
     for (size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(d.vertex_position[v]);
-    VertexClassification c = classifyVertices(d, points, options_.feature_angle_degrees);
+    // Classify on the triangles the engine kept (degenerate and duplicate ones are gone).
+    SurfaceDivision alive;
+    alive.surface_count = d.surface_count;
+    alive.vertex_position = d.vertex_position;
+    alive.position_count = d.position_count;
+    for (uint32_t t = 0; t < d.triangle_surface.size(); ++t) {
+      if (!mesh.triangleAlive(t)) continue;
+      alive.triangles.insert(alive.triangles.end(), d.triangles.begin() + t * 3, d.triangles.begin() + t * 3 + 3);
+      alive.triangle_surface.push_back(d.triangle_surface[t]);
+      alive.triangle_primitive.push_back(d.triangle_primitive[t]);
+    }
+    VertexClassification c = classifyVertices(alive, points, options_.feature_angle_degrees);
     kind_ = std::move(c.position_kind);
     lines_ = std::move(c.lines);
     const uint32_t n = mesh.positionCount();
@@ -60,43 +71,21 @@ class PaperPolicy : public CollapsePolicy {
   }
 
   bool evaluate(CollapseMesh& mesh, uint32_t a, uint32_t b, CollapseCandidate& out) override {
-    const Reducibility ka = kind_[a], kb = kind_[b];
-    if (ka == Reducibility::Irreducible && kb == Reducibility::Irreducible) return false;  // rule a)
-    const bool move_a = canMove(a, b), move_b = canMove(b, a);
-    if (!move_a && !move_b) return false;
-    if (options_.tolerance > 0) {
-      mesh.edgeTriangles(a, b, scratch_);
-      for (uint32_t t : scratch_)
-        if (!surface_alive_[mesh.triangleSurface(t)]) return false;  // surface left the SurfaceList
-    }
-    const Quadric& qa = quadric(mesh, a);
-    const Quadric& qb = quadric(mesh, b);
-    const Vec3& pa = mesh.position(a);
-    const Vec3& pb = mesh.position(b);
-    const double wa = weight(ka), wb = weight(kb);
-    Quadric q = qa.scaled(wa);
-    q += qb.scaled(wb);  // Eq. 6: k1 Q1 + k2 Q2
-    if (move_a && move_b) {
-      // Rule c): both reducible. Ordinary ends take Eq. 7; a lagging end stays on its line, which
-      // the edge is part of, so the position is sought along the edge.
-      OptimalPosition o = (ka == Reducibility::Reducible && kb == Reducibility::Reducible) ? optimalPosition(q, pa, pb)
-                                                                                        : bestOnSegment(q, pa, pb);
-      out.from = b;
-      out.to = a;
-      out.position = o.position;
-      out.delta = o.error;
-    } else {
-      // Rule b): the end that cannot move keeps its place (Eq. 5 when it is irreducible).
-      const uint32_t from = move_a ? a : b, to = move_a ? b : a;
-      const Vec3& p = mesh.position(to);
-      out.from = from;
-      out.to = to;
-      out.position = p;
-      out.delta = kind_[to] == Reducibility::Irreducible ? std::max(0.0, quadric(mesh, from).evaluate(p))  // Eq. 5
-                                                         : std::max(0.0, q.evaluate(p));                   // Eq. 6 at v = to
-    }
-    out.cost = out.delta + history_[a] + history_[b];  // Eq. 8
+    if (!candidates(mesh, a, b, alternatives_)) return false;
+    out = alternatives_[0];
+    for (const CollapseCandidate& c : alternatives_)
+      if (c.cost < out.cost) out = c;
     return true;
+  }
+
+  void alternatives(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) override {
+    out.clear();
+    if (measured()) candidates(mesh, a, b, out);
+  }
+
+  bool measuresError() const override { return measured(); }
+  double measuredCost(const CollapseCandidate& c) const override {
+    return c.error + (options_.history_in_cost ? history_[c.from] + history_[c.to] : 0.0);  // Eq. 8 in metres
   }
 
   bool admit(CollapseMesh& mesh, const CollapseCandidate& c) override {
@@ -120,7 +109,7 @@ class PaperPolicy : public CollapsePolicy {
     if (options_.tolerance > 0)
       for (const auto& [s, delta] : deltas_) spent_[s] += delta;
     // Eq. 9: the history of the new vertex is the largest collapse error it has been through.
-    history_[c.to] = std::max({c.delta, history_[c.from], history_[c.to]});
+    history_[c.to] = std::max({measured() ? c.error : c.delta, history_[c.from], history_[c.to]});
     // A lagging vertex slid along its line: its line neighbours now continue through the survivor.
     for (uint32_t q : lines_[c.from]) {
       if (q == c.to) continue;
@@ -142,6 +131,66 @@ class PaperPolicy : public CollapsePolicy {
   bool exhausted() const override { return options_.tolerance > 0 && alive_surfaces_ == 0; }
 
  private:
+  // The candidate collapses of edge {a, b}, the paper's choice first (rules a-c, Eq. 5-7).
+  // Beyond the paper, when collapses are ordered by measured error, both ends and the midpoint
+  // are candidates too wherever the paper's rules let both ends move; the engine measures them
+  // all and takes the one with the lowest measured cost.
+  bool candidates(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) {
+    out.clear();
+    const Reducibility ka = kind_[a], kb = kind_[b];
+    if (ka == Reducibility::Irreducible && kb == Reducibility::Irreducible) return false;  // rule a)
+    const bool move_a = canMove(a, b), move_b = canMove(b, a);
+    if (!move_a && !move_b) return false;
+    if (options_.tolerance > 0) {
+      mesh.edgeTriangles(a, b, scratch_);
+      for (uint32_t t : scratch_)
+        if (!surface_alive_[mesh.triangleSurface(t)]) return false;  // surface left the SurfaceList
+    }
+    const Quadric& qa = quadric(mesh, a);
+    const Quadric& qb = quadric(mesh, b);
+    const Vec3 pa = mesh.position(a);
+    const Vec3 pb = mesh.position(b);
+    const double wa = weight(ka), wb = weight(kb);
+    Quadric q = qa.scaled(wa);
+    q += qb.scaled(wb);  // Eq. 6: k1 Q1 + k2 Q2
+    auto add = [&](uint32_t from, uint32_t to, const Vec3& position, double delta, double weight_sum) {
+      CollapseCandidate c;
+      c.from = from;
+      c.to = to;
+      c.position = position;
+      c.delta = std::max(0.0, delta);
+      // With measured ordering the cost is an estimate of the measured deviation (the engine
+      // re-keys the entry once it has measured it): the root of the volume error per unit of
+      // squared area, i.e. the S_p^2-weighted RMS height of the pyramids over T(v1) and T(v2).
+      c.cost = measured() ? std::sqrt(weight_sum > 0 ? c.delta / weight_sum : 0.0) : c.delta;
+      if (options_.history_in_cost) c.cost += history_[a] + history_[b];  // Eq. 8
+      out.push_back(c);
+    };
+    if (move_a && move_b) {
+      // Rule c): both reducible. Ordinary ends take Eq. 7; a lagging end stays on its line, which
+      // the edge is part of, so the position is sought along the edge.
+      OptimalPosition o = (ka == Reducibility::Reducible && kb == Reducibility::Reducible) ? optimalPosition(q, pa, pb)
+                                                                                        : bestOnSegment(q, pa, pb);
+      add(b, a, o.position, o.error, q.weight());
+      if (measured()) {
+        if (!(o.position == pa)) add(b, a, pa, q.evaluate(pa), q.weight());
+        if (!(o.position == pb)) add(a, b, pb, q.evaluate(pb), q.weight());
+        Vec3 mid = scale(add3(pa, pb), 0.5);
+        if (!(o.position == mid)) add(b, a, mid, q.evaluate(mid), q.weight());
+      }
+    } else {
+      // Rule b): the end that cannot move keeps its place (Eq. 5 when it is irreducible).
+      const uint32_t from = move_a ? a : b, to = move_a ? b : a;
+      const Vec3& p = mesh.position(to);
+      if (kind_[to] == Reducibility::Irreducible) add(from, to, p, quadric(mesh, from).evaluate(p), quadric(mesh, from).weight());  // Eq. 5
+      else add(from, to, p, q.evaluate(p), q.weight());  // Eq. 6 at v = to
+    }
+    return true;
+  }
+
+  static Vec3 add3(const Vec3& x, const Vec3& y) { return mepack::add(x, y); }
+
+  bool measured() const { return options_.measured_order && options_.tolerance > 0; }
   static double weight(Reducibility k) { return k == Reducibility::LaggingReducible ? 2.0 : 1.0; }  // Eq. 6: k
 
   bool canMove(uint32_t p, uint32_t toward) const {
@@ -198,7 +247,8 @@ class PaperPolicy : public CollapsePolicy {
   std::vector<uint8_t> surface_alive_;
   size_t alive_surfaces_ = 0;
   std::vector<uint32_t> scratch_;
-  std::vector<std::pair<uint32_t, double>> deltas_;  // (surface, its share of Delta) of the last admit()
+  std::vector<std::pair<uint32_t, double>> deltas_;
+  std::vector<CollapseCandidate> alternatives_;  // (surface, its share of Delta) of the last admit()
 };
 
 }  // namespace

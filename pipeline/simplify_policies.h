@@ -11,6 +11,12 @@ struct PaperPolicyOptions {
   double feature_angle_degrees = 30.0;
   double tolerance = 0.0;     // metres, for the per-surface budgets (step g); <= 0: unlimited
   double budget_scale = 1.0;
+  // Beyond the paper: order collapses by their measured deviation from the original surface
+  // (metres, the engine's guard samples) instead of the volume error; the volume quadric still
+  // places the vertex (Eq. 7) and charges the budgets. Eq. 8/9 then run in metres.
+  bool measured_order = false;
+  // Eq. 8's history terms h(v1) + h(v2) in the cost (false: the cost is Delta alone).
+  bool history_in_cost = true;
 };
 
 struct PaperPolicyReport {

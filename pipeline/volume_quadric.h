@@ -27,6 +27,8 @@ struct Quadric {
     for (double& x : r.q) x *= s;
     return r;
   }
+  // Sum of the plane weights (the trace of the 3x3 block, since each normal has unit length).
+  double weight() const { return q[0] + q[4] + q[7]; }
   // v^T Q v for v = (x, y, z, 1).
   double evaluate(const Vec3& v) const;
 };

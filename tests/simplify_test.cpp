@@ -169,6 +169,21 @@ TEST(Simplify, FlatGridCollapsesToTwoTriangles) {
   EXPECT_NEAR(surfaceArea(r.mesh.primitives[0]), 1.0, 1e-6);
 }
 
+TEST(Simplify, DuplicatedTrianglesAreDroppedSoThePartStillSimplifies) {
+  // Every triangle written twice (as some IFC exporters do, once per representation item):
+  // each edge has four triangles, which would make every vertex complex and irreducible.
+  Primitive p = grid(6);
+  const size_t n = p.indices.size();
+  for (size_t i = 0; i < n; ++i) p.indices.push_back(p.indices[i]);
+  // A double-sided copy (opposite winding) of one triangle is not a duplicate and stays.
+  p.indices.insert(p.indices.end(), {p.indices[0], p.indices[2], p.indices[1]});
+  Mesh m = meshOf(p);
+  MeshSimplifyResult r = simplifyMesh(m, {}, 1e-3);
+  EXPECT_LT(r.mesh.triangleCount(), 12u);
+  EXPECT_GT(r.collapses, 0u);
+  EXPECT_NEAR(surfaceArea(r.mesh.primitives[0]), 1.0 + 1.0 / 72, 0.02);
+}
+
 TEST(Simplify, ClosedBoxStaysClosedWithItsEightCorners) {
   Mesh m = meshOf(subdividedCube(6));
   MeshSimplifyResult r = simplifyMesh(m, {}, 1e-3);
