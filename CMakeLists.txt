@@ -192,6 +192,7 @@ if(MEPACK_BUILD_TESTS)
     tests/compare_test.cpp
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp
+    tests/batch_optimize_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

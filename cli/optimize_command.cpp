@@ -1,26 +1,270 @@
 // mepack optimize: read, run the pipeline (pipeline/pipeline.h), write, report.
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "pipeline/parallel.h"
 #include "pipeline/pipeline.h"
 
 namespace mepack::cli {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// One input -> one output, the whole job of `mepack optimize -i in -o out -r report`.
+struct OptimizeJob {
+  std::string input, output, report;
+};
+
+// What batch mode puts in its summary for one job.
+struct JobOutcome {
+  int exit_code = kExitOk;
+  std::string error;      // one line, as printed
+  nlohmann::json report;  // the job's report (empty when reading failed)
+};
+
+// IFC++ has not been audited for concurrent use, and one station-scale IFC import alone takes
+// about 11 GiB: batch jobs read IFC files one at a time (everything else runs concurrently).
+std::mutex& ifcReadMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+bool isIfcPath(const std::string& path) {
+  std::string ext = fileExtension(path);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".ifc";
+}
+
+// Reads, runs the pipeline, writes the output and (when job.report is set) the JSON report.
+// `progress` shows the stage bar (single-file mode only: concurrent jobs would garble it).
+JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const WriteOptions& write, bool verbose,
+                        bool progress) {
+  JobOutcome outcome;
+  auto fail = [&outcome](int code, const std::string& message) {
+    printError(message);
+    outcome.exit_code = code;
+    outcome.error = message;
+    return outcome;
+  };
+  ProgressBar bar(progress);
+  if (progress) pipeline.progress = [&bar](const std::string& stage, double f) { bar.update(stage, f); };
+
+  auto start = std::chrono::steady_clock::now();
+  const double cpu_start = processCpuSeconds();
+  Model model;
+  {
+    std::unique_lock<std::mutex> ifc_lock(ifcReadMutex(), std::defer_lock);
+    if (isIfcPath(job.input)) ifc_lock.lock();
+    Result<Model> read = readModel(job.input);
+    if (!read.ok()) return fail(kExitBadInput, read.error());
+    model = read.take();
+  }
+  if (verbose)
+    for (const std::string& w : model.warnings) std::fprintf(stderr, "mepack: %s: warning: %s\n", job.input.c_str(), w.c_str());
+  double read_seconds = secondsSince(start);
+  double read_cpu_seconds = processCpuSeconds() - cpu_start;
+
+  PipelineReport report = runPipeline(model, pipeline);
+  if (progress) bar.clear();
+
+  auto write_start = std::chrono::steady_clock::now();
+  const double write_cpu_start = processCpuSeconds();
+  nlohmann::json encode_stats;
+  {
+    Status status = write.encode.codec == OutputCodec::None ? writeModel(model, job.output, write)
+                                                             : writeEncodedModel(model, job.output, write, &encode_stats);
+    if (!status.ok()) return fail(kExitBadInput, status.message());
+  }
+  double write_seconds = secondsSince(write_start);
+  double write_cpu_seconds = processCpuSeconds() - write_cpu_start;
+  report.json["encode"] = encode_stats.is_null() ? nlohmann::json{{"codec", "none"}} : encode_stats;
+
+  nlohmann::json& r = report.json;
+  r["input"]["file"] = job.input;
+  r["input"]["file_bytes"] = fileBytes(job.input);
+  r["input"]["read_seconds"] = read_seconds;
+  r["input"]["read_cpu_seconds"] = read_cpu_seconds;
+  r["input"]["warnings"] = model.warnings;
+  r["output"]["file"] = job.output;
+  r["output"]["file_bytes"] = fileBytes(job.output);
+  r["output"]["write_seconds"] = write_seconds;
+  r["output"]["write_cpu_seconds"] = write_cpu_seconds;
+  r["total_seconds"] = secondsSince(start);
+  // Process CPU time (user + system, all threads); in batch mode it includes concurrent jobs.
+  r["total_cpu_seconds"] = processCpuSeconds() - cpu_start;
+  if (!job.report.empty()) {
+    std::string text = r.dump(2) + "\n";
+    Status status = writeFileAtomically(job.report, text.data(), text.size());
+    if (!status.ok()) return fail(kExitBadInput, job.report + ": " + status.message());
+  }
+  if (verbose)
+    std::fprintf(stderr, "mepack: %s (%zu bytes) -> %s (%zu bytes) in %.2f s\n", job.input.c_str(),
+                 r["input"]["file_bytes"].get<size_t>(), job.output.c_str(), r["output"]["file_bytes"].get<size_t>(),
+                 r["total_seconds"].get<double>());
+  outcome.report = std::move(r);
+  return outcome;
+}
+
+// Model files batch mode picks up from a directory (not recursive), by extension.
+bool isModelFile(const fs::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".glb" || ext == ".gltf" || ext == ".ifc" || ext == ".obj";
+}
+
+// Expands directories into their model files (sorted by name, so the job list and the summary
+// do not depend on the directory's order); files are kept as given.
+Status expandInputs(const std::vector<std::string>& given, std::vector<std::string>& inputs) {
+  for (const std::string& item : given) {
+    std::error_code ec;
+    if (fs::is_directory(item, ec)) {
+      std::vector<std::string> found;
+      for (const fs::directory_entry& entry : fs::directory_iterator(item, ec))
+        if (entry.is_regular_file(ec) && isModelFile(entry.path())) found.push_back(entry.path().string());
+      if (ec) return Status::error(item + ": cannot list directory (" + ec.message() + ")");
+      std::sort(found.begin(), found.end());
+      if (found.empty()) return Status::error(item + ": no .glb, .gltf, .ifc or .obj files in this directory");
+      inputs.insert(inputs.end(), found.begin(), found.end());
+    } else {
+      inputs.push_back(item);
+    }
+  }
+  return Status();
+}
+
+// Batch mode: every input to <output_dir>/<stem>.glb (+ <stem>.report.json), `jobs` at a time,
+// then one summary JSON. Returns the exit code (kExitBadInput when any job failed).
+int runBatch(const std::vector<std::string>& inputs, const std::string& output_dir, const std::string& summary_path,
+             int jobs, const PipelineOptions& pipeline, const WriteOptions& write, bool verbose) {
+  std::error_code ec;
+  fs::create_directories(output_dir, ec);
+  if (ec || !fs::is_directory(output_dir)) {
+    printError(output_dir + ": cannot create output directory" + (ec ? " (" + ec.message() + ")" : ""));
+    return kExitBadInput;
+  }
+  std::vector<OptimizeJob> list;
+  std::set<std::string> outputs;
+  for (const std::string& input : inputs) {
+    OptimizeJob job;
+    job.input = input;
+    const std::string stem = fs::path(input).stem().string();
+    job.output = (fs::path(output_dir) / (stem + ".glb")).string();
+    job.report = (fs::path(output_dir) / (stem + ".report.json")).string();
+    if (!outputs.insert(fs::weakly_canonical(job.output, ec).string()).second) {
+      printError("optimize: two inputs would both write " + job.output + " (rename one, or run them separately)");
+      return kExitUsage;
+    }
+    if (fs::weakly_canonical(job.output, ec) == fs::weakly_canonical(input, ec)) {
+      printError("optimize: " + input + " would be overwritten by its own output; choose another -o directory");
+      return kExitUsage;
+    }
+    list.push_back(std::move(job));
+  }
+
+  // Threads: --threads (0 = all cores) shared among the concurrent jobs; output bytes do not
+  // depend on the thread count, so this only moves time around.
+  const unsigned job_count = std::max(1u, std::min<unsigned>(resolveThreadCount(jobs), unsigned(list.size())));
+  PipelineOptions per_job = pipeline;
+  per_job.threads = int(std::max(1u, resolveThreadCount(pipeline.threads) / job_count));
+
+  auto start = std::chrono::steady_clock::now();
+  const double cpu_start = processCpuSeconds();
+  std::vector<JobOutcome> outcomes(list.size());
+  std::vector<double> job_seconds(list.size(), 0.0);
+  std::mutex print_mutex;
+  size_t finished = 0;
+  parallelFor(list.size(), job_count, [&](size_t i) {
+    auto job_start = std::chrono::steady_clock::now();
+    outcomes[i] = optimizeFile(list[i], per_job, write, false, false);
+    job_seconds[i] = secondsSince(job_start);
+    std::lock_guard<std::mutex> lock(print_mutex);
+    ++finished;
+    if (verbose || outcomes[i].exit_code != kExitOk)
+      std::fprintf(stderr, "mepack: [%zu/%zu] %s -> %s: %s, %.2f s\n", finished, list.size(), list[i].input.c_str(),
+                   list[i].output.c_str(), outcomes[i].exit_code == kExitOk ? "ok" : "FAILED", job_seconds[i]);
+  });
+
+  nlohmann::json files = nlohmann::json::array();
+  size_t failed = 0, bytes_in = 0, bytes_out = 0;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const JobOutcome& o = outcomes[i];
+    nlohmann::json entry = {{"input", list[i].input}, {"ok", o.exit_code == kExitOk}, {"exit_code", o.exit_code},
+                            {"seconds", job_seconds[i]}};
+    if (o.exit_code == kExitOk) {
+      const nlohmann::json& r = o.report;
+      entry["output"] = list[i].output;
+      entry["report"] = list[i].report;
+      entry["input_bytes"] = r["input"]["file_bytes"];
+      entry["output_bytes"] = r["output"]["file_bytes"];
+      entry["input_triangles"] = r["input"]["triangles"];
+      entry["output_triangles"] = r["output"]["triangles"];
+      entry["components"] = r["output"]["components"];
+      entry["meshes"] = r["output"]["meshes"];
+      bytes_in += r["input"]["file_bytes"].get<size_t>();
+      bytes_out += r["output"]["file_bytes"].get<size_t>();
+    } else {
+      entry["error"] = o.error;
+      ++failed;
+    }
+    files.push_back(std::move(entry));
+  }
+  nlohmann::json summary = {{"tool", "mepack"},
+                            {"command", "optimize (batch)"},
+                            {"jobs", job_count},
+                            {"threads_per_job", per_job.threads},
+                            {"files", list.size()},
+                            {"succeeded", list.size() - failed},
+                            {"failed", failed},
+                            {"input_bytes", bytes_in},
+                            {"output_bytes", bytes_out},
+                            {"seconds", secondsSince(start)},
+                            {"cpu_seconds", processCpuSeconds() - cpu_start},
+                            {"results", std::move(files)}};
+  std::string text = summary.dump(2) + "\n";
+  Status status = writeFileAtomically(summary_path, text.data(), text.size());
+  if (!status.ok()) {
+    printError(summary_path + ": " + status.message());
+    return kExitBadInput;
+  }
+  if (verbose)
+    std::fprintf(stderr, "mepack: %zu of %zu files optimized in %.2f s; summary: %s\n", list.size() - failed,
+                 list.size(), summary["seconds"].get<double>(), summary_path.c_str());
+  return failed ? kExitBadInput : kExitOk;
+}
+
+}  // namespace
+
 int runOptimize(int argc, char** argv) {
   ArgParser args("optimize", "Runs the optimization pipeline on a model and writes glTF 2.0. Stages run in\n"
                              "order; each has its own group of options below.",
-                 "-i input -o output.glb [-r report.json] [options]");
+                 "-i input -o output.glb [-r report.json] [options]\n"
+                 "       mepack optimize -i dir|file [more inputs...] -o output-dir/ [-j N] [-r summary.json] [options]");
   CommonArgs common;
   addCommonArgs(args, common);
   PipelineOptions pipeline;
   WriteOptions write;
   args.group("General");
   args.option("--threads", &pipeline.threads, "N", "worker threads (0 = all cores)", 0, 1024);
+  args.group("Batch (several inputs or a directory; docs/cli.md)");
+  std::vector<std::string> more_inputs;
+  args.positional(&more_inputs, "input", 1 << 20);
+  int jobs = 1;
+  args.option("-j,--jobs", &jobs, "N", "batch: files optimized at the same time (0 = one per core); --threads is shared among them", 0, 1024);
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
   args.group("Weld (pipeline/weld.h)");
@@ -137,56 +381,27 @@ int runOptimize(int argc, char** argv) {
   }
   if (int code = requireArg("optimize", common.output, "-o output"); code >= 0) return code;
 
-  auto seconds = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  ProgressBar bar;
-  pipeline.progress = [&bar](const std::string& stage, double f) { bar.update(stage, f); };
-
-  auto start = std::chrono::steady_clock::now();
-  Model model;
-  if (int code = loadModel(common.input, common.verbose, model); code != kExitOk) return code;
-  double read_seconds = seconds(start);
-
-  PipelineReport report = runPipeline(model, pipeline);
-  bar.clear();
-
-  auto write_start = std::chrono::steady_clock::now();
-  nlohmann::json encode_stats;
-  if (write.encode.codec == OutputCodec::None) {
-    if (int code = saveModel(model, common.output, write); code != kExitOk) return code;
-  } else {
-    Status status = writeEncodedModel(model, common.output, write, &encode_stats);
-    if (!status.ok()) {
+  // Batch mode: more than one input, or a directory. -o is then the output directory and -r
+  // the summary (default <output-dir>/summary.json).
+  std::error_code ec;
+  if (!more_inputs.empty() || fs::is_directory(common.input, ec)) {
+    std::vector<std::string> given = {common.input};
+    given.insert(given.end(), more_inputs.begin(), more_inputs.end());
+    std::vector<std::string> inputs;
+    if (Status status = expandInputs(given, inputs); !status.ok()) {
       printError(status.message());
       return kExitBadInput;
     }
-  }
-  double write_seconds = seconds(write_start);
-  report.json["encode"] = encode_stats.is_null() ? nlohmann::json{{"codec", "none"}} : encode_stats;
-
-  nlohmann::json& r = report.json;
-  r["input"]["file"] = common.input;
-  r["input"]["file_bytes"] = fileBytes(common.input);
-  r["input"]["read_seconds"] = read_seconds;
-  r["input"]["warnings"] = model.warnings;
-  r["output"]["file"] = common.output;
-  r["output"]["file_bytes"] = fileBytes(common.output);
-  r["output"]["write_seconds"] = write_seconds;
-  r["total_seconds"] = seconds(start);
-  if (!common.report.empty()) {
-    std::string text = r.dump(2) + "\n";
-    Status status = writeFileAtomically(common.report, text.data(), text.size());
-    if (!status.ok()) {
-      printError(common.report + ": " + status.message());
-      return kExitBadInput;
+    if (fs::exists(common.output, ec) && !fs::is_directory(common.output, ec)) {
+      printError("optimize: with several inputs, -o must be a directory, and " + common.output + " is a file");
+      return kExitUsage;
     }
+    std::string summary = common.report.empty() ? (fs::path(common.output) / "summary.json").string() : common.report;
+    return runBatch(inputs, common.output, summary, jobs, pipeline, write, common.verbose);
   }
-  if (common.verbose)
-    std::fprintf(stderr, "mepack: %s (%zu bytes) -> %s (%zu bytes) in %.2f s\n", common.input.c_str(),
-                 r["input"]["file_bytes"].get<size_t>(), common.output.c_str(), r["output"]["file_bytes"].get<size_t>(),
-                 r["total_seconds"].get<double>());
-  return kExitOk;
+
+  JobOutcome outcome = optimizeFile({common.input, common.output, common.report}, pipeline, write, common.verbose, true);
+  return outcome.exit_code;
 }
 
 }  // namespace mepack::cli

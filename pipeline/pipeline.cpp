@@ -1,6 +1,7 @@
 #include "pipeline/pipeline.h"
 
 #include <chrono>
+#include <ctime>
 
 namespace mepack {
 
@@ -33,6 +34,12 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+}  // namespace
+
+double processCpuSeconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
+namespace {
+
 // Runs one stage, timing it and recording the model before and after. `body` returns the
 // stage's stats as JSON; it gets the progress callback to hand to the stage's options.
 template <class Body>
@@ -41,8 +48,10 @@ void runStage(PipelineReport& report, Model& model, const PipelineOptions& optio
   ProgressCallback progress;
   if (options.progress) progress = [&options, name](double f) { options.progress(name, f); };
   auto start = std::chrono::steady_clock::now();
+  const double cpu_start = processCpuSeconds();
   entry["stats"] = body(progress);
   entry["seconds"] = secondsSince(start);
+  entry["cpu_seconds"] = processCpuSeconds() - cpu_start;
   entry["after"] = modelSummary(model);
   if (options.progress) options.progress(name, 1.0);
   report.json["stages"].push_back(std::move(entry));
@@ -90,6 +99,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   PipelineReport report;
   report.json = {{"tool", "mepack"}, {"input", modelSummary(model)}, {"stages", json::array()}};
   auto start = std::chrono::steady_clock::now();
+  const double cpu_start = processCpuSeconds();
 
   // Stage order:
   //   weld: merge duplicate vertices so later stages see connected surfaces;
@@ -97,10 +107,6 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //   simplify: reduce complicated components (paper 4.2, Eq. 4-9), LODs;
   //   normals: regenerate display normals by clustering (paper 4.3.2);
   //   encode: quantize / compress attributes and properties for the writer (paper 4.3.1).
-
-  if (options.weld.enabled)
-  //     runStage(report, model, options, "weld", [&](const ProgressCallback& progress) {
-  //       WeldOptions o = options.weld; o.progress = progress; return toJson(weldVertices(model, o)); });
 
   if (options.weld.enabled)
     runStage(report, model, options, "weld", [&](const ProgressCallback&) {
@@ -135,6 +141,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
 
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);
+  report.json["cpu_seconds"] = processCpuSeconds() - cpu_start;
   return report;
 }
 

@@ -42,8 +42,12 @@ struct PipelineOptions {
 // Counts that every report carries before and after each stage.
 nlohmann::json modelSummary(const Model& model);
 
-// The JSON report: {"stages": [{"name", "seconds", "before", "after", "stats"}...],
-// "input": summary, "output": summary, "seconds"}. The CLI adds file names and sizes.
+// CPU time of the whole process so far (user + system, all threads), seconds. Beside wall
+// time in the report: on a shared machine wall time mostly measures the other jobs.
+double processCpuSeconds();
+
+// The JSON report: {"stages": [{"name", "seconds", "cpu_seconds", "before", "after", "stats"}...],
+// "input": summary, "output": summary, "seconds", "cpu_seconds"}. The CLI adds file names and sizes.
 struct PipelineReport {
   nlohmann::json json;
 };

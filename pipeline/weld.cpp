@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 
 #include "pipeline/parallel.h"
 
@@ -63,6 +62,41 @@ float effectiveEpsilon(const Primitive& p, float epsilon) {
   return std::max({epsilon, ulp, std::numeric_limits<float>::min()});
 }
 
+// Cell -> vertices of that cell, as an open-addressing table of list heads plus a `next` chain
+// per vertex (no per-cell allocation: the hash map of vectors this replaces spent most of the
+// weld's time in malloc). Lists hold their vertices in ascending index order.
+class CellGrid {
+ public:
+  explicit CellGrid(const std::vector<CellKey>& keys) : keys_(keys), next_(keys.size(), kNone) {
+    size_t capacity = 16;
+    while (capacity < keys.size() * 2) capacity *= 2;
+    heads_.assign(capacity, kNone);
+    mask_ = capacity - 1;
+    // Prepending from the highest index down leaves every list in ascending order.
+    for (uint32_t v = uint32_t(keys.size()); v-- > 0;) {
+      size_t slot = slotOf(keys[v]);
+      next_[v] = heads_[slot];
+      heads_[slot] = v;
+    }
+  }
+  // First vertex of the cell, kNone when the cell is empty.
+  uint32_t first(const CellKey& key) const { return heads_[slotOf(key)]; }
+  uint32_t next(uint32_t v) const { return next_[v]; }
+  static constexpr uint32_t kNone = UINT32_MAX;
+
+ private:
+  // The slot holding `key`'s list, or the empty slot where it belongs (linear probing).
+  size_t slotOf(const CellKey& key) const {
+    size_t slot = CellKeyHash()(key) & mask_;
+    while (heads_[slot] != kNone && !(keys_[heads_[slot]] == key)) slot = (slot + 1) & mask_;
+    return slot;
+  }
+  const std::vector<CellKey>& keys_;
+  std::vector<uint32_t> heads_;
+  std::vector<uint32_t> next_;
+  size_t mask_ = 0;
+};
+
 // Returns, for every vertex, the lowest index of its welded group.
 std::vector<uint32_t> clusterVertices(const Primitive& p, float position_epsilon, const WeldOptions* attributes) {
   const uint32_t n = uint32_t(p.vertexCount());
@@ -72,14 +106,11 @@ std::vector<uint32_t> clusterVertices(const Primitive& p, float position_epsilon
   const float eps = effectiveEpsilon(p, position_epsilon);
   const double inverse_cell = 1.0 / double(eps);
 
-  std::unordered_map<CellKey, std::vector<uint32_t>, CellKeyHash> grid;
-  grid.reserve(n);
   std::vector<CellKey> keys(n);
-  for (uint32_t v = 0; v < n; ++v) {
+  for (uint32_t v = 0; v < n; ++v)
     keys[v] = {cellOf(p.positions[v * 3], inverse_cell), cellOf(p.positions[v * 3 + 1], inverse_cell),
                cellOf(p.positions[v * 3 + 2], inverse_cell)};
-    grid[keys[v]].push_back(v);
-  }
+  const CellGrid grid(keys);
 
   auto compatible = [&](uint32_t a, uint32_t b) {
     if (!closeArrays(p.positions, 3, a, b, eps)) return false;
@@ -96,10 +127,8 @@ std::vector<uint32_t> clusterVertices(const Primitive& p, float position_epsilon
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
-          if (it == grid.end()) continue;
-          for (uint32_t b : it->second) {
-            if (b >= a) break;  // lists are in ascending order
+          for (uint32_t b = grid.first({k.x + dx, k.y + dy, k.z + dz}); b < a; b = grid.next(b)) {
+            // (lists are ascending, so the loop ends at the first b >= a or at the end, kNone)
             if (findRoot(parent, a) == findRoot(parent, b)) continue;
             if (compatible(a, b)) unite(parent, a, b);
           }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <random>
 #include <numeric>
 
 #include <gtest/gtest.h>
@@ -140,6 +142,51 @@ TEST(Weld, FarFromOriginCoordinatesStillWeld) {
   p.positions[3 * 3] = std::nextafter(p.positions[0], 1e9f);  // one ULP apart
   weldPrimitive(p);
   EXPECT_EQ(p.vertexCount(), 4u);
+}
+
+// Reference partition: every pair compared (O(n^2)), joined transitively. The grid must give
+// exactly this, including pairs that straddle cell boundaries.
+std::vector<uint32_t> bruteForceGroups(const Primitive& p, float epsilon) {
+  const size_t n = p.vertexCount();
+  std::vector<uint32_t> group(n);
+  std::iota(group.begin(), group.end(), 0u);
+  std::function<uint32_t(uint32_t)> root = [&](uint32_t v) { return group[v] == v ? v : group[v] = root(group[v]); };
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = 0; b < a; ++b) {
+      bool close = true;
+      for (int k = 0; k < 3; ++k) close = close && std::fabs(p.positions[a * 3 + k] - p.positions[b * 3 + k]) <= epsilon;
+      if (!close) continue;
+      uint32_t ra = root(uint32_t(a)), rb = root(uint32_t(b));
+      if (ra != rb) group[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  for (size_t v = 0; v < n; ++v) group[v] = root(uint32_t(v));
+  return group;
+}
+
+TEST(Weld, GridWeldGivesTheSamePartitionAsComparingEveryPair) {
+  // Clumps of points scattered within about one epsilon of cell corners, where neighbouring
+  // cells matter most, plus isolated points.
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> jitter(-1.2e-5f, 1.2e-5f);
+  std::uniform_int_distribution<int> corner(0, 5);
+  Primitive p;
+  for (int i = 0; i < 1500; ++i) {
+    float base[3] = {corner(random) * 1e-5f, corner(random) * 1e-5f, corner(random) * 1e-5f};
+    for (float b : base) p.positions.push_back(b + jitter(random));
+  }
+  for (uint32_t t = 0; t + 2 < 1500; t += 3) p.indices.insert(p.indices.end(), {t, t + 1, t + 2});
+  const float epsilon = 1e-5f;
+  std::vector<uint32_t> expected = bruteForceGroups(p, epsilon);
+  PositionWeld w = weldPositionsOnly(p, epsilon);
+  ASSERT_EQ(w.remap.size(), expected.size());
+  size_t groups = 0;
+  for (size_t a = 0; a < expected.size(); ++a) {
+    groups += expected[a] == a;
+    for (size_t b = 0; b < a; b += 7) EXPECT_EQ(expected[a] == expected[b], w.remap[a] == w.remap[b]) << a << " " << b;
+  }
+  EXPECT_EQ(w.unique_count, groups);
+  EXPECT_GT(groups, 1u);
+  EXPECT_LT(groups, 1500u);
 }
 
 }  // namespace
