@@ -57,7 +57,7 @@ Result<std::vector<uint8_t>> decodeBase64(const std::string& text) {
 
 // Loads every buffer's bytes: GLB BIN chunk for buffer 0 without uri, data: URIs, files.
 Status loadBuffers(GltfAsset& asset, const std::string& base_dir, const std::vector<uint8_t>* bin_chunk) {
-  const nlohmann::json& buffers = asset.json.value("buffers", nlohmann::json::array());
+  const nlohmann::json& buffers = arrayMember(asset.json, "buffers");
   if (!buffers.is_array()) return Status::error("buffers is not an array");
   asset.buffers.assign(buffers.size(), {});
   for (size_t i = 0; i < buffers.size(); ++i) {
@@ -153,6 +153,13 @@ uint32_t componentToIndex(const uint8_t* p, int component_type) {
 
 }  // namespace
 
+const nlohmann::json& arrayMember(const nlohmann::json& object, const char* key) {
+  static const nlohmann::json kEmpty = nlohmann::json::array();
+  if (!object.is_object()) return kEmpty;
+  auto it = object.find(key);
+  return it == object.end() ? kEmpty : *it;
+}
+
 int accessorComponents(const std::string& type) {
   if (type == "SCALAR") return 1;
   if (type == "VEC2") return 2;
@@ -236,7 +243,7 @@ void AccessorReader::overrideView(size_t view, std::vector<uint8_t> bytes) {
 }
 
 Result<BufferViewBytes> AccessorReader::view(size_t view) const {
-  const nlohmann::json& views = asset_.json.value("bufferViews", nlohmann::json::array());
+  const nlohmann::json& views = arrayMember(asset_.json, "bufferViews");
   if (view >= views.size()) return Status::error("bufferView " + std::to_string(view) + " out of range");
   const nlohmann::json& v = views[view];
   BufferViewBytes out;
@@ -263,7 +270,7 @@ Result<BufferViewBytes> AccessorReader::view(size_t view) const {
 }
 
 Status AccessorReader::readFloats(size_t accessor, std::vector<float>& out, int& components) const {
-  const nlohmann::json& accessors = asset_.json.value("accessors", nlohmann::json::array());
+  const nlohmann::json& accessors = arrayMember(asset_.json, "accessors");
   if (accessor >= accessors.size()) return Status::error("accessor " + std::to_string(accessor) + " out of range");
   const nlohmann::json& a = accessors[accessor];
   components = accessorComponents(a.value("type", ""));
@@ -314,7 +321,7 @@ Status AccessorReader::readFloats(size_t accessor, std::vector<float>& out, int&
 }
 
 Status AccessorReader::readIndices(size_t accessor, std::vector<uint32_t>& out) const {
-  const nlohmann::json& accessors = asset_.json.value("accessors", nlohmann::json::array());
+  const nlohmann::json& accessors = arrayMember(asset_.json, "accessors");
   if (accessor >= accessors.size()) return Status::error("accessor " + std::to_string(accessor) + " out of range");
   const nlohmann::json& a = accessors[accessor];
   int type = a.value("componentType", 0);

@@ -61,6 +61,11 @@ class AccessorReader {
   std::vector<std::pair<size_t, std::vector<uint8_t>>> overrides_;
 };
 
+// The member `key` of a JSON object by reference, or a shared empty array when it is absent
+// (or `object` is not an object). nlohmann's value(key, default) returns a copy: on the
+// accessors or bufferViews array, read once per accessor, that copy made decoding quadratic.
+const nlohmann::json& arrayMember(const nlohmann::json& object, const char* key);
+
 // Number of components of an accessor type ("VEC3" -> 3), 0 when unknown.
 int accessorComponents(const std::string& type);
 // Bytes of a componentType (5120..5126), 0 when unknown.

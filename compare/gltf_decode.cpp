@@ -27,7 +27,7 @@ const std::set<std::string>& decodableExtensions() {
 
 // Decodes every EXT_meshopt_compression bufferView into `reader`'s overrides.
 Status decodeMeshoptViews(const GltfAsset& asset, AccessorReader& reader) {
-  const json& views = asset.json.value("bufferViews", json::array());
+  const json& views = arrayMember(asset.json, "bufferViews");
   for (size_t i = 0; i < views.size(); ++i) {
     const json* ext = nullptr;
     if (views[i].contains("extensions")) {
@@ -136,37 +136,58 @@ std::array<double, 9> normalMatrix(const std::array<double, 16>& m) {
   return {A / det, B / det, C / det, D / det, E / det, F / det, G / det, H / det, I / det};
 }
 
+// A primitive without NORMAL is drawn with flat normals (glTF 2.0, 3.7.2.1: "client
+// implementations MUST calculate flat normals"), so that is what its surface is measured with:
+// its triangles are emitted unshared, each corner carrying the face normal.
+// A transform with a negative determinant (a mirror) reverses the winding order (glTF 2.0,
+// 3.5.3: clients flip front faces then), so its triangles are emitted reversed: face normals
+// from the winding then point where the drawn front face does.
 void appendInstance(const LocalPrimitive& prim, const std::array<double, 16>& m, Primitive& soup, bool& had_normals) {
-  uint32_t base = uint32_t(soup.positions.size() / 3);
-  size_t n = prim.positions.size() / 3;
   std::array<double, 9> nm = normalMatrix(m);
-  std::vector<Vec3> computed;
+  double det = m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
+  const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
+  const int* corner = order[det < 0 ? 1 : 0];
+  auto put = [&](std::vector<float>& dst, double x, double y, double z) {
+    dst.push_back(float(x));
+    dst.push_back(float(y));
+    dst.push_back(float(z));
+  };
+  auto transformPosition = [&](const float* p) {
+    double x = p[0], y = p[1], z = p[2];
+    return Vec3{m[0] * x + m[4] * y + m[8] * z + m[12], m[1] * x + m[5] * y + m[9] * z + m[13], m[2] * x + m[6] * y + m[10] * z + m[14]};
+  };
   if (prim.normals.size() != prim.positions.size()) {
     had_normals = false;
-    Primitive tmp;
-    tmp.positions = prim.positions;
-    tmp.indices = prim.indices;
-    computed = areaWeightedVertexNormals(tmp);
+    for (size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
+      Vec3 c[3];
+      for (int k = 0; k < 3; ++k) c[k] = transformPosition(&prim.positions[size_t(prim.indices[t + corner[k]]) * 3]);
+      Vec3 n = normalized(cross(sub(c[1], c[0]), sub(c[2], c[0])));
+      uint32_t base = uint32_t(soup.positions.size() / 3);
+      for (int k = 0; k < 3; ++k) {
+        put(soup.positions, c[k][0], c[k][1], c[k][2]);
+        put(soup.normals, n[0], n[1], n[2]);
+        soup.indices.push_back(base + uint32_t(k));
+      }
+    }
+    return;
   }
+  uint32_t base = uint32_t(soup.positions.size() / 3);
+  size_t n = prim.positions.size() / 3;
   for (size_t v = 0; v < n; ++v) {
-    double x = prim.positions[v * 3], y = prim.positions[v * 3 + 1], z = prim.positions[v * 3 + 2];
-    soup.positions.push_back(float(m[0] * x + m[4] * y + m[8] * z + m[12]));
-    soup.positions.push_back(float(m[1] * x + m[5] * y + m[9] * z + m[13]));
-    soup.positions.push_back(float(m[2] * x + m[6] * y + m[10] * z + m[14]));
-    Vec3 nl = computed.empty() ? Vec3{prim.normals[v * 3], prim.normals[v * 3 + 1], prim.normals[v * 3 + 2]} : computed[v];
+    Vec3 p = transformPosition(&prim.positions[v * 3]);
+    put(soup.positions, p[0], p[1], p[2]);
+    Vec3 nl{prim.normals[v * 3], prim.normals[v * 3 + 1], prim.normals[v * 3 + 2]};
     Vec3 nw = normalized({nm[0] * nl[0] + nm[1] * nl[1] + nm[2] * nl[2], nm[3] * nl[0] + nm[4] * nl[1] + nm[5] * nl[2],
                           nm[6] * nl[0] + nm[7] * nl[1] + nm[8] * nl[2]});
-    soup.normals.push_back(float(nw[0]));
-    soup.normals.push_back(float(nw[1]));
-    soup.normals.push_back(float(nw[2]));
+    put(soup.normals, nw[0], nw[1], nw[2]);
   }
-  for (uint32_t i : prim.indices) soup.indices.push_back(base + i);
+  for (size_t t = 0; t + 2 < prim.indices.size(); t += 3)
+    for (int k = 0; k < 3; ++k) soup.indices.push_back(base + prim.indices[t + corner[k]]);
 }
 
-Status readInstanceMatrices(const GltfAsset& asset, const json& ext, std::vector<std::array<double, 16>>& out) {
-  AccessorReader reader(asset);
-  // Instance attributes may themselves be meshopt-compressed (gltfpack -c): decode again here.
-  MEPACK_RETURN_IF_ERROR(decodeMeshoptViews(asset, reader));
+// Instance attributes may themselves be meshopt-compressed (gltfpack -c): `reader` holds the
+// decoded views.
+Status readInstanceMatrices(const AccessorReader& reader, const json& ext, std::vector<std::array<double, 16>>& out) {
   const json& attrs = ext.value("attributes", json::object());
   std::vector<float> t, r, s;
   int ct = 0, cr = 0, cs = 0;
@@ -188,17 +209,17 @@ Status readInstanceMatrices(const GltfAsset& asset, const json& ext, std::vector
 }  // namespace
 
 Result<DecodedGeometry> decodeGeometry(const GltfAsset& asset) {
-  for (const json& name : asset.json.value("extensionsRequired", json::array())) {
+  for (const json& name : arrayMember(asset.json, "extensionsRequired")) {
     std::string n = name.is_string() ? name.get<std::string>() : "";
     if (!decodableExtensions().count(n)) return Status::error("required extension " + n + " is not decodable here");
   }
   AccessorReader reader(asset);
   MEPACK_RETURN_IF_ERROR(decodeMeshoptViews(asset, reader));
   DecodedGeometry out;
-  const json& meshes = asset.json.value("meshes", json::array());
+  const json& meshes = arrayMember(asset.json, "meshes");
   out.meshes.resize(meshes.size());
   for (size_t m = 0; m < meshes.size(); ++m) {
-    const json& prims = meshes[m].value("primitives", json::array());
+    const json& prims = arrayMember(meshes[m], "primitives");
     for (size_t p = 0; p < prims.size(); ++p) {
       const json& prim = prims[p];
       LocalPrimitive lp;
@@ -242,19 +263,25 @@ Result<DecodedGeometry> decodeGeometry(const GltfAsset& asset) {
       out.meshes[m].push_back(std::move(lp));
     }
   }
+  const json& nodes = arrayMember(asset.json, "nodes");
+  for (size_t n = 0; n < nodes.size(); ++n) {
+    const json& node = nodes[n];
+    if (!node.is_object() || !node.contains("extensions") || !node["extensions"].contains("EXT_mesh_gpu_instancing")) continue;
+    MEPACK_RETURN_IF_ERROR(readInstanceMatrices(reader, node["extensions"]["EXT_mesh_gpu_instancing"], out.node_instances[n]));
+  }
   return out;
 }
 
 Result<WorldSoup> flattenToWorld(const GltfAsset& asset, const DecodedGeometry& geometry) {
   WorldSoup out;
-  const json& nodes = asset.json.value("nodes", json::array());
+  const json& nodes = arrayMember(asset.json, "nodes");
   out.counts.nodes = nodes.size();
-  const json& scenes = asset.json.value("scenes", json::array());
+  const json& scenes = arrayMember(asset.json, "scenes");
   std::vector<size_t> roots;
   if (!scenes.empty()) {
     size_t scene = asset.json.value("scene", size_t(0));
     if (scene >= scenes.size()) scene = 0;
-    for (const json& r : scenes[scene].value("nodes", json::array())) roots.push_back(r.get<size_t>());
+    for (const json& r : arrayMember(scenes[scene], "nodes")) roots.push_back(r.get<size_t>());
   } else {
     for (size_t i = 0; i < nodes.size(); ++i) roots.push_back(i);  // no scene: every node is drawn
   }
@@ -269,14 +296,15 @@ Result<WorldSoup> flattenToWorld(const GltfAsset& asset, const DecodedGeometry& 
     if (++visited > nodes.size() * 4 + 16) return Status::error("node hierarchy has a cycle");
     const json& node = nodes[index];
     std::array<double, 16> world = mul(parent, nodeLocalMatrix(node));
-    for (const json& c : node.value("children", json::array())) stack.emplace_back(c.get<size_t>(), world);
+    for (const json& c : arrayMember(node, "children")) stack.emplace_back(c.get<size_t>(), world);
     if (!node.contains("mesh")) continue;
     size_t mesh = node["mesh"].get<size_t>();
     if (mesh >= geometry.meshes.size()) return Status::error("node mesh index out of range");
     used_meshes.insert(mesh);
     std::vector<std::array<double, 16>> instances;
-    if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing")) {
-      MEPACK_RETURN_IF_ERROR(readInstanceMatrices(asset, node["extensions"]["EXT_mesh_gpu_instancing"], instances));
+    auto found = geometry.node_instances.find(index);
+    if (found != geometry.node_instances.end()) {
+      instances = found->second;
       ++out.counts.instanced_nodes;
     } else {
       instances.push_back(nodeLocalMatrix(json::object()));

@@ -15,6 +15,8 @@
 // adapter first decodes those with mepack's own decoder.
 #pragma once
 
+#include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,9 @@ struct LocalPrimitive {
 struct DecodedGeometry {
   // primitives[mesh][primitive]
   std::vector<std::vector<LocalPrimitive>> meshes;
+  // EXT_mesh_gpu_instancing matrices per node index (read with the same meshopt-decoded views,
+  // once per file rather than once per instanced node).
+  std::map<size_t, std::vector<std::array<double, 16>>> node_instances;
   std::vector<std::string> warnings;
 };
 
@@ -50,9 +55,11 @@ struct SceneCounts {
 };
 
 struct WorldSoup {
-  Primitive soup;  // world-space positions (metres), unit normals (computed where absent), indices
+  // World-space positions (metres), unit normals, indices. A primitive without NORMAL is
+  // emitted with flat normals (unshared corners), as glTF requires clients to draw it.
+  Primitive soup;
   SceneCounts counts;
-  bool had_normals = true;  // false when some primitive had no NORMAL (normals then computed)
+  bool had_normals = true;  // false when some primitive had no NORMAL (flat normals then)
 };
 
 // Step 4.

@@ -140,8 +140,9 @@ void measureOutput(const ContenderInput& in, const ContenderRun& run, const Refe
   r.rms_relative = m.rms_relative;
   r.face_normal_mean_deg = m.face_normal_mean_deg;
   r.normal_mean_deg = m.normal_mean_deg;
+  r.normal_p99_deg = m.normal_p99_deg;
   r.normal_max_deg = m.normal_max_deg;
-  if (!soup.value().had_normals) r.notes.push_back("output has no normals: normal error is against computed normals");
+  if (!soup.value().had_normals) r.notes.push_back("output has no normals: drawn and measured with flat normals, as glTF requires");
 }
 
 // One node process validates every output (starting node per file would cost minutes).

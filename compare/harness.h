@@ -48,7 +48,7 @@ struct ContenderResult {
   double encode_seconds = NAN, decode_seconds = NAN;
   std::string decode_error;
   double hausdorff_mm = NAN, rms_mm = NAN, hausdorff_relative = NAN, rms_relative = NAN;
-  double face_normal_mean_deg = NAN, normal_mean_deg = NAN, normal_max_deg = NAN;
+  double face_normal_mean_deg = NAN, normal_mean_deg = NAN, normal_p99_deg = NAN, normal_max_deg = NAN;
   std::string surface_note;
   double stored_triangles = NAN, drawn_triangles = NAN, unique_meshes = NAN, nodes = NAN, draw_calls = NAN;
   double validator_errors = NAN, validator_warnings = NAN;

@@ -145,7 +145,8 @@ json reportToJson(const HarnessReport& report) {
                                   {"hausdorff_mm", num(c.hausdorff_mm)}, {"rms_mm", num(c.rms_mm)},
                                   {"hausdorff_relative", num(c.hausdorff_relative)}, {"rms_relative", num(c.rms_relative)},
                                   {"face_normal_mean_deg", num(c.face_normal_mean_deg)}, {"normal_mean_deg", num(c.normal_mean_deg)},
-                                  {"normal_max_deg", num(c.normal_max_deg)}, {"surface_note", c.surface_note},
+                                  {"normal_p99_deg", num(c.normal_p99_deg)}, {"normal_max_deg", num(c.normal_max_deg)},
+                                  {"surface_note", c.surface_note},
                                   {"stored_triangles", num(c.stored_triangles)}, {"drawn_triangles", num(c.drawn_triangles)},
                                   {"unique_meshes", num(c.unique_meshes)}, {"nodes", num(c.nodes)}, {"draw_calls", num(c.draw_calls)},
                                   {"validator_errors", num(c.validator_errors)}, {"validator_warnings", num(c.validator_warnings)},
@@ -159,7 +160,7 @@ json reportToJson(const HarnessReport& report) {
 std::string reportToCsv(const HarnessReport& report) {
   std::ostringstream out;
   out << "model,contender,family,status,bytes,gzip_bytes,ratio_disk,ratio_sent,encode_ms,decode_ms,hausdorff_mm,rms_mm,"
-         "hausdorff_rel,rms_rel,face_normal_mean_deg,normal_mean_deg,normal_max_deg,stored_triangles,drawn_triangles,"
+         "hausdorff_rel,rms_rel,face_normal_mean_deg,normal_mean_deg,normal_p99_deg,normal_max_deg,stored_triangles,drawn_triangles,"
          "unique_meshes,nodes,draw_calls,validator_errors,validator_warnings,notes\n";
   auto v = [](double x, int d) { return std::isfinite(x) ? fixed(x, d) : std::string("n/a"); };
   for (const ModelResult& m : report.models)
@@ -171,7 +172,7 @@ std::string reportToCsv(const HarnessReport& report) {
           << ',' << v(c.gzip_bytes, 0) << ',' << v(c.ratio_disk, 4) << ',' << v(c.ratio_sent, 4) << ','
           << v(c.encode_seconds * 1000, 1) << ',' << v(c.decode_seconds * 1000, 2) << ',' << v(c.hausdorff_mm, 4) << ','
           << v(c.rms_mm, 4) << ',' << v(c.hausdorff_relative, 7) << ',' << v(c.rms_relative, 7) << ','
-          << v(c.face_normal_mean_deg, 3) << ',' << v(c.normal_mean_deg, 3) << ',' << v(c.normal_max_deg, 2) << ','
+          << v(c.face_normal_mean_deg, 3) << ',' << v(c.normal_mean_deg, 3) << ',' << v(c.normal_p99_deg, 2) << ',' << v(c.normal_max_deg, 2) << ','
           << v(c.stored_triangles, 0) << ',' << v(c.drawn_triangles, 0) << ',' << v(c.unique_meshes, 0) << ',' << v(c.nodes, 0)
           << ',' << v(c.draw_calls, 0) << ',' << v(c.validator_errors, 0) << ',' << v(c.validator_warnings, 0) << ','
           << csvField(notes) << '\n';
@@ -288,13 +289,14 @@ namespace {
 
 void writeModelTable(std::ostringstream& md, const ModelResult& m) {
   md << "| contender | status | bytes | gzip bytes | sent/raw | encode ms | decode ms | Hausdorff mm | RMS mm | Hausdorff/diag | "
-        "normal err mean/max deg | stored tris | unique meshes | nodes | draw calls | validator err/warn |\n";
+        "normal err mean/p99/max deg | stored tris | unique meshes | nodes | draw calls | validator err/warn |\n";
   md << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const ContenderResult& c : m.contenders) {
     md << "| " << (c.is_mepack ? "**" + c.name + "**" : c.name) << " | " << mdEscape(status(c)) << " | " << grouped(c.bytes) << " | "
        << grouped(c.gzip_bytes) << " | " << percent(c.ratio_sent) << " | " << fixed(c.encode_seconds * 1000, 1) << " | "
        << fixed(c.decode_seconds * 1000, 2) << " | " << sig(c.hausdorff_mm) << " | " << sig(c.rms_mm) << " | "
-       << sig(c.hausdorff_relative) << " | " << fixed(c.normal_mean_deg, 2) << " / " << fixed(c.normal_max_deg, 1) << " | "
+       << sig(c.hausdorff_relative) << " | " << fixed(c.normal_mean_deg, 2) << " / " << fixed(c.normal_p99_deg, 1) << " / "
+       << fixed(c.normal_max_deg, 1) << " | "
        << grouped(c.stored_triangles) << " | " << grouped(c.unique_meshes) << " | " << grouped(c.nodes) << " | "
        << grouped(c.draw_calls) << " | " << (std::isfinite(c.validator_errors) ? grouped(c.validator_errors) + " / " + grouped(c.validator_warnings) : "n/a")
        << " |\n";
@@ -332,8 +334,8 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
   for (auto& [k, v] : report.versions.items()) md << " " << k << " " << (v.is_string() ? v.get<std::string>() : v.dump()) << ";";
   md << "\n\n";
   md << "## How it is measured\n\n"
-        "- Every input is converted once with mepack's reader and glTF writer to the **raw baseline** (float32 positions and "
-        "normals, no compression, one node per component with its properties in extras). Every contender runs on that same GLB.\n"
+        "- Every input is converted once with mepack's reader and glTF writer to the **raw baseline** (float32 positions, and "
+        "normals where the input has them, no compression, one node per component with its properties in extras). Every contender runs on that same GLB.\n"
         "- **bytes**: the output file; **gzip bytes**: the file after gzip -9 (zlib, in-process), the transmission cost; "
         "**sent/raw**: gzip bytes over the raw GLB's bytes.\n"
         "- **encode ms**: median wall time of producing the output (for CLI tools including process start); **decode ms**: "
@@ -343,8 +345,14 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
         "- **surface error**: each output is decoded by that same C++ path (compare/gltf_decode.h), the default scene is "
         "flattened to world-space triangles (EXT_mesh_gpu_instancing expanded) and compared with the raw baseline's: symmetric "
         "Hausdorff and RMS distance by area-uniform sampling and a BVH (compare/surface_distance.h), in mm and relative to the "
-        "bounding-box diagonal; **normal err**: angle between interpolated vertex normals at samples of the output and at the "
-        "closest point of the baseline.\n"
+        "bounding-box diagonal; **normal err** (mean / 99th percentile / max over the output's area samples): angle between "
+        "the output's interpolated shading normal at a sample and the baseline's at the nearest baseline point; where "
+        "several baseline points are about as near (within 1 mm of the nearest distance: the far side of a thin wall, a "
+        "coincident back face of double-sided IFC geometry, overlapping parts) the smallest of their angles counts, so a "
+        "real flip still reads 180 but a thin wall does not. A primitive without NORMAL is measured with flat normals, "
+        "as glTF requires clients to draw it (the IFC baselines have none, so they are faceted: regenerated smooth "
+        "normals on curved parts read as up to half the facet angle; their accuracy against analytic normals is in "
+        "docs/normals.md).\n"
         "- **stored tris**: triangles of the meshes the scene references, each mesh once; **draw calls**: primitives drawn "
         "(an instanced node counts once); **validator**: Khronos glTF-Validator errors / warnings.\n\n";
   if (!report.surface_metrics)

@@ -141,6 +141,35 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3& query) const {
   return hit;
 }
 
+void TriangleBvh::forEachWithin(const Vec3& query, double radius, const std::function<void(const Hit&)>& visit) const {
+  if (nodes_.empty() || !(radius >= 0)) return;
+  const double r2 = radius * radius;
+  uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (boxDistanceSquared(query, node.min, node.max) > r2) continue;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        uint32_t t = order_[i];
+        Vec3 q = closestPointOnTriangle(query, soup_.corners[t * 3], soup_.corners[t * 3 + 1], soup_.corners[t * 3 + 2]);
+        Vec3 d = sub(q, query);
+        double d2 = dot(d, d);
+        if (d2 > r2) continue;
+        Hit hit;
+        hit.distance = std::sqrt(d2);
+        hit.triangle = t;
+        hit.point = q;
+        visit(hit);
+      }
+      continue;
+    }
+    stack[top++] = node.right;
+    stack[top++] = node.first;
+  }
+}
+
 bool TriangleBvh::within(const Vec3& query, double radius) const {
   if (nodes_.empty()) return false;
   const double r2 = radius * radius;

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "pipeline/mesh_geometry.h"
@@ -40,6 +41,9 @@ class TriangleBvh {
     Vec3 point{0, 0, 0};
   };
   Hit closest(const Vec3& query) const;
+  // Calls `visit` with the closest point of every triangle within `radius` of the query, in a
+  // fixed order (e.g. to choose among near-ties by another criterion than distance).
+  void forEachWithin(const Vec3& query, double radius, const std::function<void(const Hit&)>& visit) const;
   // True when some triangle is within `radius` of the query (stops at the first one found).
   bool within(const Vec3& query, double radius) const;
   bool empty() const { return nodes_.empty(); }

@@ -60,7 +60,51 @@ Vec3 faceNormal(const TriangleSoup& soup, uint32_t t) {
   return normalized(cross(sub(c[1], c[0]), sub(c[2], c[0])));
 }
 
-double angleDeg(const Vec3& a, const Vec3& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)) * 180.0 / M_PI; }
+// NaN when either direction is undefined (a degenerate triangle, or computed vertex normals that
+// cancel where a double-sided surface shares its vertices): such points are left out of the
+// normal statistics instead of counting as 90 degrees.
+double angleDeg(const Vec3& a, const Vec3& b) {
+  if (!(dot(a, a) > 0.5) || !(dot(b, b) > 0.5)) return NAN;
+  return std::acos(std::clamp(dot(a, b), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// The angle between `own` (a sample's normal) and the other surface's normal at its nearest
+// point `nearest`; where several points of the other surface are about as near (within `slack`
+// of the nearest distance: the far side of a thin wall, a coincident back face of double-sided
+// IFC geometry, overlapping parts), the smallest of their angles. Without this matching every
+// model's maximum read 180 degrees.
+template <class NormalAt>
+double matchedAngle(const Vec3& own, const TriangleBvh& other, const Vec3& point, const TriangleBvh::Hit& nearest, double slack,
+                    NormalAt normal_at) {
+  double best = angleDeg(own, normal_at(nearest));
+  if (best == 0 || !(dot(own, own) > 0.5)) return best;
+  other.forEachWithin(point, nearest.distance + slack, [&](const TriangleBvh::Hit& near) {
+    double a = angleDeg(own, normal_at(near));
+    if (!std::isnan(a) && !(a >= best)) best = a;  // also replaces a NaN best
+  });
+  return best;
+}
+
+struct AngleStats {
+  double mean = NAN, p99 = NAN, max = NAN;
+};
+
+// Over the defined (non-NaN) angles.
+AngleStats angleStats(const std::vector<const std::vector<double>*>& lists) {
+  std::vector<double> all;
+  for (const auto* v : lists)
+    for (double a : *v)
+      if (!std::isnan(a)) all.push_back(a);
+  AngleStats s;
+  if (all.empty()) return s;
+  double sum = 0;
+  for (double a : all) sum += a;
+  s.mean = sum / double(all.size());
+  std::sort(all.begin(), all.end());
+  s.max = all.back();
+  s.p99 = all[std::min(all.size() - 1, size_t(double(all.size()) * 0.99))];
+  return s;
+}
 
 // Distinct vertex positions of a primitive, at most `cap` of them (deterministic stride).
 std::vector<Vec3> distinctVertices(const Primitive& p, size_t cap) {
@@ -144,12 +188,14 @@ SurfaceMeasure ReferenceSurface::measure(const Primitive& candidate) const {
     return m;
   }
   unsigned threads = resolveThreadCount(int(ref.options.threads));
+  const double slack = ref.options.normal_match_slack_m;
   // Reference -> candidate.
   std::vector<double> ra(ref.points.area.size()), rv(ref.points.vertices.size()), rfn(ref.points.area.size());
   parallelFor(ra.size(), threads, [&](size_t i) {
     TriangleBvh::Hit h = cand_bvh.closest(ref.points.area[i].point);
     ra[i] = h.distance;
-    rfn[i] = angleDeg(faceNormal(ref.soup, ref.points.area[i].triangle), faceNormal(cand, h.triangle));
+    rfn[i] = matchedAngle(faceNormal(ref.soup, ref.points.area[i].triangle), cand_bvh, ref.points.area[i].point, h, slack,
+                          [&](const TriangleBvh::Hit& x) { return faceNormal(cand, x.triangle); });
   });
   parallelFor(rv.size(), threads, [&](size_t i) { rv[i] = cand_bvh.closest(ref.points.vertices[i]).distance; });
   // Candidate -> reference, with the normal comparison at the same closest points.
@@ -159,9 +205,11 @@ SurfaceMeasure ReferenceSurface::measure(const Primitive& candidate) const {
     const SurfacePointSample& s = cp.area[i];
     TriangleBvh::Hit h = ref.bvh->closest(s.point);
     ca[i] = h.distance;
-    cfn[i] = angleDeg(faceNormal(cand, s.triangle), faceNormal(ref.soup, h.triangle));
+    cfn[i] = matchedAngle(faceNormal(cand, s.triangle), *ref.bvh, s.point, h, slack,
+                          [&](const TriangleBvh::Hit& x) { return faceNormal(ref.soup, x.triangle); });
     if (normals)
-      cn[i] = angleDeg(interpolatedNormal(candidate, cand, s.triangle, s.point), interpolatedNormal(ref.primitive, ref.soup, h.triangle, h.point));
+      cn[i] = matchedAngle(interpolatedNormal(candidate, cand, s.triangle, s.point), *ref.bvh, s.point, h, slack,
+                           [&](const TriangleBvh::Hit& x) { return interpolatedNormal(ref.primitive, ref.soup, x.triangle, x.point); });
   });
   parallelFor(cv.size(), threads, [&](size_t i) { cv[i] = ref.bvh->closest(cp.vertices[i]).distance; });
 
@@ -176,19 +224,14 @@ SurfaceMeasure ReferenceSurface::measure(const Primitive& candidate) const {
   m.diagonal_m = ref.diagonal;
   m.hausdorff_relative = ref.diagonal > 0 ? hmax / ref.diagonal : 0;
   m.rms_relative = ref.diagonal > 0 ? m.rms_m / ref.diagonal : 0;
-  double fsum = 0, fmax = 0;
-  for (const auto* v : {&rfn, &cfn})
-    for (double a : *v) { fsum += a; fmax = std::max(fmax, a); }
-  m.face_normal_mean_deg = fsum / double(rfn.size() + cfn.size());
-  m.face_normal_max_deg = fmax;
+  AngleStats faces = angleStats({&rfn, &cfn});
+  m.face_normal_mean_deg = faces.mean;
+  m.face_normal_max_deg = faces.max;
   if (normals) {
-    double sum = 0;
-    for (double a : cn) sum += a;
-    m.normal_mean_deg = sum / double(cn.size());
-    std::vector<double> sorted = cn;
-    std::sort(sorted.begin(), sorted.end());
-    m.normal_max_deg = sorted.back();
-    m.normal_p99_deg = sorted[std::min(sorted.size() - 1, size_t(double(sorted.size()) * 0.99))];
+    AngleStats shading = angleStats({&cn});
+    m.normal_mean_deg = shading.mean;
+    m.normal_max_deg = shading.max;
+    m.normal_p99_deg = shading.p99;
   } else {
     m.normal_mean_deg = m.normal_max_deg = m.normal_p99_deg = NAN;
   }

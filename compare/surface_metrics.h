@@ -8,9 +8,14 @@
 // that measures ~20 outputs per model: the reference's BVH and sample points are built once per
 // model (ReferenceSurface), and the vertex queries use each surface's distinct vertex positions
 // (capped, deterministic stride) instead of every triangle corner, which repeats each vertex
-// about six times. Normal error: the angle between the output's interpolated vertex normal at
-// its area samples and the reference's interpolated vertex normal at the closest point (what
-// shading shows), plus the face-normal deviation at the same points.
+// about six times. Normal error (shading): at each area sample of the output, the angle between
+// its interpolated vertex normal and the reference's interpolated vertex normal at the nearest
+// reference point; where several reference points are about as near (within
+// normal_match_slack_m = 1 mm of the nearest distance: the far side of a thin wall, a coincident
+// back face of double-sided IFC geometry, overlapping parts), the smallest of their angles.
+// A flipped or wrong normal still reads large unless a matching reference surface lies within
+// that slack. Reported as mean, 99th percentile and maximum over the output's samples. The
+// face-normal deviation (samples of both surfaces, the same matching) is reported as well.
 #pragma once
 
 #include <memory>
@@ -35,6 +40,9 @@ struct SurfaceMeasureOptions {
   size_t samples = 20000;         // area-uniform samples per surface
   size_t max_vertices = 100000;   // distinct vertex positions queried per surface (deterministic stride beyond)
   unsigned threads = 0;           // 0 = all cores
+  // Normal error: reference points up to this much farther than the nearest one are candidates
+  // for the match (the smallest angle counts); see the header comment.
+  double normal_match_slack_m = 0.001;
 };
 
 // True when compare/surface_distance.h was available at build time.

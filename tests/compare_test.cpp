@@ -13,6 +13,7 @@
 #include "compare/report_writer.h"
 #include "compare/surface_metrics.h"
 #include "formats/model_io.h"
+#include "pipeline/mesh_geometry.h"
 #include "tests/test_support.h"
 
 namespace mepack {
@@ -186,6 +187,89 @@ TEST(CompareDecode, MeshoptAndDracoOutputsDecodeToTheBaselineTriangleCount) {
     EXPECT_EQ(c.drawn_triangles, 4 * 96 + 160) << c.name;
     EXPECT_EQ(c.nodes, 5) << c.name;
     EXPECT_EQ(c.draw_calls, 5) << c.name;
+  }
+}
+
+// A square in the plane y = `y`, facing +y (or -y when `down`), with its face normal as vertex
+// normals: 2 triangles, appended to `p`.
+void addSquare(Primitive& p, float y, bool down, float half = 0.5f) {
+  uint32_t base = uint32_t(p.vertexCount());
+  float ny = down ? -1.f : 1.f;
+  for (auto [x, z] : {std::pair{-half, -half}, {half, -half}, {half, half}, {-half, half}}) {
+    p.positions.insert(p.positions.end(), {x, y, z});
+    p.normals.insert(p.normals.end(), {0.f, ny, 0.f});
+  }
+  if (down) p.indices.insert(p.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  else p.indices.insert(p.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
+}
+
+compare::SurfaceMeasure measureAgainst(const Primitive& reference, const Primitive& candidate) {
+  compare::SurfaceMeasureOptions o;
+  o.samples = 2000;
+  o.threads = 1;
+  return compare::ReferenceSurface(reference, o).measure(candidate);
+}
+
+TEST(CompareNormalError, ThinWallSampledNearItsFarSideIsMatchedToTheSameSide) {
+  // A 0.3 mm thick wall; the output's top face sits 0.2 mm low, so its nearest reference point
+  // is on the bottom face, which faces the other way. The shading is right: ~0 degrees.
+  Primitive reference, candidate;
+  addSquare(reference, 0.0003f, false);
+  addSquare(reference, 0.f, true);
+  addSquare(candidate, 0.0001f, false);
+  addSquare(candidate, 0.f, true);
+  compare::SurfaceMeasure m = measureAgainst(reference, candidate);
+  ASSERT_TRUE(m.measured) << m.note;
+  EXPECT_NEAR(m.hausdorff_m, 0.0002, 1e-6);
+  EXPECT_LT(m.normal_max_deg, 0.01);
+  EXPECT_LT(m.face_normal_max_deg, 0.01);
+}
+
+TEST(CompareNormalError, CoincidentBackFaceDoesNotReadAsAFlip) {
+  // Double-sided IFC geometry: the same square twice, facing both ways, measured against itself.
+  Primitive both;
+  addSquare(both, 0.f, true);
+  addSquare(both, 0.f, false);
+  compare::SurfaceMeasure m = measureAgainst(both, both);
+  ASSERT_TRUE(m.measured) << m.note;
+  EXPECT_LT(m.normal_max_deg, 0.01);
+  EXPECT_LT(m.face_normal_max_deg, 0.01);
+}
+
+TEST(CompareNormalError, FlippedNormalsStillReadAsAboutOneHundredEightyDegrees) {
+  Primitive reference, flipped;
+  addSquare(reference, 0.f, false);
+  addSquare(flipped, 0.f, true);
+  compare::SurfaceMeasure m = measureAgainst(reference, flipped);
+  ASSERT_TRUE(m.measured) << m.note;
+  EXPECT_GT(m.normal_mean_deg, 179.0);
+  EXPECT_GT(m.face_normal_mean_deg, 179.0);
+}
+
+TEST(CompareNormalError, PrimitiveWithoutNormalsIsMeasuredWithFlatNormals) {
+  // A tent (two faces meeting at 90 degrees) stored without NORMAL: glTF draws it flat, so
+  // the flattened soup carries each face's normal, not a blend across the ridge.
+  Primitive tent;
+  tent.positions = {-1, 0, 0, 0, 1, 0, 0, 1, 1, -1, 0, 1, 1, 0, 0, 1, 0, 1};
+  tent.indices = {0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2};
+  Model model;
+  Mesh mesh;
+  mesh.primitives.push_back(tent);
+  model.meshes.push_back(mesh);
+  Component c;
+  c.mesh = 0;
+  model.components.push_back(c);
+  compare::WorldSoup world = compare::modelToWorld(model);
+  EXPECT_FALSE(world.had_normals);
+  ASSERT_EQ(world.soup.indices.size(), 12u);
+  ASSERT_EQ(world.soup.normals.size(), world.soup.positions.size());
+  for (uint32_t t = 0; t < 4; ++t) {
+    Vec3 n = normalized(triangleCross(world.soup, t));
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = world.soup.indices[t * 3 + k];
+      Vec3 vn{world.soup.normals[v * 3], world.soup.normals[v * 3 + 1], world.soup.normals[v * 3 + 2]};
+      EXPECT_NEAR(dot(n, vn), 1.0, 1e-6) << "triangle " << t;
+    }
   }
 }
 
