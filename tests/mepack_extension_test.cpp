@@ -10,6 +10,7 @@
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "test_support.h"
+#include "primitive_fixtures.h"
 
 using namespace mepack;
 using nlohmann::json;
@@ -48,27 +49,12 @@ void addFloats(GltfDocument& doc, json& attributes, const char* name, const std:
   attributes[name] = appendAccessor(doc, acc);
 }
 
-Primitive pipe(float r, float len, int segments) {
-  Primitive p;
-  for (int ring = 0; ring < 2; ++ring) {
-    for (int s = 0; s < segments; ++s) {
-      float a = float(2 * M_PI * s / segments);
-      p.positions.insert(p.positions.end(), {ring * len, r * std::cos(a), r * std::sin(a)});
-      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
-    }
-  }
-  for (int s = 0; s < segments; ++s) {
-    uint32_t a = s, b = (s + 1) % segments, c = a + segments, d = b + segments;
-    p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
-  }
-  return p;
-}
 
 // A plain glTF: two meshes, three nodes with mepack-style extras, asset extras.
 GltfDocument plainDocument() {
   GltfDocument doc;
   doc.json = {{"asset", {{"version", "2.0"}, {"extras", {{"mepack", {{"properties", json::array({{{"name", "Project"}, {"value", "Test"}}})}}}}}}}};
-  std::vector<Primitive> prims = {pipe(0.05f, 3.0f, 16), pipe(0.2f, 0.5f, 24)};
+  std::vector<Primitive> prims = {test::openTube(0.05f, 3.0f, 16), test::openTube(0.2f, 0.5f, 24)};
   for (const Primitive& p : prims) {
     json attributes = json::object();
     addFloats(doc, attributes, "POSITION", p.positions, "VEC3", p.vertexCount(), true);

@@ -6,27 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "formats/zlib_stream.h"
+#include "primitive_fixtures.h"
 
 using namespace mepack;
 
 namespace {
 
-// A cylinder (pipe) of radius r, length len along X, with per-vertex normals.
-Primitive pipe(float r, float len, int segments) {
-  Primitive p;
-  for (int ring = 0; ring < 2; ++ring) {
-    for (int s = 0; s < segments; ++s) {
-      float a = float(2 * M_PI * s / segments);
-      p.positions.insert(p.positions.end(), {ring * len, r * std::cos(a), r * std::sin(a)});
-      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
-    }
-  }
-  for (int s = 0; s < segments; ++s) {
-    uint32_t a = s, b = (s + 1) % segments, c = a + segments, d = b + segments;
-    p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
-  }
-  return p;
-}
 
 // Maps each decoded triangle back to the input by nearest positions: the codec reorders vertices.
 double maxPositionDistance(const Primitive& a, const Primitive& b) {
@@ -46,7 +31,7 @@ double maxPositionDistance(const Primitive& a, const Primitive& b) {
 }  // namespace
 
 TEST(MeshStreamCodec, PipeRoundTripsWithinTheToleranceAndKeepsTriangleCount) {
-  Primitive p = pipe(0.05f, 3.0f, 24);
+  Primitive p = test::openTube(0.05f, 3.0f, 24);
   MeshStreamOptions options;
   MeshStreamStats stats;
   std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
@@ -62,7 +47,7 @@ TEST(MeshStreamCodec, PipeRoundTripsWithinTheToleranceAndKeepsTriangleCount) {
 }
 
 TEST(MeshStreamCodec, DecodedTrianglesMatchTheInputTrianglesUpToVertexOrder) {
-  Primitive p = pipe(0.1f, 1.0f, 8);
+  Primitive p = test::openTube(0.1f, 1.0f, 8);
   MeshStreamOptions options;
   options.position_bits = 16;
   std::vector<uint8_t> bytes = encodeMeshStream(p, options);
@@ -93,7 +78,7 @@ TEST(MeshStreamCodec, DecodedTrianglesMatchTheInputTrianglesUpToVertexOrder) {
 }
 
 TEST(MeshStreamCodec, ExplicitBitsWithoutReorderKeepVertexOrder) {
-  Primitive p = pipe(0.2f, 2.0f, 6);
+  Primitive p = test::openTube(0.2f, 2.0f, 6);
   MeshStreamOptions options;
   options.position_bits = 12;
   options.reorder = false;
@@ -104,7 +89,7 @@ TEST(MeshStreamCodec, ExplicitBitsWithoutReorderKeepVertexOrder) {
 }
 
 TEST(MeshStreamCodec, UvsAndColorsRoundTripExactly) {
-  Primitive p = pipe(0.2f, 2.0f, 6);
+  Primitive p = test::openTube(0.2f, 2.0f, 6);
   for (size_t v = 0; v < p.vertexCount(); ++v) {
     p.uvs.insert(p.uvs.end(), {float(v) * 0.1f, 1.f / float(v + 1)});
     p.colors.insert(p.colors.end(), {0.1f, 0.2f, float(v) / 12.f, 1.f});
@@ -129,7 +114,7 @@ TEST(MeshStreamCodec, FlatMeshUsesZeroBitsOnItsFlatAxis) {
 }
 
 TEST(MeshStreamCodec, EveryTruncationFailsCleanly) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   for (size_t n = 0; n < bytes.size(); ++n) {
     Result<Primitive> r = decodeMeshStream(bytes.data(), n);
@@ -138,7 +123,7 @@ TEST(MeshStreamCodec, EveryTruncationFailsCleanly) {
 }
 
 TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   std::mt19937 rng(1);
   for (int trial = 0; trial < 3000; ++trial) {
@@ -152,7 +137,7 @@ TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
 }
 
 TEST(MeshStreamCodec, HugeDeclaredVertexCountIsRejectedBeforeAllocating) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   bytes[8] = bytes[9] = bytes[10] = bytes[11] = 0xFF;  // vertex count 2^32 - 1
   Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
