@@ -86,6 +86,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
+  formats/mesh_stream_codec_normals.cpp
   formats/property_dictionary.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp

@@ -45,6 +45,7 @@ bool readCodablePrimitive(const GltfDocument& doc, const json& prim, Primitive& 
     }
     if (data.value().component_type != kFloat || data.value().components != width) return false;
     if (name == "POSITION") vertex_count = data.value().count;
+    if (vertex_count > (size_t(1) << 26)) return false;  // above the stream's vertex limit
     if (data.value().count != vertex_count) return false;
     std::vector<float>* target = name == "POSITION" ? &out.positions
                                  : name == "NORMAL" ? &out.normals
@@ -106,6 +107,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           MeshStreamStats ms;
           std::vector<uint8_t> stream = encodeMeshStream(p, options.mesh, &ms);
           stats.max_position_error = std::max(stats.max_position_error, ms.max_position_error);
+          if (ms.regenerated_normals) ++stats.regenerated_normal_primitives;
           Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
           if (!decoded.ok()) return Status::error("internal: encoded stream does not decode: " + decoded.error());
           if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {

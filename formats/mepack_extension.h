@@ -40,6 +40,7 @@ struct MepackEncodeOptions {
 struct MepackEncodeStats {
   size_t primitives = 0;       // primitives encoded
   size_t skipped_primitives = 0;  // left plain (non-triangle mode or attributes we do not code)
+  size_t regenerated_normal_primitives = 0;  // primitives whose normals the decoder rebuilds
   size_t blocks = 0;
   size_t mesh_bytes_raw = 0;   // geometry streams before deflate
   size_t mesh_bytes = 0;       // after deflate

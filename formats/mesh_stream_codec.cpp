@@ -3,16 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
 
 #include <meshoptimizer.h>
 
 #include "formats/byte_io.h"
+#include "formats/mesh_stream_codec_normals.h"
 
 namespace mepack {
 namespace {
 
 constexpr char kMagic[4] = {'M', 'P', 'K', 'M'};
-constexpr uint8_t kHasNormals = 1, kHasUvs = 2, kHasColors = 4;
+constexpr uint8_t kHasNormals = 1, kHasUvs = 2, kHasColors = 4, kRegenerateNormals = 8;
 constexpr int kMaxPositionBits = 24;
 
 uint32_t zigzagWrap(uint32_t value, uint32_t previous, int bits) {
@@ -92,130 +94,8 @@ int bitsForExtent(double extent, double axis_tolerance) {
   return std::max(1, std::min(kMaxPositionBits, bits));
 }
 
-}  // namespace
-
-std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
-                                      MeshStreamStats* stats) {
-  Primitive prim = input;
-  size_t vertex_count = prim.vertexCount();
-  const bool has_normals = options.keep_normals && prim.normals.size() == vertex_count * 3 && vertex_count;
-  const bool has_uvs = prim.uvs.size() == vertex_count * 2 && vertex_count;
-  const bool has_colors = prim.colors.size() == vertex_count * 4 && vertex_count;
-
-  // Reorder for locality: cache order for triangles, then vertices in first-use order, so that
-  // index codes and attribute deltas are small.
-  if (options.reorder && !prim.indices.empty()) {
-    meshopt_optimizeVertexCache(prim.indices.data(), prim.indices.data(), prim.indices.size(), vertex_count);
-    std::vector<unsigned int> remap(vertex_count);
-    size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), prim.indices.data(), prim.indices.size(),
-                                                     vertex_count);
-    meshopt_remapIndexBuffer(prim.indices.data(), prim.indices.data(), prim.indices.size(), remap.data());
-    auto remapChannel = [&](std::vector<float>& data, size_t width) {
-      if (data.size() != vertex_count * width) return;
-      std::vector<float> out(unique * width);
-      meshopt_remapVertexBuffer(out.data(), data.data(), vertex_count, width * sizeof(float), remap.data());
-      data.swap(out);
-    };
-    remapChannel(prim.positions, 3);
-    remapChannel(prim.normals, 3);
-    remapChannel(prim.uvs, 2);
-    remapChannel(prim.colors, 4);
-    vertex_count = unique;
-  }
-
-  ByteWriter w;
-  w.raw(kMagic, 4);
-  w.u8(kMeshStreamVersion);
-  w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0)));
-  w.u8(uint8_t(options.normal_codec));
-  w.u8(0);
-  w.u32(uint32_t(vertex_count));
-  w.u32(uint32_t(prim.indices.size()));
-
-  // Positions: per axis the fewest bits within tolerance (Euclidean, so tolerance / sqrt 3 an axis).
-  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (size_t v = 0; v < vertex_count; ++v) {
-    for (int a = 0; a < 3; ++a) {
-      float x = prim.positions[v * 3 + a];
-      if (v == 0 || x < lo[a]) lo[a] = x;
-      if (v == 0 || x > hi[a]) hi[a] = x;
-    }
-  }
-  int bits[3];
-  float step[3];
-  for (int a = 0; a < 3; ++a) {
-    double extent = double(hi[a]) - double(lo[a]);
-    bits[a] = options.position_bits > 0 ? std::min(kMaxPositionBits, options.position_bits)
-                                        : bitsForExtent(extent, options.position_tolerance / std::sqrt(3.0));
-    if (!(extent > 0)) bits[a] = 0;
-    step[a] = bits[a] ? float(extent / double((1u << bits[a]) - 1)) : 0.f;
-    w.u8(uint8_t(bits[a]));
-  }
-  w.u8(0);
-  for (float x : lo) w.f32(x);
-  for (float s : step) w.f32(s);
-  double max_error2 = 0;
-  std::vector<std::vector<uint32_t>> q(3, std::vector<uint32_t>(vertex_count));
-  for (size_t v = 0; v < vertex_count; ++v) {
-    double err2 = 0;
-    for (int a = 0; a < 3; ++a) {
-      double x = prim.positions[v * 3 + a];
-      uint32_t code = 0;
-      if (bits[a]) {
-        double c = std::round((x - lo[a]) / double(step[a]));
-        code = uint32_t(std::max(0.0, std::min(double((1u << bits[a]) - 1), c)));
-      }
-      q[a][v] = code;
-      float decoded = float(double(lo[a]) + double(code) * double(step[a]));
-      err2 += (decoded - x) * (decoded - x);
-    }
-    max_error2 = std::max(max_error2, err2);
-  }
-  for (int a = 0; a < 3; ++a) writeDeltaPlanes(w, q[a], bits[a]);
-
-  if (has_normals) {
-    int nb = normalCodecBits(options.normal_codec);
-    std::vector<uint32_t> us(vertex_count), vs(vertex_count);
-    for (size_t v = 0; v < vertex_count; ++v) encodeNormal(options.normal_codec, &prim.normals[v * 3], us[v], vs[v]);
-    writeDeltaPlanes(w, us, nb);
-    writeDeltaPlanes(w, vs, nb);
-  }
-  if (has_uvs) {
-    for (size_t c = 0; c < 2; ++c) writeFloatPlanes(w, prim.uvs.data(), vertex_count, 2, c);
-  }
-  if (has_colors) {
-    for (size_t c = 0; c < 4; ++c) writeFloatPlanes(w, prim.colors.data(), vertex_count, 4, c);
-  }
-
-  // Indices: zigzag(next - index) as varints, where next is one past the highest index so far.
-  ByteWriter iw;
-  uint64_t next = 0;
-  for (uint32_t idx : prim.indices) {
-    int64_t s = int64_t(next) - int64_t(idx);
-    iw.varint(s >= 0 ? uint64_t(s) * 2 : uint64_t(-s) * 2 - 1);
-    next = std::max<uint64_t>(next, uint64_t(idx) + 1);
-  }
-  w.u32(uint32_t(iw.size()));
-  w.raw(iw.bytes().data(), iw.size());
-
-  if (stats) {
-    stats->vertices = vertex_count;
-    stats->triangles = prim.indices.size() / 3;
-    for (int a = 0; a < 3; ++a) stats->position_bits[a] = bits[a];
-    stats->max_position_error = std::sqrt(max_error2);
-    stats->bytes = w.size();
-  }
-  return std::move(w.bytes());
-}
-
-Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
-  ByteReader r(data, size);
-  const uint8_t* magic = r.take(4);
-  if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("mesh stream: bad magic (not MPKM)");
-  uint8_t version = r.u8();
-  if (version != kMeshStreamVersion) {
-    return Status::error("mesh stream: unsupported version " + std::to_string(version));
-  }
+// Version 1 (session 1 files): positions delta-coded along the vertex order, indices last.
+Result<Primitive> decodeMeshStreamV1(ByteReader& r) {
   uint8_t flags = r.u8();
   uint8_t codec = r.u8();
   r.u8();
@@ -299,6 +179,421 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
     next = std::max<uint64_t>(next, uint64_t(idx) + 1);
   }
   if (r.remaining() != 0) return Status::error("mesh stream: trailing bytes after indices");
+  return prim;
+}
+
+// Visits the vertices of an indexed triangle list in decoding order (version 2): triangles in
+// order, each corner whose vertex is not yet visited, then never-referenced vertices in index
+// order. For each it reports the predictor: kind 0 nothing (predict 0), kind 1 vertex a,
+// kind 2 the parallelogram a + b - c (c the far vertex of an earlier triangle on edge a-b).
+constexpr uint32_t kMaxV2Vertices = uint32_t(1) << 26;
+
+template <class Visit>
+void traversePrediction(const std::vector<uint32_t>& indices, size_t vertex_count, Visit&& visit) {
+  std::vector<uint8_t> seen(vertex_count, 0);
+  std::unordered_map<uint64_t, uint32_t> far;  // edge (min, max) -> third vertex of its first triangle
+  far.reserve(indices.size());
+  auto key = [](uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a; };
+  bool have_last = false;
+  uint32_t last = 0;
+  for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = indices[t + k];
+      if (seen[v]) continue;
+      const uint32_t a = indices[t + (k + 1) % 3], b = indices[t + (k + 2) % 3];
+      auto it = seen[a] && seen[b] ? far.find(key(a, b)) : far.end();
+      if (it != far.end()) visit(v, 2, a, b, it->second);
+      else if (seen[a]) visit(v, 1, a, 0, 0);
+      else if (seen[b]) visit(v, 1, b, 0, 0);
+      else if (have_last) visit(v, 1, last, 0, 0);
+      else visit(v, 0, 0, 0, 0);
+      seen[v] = 1;
+      have_last = true;
+      last = v;
+    }
+    for (int k = 0; k < 3; ++k) {
+      far.emplace(key(indices[t + k], indices[t + (k + 1) % 3]), indices[t + (k + 2) % 3]);
+    }
+  }
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    if (seen[v]) continue;
+    if (have_last) visit(v, 1, last, 0, 0);
+    else visit(v, 0, 0, 0, 0);
+    have_last = true;
+    last = v;
+  }
+}
+
+uint32_t predictAxis(const std::vector<uint32_t>& q, int kind, uint32_t a, uint32_t b, uint32_t c, int bits) {
+  if (kind == 0) return 0;
+  if (kind == 1) return q[a];
+  int64_t p = int64_t(q[a]) + int64_t(q[b]) - int64_t(q[c]);
+  int64_t top = bits ? (int64_t(1) << bits) - 1 : 0;
+  return uint32_t(std::max<int64_t>(0, std::min(top, p)));
+}
+
+void writePlanes(ByteWriter& w, const std::vector<uint32_t>& codes, int bits) {
+  for (int p = 0; p < planesFor(bits); ++p) {
+    for (uint32_t c : codes) w.u8(uint8_t(c >> (8 * p)));
+  }
+}
+
+bool readPlanes(ByteReader& r, size_t count, int bits, std::vector<uint32_t>& codes) {
+  codes.assign(count, 0);
+  for (int p = 0; p < planesFor(bits); ++p) {
+    const uint8_t* plane = r.take(count);
+    if (!plane) return false;
+    for (size_t i = 0; i < count; ++i) codes[i] |= uint32_t(plane[i]) << (8 * p);
+  }
+  return true;
+}
+
+// The most corners any position has (the regeneration's valence bound applies to it).
+uint32_t maxValence(const std::vector<uint32_t>& indices, size_t vertex_count) {
+  std::vector<uint32_t> count(vertex_count + 1, 0);
+  for (uint32_t v : indices) ++count[v];
+  return *std::max_element(count.begin(), count.end());
+}
+
+// Crease angles tried, widest first, for regenerated normals (cosines as stored in the stream).
+const float kCreaseCandidates[] = {0.5f /* 60 deg */, 0.70710678f /* 45 */, 0.8660254f /* 30 */,
+                                   0.9659258f /* 15 */, 0.99619470f /* 5 */};
+
+}  // namespace
+
+std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
+                                      MeshStreamStats* stats) {
+  size_t vertex_count = input.vertexCount();
+  bool has_normals = options.keep_normals && input.normals.size() == vertex_count * 3 && vertex_count;
+  const bool has_uvs = input.uvs.size() == vertex_count * 2 && vertex_count;
+  const bool has_colors = input.colors.size() == vertex_count * 4 && vertex_count;
+
+  // Positions: per axis the fewest bits within tolerance (Euclidean, so tolerance / sqrt 3 an
+  // axis), inside the bounds of the referenced vertices.
+  std::vector<uint8_t> used(vertex_count, input.indices.empty() ? 1 : 0);
+  for (uint32_t i : input.indices) used[i] = 1;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  bool first = true;
+  for (size_t v = 0; v < vertex_count; ++v) {
+    if (!used[v]) continue;
+    for (int a = 0; a < 3; ++a) {
+      float x = input.positions[v * 3 + a];
+      if (first || x < lo[a]) lo[a] = x;
+      if (first || x > hi[a]) hi[a] = x;
+    }
+    first = false;
+  }
+  int bits[3];
+  float step[3];
+  for (int a = 0; a < 3; ++a) {
+    double extent = double(hi[a]) - double(lo[a]);
+    bits[a] = options.position_bits > 0 ? std::min(kMaxPositionBits, options.position_bits)
+                                        : bitsForExtent(extent, options.position_tolerance / std::sqrt(3.0));
+    if (!(extent > 0)) bits[a] = 0;
+    step[a] = bits[a] ? float(extent / double((1u << bits[a]) - 1)) : 0.f;
+  }
+  auto decodeAxis = [&](uint32_t code, int a) { return float(double(lo[a]) + double(code) * double(step[a])); };
+  double max_error2 = 0;
+  std::vector<std::vector<uint32_t>> q(3, std::vector<uint32_t>(vertex_count));
+  for (size_t v = 0; v < vertex_count; ++v) {
+    double err2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      double x = input.positions[v * 3 + a];
+      uint32_t code = 0;
+      if (bits[a]) {
+        double c = std::round((x - lo[a]) / double(step[a]));
+        code = uint32_t(std::max(0.0, std::min(double((1u << bits[a]) - 1), c)));
+      }
+      q[a][v] = code;
+      double d = double(decodeAxis(code, a)) - x;
+      err2 += d * d;
+    }
+    if (used[v]) max_error2 = std::max(max_error2, err2);
+  }
+
+  // The vertex data to send: per vertex the codes and the attributes (index into the input).
+  std::vector<uint32_t> indices = input.indices;
+  std::vector<uint32_t> source(vertex_count);  // stream vertex -> input vertex
+  for (size_t v = 0; v < vertex_count; ++v) source[v] = uint32_t(v);
+  float crease_cos = 0;
+  bool regenerate = false;
+  if (has_normals && !has_uvs && !has_colors && options.regenerate_normals && !input.indices.empty()) {
+    // Weld equal codes (exact, after quantisation), then see whether the decoder's regenerated
+    // normals reproduce the sent ones within the tolerance at every corner.
+    std::vector<uint32_t> order(vertex_count);
+    for (size_t v = 0; v < vertex_count; ++v) order[v] = uint32_t(v);
+    std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+      for (int a = 0; a < 3; ++a) {
+        if (q[a][x] != q[a][y]) return q[a][x] < q[a][y];
+      }
+      return x < y;
+    });
+    std::vector<uint32_t> weld(vertex_count);
+    std::vector<uint32_t> welded_source;
+    for (size_t i = 0; i < order.size(); ++i) {
+      uint32_t v = order[i];
+      bool same = i > 0 && q[0][v] == q[0][order[i - 1]] && q[1][v] == q[1][order[i - 1]] && q[2][v] == q[2][order[i - 1]];
+      if (!same) welded_source.push_back(v);
+      weld[v] = uint32_t(welded_source.size() - 1);
+    }
+    std::vector<uint32_t> welded_indices(indices.size());
+    for (size_t c = 0; c < indices.size(); ++c) welded_indices[c] = weld[indices[c]];
+    if (maxValence(welded_indices, welded_source.size()) <= kMaxRegenerationValence) {
+      std::vector<float> welded_positions(welded_source.size() * 3);
+      for (size_t w = 0; w < welded_source.size(); ++w) {
+        for (int a = 0; a < 3; ++a) welded_positions[w * 3 + a] = decodeAxis(q[a][welded_source[w]], a);
+      }
+      // A corner may deviate by the tolerance plus what quantisation already did to its
+      // triangle: the face of a small triangle turns when its corners move by up to the position
+      // tolerance, whatever the normals do, and that turn is within the geometric error budget.
+      const double tolerance = options.normal_regeneration_tolerance_degrees * M_PI / 180.0;
+      auto faceNormal = [](const float* p0, const float* p1, const float* p2, double n[3]) {
+        double ax = double(p1[0]) - p0[0], ay = double(p1[1]) - p0[1], az = double(p1[2]) - p0[2];
+        double bx = double(p2[0]) - p0[0], by = double(p2[1]) - p0[1], bz = double(p2[2]) - p0[2];
+        n[0] = ay * bz - az * by;
+        n[1] = az * bx - ax * bz;
+        n[2] = ax * by - ay * bx;
+        double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(l > 0)) return false;
+        for (int a = 0; a < 3; ++a) n[a] /= l;
+        return true;
+      };
+      auto angle = [](const double a[3], const double b[3]) {
+        return std::acos(std::max(-1.0, std::min(1.0, a[0] * b[0] + a[1] * b[1] + a[2] * b[2])));
+      };
+      const size_t triangles = indices.size() / 3;
+      std::vector<double> allowance(triangles, -1);  // radians; negative: nothing to match
+      for (size_t t = 0; t < triangles; ++t) {
+        double before[3], after[3];
+        const uint32_t* tri = &indices[t * 3];
+        const uint32_t* wtri = &welded_indices[t * 3];
+        if (!faceNormal(&input.positions[size_t(tri[0]) * 3], &input.positions[size_t(tri[1]) * 3],
+                        &input.positions[size_t(tri[2]) * 3], before) ||
+            !faceNormal(&welded_positions[size_t(wtri[0]) * 3], &welded_positions[size_t(wtri[1]) * 3],
+                        &welded_positions[size_t(wtri[2]) * 3], after)) {
+          continue;
+        }
+        allowance[t] = tolerance + angle(before, after);
+      }
+      for (float candidate : kCreaseCandidates) {
+        Result<Primitive> regen = regenerateStreamNormals(welded_positions, welded_indices, candidate);
+        if (!regen.ok()) break;
+        const Primitive& g = regen.value();
+        bool good = true;
+        for (size_t c = 0; c < indices.size() && good; ++c) {
+          if (allowance[c / 3] < 0) continue;
+          const float* m = &input.normals[size_t(indices[c]) * 3];
+          const float* n = &g.normals[size_t(g.indices[c]) * 3];
+          double ml = std::sqrt(double(m[0]) * m[0] + double(m[1]) * m[1] + double(m[2]) * m[2]);
+          if (!(ml > 0)) continue;  // no normal to reproduce
+          const double sent[3] = {m[0] / ml, m[1] / ml, m[2] / ml}, made[3] = {n[0], n[1], n[2]};
+          good = angle(sent, made) <= allowance[c / 3];
+        }
+        if (good) {
+          regenerate = true;
+          crease_cos = candidate;
+          break;
+        }
+      }
+    }
+    if (regenerate) {
+      indices = welded_indices;
+      source = welded_source;
+      vertex_count = welded_source.size();
+      has_normals = false;
+    }
+  }
+
+  // Reorder for locality: cache order for triangles, then vertices in first-use order, so that
+  // index codes are small and neighbours predict each other.
+  if (options.reorder && !indices.empty()) {
+    meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vertex_count);
+    std::vector<unsigned int> remap(vertex_count);
+    size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), indices.data(), indices.size(), vertex_count);
+    meshopt_remapIndexBuffer(indices.data(), indices.data(), indices.size(), remap.data());
+    std::vector<uint32_t> new_source(unique);
+    for (size_t v = 0; v < vertex_count; ++v) {
+      if (remap[v] != ~0u) new_source[remap[v]] = source[v];
+    }
+    source.swap(new_source);
+    vertex_count = unique;
+  }
+
+  ByteWriter w;
+  w.raw(kMagic, 4);
+  w.u8(kMeshStreamVersion);
+  w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0) |
+               (regenerate ? kRegenerateNormals : 0)));
+  w.u8(uint8_t(options.normal_codec));
+  w.u8(0);
+  w.u32(uint32_t(vertex_count));
+  w.u32(uint32_t(indices.size()));
+  for (int a = 0; a < 3; ++a) w.u8(uint8_t(bits[a]));
+  w.u8(0);
+  for (float x : lo) w.f32(x);
+  for (float s : step) w.f32(s);
+  if (regenerate) w.f32(crease_cos);
+
+  // Indices: zigzag(next - index) as varints, where next is one past the highest index so far.
+  ByteWriter iw;
+  uint64_t next = 0;
+  for (uint32_t idx : indices) {
+    int64_t s = int64_t(next) - int64_t(idx);
+    iw.varint(s >= 0 ? uint64_t(s) * 2 : uint64_t(-s) * 2 - 1);
+    next = std::max<uint64_t>(next, uint64_t(idx) + 1);
+  }
+  w.u32(uint32_t(iw.size()));
+  w.raw(iw.bytes().data(), iw.size());
+
+  // Positions: residuals against the parallelogram / neighbour prediction, per axis byte planes.
+  std::vector<std::vector<uint32_t>> sq(3, std::vector<uint32_t>(vertex_count));
+  for (int a = 0; a < 3; ++a) {
+    for (size_t v = 0; v < vertex_count; ++v) sq[a][v] = q[a][source[v]];
+  }
+  std::vector<std::vector<uint32_t>> residual(3, std::vector<uint32_t>(vertex_count));
+  traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
+    for (int x = 0; x < 3; ++x) residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], kind, a, b, c, bits[x]), bits[x]);
+  });
+  for (int a = 0; a < 3; ++a) writePlanes(w, residual[a], bits[a]);
+
+  if (has_normals) {
+    int nb = normalCodecBits(options.normal_codec);
+    std::vector<uint32_t> us(vertex_count), vs(vertex_count);
+    for (size_t v = 0; v < vertex_count; ++v) encodeNormal(options.normal_codec, &input.normals[size_t(source[v]) * 3], us[v], vs[v]);
+    writeDeltaPlanes(w, us, nb);
+    writeDeltaPlanes(w, vs, nb);
+  }
+  if (has_uvs || has_colors) {
+    std::vector<float> uvs, colors;
+    for (uint32_t s : source) {
+      if (has_uvs) uvs.insert(uvs.end(), input.uvs.begin() + s * 2, input.uvs.begin() + s * 2 + 2);
+      if (has_colors) colors.insert(colors.end(), input.colors.begin() + s * 4, input.colors.begin() + s * 4 + 4);
+    }
+    for (size_t c = 0; has_uvs && c < 2; ++c) writeFloatPlanes(w, uvs.data(), vertex_count, 2, c);
+    for (size_t c = 0; has_colors && c < 4; ++c) writeFloatPlanes(w, colors.data(), vertex_count, 4, c);
+  }
+
+  if (stats) {
+    stats->vertices = vertex_count;
+    stats->triangles = indices.size() / 3;
+    for (int a = 0; a < 3; ++a) stats->position_bits[a] = bits[a];
+    stats->max_position_error = std::sqrt(max_error2);
+    stats->bytes = w.size();
+    stats->regenerated_normals = regenerate;
+  }
+  return std::move(w.bytes());
+}
+
+Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
+  ByteReader r(data, size);
+  const uint8_t* magic = r.take(4);
+  if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("mesh stream: bad magic (not MPKM)");
+  uint8_t version = r.u8();
+  if (version == 1) return decodeMeshStreamV1(r);
+  if (version != kMeshStreamVersion) {
+    return Status::error("mesh stream: unsupported version " + std::to_string(version));
+  }
+  uint8_t flags = r.u8();
+  uint8_t codec = r.u8();
+  r.u8();
+  uint32_t vertex_count = r.u32();
+  uint32_t index_count = r.u32();
+  if (r.failed()) return Status::error("mesh stream: truncated header");
+  if (flags & ~uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals)) return Status::error("mesh stream: unknown flags");
+  const bool regenerate = flags & kRegenerateNormals;
+  if (regenerate && (flags & (kHasNormals | kHasUvs | kHasColors))) {
+    return Status::error("mesh stream: regenerated normals with other attributes");
+  }
+  if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
+  if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
+  int bits[3];
+  for (int a = 0; a < 3; ++a) {
+    bits[a] = r.u8();
+    if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
+  }
+  r.u8();
+  float lo[3], step[3];
+  for (float& x : lo) x = r.f32();
+  for (float& s : step) s = r.f32();
+  float crease_cos = regenerate ? r.f32() : 0.f;
+  if (r.failed()) return Status::error("mesh stream: truncated header");
+  if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
+
+  uint32_t index_bytes = r.u32();
+  if (r.failed() || index_bytes > r.remaining()) return Status::error("mesh stream: index block past the end");
+  if (index_count > index_bytes) return Status::error("mesh stream: index count past the end");
+  // The vertex block after the indices has a fixed size: check it before allocating anything
+  // proportional to vertex_count.
+  const bool has_normals = flags & kHasNormals, has_uvs = flags & kHasUvs, has_colors = flags & kHasColors;
+  const NormalCodec normal_codec = NormalCodec(codec);
+  uint64_t planes = uint64_t(planesFor(bits[0]) + planesFor(bits[1]) + planesFor(bits[2]));
+  if (has_normals) planes += 2 * uint64_t(planesFor(normalCodecBits(normal_codec)));
+  if (has_uvs) planes += 8;
+  if (has_colors) planes += 16;
+  if (uint64_t(vertex_count) * planes != r.remaining() - index_bytes) {
+    return Status::error("mesh stream: " + std::to_string(vertex_count) + " vertices do not fit in the stream");
+  }
+  // With zero-bit positions a vertex costs no stream bytes: bound the count by the indices (every
+  // vertex an encoder keeps is referenced), so memory stays proportional to the input.
+  if (planes == 0 && vertex_count > index_count) return Status::error("mesh stream: more vertices than indices");
+  if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+
+  std::vector<uint32_t> indices(index_count);
+  {
+    ByteReader ir(r.take(index_bytes), index_bytes);
+    uint64_t next = 0;
+    for (uint32_t i = 0; i < index_count; ++i) {
+      uint64_t code = ir.varint();
+      if (ir.failed()) return Status::error("mesh stream: truncated or overlong index code");
+      if ((code >> 1) > (uint64_t(1) << 33)) return Status::error("mesh stream: index out of range");
+      int64_t s = (code & 1) ? -int64_t((code >> 1) + 1) : int64_t(code >> 1);
+      int64_t idx = int64_t(next) - s;
+      if (idx < 0 || idx >= int64_t(vertex_count)) return Status::error("mesh stream: index out of range");
+      indices[i] = uint32_t(idx);
+      next = std::max<uint64_t>(next, uint64_t(idx) + 1);
+    }
+    if (ir.remaining() != 0) return Status::error("mesh stream: trailing bytes after indices");
+  }
+
+  std::vector<std::vector<uint32_t>> q(3);
+  for (int a = 0; a < 3; ++a) {
+    if (!readPlanes(r, vertex_count, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+  }
+  traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
+    for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], kind, a, b, c, bits[x]), bits[x]);
+  });
+  Primitive prim;
+  prim.positions.resize(size_t(vertex_count) * 3);
+  for (int a = 0; a < 3; ++a) {
+    for (size_t v = 0; v < vertex_count; ++v) {
+      prim.positions[v * 3 + a] = float(double(lo[a]) + double(q[a][v]) * double(step[a]));
+    }
+  }
+  if (regenerate) return regenerateStreamNormals(prim.positions, indices, crease_cos);
+  prim.indices = std::move(indices);
+  std::vector<uint32_t> values;
+  if (has_normals) {
+    int nb = normalCodecBits(normal_codec);
+    std::vector<uint32_t> us;
+    if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, values)) {
+      return Status::error("mesh stream: truncated normals");
+    }
+    prim.normals.resize(size_t(vertex_count) * 3);
+    for (size_t v = 0; v < vertex_count; ++v) decodeNormal(normal_codec, us[v], values[v], &prim.normals[v * 3]);
+  }
+  if (has_uvs) {
+    prim.uvs.resize(size_t(vertex_count) * 2);
+    for (size_t c = 0; c < 2; ++c) {
+      if (!readFloatPlanes(r, vertex_count, 2, c, prim.uvs)) return Status::error("mesh stream: truncated uvs");
+    }
+  }
+  if (has_colors) {
+    prim.colors.resize(size_t(vertex_count) * 4);
+    for (size_t c = 0; c < 4; ++c) {
+      if (!readFloatPlanes(r, vertex_count, 4, c, prim.colors)) return Status::error("mesh stream: truncated colors");
+    }
+  }
+  if (r.remaining() != 0) return Status::error("mesh stream: trailing bytes after the vertices");
   return prim;
 }
 

@@ -27,6 +27,12 @@ struct MeshStreamOptions {
   double position_tolerance = 0.0005;  // metres (0.5 mm: half of the 1 mm surface-error budget)
   NormalCodec normal_codec = NormalCodec::Oct12;
   bool keep_normals = true;  // false drops normals (the client regenerates them)
+  // Drop the normals when the decoder's crease-angle regeneration
+  // (formats/mesh_stream_codec_normals.h) reproduces every one within this angle; the positions
+  // are then welded (sent once however many normals they carry). Primitives with uvs or colors
+  // always send their normals.
+  bool regenerate_normals = true;
+  double normal_regeneration_tolerance_degrees = 3.0;
   bool reorder = true;       // vertex-cache + vertex-fetch order (changes vertex order, not shape)
 };
 
@@ -36,6 +42,7 @@ struct MeshStreamStats {
   int position_bits[3] = {0, 0, 0};
   double max_position_error = 0;  // metres, measured on the encoded data
   size_t bytes = 0;               // stream bytes before deflate
+  bool regenerated_normals = false;  // normals left to the decoder
 };
 
 // Encodes one primitive (positions required; normals, uvs, colors optional). Triangles whose
@@ -48,6 +55,6 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStre
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
 
 // Current stream version (first byte after the magic).
-constexpr uint8_t kMeshStreamVersion = 1;
+constexpr uint8_t kMeshStreamVersion = 2;  // version 1 streams still decode
 
 }  // namespace mepack

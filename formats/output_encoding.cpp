@@ -40,6 +40,7 @@ Status encodeDocument(GltfDocument& doc, const EncodeOptions& options, nlohmann:
       MEPACK_RETURN_IF_ERROR(encodeMepack(doc, options.mepack, &m));
       s["primitives"] = m.primitives;
       s["skipped_primitives"] = m.skipped_primitives;
+      s["regenerated_normal_primitives"] = m.regenerated_normal_primitives;
       s["blocks"] = m.blocks;
       s["mesh_stream_bytes"] = m.mesh_bytes_raw;
       s["mesh_deflated_bytes"] = m.mesh_bytes;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "formats/mesh_stream_codec_normals.h"
 #include "formats/zlib_stream.h"
 
 using namespace mepack;
@@ -197,4 +198,143 @@ TEST(MeshStreamCodec, ZeroBitStreamWithHugeVertexCountIsRejected) {
   Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("more vertices than indices"), std::string::npos) << r.error();
+}
+
+namespace {
+
+// A box of 12 triangles with flat (per-face) normals: 24 vertices, 8 positions.
+Primitive flatBox(float sx, float sy, float sz) {
+  Primitive p;
+  const float n[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int f = 0; f < 6; ++f) {
+    int axis = f / 2;
+    float sign = f % 2 ? -1.f : 1.f;
+    int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    uint32_t base = uint32_t(p.vertexCount());
+    for (const auto& c : corners) {
+      float pos[3];
+      pos[axis] = sign;
+      pos[u] = c[0] * sign;
+      pos[v] = c[1];
+      p.positions.insert(p.positions.end(), {pos[0] * sx, pos[1] * sy, pos[2] * sz});
+      p.normals.insert(p.normals.end(), {n[f][0], n[f][1], n[f][2]});
+    }
+    p.indices.insert(p.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  }
+  return p;
+}
+
+double angleDegrees(const float* a, const float* b) {
+  double d = 0, la = 0, lb = 0;
+  for (int k = 0; k < 3; ++k) {
+    d += double(a[k]) * b[k];
+    la += double(a[k]) * a[k];
+    lb += double(b[k]) * b[k];
+  }
+  return std::acos(std::max(-1.0, std::min(1.0, d / std::sqrt(la * lb)))) * 180 / M_PI;
+}
+
+// For every decoded triangle corner, the angle to the input normal at the nearest input corner
+// of the same triangle (triangles keep their corner positions up to quantisation).
+double worstNormalAngle(const Primitive& input, const Primitive& decoded) {
+  double worst = 0;
+  for (size_t c = 0; c < decoded.indices.size(); ++c) {
+    const float* p = &decoded.positions[decoded.indices[c] * 3];
+    double best_d = 1e30;
+    double angle = 0;
+    for (size_t i = 0; i < input.indices.size(); ++i) {
+      const float* q = &input.positions[input.indices[i] * 3];
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d += std::pow(double(p[k]) - q[k], 2);
+      double a = angleDegrees(&decoded.normals[decoded.indices[c] * 3], &input.normals[input.indices[i] * 3]);
+      // Among input corners at this position, the one whose normal fits best (a position on a
+      // crease has several).
+      if (d < best_d - 1e-12 || (std::abs(d - best_d) <= 1e-12 && a < angle)) {
+        best_d = d;
+        angle = a;
+      }
+    }
+    worst = std::max(worst, angle);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(MeshStreamCodec, FlatBoxSendsEightPositionsAndTheDecoderRegeneratesItsFaceNormals) {
+  Primitive box = flatBox(0.5f, 0.2f, 0.1f);
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(box, {}, &stats);
+  EXPECT_TRUE(stats.regenerated_normals);
+  EXPECT_EQ(stats.vertices, 8u);
+  Result<Primitive> decoded = decodeMeshStream(bytes.data(), bytes.size());
+  ASSERT_TRUE(decoded.ok()) << decoded.error();
+  EXPECT_EQ(decoded.value().vertexCount(), 24u);  // split again by face
+  EXPECT_EQ(decoded.value().indices.size(), box.indices.size());
+  EXPECT_LT(worstNormalAngle(box, decoded.value()), 0.01);
+  EXPECT_LE(maxPositionDistance(box, decoded.value()), 0.0005);
+}
+
+TEST(MeshStreamCodec, SmoothPipeNormalsAreRegeneratedWithinTheTolerance) {
+  Primitive p = pipe(0.05f, 3.0f, 16);
+  MeshStreamOptions options;
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
+  EXPECT_TRUE(stats.regenerated_normals);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  EXPECT_EQ(d.vertexCount(), p.vertexCount());  // smooth: one normal per position
+  EXPECT_LE(worstNormalAngle(p, d), options.normal_regeneration_tolerance_degrees + 0.5);
+}
+
+TEST(MeshStreamCodec, NormalsTheDecoderCannotRegenerateAreSent) {
+  Primitive box = flatBox(0.5f, 0.2f, 0.1f);
+  for (size_t v = 0; v < box.vertexCount(); ++v) {  // every normal tilted by about 20 degrees
+    box.normals[v * 3] += 0.35f;
+  }
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(box, {}, &stats);
+  EXPECT_FALSE(stats.regenerated_normals);
+  Primitive d = decodeMeshStream(bytes.data(), bytes.size()).take();
+  ASSERT_EQ(d.normals.size(), d.positions.size());
+  EXPECT_LT(worstNormalAngle(box, d), 0.1);
+}
+
+TEST(MeshStreamCodec, OptingOutOfRegenerationKeepsTheNormals) {
+  MeshStreamOptions options;
+  options.regenerate_normals = false;
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(flatBox(1, 1, 1), options, &stats);
+  EXPECT_FALSE(stats.regenerated_normals);
+  EXPECT_EQ(stats.vertices, 24u);
+}
+
+TEST(MeshStreamCodec, PositionsAboveTheValenceBoundKeepTheirNormalsAndDecode) {
+  // A disc of 600 triangles around one centre: the centre's valence is above the bound, so the
+  // encoder must not ask the decoder to regenerate.
+  Primitive p;
+  const int n = 600;
+  p.positions = {0, 0, 0};
+  p.normals = {0, 0, 1};
+  for (int i = 0; i < n; ++i) {
+    float a = float(2 * M_PI * i / n);
+    p.positions.insert(p.positions.end(), {std::cos(a), std::sin(a), 0});
+    p.normals.insert(p.normals.end(), {0, 0, 1});
+  }
+  for (int i = 0; i < n; ++i) p.indices.insert(p.indices.end(), {0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % n)});
+  MeshStreamStats stats;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, {}, &stats);
+  EXPECT_FALSE(stats.regenerated_normals);
+  EXPECT_TRUE(decodeMeshStream(bytes.data(), bytes.size()).ok());
+  // Forcing the regeneration flag on such a stream fails with a clear message.
+  std::vector<float> positions(p.positions.begin(), p.positions.end());
+  Result<Primitive> forced = regenerateStreamNormals(positions, p.indices, 0.5f);
+  ASSERT_FALSE(forced.ok());
+  EXPECT_NE(forced.error().find("corners"), std::string::npos) << forced.error();
+}
+
+TEST(MeshStreamCodec, EveryTruncationOfARegeneratedStreamFailsCleanly) {
+  std::vector<uint8_t> bytes = encodeMeshStream(flatBox(0.5f, 0.2f, 0.1f), {});
+  ASSERT_TRUE(decodeMeshStream(bytes.data(), bytes.size()).ok());
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeMeshStream(bytes.data(), n).ok()) << n;
 }

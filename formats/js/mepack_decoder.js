@@ -138,13 +138,8 @@ function readFloatPlanes(r, count, stride, channel, out) {
   for (let i = 0; i < count; i++) out[i * stride + channel] = f[i];
 }
 
-// Decodes one stream: {positions, normals?, uvs?, colors?, indices} as typed arrays.
-export function decodeMeshStream(bytes) {
-  const r = new Reader(bytes, 'mesh stream');
-  const magic = r.take(4, 'bad magic (not MPKM)');
-  if (String.fromCharCode(...magic) !== 'MPKM') r.fail('bad magic (not MPKM)');
-  const version = r.u8();
-  if (version !== 1) r.fail(`unsupported version ${version}`);
+// Version 1 streams (session 1 files): positions delta-coded along the vertex order, indices last.
+function decodeMeshStreamV1(r) {
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
@@ -204,6 +199,244 @@ export function decodeMeshStream(bytes) {
     if (idx + 1 > next) next = idx + 1;
   }
   if (r.remaining() !== 0) r.fail('trailing bytes after indices');
+  return out;
+}
+
+// ---- regenerated normals (formats/mesh_stream_codec_normals.cpp; same operations, same order) ----
+
+function atanUnit(t) {
+  const t2 = t * t;
+  return t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
+}
+
+function angleOf(y, x) {
+  const ax = x < 0 ? -x : x;
+  if (y === 0 && ax === 0) return 0;
+  const a = ax >= y ? atanUnit(y / ax) : 1.5707963267948966 - atanUnit(ax / y);
+  return x < 0 ? 3.141592653589793 - a : a;
+}
+
+export const kMaxRegenerationValence = 512;
+
+// positions: Float32Array of welded positions; indices: Uint32Array. Returns the split geometry.
+export function regenerateStreamNormals(positions, indices, creaseCos) {
+  const vertexCount = positions.length / 3, triangleCount = indices.length / 3;
+  const start = new Uint32Array(vertexCount + 1);
+  for (let c = 0; c < indices.length; c++) start[indices[c] + 1]++;
+  for (let v = 0; v < vertexCount; v++) {
+    if (start[v + 1] > kMaxRegenerationValence) {
+      throw new Error(`mesh stream: a position is used by ${start[v + 1]} corners, more than ${kMaxRegenerationValence} for regenerated normals`);
+    }
+    start[v + 1] += start[v];
+  }
+  const fan = new Uint32Array(indices.length);
+  const fill = start.slice(0, vertexCount);
+  for (let c = 0; c < indices.length; c++) fan[fill[indices[c]]++] = c;
+  const unit = new Float64Array(triangleCount * 3), cornerAngle = new Float64Array(indices.length);
+  const P = positions;
+  for (let t = 0; t < triangleCount; t++) {
+    const i0 = indices[t * 3] * 3, i1 = indices[t * 3 + 1] * 3, i2 = indices[t * 3 + 2] * 3;
+    const ax = P[i1] - P[i0], ay = P[i1 + 1] - P[i0 + 1], az = P[i1 + 2] - P[i0 + 2];
+    const bx = P[i2] - P[i0], by = P[i2 + 1] - P[i0 + 1], bz = P[i2 + 2] - P[i0 + 2];
+    const nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
+    const len = Math.sqrt(nx * nx + ny * ny + nz * nz);
+    if (len > 0) {
+      unit[t * 3] = nx / len;
+      unit[t * 3 + 1] = ny / len;
+      unit[t * 3 + 2] = nz / len;
+    }
+    const p = [i0, i1, i2];
+    for (let k = 0; k < 3; k++) {
+      const o = p[k], e = p[(k + 1) % 3], f = p[(k + 2) % 3];
+      const ux = P[e] - P[o], uy = P[e + 1] - P[o + 1], uz = P[e + 2] - P[o + 2];
+      const vx = P[f] - P[o], vy = P[f + 1] - P[o + 1], vz = P[f + 2] - P[o + 2];
+      const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      cornerAngle[t * 3 + k] = angleOf(Math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
+    }
+  }
+  const threshold = creaseCos;
+  const outIndices = new Uint32Array(indices.length);
+  const outPositions = [], outNormals = [];
+  const created = new Array(vertexCount);
+  for (let c = 0; c < indices.length; c++) {
+    const v = indices[c], t = (c / 3) | 0;
+    const tx = unit[t * 3], ty = unit[t * 3 + 1], tz = unit[t * 3 + 2];
+    let sx = 0, sy = 0, sz = 0;
+    for (let i = start[v]; i < start[v + 1]; i++) {
+      const corner = fan[i], u = (corner / 3) | 0;
+      const dot = tx * unit[u * 3] + ty * unit[u * 3 + 1] + tz * unit[u * 3 + 2];
+      if (u === t || dot >= threshold) {
+        const w = cornerAngle[corner];
+        sx += w * unit[u * 3];
+        sy += w * unit[u * 3 + 1];
+        sz += w * unit[u * 3 + 2];
+      }
+    }
+    const len = Math.sqrt(sx * sx + sy * sy + sz * sz);
+    let n0 = 0, n1 = 0, n2 = 1;
+    if (len > 0) {
+      n0 = Math.fround(sx / len);
+      n1 = Math.fround(sy / len);
+      n2 = Math.fround(sz / len);
+    }
+    let list = created[v];
+    if (!list) list = created[v] = [];
+    let id = -1;
+    for (const k of list) {
+      if (outNormals[k * 3] === n0 && outNormals[k * 3 + 1] === n1 && outNormals[k * 3 + 2] === n2) {
+        id = k;
+        break;
+      }
+    }
+    if (id < 0) {
+      id = outPositions.length / 3;
+      list.push(id);
+      outPositions.push(P[v * 3], P[v * 3 + 1], P[v * 3 + 2]);
+      outNormals.push(n0, n1, n2);
+    }
+    outIndices[c] = id;
+  }
+  const n = outPositions.length / 3;
+  return { vertexCount: n, positions: new Float32Array(outPositions), normals: new Float32Array(outNormals), indices: outIndices };
+}
+
+const kMaxV2Vertices = 1 << 26;
+
+function unzigzagWrap(code, previous, bits) {
+  if (bits === 0) return 0;
+  const mask = (1 << bits) - 1;  // bits <= 24
+  const s = code & 1 ? -((code + 1) / 2) : code / 2;
+  return (previous + s) & mask;
+}
+
+// Decodes one stream: {vertexCount, positions, normals?, uvs?, colors?, indices} as typed arrays.
+export function decodeMeshStream(bytes) {
+  const r = new Reader(bytes, 'mesh stream');
+  const magic = r.take(4, 'bad magic (not MPKM)');
+  if (String.fromCharCode(...magic) !== 'MPKM') r.fail('bad magic (not MPKM)');
+  const version = r.u8();
+  if (version === 1) return decodeMeshStreamV1(r);
+  if (version !== 2) r.fail(`unsupported version ${version}`);
+  const flags = r.u8(), codec = r.u8();
+  r.u8();
+  const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
+  if (flags & ~15) r.fail('unknown flags');
+  const regenerate = (flags & 8) !== 0;
+  if (regenerate && flags & 7) r.fail('regenerated normals with other attributes');
+  if (codec > 2) r.fail('unknown normal codec');
+  if (indexCount % 3) r.fail('index count is not a multiple of 3');
+  const bits = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
+  if (bits.some((b) => b > kMaxPositionBits)) r.fail('position bits above 24');
+  r.u8('truncated header');
+  const lo = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
+  const step = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
+  const creaseCos = regenerate ? r.f32('truncated header') : 0;
+  if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
+  const indexBytes = r.u32('index block past the end');
+  if (indexBytes > r.remaining()) r.fail('index block past the end');
+  if (indexCount > indexBytes) r.fail('index count past the end');
+  const hasNormals = (flags & 1) !== 0, hasUvs = (flags & 2) !== 0, hasColors = (flags & 4) !== 0;
+  let planes = bits.reduce((s, b) => s + ((b + 7) >> 3), 0);
+  if (hasNormals) planes += 2 * ((normalCodecBits(codec) + 7) >> 3);
+  if (hasUvs) planes += 8;
+  if (hasColors) planes += 16;
+  if (vertexCount * planes !== r.remaining() - indexBytes) r.fail(`${vertexCount} vertices do not fit in the stream`);
+  if (planes === 0 && vertexCount > indexCount) r.fail('more vertices than indices');
+  if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+
+  const indices = new Uint32Array(indexCount);
+  {
+    const ir = new Reader(r.take(indexBytes), 'mesh stream');
+    let next = 0;
+    for (let i = 0; i < indexCount; i++) {
+      const code = ir.varint('truncated or overlong index code');
+      const s = code % 2 ? -(Math.floor(code / 2) + 1) : code / 2;
+      const idx = next - s;
+      if (!(idx >= 0 && idx < vertexCount)) ir.fail('index out of range');
+      indices[i] = idx;
+      if (idx + 1 > next) next = idx + 1;
+    }
+    if (ir.remaining() !== 0) ir.fail('trailing bytes after indices');
+  }
+  const q = [];
+  for (let a = 0; a < 3; a++) {
+    const values = new Uint32Array(vertexCount);
+    const np = (bits[a] + 7) >> 3;
+    for (let p = 0; p < np; p++) {
+      const plane = r.take(vertexCount, 'truncated positions');
+      for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
+    }
+    q.push(values);
+  }
+  // Prediction traversal (formats/mesh_stream_codec.cpp, traversePrediction).
+  const seen = new Uint8Array(vertexCount);
+  const far = new Map();
+  const key = (a, b) => (a < b ? a * vertexCount + b : b * vertexCount + a);
+  let haveLast = false, last = 0;
+  const top = bits.map((b) => (b ? (1 << b) - 1 : 0));
+  const visit = (v, kind, a, b, c) => {
+    for (let x = 0; x < 3; x++) {
+      const qx = q[x];
+      let pred = 0;
+      if (kind === 1) pred = qx[a];
+      else if (kind === 2) pred = Math.max(0, Math.min(top[x], qx[a] + qx[b] - qx[c]));
+      qx[v] = unzigzagWrap(qx[v], pred, bits[x]);
+    }
+  };
+  for (let t = 0; t + 2 < indexCount; t += 3) {
+    for (let k = 0; k < 3; k++) {
+      const v = indices[t + k];
+      if (seen[v]) continue;
+      const a = indices[t + ((k + 1) % 3)], b = indices[t + ((k + 2) % 3)];
+      const c = seen[a] && seen[b] ? far.get(key(a, b)) : undefined;
+      if (c !== undefined) visit(v, 2, a, b, c);
+      else if (seen[a]) visit(v, 1, a);
+      else if (seen[b]) visit(v, 1, b);
+      else if (haveLast) visit(v, 1, last);
+      else visit(v, 0);
+      seen[v] = 1;
+      haveLast = true;
+      last = v;
+    }
+    for (let k = 0; k < 3; k++) {
+      const e = key(indices[t + k], indices[t + ((k + 1) % 3)]);
+      if (!far.has(e)) far.set(e, indices[t + ((k + 2) % 3)]);
+    }
+  }
+  for (let v = 0; v < vertexCount; v++) {
+    if (seen[v]) continue;
+    if (haveLast) visit(v, 1, last);
+    else visit(v, 0);
+    haveLast = true;
+    last = v;
+  }
+  const positions = new Float32Array(vertexCount * 3);
+  for (let a = 0; a < 3; a++) {
+    for (let v = 0; v < vertexCount; v++) positions[v * 3 + a] = lo[a] + q[a][v] * step[a];
+  }
+  if (regenerate) return regenerateStreamNormals(positions, indices, creaseCos);
+  const out = { vertexCount, positions, indices };
+  if (hasNormals) {
+    const nb = normalCodecBits(codec);
+    const us = readDeltaPlanes(r, vertexCount, nb), vs = readDeltaPlanes(r, vertexCount, nb);
+    const n = new Float64Array(3);
+    out.normals = new Float32Array(vertexCount * 3);
+    for (let v = 0; v < vertexCount; v++) {
+      decodeNormal(codec, us[v], vs[v], n, 0);
+      out.normals[v * 3] = n[0];
+      out.normals[v * 3 + 1] = n[1];
+      out.normals[v * 3 + 2] = n[2];
+    }
+  }
+  if (hasUvs) {
+    out.uvs = new Float32Array(vertexCount * 2);
+    for (let c = 0; c < 2; c++) readFloatPlanes(r, vertexCount, 2, c, out.uvs);
+  }
+  if (hasColors) {
+    out.colors = new Float32Array(vertexCount * 4);
+    for (let c = 0; c < 4; c++) readFloatPlanes(r, vertexCount, 4, c, out.colors);
+  }
+  if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');
   return out;
 }
 
