@@ -7,27 +7,12 @@
 
 #include "formats/mesh_stream_codec_normals.h"
 #include "formats/zlib_stream.h"
+#include "primitive_fixtures.h"
 
 using namespace mepack;
 
 namespace {
 
-// A cylinder (pipe) of radius r, length len along X, with per-vertex normals.
-Primitive pipe(float r, float len, int segments) {
-  Primitive p;
-  for (int ring = 0; ring < 2; ++ring) {
-    for (int s = 0; s < segments; ++s) {
-      float a = float(2 * M_PI * s / segments);
-      p.positions.insert(p.positions.end(), {ring * len, r * std::cos(a), r * std::sin(a)});
-      p.normals.insert(p.normals.end(), {0.f, std::cos(a), std::sin(a)});
-    }
-  }
-  for (int s = 0; s < segments; ++s) {
-    uint32_t a = s, b = (s + 1) % segments, c = a + segments, d = b + segments;
-    p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
-  }
-  return p;
-}
 
 // Maps each decoded triangle back to the input by nearest positions: the codec reorders vertices.
 double maxPositionDistance(const Primitive& a, const Primitive& b) {
@@ -47,7 +32,7 @@ double maxPositionDistance(const Primitive& a, const Primitive& b) {
 }  // namespace
 
 TEST(MeshStreamCodec, PipeRoundTripsWithinTheToleranceAndKeepsTriangleCount) {
-  Primitive p = pipe(0.05f, 3.0f, 24);
+  Primitive p = test::openTube(0.05f, 3.0f, 24);
   MeshStreamOptions options;
   MeshStreamStats stats;
   std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
@@ -63,7 +48,7 @@ TEST(MeshStreamCodec, PipeRoundTripsWithinTheToleranceAndKeepsTriangleCount) {
 }
 
 TEST(MeshStreamCodec, DecodedTrianglesMatchTheInputTrianglesUpToVertexOrder) {
-  Primitive p = pipe(0.1f, 1.0f, 8);
+  Primitive p = test::openTube(0.1f, 1.0f, 8);
   MeshStreamOptions options;
   options.position_bits = 16;
   std::vector<uint8_t> bytes = encodeMeshStream(p, options);
@@ -94,7 +79,7 @@ TEST(MeshStreamCodec, DecodedTrianglesMatchTheInputTrianglesUpToVertexOrder) {
 }
 
 TEST(MeshStreamCodec, ExplicitBitsWithoutReorderKeepVertexOrder) {
-  Primitive p = pipe(0.2f, 2.0f, 6);
+  Primitive p = test::openTube(0.2f, 2.0f, 6);
   MeshStreamOptions options;
   options.position_bits = 12;
   options.reorder = false;
@@ -105,7 +90,7 @@ TEST(MeshStreamCodec, ExplicitBitsWithoutReorderKeepVertexOrder) {
 }
 
 TEST(MeshStreamCodec, UvsAndColorsRoundTripExactly) {
-  Primitive p = pipe(0.2f, 2.0f, 6);
+  Primitive p = test::openTube(0.2f, 2.0f, 6);
   for (size_t v = 0; v < p.vertexCount(); ++v) {
     p.uvs.insert(p.uvs.end(), {float(v) * 0.1f, 1.f / float(v + 1)});
     p.colors.insert(p.colors.end(), {0.1f, 0.2f, float(v) / 12.f, 1.f});
@@ -130,7 +115,7 @@ TEST(MeshStreamCodec, FlatMeshUsesZeroBitsOnItsFlatAxis) {
 }
 
 TEST(MeshStreamCodec, EveryTruncationFailsCleanly) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   for (size_t n = 0; n < bytes.size(); ++n) {
     Result<Primitive> r = decodeMeshStream(bytes.data(), n);
@@ -139,7 +124,7 @@ TEST(MeshStreamCodec, EveryTruncationFailsCleanly) {
 }
 
 TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   std::mt19937 rng(1);
   for (int trial = 0; trial < 3000; ++trial) {
@@ -153,7 +138,7 @@ TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
 }
 
 TEST(MeshStreamCodec, HugeDeclaredVertexCountIsRejectedBeforeAllocating) {
-  Primitive p = pipe(0.05f, 3.0f, 12);
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
   std::vector<uint8_t> bytes = encodeMeshStream(p, {});
   bytes[8] = bytes[9] = bytes[10] = bytes[11] = 0xFF;  // vertex count 2^32 - 1
   Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
