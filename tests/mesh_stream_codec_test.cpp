@@ -262,7 +262,7 @@ TEST(MeshStreamCodec, FlatBoxSendsEightPositionsAndTheDecoderRegeneratesItsFaceN
 }
 
 TEST(MeshStreamCodec, SmoothPipeNormalsAreRegeneratedWithinTheTolerance) {
-  Primitive p = pipe(0.05f, 3.0f, 16);
+  Primitive p = test::openTube(0.05f, 3.0f, 16);
   MeshStreamOptions options;
   MeshStreamStats stats;
   std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
