@@ -52,7 +52,10 @@ int runCompare(int argc, char** argv) {
   args.option("-o", &o.output_dir, "DIR", "report folder: results.csv/json, report.md, index.html, charts/");
   args.option("--docs", &docs, "DIR", "also write DIR/benchmarks.md and DIR/benchmarks/*.svg", "none");
   args.group("Measurement");
-  args.option("--runs", &o.runs, "N", "timing repetitions per contender; medians are reported", 1, 100);
+  args.option("--runs", &o.runs, "N", "at most N timing repetitions per contender; medians are reported", 1, 100);
+  args.option("--repeat-budget", &o.repeat_budget_seconds, "SECONDS",
+              "no further repetition once a contender's timed runs took this long in total", 0, 36000);
+  args.option("--jobs", &o.jobs, "N", "contenders measured at once (the report does not depend on it)", 1, 64);
   args.option("--only", &only, "NAMES", "only these contenders, comma-separated exact names; a trailing * matches a prefix (draco*)", "all");
   int samples = int(o.surface_samples);
   args.option("--samples", &samples, "N", "surface samples per mesh for Hausdorff/RMS and normal error", 100, 10000000);

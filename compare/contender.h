@@ -23,9 +23,22 @@ struct ContenderInput {
   const Model* model = nullptr;  // the same model in memory (as read from the input)
   std::string work_dir;    // a folder of this contender's own
   std::string source_dir;  // repository root: node_modules/.bin and compare/*.mjs live here
-  int runs = 3;            // encode repetitions; the median is reported
+  int runs = 3;            // at most this many encode (and decode) repetitions; the median is reported
+  // No further repetition once the runs so far took this long in total: a run of seconds is
+  // long against the timer's noise, and repeating the slow CLI tools (node start-up each time)
+  // was most of a full report's wall time.
+  double repeat_budget_seconds = 2.0;
   double timeout_seconds = 300;
 };
+
+// True while another timed run is wanted, given the times measured so far.
+inline bool anotherRun(const ContenderInput& in, const std::vector<double>& times) {
+  if (times.empty()) return true;
+  if (int(times.size()) >= in.runs) return false;
+  double total = 0;
+  for (double t : times) total += t;
+  return total < in.repeat_budget_seconds;
+}
 
 struct ContenderRun {
   Status status;                       // failed: why (the row is reported as failed)

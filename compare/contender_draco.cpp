@@ -143,7 +143,7 @@ class DracoContender : public Contender {
     auto raw = readGltfAsset(in.raw_glb);
     if (!raw.ok()) { r.status = raw.status(); return r; }
     Result<GltfAsset> out = Status::error("not run");
-    for (int i = 0; i < in.runs; ++i) {
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       std::vector<std::string> notes;
       double verify = 0;
       double t = nowSeconds();

@@ -38,7 +38,7 @@ class GltfTransformContender : public Contender {
       r.status = Status::error(tool + " not found (run setup.sh / npm ci)");
       return r;
     }
-    for (int run = 0; run < in.runs; ++run) {
+    for (int run = 0; anotherRun(in, r.encode_seconds); ++run) {
       double total = 0;
       std::string input = in.raw_glb;
       for (size_t s = 0; s < steps_.size(); ++s) {

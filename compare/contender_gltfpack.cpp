@@ -26,7 +26,7 @@ class GltfpackContender : public Contender {
     std::vector<std::string> argv = {"gltfpack", "-i", in.raw_glb, "-o", r.output_path};
     argv.insert(argv.end(), flags_.begin(), flags_.end());
     for (const std::string& a : argv) r.command += (r.command.empty() ? "" : " ") + a;
-    for (int i = 0; i < in.runs; ++i) {
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       CommandResult c = runCommand(argv, in.timeout_seconds);
       if (c.exit_code != 0) {
         std::string tail = c.output.substr(c.output.size() > 300 ? c.output.size() - 300 : 0);

@@ -12,6 +12,10 @@
 // The stages that ran (from the pipeline's own report) are listed in the row's notes.
 // Decoding MEPACK_* for measurement uses mepack's C++ decoder (formats/gltf_decode.h).
 #include <filesystem>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
 
 #include "compare/contender.h"
 #include "compare/gltf_asset.h"
@@ -28,10 +32,56 @@ namespace {
 
 enum class Preset { Paper, Best, InstanceDraco, InstanceMeshopt };
 
+// The pipeline's output for one model and one set of options.
+struct SharedPipeline {
+  Status status;
+  std::string plain_path;       // the optimized model as a plain GLB
+  std::vector<double> seconds;  // runPipeline + writeModel, per timed run
+  nlohmann::json report;        // the pipeline's report of the first run
+};
+
+// Computes each key once; concurrent callers of the same key wait for the first one.
+class PipelineCache {
+ public:
+  template <class Compute>
+  std::shared_ptr<const SharedPipeline> get(const std::string& key, Compute compute) {
+    std::promise<std::shared_ptr<const SharedPipeline>> promise;
+    std::shared_future<std::shared_ptr<const SharedPipeline>> future;
+    bool mine = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = entries_.find(key);
+      if (it == entries_.end()) {
+        future = promise.get_future().share();
+        entries_.emplace(key, future);
+        mine = true;
+      } else {
+        future = it->second;
+      }
+    }
+    if (mine) {
+      std::shared_ptr<const SharedPipeline> value;
+      try {
+        value = compute();
+      } catch (const std::exception& e) {  // the waiting presets must not hang on a throw
+        auto failed = std::make_shared<SharedPipeline>();
+        failed->status = Status::error(std::string("pipeline threw: ") + e.what());
+        value = failed;
+      }
+      promise.set_value(value);
+    }
+    return future.get();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::shared_future<std::shared_ptr<const SharedPipeline>>> entries_;
+};
+
 class MepackContender : public Contender {
  public:
-  MepackContender(std::string name, Preset preset, std::string description)
-      : name_(std::move(name)), preset_(preset), description_(std::move(description)) {}
+  MepackContender(std::string name, Preset preset, std::string description, std::shared_ptr<PipelineCache> cache)
+      : name_(std::move(name)), preset_(preset), description_(std::move(description)), cache_(std::move(cache)) {}
   std::string name() const override { return name_; }
   std::string family() const override { return "mepack"; }
   std::string description() const override { return description_; }
@@ -41,25 +91,29 @@ class MepackContender : public Contender {
     ContenderRun r;
     std::filesystem::path dir(in.work_dir);
     r.output_path = (dir / (name_ + ".glb")).string();
-    std::string plain = (dir / "pipeline.glb").string();
     PipelineOptions options;
     MepackEncodeOptions encode;
     configure(options, encode);
     r.command = "runPipeline + writeModel + " + std::string(codecName());
-    nlohmann::json stages_json;
-    for (int i = 0; i < in.runs; ++i) {
-      Model model = *in.model;
+    // The presets with the same pipeline options share one pipeline run per model (the
+    // pipeline is deterministic): its output is encoded by each preset's codec, and each
+    // row's encode time is the pipeline's median time plus that codec's time.
+    std::string key = (dir.parent_path() / ("pipeline-" + pipelineKey() + ".glb")).string();
+    std::shared_ptr<const SharedPipeline> pipeline = cache_->get(key, [&] { return runSharedPipeline(in, options, key); });
+    if (!pipeline->status.ok()) { r.status = pipeline->status; return r; }
+    double pipeline_seconds = median(pipeline->seconds);
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();
-      PipelineReport report = runPipeline(model, options);
-      Status s = writeModel(model, plain);
-      if (s.ok()) s = encodeOutput(plain, r.output_path, encode, r.notes, i == 0);
-      r.encode_seconds.push_back(nowSeconds() - t);
+      Status s = encodeOutput(pipeline->plain_path, r.output_path, encode, r.notes, i == 0);
+      r.encode_seconds.push_back(pipeline_seconds + nowSeconds() - t);
       if (!s.ok()) { r.status = s; return r; }
-      if (i == 0) {
-        stages_json = report.json.value("stages", nlohmann::json::array());
-        r.stats = report.json;
-      }
     }
+    r.stats = pipeline->report;
+    nlohmann::json stages_json = pipeline->report.value("stages", nlohmann::json::array());
+    if (pipelineKey() == "full")
+      r.notes.push_back("one pipeline run shared by mepack-best, mepack-instance-draco and mepack-instance-meshopt (same options, "
+                        "deterministic); encode time = its median " + std::to_string(int(pipeline_seconds * 1000)) +
+                        " ms (" + std::to_string(pipeline->seconds.size()) + " runs) + this codec");
     std::string ran;
     for (const auto& st : stages_json) ran += (ran.empty() ? "" : ", ") + st.value("name", std::string("?"));
     r.notes.insert(r.notes.begin(), "stages ran: " + (ran.empty() ? std::string("none") : ran) + ", then " + codecName());
@@ -71,7 +125,7 @@ class MepackContender : public Contender {
       if (!s.ok()) { r.status = Status::error("mepack decode failed: " + s.message()); return r; }
       auto bytes = readFile(r.output_path);
       if (!bytes.ok()) { r.status = bytes.status(); return r; }
-      for (int i = 0; i < in.runs; ++i) {
+      while (anotherRun(in, r.decode_seconds)) {
         double t = nowSeconds();
         auto doc = mepack::parseGlb(bytes.value().data(), bytes.value().size());
         Status d = doc.ok() ? decodeMepack(doc.value()) : doc.status();
@@ -133,24 +187,46 @@ class MepackContender : public Contender {
     return writeGlb(coded.value(), out);
   }
 
+  // Which pipeline options the preset uses (presets with the same key share a run).
+  std::string pipelineKey() const { return preset_ == Preset::Paper ? "paper" : "full"; }
+
+  static std::shared_ptr<const SharedPipeline> runSharedPipeline(const ContenderInput& in, const PipelineOptions& options,
+                                                                 const std::string& plain_path) {
+    auto out = std::make_shared<SharedPipeline>();
+    out->plain_path = plain_path;
+    while (anotherRun(in, out->seconds)) {
+      Model model = *in.model;
+      double t = nowSeconds();
+      PipelineReport report = runPipeline(model, options);
+      Status s = writeModel(model, plain_path);
+      out->seconds.push_back(nowSeconds() - t);
+      if (!s.ok()) { out->status = s; break; }
+      if (out->seconds.size() == 1) out->report = report.json;
+    }
+    return out;
+  }
+
   std::string name_;
   Preset preset_;
   std::string description_;
+  std::shared_ptr<PipelineCache> cache_;
 };
 
 }  // namespace
 
 ContenderList makeMepackContenders() {
   ContenderList list;
+  auto cache = std::make_shared<PipelineCache>();
   list.push_back(std::make_unique<MepackContender>(
       "mepack-paper", Preset::Paper,
-      "mepack, the paper's pipeline as published: translation-only mapping at 0.99, improved QEM, spherical normals, dictionary + deflate"));
+      "mepack, the paper's pipeline as published: translation-only mapping at 0.99, improved QEM, spherical normals, dictionary + deflate",
+      cache));
   list.push_back(std::make_unique<MepackContender>(
-      "mepack-best", Preset::Best, "mepack, best compression: rigid-motion instancing, improved QEM, MEPACK_* with oct12 normals"));
+      "mepack-best", Preset::Best, "mepack, best compression: rigid-motion instancing, improved QEM, MEPACK_* with oct12 normals", cache));
   list.push_back(std::make_unique<MepackContender>("mepack-instance-draco", Preset::InstanceDraco,
-                                                   "mepack instancing + simplification, then Draco 14/10/12 level 7"));
+                                                   "mepack instancing + simplification, then Draco 14/10/12 level 7", cache));
   list.push_back(std::make_unique<MepackContender>("mepack-instance-meshopt", Preset::InstanceMeshopt,
-                                                   "mepack instancing + simplification, then the meshopt codec"));
+                                                   "mepack instancing + simplification, then the meshopt codec", cache));
   return list;
 }
 

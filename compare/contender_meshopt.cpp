@@ -276,7 +276,7 @@ class MeshoptContender : public Contender {
     auto raw = readGltfAsset(in.raw_glb);
     if (!raw.ok()) { r.status = raw.status(); return r; }
     Result<GltfAsset> out = Status::error("not run");
-    for (int i = 0; i < in.runs; ++i) {
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();
       out = encodeMeshoptAsset(raw.value());
       r.encode_seconds.push_back(nowSeconds() - t);

@@ -19,7 +19,7 @@ class RawContender : public Contender {
     ContenderRun r;
     r.output_path = (std::filesystem::path(in.work_dir) / "raw.glb").string();
     r.command = "writeModel(model, raw.glb) (mepack convert)";
-    for (int i = 0; i < in.runs; ++i) {
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();
       Status s = writeModel(*in.model, r.output_path);
       r.encode_seconds.push_back(nowSeconds() - t);
@@ -41,7 +41,7 @@ class RawGzipContender : public Contender {
     auto bytes = readFile(in.raw_glb);
     if (!bytes.ok()) { r.status = bytes.status(); return r; }
     std::vector<uint8_t> gz;
-    for (int i = 0; i < in.runs; ++i) {
+    for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();
       gz = gzipBytes(bytes.value(), 9);
       r.encode_seconds.push_back(nowSeconds() - t);

@@ -6,16 +6,19 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <mutex>
 #include <thread>
 
 #include <draco/core/draco_version.h>
 #include <meshoptimizer.h>
+#include <sys/resource.h>
 #include <zlib.h>
 
 #include "compare/gltf_decode.h"
 #include "compare/io_util.h"
 #include "compare/surface_metrics.h"
 #include "formats/model_io.h"
+#include "pipeline/parallel.h"
 
 namespace mepack::compare {
 namespace fs = std::filesystem;
@@ -33,6 +36,8 @@ ContenderList makeAllContenders() {
 namespace {
 
 void say(const HarnessOptions& o, const std::string& line) {
+  static std::mutex mutex;  // contenders log from worker threads
+  std::lock_guard<std::mutex> lock(mutex);
   if (o.log) o.log(line);
 }
 
@@ -69,12 +74,12 @@ Result<WorldSoup> decodeOutput(const std::string& path) {
 
 // Median time of reading the output into GPU-ready arrays (gunzip first for .gz), from bytes
 // in memory: the client's work after download.
-Result<double> timeDecode(const std::string& path, int runs) {
+Result<double> timeDecode(const std::string& path, const ContenderInput& in) {
   auto bytes = readFile(path);
   if (!bytes.ok()) return bytes.status();
   bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
   std::vector<double> times;
-  for (int i = 0; i < std::max(1, runs); ++i) {
+  while (anotherRun(in, times)) {
     double t = nowSeconds();
     Status s;
     if (gz) {
@@ -113,7 +118,7 @@ void measureOutput(const ContenderInput& in, const ContenderRun& run, const Refe
   if (!run.decode_seconds.empty()) {
     r.decode_seconds = median(run.decode_seconds);
   } else {
-    auto t = timeDecode(run.output_path, in.runs);
+    auto t = timeDecode(run.output_path, in);
     if (t.ok()) r.decode_seconds = t.value();
     else r.decode_error = firstLine(t.error());
   }
@@ -185,6 +190,79 @@ std::string readFirstLine(const std::string& path, const std::string& key) {
   return "";
 }
 
+// User + system CPU time of this process and its finished children (the peer tools).
+double cpuSeconds() {
+  double total = 0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    if (getrusage(who, &u) == 0)
+      total += double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + double(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+  }
+  return total;
+}
+
+// Rough relative cost of a contender, for scheduling only (results do not depend on it).
+int expectedCost(const Contender& c) {
+  if (c.family() == "gltf-transform") return 3;  // node start-up, several seconds per call
+  if (c.isMepack()) return 2;
+  return c.family() == "raw" ? 0 : 1;
+}
+
+// Runs one contender on the model's baseline and measures its output; never throws.
+ContenderResult runContender(const HarnessOptions& o, const Contender& c, const ModelResult& mr, const std::string& failure,
+                             const Model& model, const std::string& raw_glb, const fs::path& dir, const ReferenceSurface* surface) {
+  ContenderResult r;
+  r.name = c.name();
+  r.family = c.family();
+  r.description = c.description();
+  r.is_mepack = c.isMepack();
+  if (!mr.ok) {
+    r.error = "input failed: " + failure;
+    return r;
+  }
+  ContenderInput in;
+  in.model_name = mr.name;
+  in.raw_glb = raw_glb;
+  in.model = &model;
+  in.work_dir = (dir / safeName(c.name())).string();
+  in.source_dir = o.source_dir;
+  in.runs = std::max(1, o.runs);
+  in.repeat_budget_seconds = o.repeat_budget_seconds;
+  in.timeout_seconds = o.timeout_seconds;
+  std::error_code ec;
+  fs::create_directories(in.work_dir, ec);
+  double t = nowSeconds();
+  ContenderRun run;
+  try {
+    run = c.run(in);
+  } catch (const std::exception& e) {
+    run.status = Status::error(std::string("exception: ") + e.what());
+  }
+  r.command = run.command;
+  r.notes = run.notes;
+  r.stats = run.stats;
+  if (!run.status.ok()) {
+    r.error = firstLine(run.status.message());
+    say(o, "  " + r.name + ": FAILED: " + r.error);
+    return r;
+  }
+  r.ok = true;
+  r.encode_runs = double(run.encode_seconds.size());
+  double measure_start = nowSeconds();
+  try {
+    measureOutput(in, run, *surface, mr.raw_bytes, r);
+  } catch (const std::exception& e) {
+    r.decode_error = std::string("exception while measuring: ") + e.what();
+    r.surface_note = "not measured: " + r.decode_error;
+  }
+  double measure_seconds = nowSeconds() - measure_start;
+  char line[256];
+  std::snprintf(line, sizeof line, "  %-30s %10.0f B  gzip %10.0f B  Hausdorff %9.3f mm  (run %.1f s, measure %.1f s)",
+                r.name.c_str(), r.bytes, r.gzip_bytes, r.hausdorff_mm, measure_start - t, measure_seconds);
+  say(o, line);
+  return r;
+}
+
 }  // namespace
 
 json machineInfo() {
@@ -210,14 +288,14 @@ json toolVersions(const std::string& source_dir) {
   v["zlib"] = zlibVersion();
   CommandResult g = runCommand({"gltfpack", "-h"}, 30);
   v["gltfpack"] = g.output.empty() ? "not found" : firstLine(g.output);
-  std::string gt = (fs::path(source_dir) / "node_modules/.bin/gltf-transform").string();
-  CommandResult t = runCommand({gt, "--version"}, 60);
-  std::string tv = t.exit_code == 0 ? t.output : "not found";
-  while (!tv.empty() && (tv.back() == '\n' || tv.back() == ' ')) tv.pop_back();
-  v["gltf-transform"] = tv.substr(tv.rfind('\n') == std::string::npos ? 0 : tv.rfind('\n') + 1);
-  std::ifstream pkg(fs::path(source_dir) / "node_modules/gltf-validator/package.json");
-  json pj = json::parse(pkg, nullptr, false);
-  v["gltf-validator"] = pj.is_object() ? pj.value("version", "unknown") : "not found";
+  // From the packages' package.json: starting node for `--version` cost seconds per report.
+  auto packageVersion = [&](const std::string& package) {
+    std::ifstream in(fs::path(source_dir) / "node_modules" / package / "package.json");
+    json pj = json::parse(in, nullptr, false);
+    return pj.is_object() ? pj.value("version", std::string("unknown")) : std::string("not found");
+  };
+  v["gltf-transform"] = packageVersion("@gltf-transform/cli");
+  v["gltf-validator"] = packageVersion("gltf-validator");
   CommandResult n = runCommand({"node", "--version"}, 30);
   v["node"] = n.exit_code == 0 ? firstLine(n.output) : "not found";
 #ifdef __VERSION__
@@ -245,9 +323,12 @@ std::vector<std::string> collectInputs(const HarnessOptions& options) {
 
 HarnessReport runComparison(const HarnessOptions& o) {
   double start = nowSeconds();
+  double cpu_start = cpuSeconds();
   HarnessReport report;
   report.command_line = o.command_line;
   report.runs = o.runs;
+  report.repeat_budget_seconds = o.repeat_budget_seconds;
+  report.jobs = o.jobs;
   report.machine = machineInfo();
   report.versions = toolVersions(o.source_dir);
   report.surface_metrics = surfaceMetricsAvailable();
@@ -319,53 +400,23 @@ HarnessReport runComparison(const HarnessOptions& o) {
       say(o, "  failed: " + failure);
     }
 
-    for (const auto& c : contenders) {
-      if (!selected(o, c->name())) continue;
-      ContenderResult r;
-      r.name = c->name();
-      r.family = c->family();
-      r.description = c->description();
-      r.is_mepack = c->isMepack();
-      if (!mr.ok) {
-        r.error = "input failed: " + failure;
-        mr.contenders.push_back(r);
-        continue;
-      }
-      ContenderInput in;
-      in.model_name = name;
-      in.raw_glb = raw_glb;
-      in.model = &model;
-      in.work_dir = (dir / safeName(c->name())).string();
-      in.source_dir = o.source_dir;
-      in.runs = std::max(1, o.runs);
-      in.timeout_seconds = o.timeout_seconds;
-      fs::create_directories(in.work_dir);
-      double t = nowSeconds();
-      ContenderRun run;
-      try {
-        run = c->run(in);
-      } catch (const std::exception& e) {
-        run.status = Status::error(std::string("exception: ") + e.what());
-      }
-      r.command = run.command;
-      r.notes = run.notes;
-      r.stats = run.stats;
-      if (!run.status.ok()) {
-        r.error = firstLine(run.status.message());
-        say(o, "  " + r.name + ": FAILED: " + r.error);
-        mr.contenders.push_back(r);
-        continue;
-      }
-      r.ok = true;
-      double measure_start = nowSeconds();
-      measureOutput(in, run, *surface, mr.raw_bytes, r);
-      double measure_seconds = nowSeconds() - measure_start;
-      char line[256];
-      std::snprintf(line, sizeof line, "  %-30s %10.0f B  gzip %10.0f B  Hausdorff %9.3f mm  (run %.1f s, measure %.1f s)",
-                    r.name.c_str(), r.bytes, r.gzip_bytes, r.hausdorff_mm, measure_start - t, measure_seconds);
-      say(o, line);
-      mr.contenders.push_back(r);
-    }
+    // The contenders of a model run on `jobs` threads at once (independent: each writes only
+    // its own folder and result slot, so the report is the same for any job count), the
+    // slowest families first so that the last task to finish is a short one.
+    std::vector<const Contender*> chosen;
+    for (const auto& c : contenders)
+      if (selected(o, c->name())) chosen.push_back(c.get());
+    std::vector<ContenderResult> results(chosen.size());
+    std::vector<size_t> order(chosen.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return expectedCost(*chosen[a]) > expectedCost(*chosen[b]);
+    });
+    parallelFor(order.size(), unsigned(std::max(1, o.jobs)), [&](size_t k) {
+      size_t index = order[k];
+      results[index] = runContender(o, *chosen[index], mr, failure, model, raw_glb, dir, surface.get());
+    });
+    for (ContenderResult& r : results) mr.contenders.push_back(std::move(r));
     report.models.push_back(std::move(mr));
   }
   if (o.validate) validateAll(o, report);
@@ -374,6 +425,10 @@ HarnessReport runComparison(const HarnessOptions& o) {
     fs::remove_all(fs::path(o.output_dir) / "models", ec);
   }
   report.total_seconds = nowSeconds() - start;
+  report.cpu_seconds = cpuSeconds() - cpu_start;
+  std::ifstream loadavg("/proc/loadavg");
+  double load = NAN;
+  if (loadavg >> load) report.load_average = load;
   return report;
 }
 

@@ -23,7 +23,9 @@ struct HarnessOptions {
   std::string models_dir;            // every .ifc/.gltf/.glb/.obj below it, sorted
   std::vector<std::string> presets;  // generator presets ("tiny", "checkin")
   std::string output_dir;            // report_dir: results, charts, per-model outputs
-  int runs = 3;                      // timing repetitions; medians are reported
+  int runs = 3;                      // at most this many timing repetitions; medians are reported
+  double repeat_budget_seconds = 2.0;  // no repetition once a row's runs took this long in total
+  int jobs = 2;                      // contenders measured at once (results do not depend on it)
   std::string source_dir;            // repository root (node_modules, compare/validate_all.mjs)
   std::string mepack_exe;            // the mepack binary, for `mepack generate`
   std::vector<std::string> only;     // run only these contenders (exact names; "draco*" = prefix)
@@ -46,6 +48,7 @@ struct ContenderResult {
   double bytes = NAN, gzip_bytes = NAN;
   double ratio_disk = NAN, ratio_sent = NAN;  // bytes / raw bytes, gzip bytes / raw bytes
   double encode_seconds = NAN, decode_seconds = NAN;
+  double encode_runs = NAN;  // timed encode runs behind the median
   std::string decode_error;
   double hausdorff_mm = NAN, rms_mm = NAN, hausdorff_relative = NAN, rms_relative = NAN;
   double face_normal_mean_deg = NAN, normal_mean_deg = NAN, normal_p99_deg = NAN, normal_max_deg = NAN;
@@ -71,8 +74,12 @@ struct HarnessReport {
   nlohmann::json machine;   // nproc, memory, cpu
   nlohmann::json versions;  // tool versions
   std::vector<ModelResult> models;
-  double total_seconds = 0;
+  double total_seconds = 0;  // wall time of runComparison
+  double cpu_seconds = 0;    // user + system CPU of mepack and the peer tools it ran
+  double load_average = NAN; // 1-minute load average at the end of the run (the machine is shared)
   int runs = 0;
+  double repeat_budget_seconds = 0;
+  int jobs = 1;
   bool surface_metrics = false;
   std::vector<std::string> contender_names;
 };

@@ -128,6 +128,10 @@ json reportToJson(const HarnessReport& report) {
   j["versions"] = report.versions;
   j["runs"] = report.runs;
   j["total_seconds"] = report.total_seconds;
+  j["cpu_seconds"] = report.cpu_seconds;
+  j["load_average"] = num(report.load_average);
+  j["jobs"] = report.jobs;
+  j["repeat_budget_seconds"] = report.repeat_budget_seconds;
   j["surface_metrics"] = report.surface_metrics;
   j["contenders"] = report.contender_names;
   j["models"] = json::array();
@@ -140,7 +144,7 @@ json reportToJson(const HarnessReport& report) {
       jm["contenders"].push_back({{"name", c.name}, {"family", c.family}, {"description", c.description}, {"command", c.command},
                                   {"mepack", c.is_mepack}, {"ok", c.ok}, {"error", c.error}, {"notes", c.notes},
                                   {"bytes", num(c.bytes)}, {"gzip_bytes", num(c.gzip_bytes)}, {"ratio_disk", num(c.ratio_disk)},
-                                  {"ratio_sent", num(c.ratio_sent)}, {"encode_seconds", num(c.encode_seconds)},
+                                  {"ratio_sent", num(c.ratio_sent)}, {"encode_seconds", num(c.encode_seconds)}, {"encode_runs", num(c.encode_runs)},
                                   {"decode_seconds", num(c.decode_seconds)}, {"decode_error", c.decode_error},
                                   {"hausdorff_mm", num(c.hausdorff_mm)}, {"rms_mm", num(c.rms_mm)},
                                   {"hausdorff_relative", num(c.hausdorff_relative)}, {"rms_relative", num(c.rms_relative)},
@@ -328,8 +332,12 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
   md << "Command:\n\n```sh\n" << report.command_line << "\n```\n\n";
   md << "Machine: " << report.machine.value("nproc", 0) << " cores (" << report.machine.value("cpu", std::string("?")) << "), "
      << fixed(report.machine.value("memory_gib", 0.0), 1) << " GiB memory, " << report.machine.value("os", std::string("?"))
-     << ". Total run time " << fixed(report.total_seconds / 60, 1) << " min; timings are medians of " << report.runs
-     << " runs measured in the same run as the peers (the machine is shared, so treat them as rough).\n\n";
+     << ". Total run time " << fixed(report.total_seconds / 60, 1) << " min wall, " << fixed(report.cpu_seconds / 60, 1)
+     << " min CPU (mepack and the peer tools; 1-minute load average at the end " << fixed(report.load_average, 1)
+     << " on " << report.machine.value("nproc", 0) << " cores, shared with other work), " << report.jobs
+     << " contenders measured at once; timings are medians of up to " << report.runs << " runs (fewer once a row's runs took "
+     << fixed(report.repeat_budget_seconds, 1) << " s in total), measured in the same run as the peers "
+        "(the machine is shared, so treat them as rough).\n\n";
   md << "Versions:";
   for (auto& [k, v] : report.versions.items()) md << " " << k << " " << (v.is_string() ? v.get<std::string>() : v.dump()) << ";";
   md << "\n\n";

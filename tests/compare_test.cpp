@@ -190,6 +190,37 @@ TEST(CompareDecode, MeshoptAndDracoOutputsDecodeToTheBaselineTriangleCount) {
   }
 }
 
+TEST(CompareHarness, ReportIsTheSameForOneOrTwoJobs) {
+  test::TempDir dir;
+  std::string input = dir.file("tiny.glb");
+  ASSERT_TRUE(writeModel(tinyModel(), input).ok());
+  std::vector<compare::HarnessReport> reports;
+  for (int jobs : {1, 2}) {
+    compare::HarnessOptions o = smokeOptions(dir);
+    o.output_dir = dir.file("report" + std::to_string(jobs));
+    o.inputs = {input};
+    o.only = {"raw", "draco-q11-8-10-cl7", "meshopt", "mepack*"};
+    o.validate = false;
+    o.jobs = jobs;
+    reports.push_back(compare::runComparison(o));
+  }
+  ASSERT_EQ(reports[0].models.size(), 1u);
+  ASSERT_EQ(reports[1].models.size(), 1u);
+  const auto& a = reports[0].models[0].contenders;
+  const auto& b = reports[1].models[0].contenders;
+  ASSERT_EQ(a.size(), 7u);
+  ASSERT_EQ(b.size(), a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(a[i].name);
+    EXPECT_EQ(a[i].name, b[i].name);  // report order, not completion order
+    ASSERT_TRUE(a[i].ok && b[i].ok) << a[i].error << b[i].error;
+    EXPECT_EQ(a[i].bytes, b[i].bytes);
+    EXPECT_EQ(a[i].hausdorff_mm, b[i].hausdorff_mm);
+    EXPECT_EQ(a[i].normal_mean_deg, b[i].normal_mean_deg);
+    EXPECT_EQ(a[i].stored_triangles, b[i].stored_triangles);
+  }
+}
+
 // A square in the plane y = `y`, facing +y (or -y when `down`), with its face normal as vertex
 // normals: 2 triangles, appended to `p`.
 void addSquare(Primitive& p, float y, bool down, float half = 0.5f) {
