@@ -86,6 +86,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
+  formats/mesh_stream_codec_normals.cpp
   formats/property_dictionary.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
@@ -192,6 +193,7 @@ if(MEPACK_BUILD_TESTS)
     tests/compare_test.cpp
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp
+    tests/batch_optimize_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
