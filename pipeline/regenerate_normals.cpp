@@ -39,8 +39,9 @@ enum class MeshVerdict { Regenerate, Planar, Dense };
 // The paper's first step: are the triangles already a good enough description? Interior edges
 // (two triangles over one welded edge) are classified flat, curved (between flat and beta) or
 // sharp (beta and more); face normals show flat and sharp edges exactly.
+// The component type shifts the "mostly planar" bar (see NormalOptions::use_component_type).
 MeshVerdict judgeMesh(const Primitive& p, const std::vector<uint32_t>& pos_id,
-                      const std::vector<Vec3>& face_normals, const NormalOptions& options) {
+                      const std::vector<Vec3>& face_normals, const NormalOptions& options, ShapeHint hint) {
   struct EdgeRecord {
     uint64_t key;
     uint32_t triangle;
@@ -76,15 +77,21 @@ MeshVerdict judgeMesh(const Primitive& p, const std::vector<uint32_t>& pos_id,
     }
     i = j;
   }
-  if (curved == 0 || double(curved) <= options.curved_edge_share * double(interior)) return MeshVerdict::Planar;
+  if (curved == 0) return MeshVerdict::Planar;
+  double planar_share = hint == ShapeHint::Curved   ? -1.0
+                        : hint == ShapeHint::Planar ? options.planar_type_curved_edge_share
+                                                    : options.curved_edge_share;
+  if (double(curved) <= planar_share * double(interior)) return MeshVerdict::Planar;
   if (largest_curved < options.dense_edge_degrees * kDegrees) return MeshVerdict::Dense;
   return MeshVerdict::Regenerate;
 }
 
 // Regenerates one primitive in place and returns its statistics.
-NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options) {
+NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options, ShapeHint hint) {
   NormalStats stats;
   stats.primitives = 1;
+  stats.typed_curved = hint == ShapeHint::Curved ? 1 : 0;
+  stats.typed_planar = hint == ShapeHint::Planar ? 1 : 0;
   stats.vertices_before = p.vertexCount();
   stats.vertices_after = p.vertexCount();
   const size_t triangle_count = p.triangleCount();
@@ -98,7 +105,7 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options) {
 
   NormalMethod method = options.method;
   if (options.skip_accurate_meshes && method != NormalMethod::Flat) {
-    MeshVerdict verdict = judgeMesh(p, pos_id, face_normals, options);
+    MeshVerdict verdict = judgeMesh(p, pos_id, face_normals, options, hint);
     if (verdict != MeshVerdict::Regenerate) {
       (verdict == MeshVerdict::Planar ? stats.kept_planar : stats.kept_dense) = 1;
       // Normals that are there stay; a mesh without any gets its face normals, as the paper says.
@@ -273,6 +280,8 @@ void accumulate(NormalStats& total, const NormalStats& s) {
   total.regenerated += s.regenerated;
   total.kept_planar += s.kept_planar;
   total.kept_dense += s.kept_dense;
+  total.typed_curved += s.typed_curved;
+  total.typed_planar += s.typed_planar;
   total.vertices_before += s.vertices_before;
   total.vertices_after += s.vertices_after;
   total.positions += s.positions;
@@ -321,8 +330,10 @@ double largestClusterAngle(const std::vector<Vec3>& normals, const std::vector<i
 
 NormalStats regenerateNormals(Model& model, const NormalOptions& options) {
   std::vector<NormalStats> per_mesh(model.meshes.size());
+  std::vector<ShapeHint> hints =
+      options.use_component_type ? meshShapeHints(model) : std::vector<ShapeHint>(model.meshes.size(), ShapeHint::Unknown);
   parallelFor(model.meshes.size(), resolveThreadCount(options.threads), [&](size_t m) {
-    for (Primitive& p : model.meshes[m].primitives) accumulate(per_mesh[m], regeneratePrimitive(p, options));
+    for (Primitive& p : model.meshes[m].primitives) accumulate(per_mesh[m], regeneratePrimitive(p, options, hints[m]));
   });
   // Summed in mesh order, so the totals do not depend on which thread did what.
   NormalStats total;

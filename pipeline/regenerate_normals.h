@@ -25,6 +25,7 @@
 
 #include "pipeline/mesh_geometry.h"
 #include "pipeline/model.h"
+#include "pipeline/normals_component_type.h"
 
 namespace mepack {
 
@@ -49,6 +50,12 @@ struct NormalOptions {
   double flat_edge_degrees = 1.0;
   // Enough triangles: every curved edge bends by less than this (degrees), so facets do not show.
   double dense_edge_degrees = 2.5;
+  // The paper judges "according to the component type" too (pipeline/normals_component_type.h):
+  // a mesh of curved components (pipes, elbows, valves, ...) is never "mostly planar" while it
+  // has any curved edge (only "enough triangles" skips it); a mesh of planar components (walls,
+  // slabs, plates, ...) is mostly planar up to this larger share of curved edges.
+  bool use_component_type = true;
+  double planar_type_curved_edge_share = 0.25;
   // Positions closer than this on every axis are one vertex position (metres; pipeline/weld.h).
   float weld_epsilon = 1e-5f;
   int max_kmeans_iterations = 32;  // Lloyd iterations per k
@@ -60,6 +67,8 @@ struct NormalStats {
   size_t regenerated = 0;          // primitives whose normals were rebuilt by clustering or flat
   size_t kept_planar = 0;          // skipped by the paper's first step: mostly planar
   size_t kept_dense = 0;           // skipped: enough triangles for their curves
+  size_t typed_curved = 0;         // primitives judged as curved by their components' type
+  size_t typed_planar = 0;         // primitives judged as planar by their components' type
   size_t vertices_before = 0;      // over all primitives
   size_t vertices_after = 0;
   size_t positions = 0;            // welded vertex positions in regenerated primitives

@@ -242,6 +242,76 @@ TEST(Normals, FinelyTessellatedCurveIsLeftAloneAndCoarseOneIsNot) {
   EXPECT_EQ(stats.kept_dense + stats.kept_planar, 0u);
 }
 
+// A flat grid of n x n squares at y = -1 next to a 16-segment cylinder, in one primitive: the
+// cylinder's 16 side edges are its only curved edges (22.5 degrees each).
+Primitive gridWithCylinder(int n) {
+  Primitive p = cylinder(16);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Vec3 a{2.0 + i, -1, double(j)}, b{2.0 + i, -1, j + 1.0}, c{3.0 + i, -1, j + 1.0}, d{3.0 + i, -1, double(j)};
+      addTriangle(p, a, b, c);
+      addTriangle(p, a, c, d);
+    }
+  return p;
+}
+
+NormalStats regenerateAs(const Primitive& p, const std::string& ifc_class, const std::string& name = "") {
+  Model model = modelOf(p);
+  model.components[0].ifc_class = ifc_class;
+  model.components[0].name = name;
+  return regenerateNormals(model, {});
+}
+
+TEST(Normals, ComponentTypeNamesPipesAndFittingsCurvedAndWallsPlanar) {
+  auto hint = [](const std::string& ifc_class, const std::string& name) {
+    Component c;
+    c.ifc_class = ifc_class;
+    c.name = name;
+    return shapeHintForComponent(c);
+  };
+  EXPECT_EQ(hint("IfcPipeSegment", ""), ShapeHint::Curved);
+  EXPECT_EQ(hint("IfcPipeFitting", "Elbow 90"), ShapeHint::Curved);
+  EXPECT_EQ(hint("IfcValve", ""), ShapeHint::Curved);
+  EXPECT_EQ(hint("IfcWallStandardCase", ""), ShapeHint::Planar);
+  EXPECT_EQ(hint("IfcSlab", "round opening"), ShapeHint::Planar);  // the class wins over words
+  EXPECT_EQ(hint("IfcBuildingElementProxy", "Heizungsrohr DN 20"), ShapeHint::Curved);
+  EXPECT_EQ(hint("IfcFlowFitting", "Rohrbogen 90"), ShapeHint::Curved);
+  EXPECT_EQ(hint("", "Elbow:Standard:1234"), ShapeHint::Curved);
+  EXPECT_EQ(hint("IfcBuildingElementProxy", "Ground floor plate"), ShapeHint::Planar);  // "ground" is not "round"
+  EXPECT_EQ(hint("IfcBuildingElementProxy", "Steel frame"), ShapeHint::Unknown);     // "steel" holds no "tee"
+  EXPECT_EQ(hint("IfcDuctSegment", ""), ShapeHint::Unknown);  // round or rectangular: geometry decides
+}
+
+TEST(Normals, CurvedComponentTypeRegeneratesAMeshGeometryCallsMostlyPlanar) {
+  // 16 curved edges among ~1,300: under 5%, so geometry alone keeps face normals.
+  Primitive p = gridWithCylinder(20);
+  NormalStats unknown = regenerateAs(p, "IfcBuildingElementProxy");
+  EXPECT_EQ(unknown.kept_planar, 1u);
+  EXPECT_EQ(unknown.regenerated, 0u);
+  NormalStats valve = regenerateAs(p, "IfcValve");
+  EXPECT_EQ(valve.typed_curved, 1u);
+  EXPECT_EQ(valve.kept_planar, 0u);
+  EXPECT_EQ(valve.regenerated, 1u);
+  NormalStats named = regenerateAs(p, "", "Rohrbogen DN 50");
+  EXPECT_EQ(named.regenerated, 1u);
+}
+
+TEST(Normals, PlanarComponentTypeKeepsFaceNormalsOnAFewCurvedEdges) {
+  // 16 curved edges among ~150: over 5% (regenerated when the type is unknown) but under 25%.
+  Primitive p = gridWithCylinder(4);
+  NormalStats unknown = regenerateAs(p, "");
+  EXPECT_EQ(unknown.regenerated, 1u);
+  NormalStats wall = regenerateAs(p, "IfcWall");
+  EXPECT_EQ(wall.typed_planar, 1u);
+  EXPECT_EQ(wall.kept_planar, 1u);
+  EXPECT_EQ(wall.regenerated, 0u);
+  NormalOptions geometry_only;
+  geometry_only.use_component_type = false;
+  Model model = modelOf(p);
+  model.components[0].ifc_class = "IfcWall";
+  EXPECT_EQ(regenerateNormals(model, geometry_only).regenerated, 1u);
+}
+
 TEST(Normals, VerticesWithDifferentUvsStayApart) {
   Primitive p = box();
   // Give every original vertex its own uv: nothing may merge, but normals are still per face.
