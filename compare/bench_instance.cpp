@@ -18,11 +18,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <meshoptimizer.h>
 
+#include "assets/generator/mep_generator.h"
 #include "assets/generator/shapes.h"
 #include "formats/model_io.h"
 #include "pipeline/instance.h"
@@ -235,12 +237,145 @@ int count(int argc, char** argv) {
   return 0;
 }
 
+
+// Options shared by the modes that run the stage.
+bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
+  std::string a = argv[i];
+  if (a == "--mode" && i + 1 < argc) return parseInstanceMode(argv[++i], &options.mode);
+  if (a == "--similarity" && i + 1 < argc) return options.similarity_threshold = std::atof(argv[++i]), true;
+  if (a == "--tolerance" && i + 1 < argc) return options.tolerance = std::atof(argv[++i]), true;
+  if (a == "--threads" && i + 1 < argc) return options.threads = std::atoi(argv[++i]), true;
+  if (a == "--merge-materials") return options.merge_materials = true, true;
+  if (a == "--no-verify") return options.verify = false, true;
+  if (a == "--vertex-similarity") return options.surface_similarity = false, true;
+  if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
+  return false;
+}
+
+std::string describeOptions(const InstanceOptions& o) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s", instanceModeName(o.mode),
+                o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
+                o.verify ? "" : " --no-verify");
+  return buf;
+}
+
+int designOf(const Component& c) {
+  for (const Property& p : c.properties)
+    if (p.set == "MepackGroundTruth" && p.name == "DesignId") return std::atoi(p.value.c_str());
+  return -1;
+}
+
+// Pairwise diagnosis of two meshes the stage left apart: the stage's own comparison (alignment,
+// discovery judgement, Eq. 3 on the aligned pair), carried on to an unbounded deviation.
+void diagnosePair(const Mesh& a, const Mesh& b, const InstanceOptions& options, const std::string& label) {
+  PairComparison pc = compareForInstancing(a, b, options, 1.0, true);
+  std::printf("| %s | %zu / %zu | %s | %s | %.4f | %.2f |\n", label.c_str(), a.triangleCount(), b.triangleCount(),
+              pc.aligned ? "yes" : "no", pc.judged ? "yes" : "no", pc.similarity, pc.deviation * 1000);
+}
+
+// Generates a preset with its ground truth (mep_generator.h), welds it as `mepack optimize`
+// does, runs the stage and compares with the ideal: one mesh per part design (and material).
+int generated(int argc, char** argv) {
+  GeneratorOptions g;
+  g.preset = GeneratorPreset::Checkin;
+  g.ground_truth_properties = true;
+  InstanceOptions options;
+  bool diagnose = false;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (parseStageOption(argc, argv, i, options)) continue;
+    if (a == "--preset" && i + 1 < argc) {
+      if (!parseGeneratorPreset(argv[++i], g.preset)) return 2;
+    } else if (a == "--seed" && i + 1 < argc) {
+      g.seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "--scale" && i + 1 < argc) {
+      g.scale = std::atof(argv[++i]);
+    } else if (a == "--diagnose") {
+      diagnose = true;
+    } else {
+      std::fprintf(stderr, "bench_instance generated: unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  auto now = [] { return std::chrono::steady_clock::now(); };
+  auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  auto t0 = now();
+  GeneratorTruth truth;
+  Model model = generateMepModel(g, &truth);
+  auto t1 = now();
+  WeldOptions wo;
+  wo.threads = options.threads;
+  weldVertices(model, wo);
+  auto t2 = now();
+  Model before = diagnose ? model : Model{};
+  InstanceStats s = instanceComponents(model, options);
+  auto t3 = now();
+  std::printf("# bench_instance generated --preset %s --seed %llu --scale %g %s\n", generatorPresetName(g.preset),
+              (unsigned long long)g.seed, g.scale, describeOptions(options).c_str());
+  std::printf("| preset | components | part designs (with materials) | unique meshes before -> after (ratio) | "
+              "stored triangles before -> after (ratio) | geometry bytes before -> after (ratio) | exact / similar / rotated | "
+              "max deviation (mm) | generate s | weld s | stage s | peak MB |\n");
+  std::printf("|---|---:|---:|---|---|---|---|---:|---:|---:|---:|---:|\n");
+  auto ratio = [](size_t a, size_t b) { return b ? double(a) / double(b) : 1.0; };
+  std::printf("| %s | %zu | %zu (%zu) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu / %zu / %zu | %.2f | "
+              "%.2f | %.2f | %.2f | %.0f |\n",
+              generatorPresetName(g.preset), s.components, truth.part_designs, truth.design_materials,
+              s.unique_meshes_before, s.unique_meshes_after, ratio(s.unique_meshes_after, s.unique_meshes_before),
+              s.stored_triangles_before, s.stored_triangles_after,
+              ratio(s.stored_triangles_after, s.stored_triangles_before), s.bytes_before, s.bytes_after,
+              ratio(s.bytes_after, s.bytes_before), s.exact_matches, s.similar_matches, s.rotated_matches,
+              s.max_deviation * 1000, seconds(t0, t1), seconds(t1, t2), seconds(t2, t3), peakMegabytes());
+
+  // Against the ground truth: (design, material) groups the stage left in more than one mesh.
+  std::map<std::pair<int, std::vector<int32_t>>, std::map<int32_t, size_t>> groups;  // -> mesh -> components
+  for (const Component& c : model.components) {
+    if (c.mesh < 0) continue;
+    std::vector<int32_t> materials;
+    if (!options.merge_materials)
+      for (const Primitive& p : model.meshes[size_t(c.mesh)].primitives) materials.push_back(p.material);
+    ++groups[{designOf(c), materials}][c.mesh];
+  }
+  size_t split = 0, extra = 0;
+  for (const auto& [key, meshes] : groups)
+    if (meshes.size() > 1) ++split, extra += meshes.size() - 1;
+  std::printf("\nground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
+              "(%zu extra meshes), %zu meshes holding more than one design\n",
+              groups.size(), options.merge_materials ? "part designs" : "(design, material) pairs", s.unique_meshes_after,
+              split, extra, size_t(0));
+  if (!diagnose) return 0;
+  // Each split group: its two most used meshes against each other (in the input's frames).
+  std::map<int32_t, int32_t> original_mesh;  // output mesh -> an input mesh of a component using it
+  std::printf("\n| design (material) | triangles | aligned | discovery judgement | Eq. 3 after alignment | deviation (mm) |\n"
+              "|---|---:|---|---|---:|---:|\n");
+  for (const auto& [key, meshes] : groups) {
+    if (meshes.size() < 2) continue;
+    std::vector<std::pair<size_t, int32_t>> by_use;
+    for (auto [m, n] : meshes) by_use.push_back({n, m});
+    std::sort(by_use.rbegin(), by_use.rend());
+    // Find an input component of each output mesh: the output keeps component order.
+    auto inputMesh = [&](int32_t out_mesh) -> const Mesh& {
+      for (size_t c = 0; c < model.components.size(); ++c)
+        if (model.components[c].mesh == out_mesh) return before.meshes[size_t(before.components[c].mesh)];
+      return before.meshes[0];
+    };
+    const Component* example = nullptr;
+    for (const Component& c : model.components)
+      if (c.mesh == by_use[0].second) example = &c;
+    std::string label = std::to_string(key.first) + " " + (example ? example->type_name : std::string()) +
+                        (key.second.empty() ? "" : " (" + std::to_string(key.second[0]) + ")");
+    diagnosePair(inputMesh(by_use[0].second), inputMesh(by_use[1].second), options, label);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "figure10") == 0) return figure10();
   if (argc >= 2 && std::strcmp(argv[1], "models") == 0) return models(argc - 2, argv + 2);
   if (argc >= 2 && std::strcmp(argv[1], "count") == 0) return count(argc - 2, argv + 2);
+  if (argc >= 2 && std::strcmp(argv[1], "generated") == 0) return generated(argc - 2, argv + 2);
   std::fprintf(stderr, "usage: bench_instance figure10 | models [--mode paper|full] [--similarity D] [--tolerance M] file... | count file...\n");
   return 2;
 }

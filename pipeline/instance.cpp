@@ -187,70 +187,91 @@ struct BucketCounters {
   size_t rejected_by_verification = 0;
 };
 
+Representative prepareRepresentative(const Mesh& mesh, const InstanceOptions& options) {
+  Representative rep;
+  SurfaceSample s = sampleMeshSurface(mesh, kIdentityTransform, options.similarity.weld_epsilon);
+  if (options.mode == InstanceMode::Paper)
+    rep.similarity = prepareSimilarityShape(std::move(s), options.similarity.surface_correspondence);
+  else
+    rep.alignment = prepareAlignmentShape(std::move(s), options.alignment.sample_count);
+  return rep;
+}
+
+// One comparison of the stage: alignment (full mode), discovery judgement, Eq. 1-3 >= delta,
+// verification. `diagnose` carries on past a failed gate and measures the deviation unbounded.
+PairComparison comparePrepared(const Representative& rep, const Mesh& rep_mesh, const Mesh& member, double stretch,
+                               const InstanceOptions& options, bool diagnose) {
+  PairComparison out;
+  SurfaceSample s = sampleMeshSurface(member, kIdentityTransform, options.similarity.weld_epsilon);
+  if (options.mode == InstanceMode::Paper) {
+    // The paper's Figure 2: coordinate initialization, discovery judgement, core calculation.
+    SimilarityShape b = prepareSimilarityShape(std::move(s), options.similarity.surface_correspondence);
+    out.aligned = true;
+    Vec3 t = sub(b.centre, rep.similarity.centre);
+    out.alignment = translation(t[0], t[1], t[2]);
+    out.judged = passesDiscoveryJudgement(rep.similarity, b, options.similarity);
+    if (!out.judged && !diagnose) return out;
+    out.similarity = coreSimilarity(rep.similarity, b, options.similarity).similarity;
+  } else {
+    AlignmentShape b = prepareAlignmentShape(s, options.alignment.sample_count);
+    // A candidate within half the tolerance (RMS) is good enough to stop searching: the
+    // verification below decides anyway.
+    RigidAlignmentOptions ao = options.alignment;
+    ao.good_enough_rms = std::max(ao.good_enough_rms, 0.5 * options.tolerance / stretch);
+    // An axis-aligned fit within the tolerance (RMS) is a re-tessellated or perturbed copy:
+    // refine it, do not search arbitrary angles.
+    ao.axis_accept_rms = std::max(ao.axis_accept_rms, options.tolerance / stretch);
+    RigidAlignment ra = alignRigid(rep.alignment, b, ao);
+    if (!ra.found) return out;
+    out.aligned = true;
+    out.alignment = ra.transform;
+    // The paper's judgement and Eq. 1-3 on the aligned pair: the representative moved onto the unit.
+    SurfaceSample moved = rep.alignment.surface;
+    for (Vec3& p : moved.points) p = transformPoint(out.alignment, p);
+    for (Vec3& n : moved.normals) n = transformDirection(out.alignment, n);
+    SimilarityOptions so = options.similarity;
+    so.surface_correspondence = so.surface_correspondence || options.surface_similarity;
+    SimilarityShape a = prepareSimilarityShape(std::move(moved), so.surface_correspondence);
+    SimilarityShape bs = prepareSimilarityShape(std::move(s), so.surface_correspondence);
+    out.judged = passesDiscoveryJudgement(a, bs, so);
+    if (!out.judged && !diagnose) return out;
+    out.similarity = coreSimilarity(a, bs, so).similarity;
+  }
+  out.similar = out.judged && out.similarity >= options.similarity_threshold;
+  if (!out.similar && !diagnose) return out;
+  out.deviation = 0;
+  if (options.verify || diagnose) {
+    double stop = diagnose ? std::numeric_limits<double>::infinity() : options.tolerance / stretch;
+    out.deviation = symmetricDeviation(rep_mesh, out.alignment, member, stop) * stretch;
+  }
+  out.accepted = out.similar && (!options.verify || out.deviation <= options.tolerance);
+  return out;
+}
+
 class Instancer {
  public:
   Instancer(const Model& model, const InstanceOptions& options, std::vector<Unit>& units, std::vector<Match>& matches)
       : model_(model), options_(options), units_(units), matches_(matches) {}
 
   Representative prepare(uint32_t unit) const {
-    Representative rep;
+    Representative rep = prepareRepresentative(mesh(unit), options_);
     rep.unit = unit;
-    SurfaceSample s = sampleMeshSurface(mesh(unit), kIdentityTransform, options_.similarity.weld_epsilon);
-    if (options_.mode == InstanceMode::Paper)
-      rep.similarity = prepareSimilarityShape(std::move(s));
-    else
-      rep.alignment = prepareAlignmentShape(std::move(s), options_.alignment.sample_count);
     return rep;
   }
 
   // Compares a unit against a representative: similarity gate, then verification.
   Comparison compare(const Representative& rep, uint32_t unit) const {
     Comparison out;
-    SurfaceSample s = sampleMeshSurface(mesh(unit), kIdentityTransform, options_.similarity.weld_epsilon);
-    Transform alignment = kIdentityTransform;
-    SimilarityResult sim;
-    if (options_.mode == InstanceMode::Paper) {
-      // The paper's Figure 2: coordinate initialization, discovery judgement, core calculation.
-      SimilarityShape b = prepareSimilarityShape(std::move(s));
-      if (!passesDiscoveryJudgement(rep.similarity, b, options_.similarity)) return out;
-      sim = coreSimilarity(rep.similarity, b, options_.similarity);
-      if (!(sim.similarity >= options_.similarity_threshold)) return out;
-      Vec3 t = sub(b.centre, rep.similarity.centre);
-      alignment = translation(t[0], t[1], t[2]);
-    } else {
-      AlignmentShape b = prepareAlignmentShape(s, options_.alignment.sample_count);
-      // A candidate within half the tolerance (RMS) is good enough to stop searching: the
-      // verification below decides anyway.
-      RigidAlignmentOptions ao = options_.alignment;
-      ao.good_enough_rms = std::max(ao.good_enough_rms, 0.5 * options_.tolerance / units_[unit].stretch);
-      RigidAlignment ra = alignRigid(rep.alignment, b, ao);
-      if (!ra.found) return out;
-      alignment = ra.transform;
-      // The paper's judgement and Eq. 1-3 on the aligned pair: the representative moved onto the unit.
-      SurfaceSample moved = rep.alignment.surface;
-      for (Vec3& p : moved.points) p = transformPoint(alignment, p);
-      for (Vec3& n : moved.normals) n = transformDirection(alignment, n);
-      SimilarityShape a = prepareSimilarityShape(std::move(moved));
-      SimilarityShape bs = prepareSimilarityShape(std::move(s));
-      if (!passesDiscoveryJudgement(a, bs, options_.similarity)) return out;
-      sim = coreSimilarity(a, bs, options_.similarity);
-      if (!(sim.similarity >= options_.similarity_threshold)) return out;
-    }
-    double deviation = 0;
-    if (options_.verify) {
-      double stretch = units_[unit].stretch;
-      double local_tolerance = options_.tolerance / stretch;
-      deviation = symmetricDeviation(mesh(rep.unit), alignment, mesh(unit), local_tolerance) * stretch;
-      if (!(deviation <= options_.tolerance)) {
-        out.rejected_by_verification = true;
-        return out;
-      }
+    PairComparison pc = comparePrepared(rep, mesh(rep.unit), mesh(unit), units_[unit].stretch, options_, false);
+    if (!pc.accepted) {
+      out.rejected_by_verification = pc.similar;
+      return out;
     }
     out.accepted = true;
     out.match.target = int32_t(rep.unit);
-    out.match.alignment = alignment;
-    out.match.deviation = deviation;
-    out.match.similarity = sim.similarity;
+    out.match.alignment = pc.alignment;
+    out.match.deviation = pc.deviation;
+    out.match.similarity = pc.similarity;
     return out;
   }
 
@@ -292,7 +313,7 @@ class Instancer {
         for (auto it = lo; it != hi; ++it) {
           uint32_t u = by_feature[size_t(it - keys.begin())];
           if (done.count(u) || rejections[u] >= options_.max_comparisons) continue;
-          if (signaturesCompatible(units_[r].signature, units_[u].signature, options_.signature)) candidates.push_back(u);
+          if (signaturesCompatible(units_[r].signature, units_[u].signature, pairSignatureOptions(r, u))) candidates.push_back(u);
         }
         std::sort(candidates.begin(), candidates.end());
       } else {
@@ -326,6 +347,18 @@ class Instancer {
 
  private:
   const Mesh& mesh(uint32_t unit) const { return model_.meshes[size_t(units_[unit].mesh)]; }
+
+  // The signature test of a pair: with verification, a major extent further apart than twice the
+  // tolerance (local units, at the smaller stretch of the two) can never verify; volumes closer
+  // than tolerance x area are equal for the purpose (thin walls under noise).
+  ShapeSignatureOptions pairSignatureOptions(uint32_t a, uint32_t b) const {
+    ShapeSignatureOptions o = options_.signature;
+    double local = options_.tolerance / std::min(units_[a].stretch, units_[b].stretch);
+    if (options_.verify && o.major_extent_slack <= 0) o.major_extent_slack = 2 * local;
+    // Without verification the tolerance bounds nothing; the volume slack still follows it.
+    if (o.volume_slack <= 0) o.volume_slack = local;
+    return o;
+  }
 
   // Moves a class onto its most fitting representative: the member most used (shared in the
   // source, or with the most exact duplicates), else the one whose signature is closest to the
@@ -683,6 +716,12 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   stats.bytes_after = geometryBytes(model);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
+}
+
+PairComparison compareForInstancing(const Mesh& representative, const Mesh& member, const InstanceOptions& options,
+                                    double stretch, bool diagnose) {
+  return comparePrepared(prepareRepresentative(representative, options), representative, member, stretch, options,
+                         diagnose);
 }
 
 }  // namespace mepack

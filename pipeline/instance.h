@@ -51,6 +51,11 @@ struct InstanceOptions {
   double similarity_threshold = 0.95;  // delta: Eq. 3 must reach this (the paper: 0.95; 0.99 on the check-in island)
   SimilarityOptions similarity;        // Eq. 1 weights, discovery judgement thresholds
   RigidAlignmentOptions alignment;     // full mode only
+  // Full mode: Eq. 1 may pair a vertex with the closest point of the other surface as well as
+  // with its vertices (SimilarityOptions::surface_correspondence), so that a copy tessellated
+  // with other segment counts is not rejected by Eq. 3 when its surface coincides; paper mode
+  // keeps the paper's vertex pairs (unless similarity.surface_correspondence is set).
+  bool surface_similarity = true;
   ShapeSignatureOptions signature;
   bool exact_duplicates = true;        // hash fast path before any similarity
   double hash_quantum = 1e-5;          // metres: grid of the exact-duplicate hash
@@ -117,6 +122,24 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options = 
 // deviation, and only when it is at most stop_above (so "<= stop_above" answers stay exact).
 double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member,
                           double stop_above = std::numeric_limits<double>::infinity());
+
+// One comparison as the stage makes it: the representative aligned onto the member (full mode:
+// rigid alignment; paper mode: AABB centres), the discovery judgement, Eq. 1-3 against delta, and
+// the verification in world units (`stretch`: the largest stretch of the member's component
+// transforms). `diagnose` carries on past a failed gate and measures the deviation unbounded
+// (for benchmarks); otherwise the deviation is only measured for a similar pair and only up to
+// the tolerance.
+struct PairComparison {
+  bool aligned = false;       // an alignment was found (always in paper mode)
+  bool judged = false;        // passed the discovery judgement
+  bool similar = false;       // ... and Eq. 3 >= delta
+  bool accepted = false;      // ... and verified within the tolerance (when options.verify)
+  double similarity = 0;      // Eq. 3 on the aligned pair
+  double deviation = std::numeric_limits<double>::infinity();  // metres, world
+  Transform alignment = kIdentityTransform;  // representative coordinates -> member coordinates
+};
+PairComparison compareForInstancing(const Mesh& representative, const Mesh& member, const InstanceOptions& options,
+                                    double stretch = 1.0, bool diagnose = false);
 
 // "paper" / "full" (the CLI's --instance-mode words).
 const char* instanceModeName(InstanceMode mode);

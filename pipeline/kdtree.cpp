@@ -154,6 +154,14 @@ int32_t TriangleTree::build(uint32_t begin, uint32_t end) {
 }
 
 double TriangleTree::distance(const Vec3& q, double stop_below) const {
+  return std::sqrt(search(q, stop_below, nullptr, nullptr));
+}
+
+double TriangleTree::closest(const Vec3& q, Vec3* point, uint32_t* triangle) const {
+  return std::sqrt(search(q, 0.0, point, triangle));
+}
+
+double TriangleTree::search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle) const {
   if (nodes_.empty()) return kInfinity;
   double best2 = kInfinity;
   double stop2 = stop_below * stop_below;
@@ -165,13 +173,13 @@ double TriangleTree::distance(const Vec3& q, double stop_below) const {
     }
     return d2;
   };
-  // Explicit stack, nearer child first.
-  std::vector<std::pair<double, int32_t>> stack;
-  stack.reserve(64);
-  stack.push_back({box2(nodes_[0]), 0});
-  while (!stack.empty()) {
-    auto [d2, index] = stack.back();
-    stack.pop_back();
+  // Explicit stack, nearer child first. The median split halves every node, so the depth is at
+  // most log2(triangles) + 1 and the stack never holds more than one entry per level plus one.
+  std::pair<double, int32_t> stack[kStackDepth];
+  size_t top = 0;
+  stack[top++] = {box2(nodes_[0]), 0};
+  while (top > 0) {
+    auto [d2, index] = stack[--top];
     if (d2 >= best2) continue;
     const Node& node = nodes_[size_t(index)];
     if (node.left < 0) {
@@ -179,22 +187,27 @@ double TriangleTree::distance(const Vec3& q, double stop_below) const {
         const Triangle& t = triangles_[order_[k]];
         Vec3 c = closestPoint(q, positions_[t.a], positions_[t.b], positions_[t.c]);
         Vec3 d = sub(c, q);
-        best2 = std::min(best2, dot(d, d));
+        double dd = dot(d, d);
+        if (dd < best2) {
+          best2 = dd;
+          if (point) *point = c;
+          if (triangle) *triangle = order_[k];
+        }
       }
-      if (best2 <= stop2) return std::sqrt(best2);
+      if (best2 <= stop2) return best2;
       continue;
     }
     double dl = box2(nodes_[size_t(node.left)]);
     double dr = box2(nodes_[size_t(node.right)]);
     if (dl <= dr) {
-      stack.push_back({dr, node.right});
-      stack.push_back({dl, node.left});
+      stack[top++] = {dr, node.right};
+      stack[top++] = {dl, node.left};
     } else {
-      stack.push_back({dl, node.left});
-      stack.push_back({dr, node.right});
+      stack[top++] = {dl, node.left};
+      stack[top++] = {dr, node.right};
     }
   }
-  return std::sqrt(best2);
+  return best2;
 }
 
 }  // namespace mepack

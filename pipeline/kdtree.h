@@ -9,6 +9,7 @@
 // implements that search for any cost with such a lower bound.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -102,6 +103,13 @@ class TriangleTree {
   // returns a value <= stop_below as soon as it finds a point that close (for thresholds).
   double distance(const Vec3& q, double stop_below = 0.0) const;
 
+  // Distance from q to the surface, with the closest point and the index of its triangle (in
+  // the order of the valid input triangles); infinity (outputs untouched) when empty.
+  double closest(const Vec3& q, Vec3* point, uint32_t* triangle) const;
+  // Vertex indices of triangle t (as given to the constructor).
+  std::array<uint32_t, 3> triangle(uint32_t t) const { return {triangles_[t].a, triangles_[t].b, triangles_[t].c}; }
+  const Vec3& position(uint32_t v) const { return positions_[v]; }
+
   // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
   static Vec3 closestPoint(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
@@ -114,7 +122,10 @@ class TriangleTree {
     uint32_t begin = 0, end = 0;
     int32_t left = -1, right = -1;
   };
+  static constexpr size_t kStackDepth = 128;  // > 2 x (log2(2^32) + 2): any triangle count fits
   int32_t build(uint32_t begin, uint32_t end);
+  // Squared distance of the closest point; stops once one is within stop_below.
+  double search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle) const;
 
   std::vector<Vec3> positions_;
   std::vector<Triangle> triangles_;

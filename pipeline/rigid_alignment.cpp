@@ -96,52 +96,102 @@ AlignmentShape prepareAlignmentShape(SurfaceSample surface, size_t sample_count)
     }
   shape.moments = surfaceMoments(surface);
   shape.tree = PointKdTree(surface.points);
+  shape.surface_tree = TriangleTree(surface.points, surface.triangles);
   size_t n = surface.points.size();
   size_t count = std::min(n, std::max<size_t>(1, sample_count));
   // Evenly strided subset: deterministic and spread over the whole vertex list.
   for (size_t k = 0; k < count && n > 0; ++k) shape.samples.push_back(uint32_t(k * n / count));
+  size_t triangles = surface.triangles.size() / 3;
+  size_t centres = std::min(triangles, std::max<size_t>(1, sample_count / 4));
+  for (size_t k = 0; k < centres && triangles > 0; ++k) {
+    const uint32_t* t = &surface.triangles[3 * (k * triangles / centres)];
+    shape.centre_samples.push_back(
+        scale(add(add(surface.points[t[0]], surface.points[t[1]]), surface.points[t[2]]), 1.0 / 3.0));
+  }
   shape.surface = std::move(surface);
   return shape;
 }
 
-double alignmentRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform) {
-  Transform inverse;
-  if (!invert(transform, inverse)) return std::numeric_limits<double>::infinity();
-  double sum = 0;
-  size_t count = 0;
-  for (uint32_t i : source.samples) {
-    double d2 = 0;
-    target.tree.nearest(transformPoint(transform, source.surface.points[i]), &d2);
-    sum += d2;
-    ++count;
-  }
-  for (uint32_t i : target.samples) {
-    double d2 = 0;
-    source.tree.nearest(transformPoint(inverse, target.surface.points[i]), &d2);
-    sum += d2;
-    ++count;
-  }
-  return count ? std::sqrt(sum / double(count)) : std::numeric_limits<double>::infinity();
+namespace {
+
+// alignmentRms over the first `max_rounds` rounds of samples only (a quick ranking score).
+double sampledRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform, double bound,
+                  size_t max_rounds);
+
+}  // namespace
+
+double alignmentRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform,
+                    double bound) {
+  return sampledRms(source, target, transform, bound, std::numeric_limits<size_t>::max());
 }
 
 namespace {
 
-// Point-to-point ICP with symmetric correspondences, Kabsch's SVD for each update.
-Transform refineIcp(const AlignmentShape& source, const AlignmentShape& target, Transform transform, int iterations) {
+double sampledRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform, double bound,
+                  size_t max_rounds) {
+  Transform inverse;
+  if (!invert(transform, inverse)) return std::numeric_limits<double>::infinity();
+  size_t rounds = std::min(max_rounds, std::max({source.samples.size(), target.samples.size(),
+                                                  source.centre_samples.size(), target.centre_samples.size()}));
+  size_t count = std::min(rounds, source.samples.size()) + std::min(rounds, target.samples.size()) +
+                 std::min(rounds, source.centre_samples.size()) + std::min(rounds, target.centre_samples.size());
+  if (count == 0) return std::numeric_limits<double>::infinity();
+  // Every term is non-negative, so once the partial sum passes bound^2 x count the RMS will too.
+  double limit = bound * bound * double(count);
+  double sum = 0;
+  auto distance2 = [](const AlignmentShape& to, const Vec3& q) {
+    if (to.surface_tree.empty()) {  // no triangles (points only): nearest vertex
+      double d2 = 0;
+      to.tree.nearest(q, &d2);
+      return d2;
+    }
+    double d = to.surface_tree.distance(q);
+    return d * d;
+  };
+  // Round robin over the four sample lists, so that a wrong candidate shows early.
+  for (size_t k = 0; k < rounds; ++k) {
+    if (k < source.samples.size()) sum += distance2(target, transformPoint(transform, source.surface.points[source.samples[k]]));
+    if (k < target.samples.size()) sum += distance2(source, transformPoint(inverse, target.surface.points[target.samples[k]]));
+    if (k < source.centre_samples.size()) sum += distance2(target, transformPoint(transform, source.centre_samples[k]));
+    if (k < target.centre_samples.size()) sum += distance2(source, transformPoint(inverse, target.centre_samples[k]));
+    if (sum > limit) return std::numeric_limits<double>::infinity();
+  }
+  return std::sqrt(sum / double(count));
+}
+
+// The point of `to`'s surface closest to q (to_surface), else its nearest vertex.
+bool closestOn(const AlignmentShape& to, const Vec3& q, bool to_surface, Vec3* out) {
+  if (to_surface && !to.surface_tree.empty()) {
+    uint32_t triangle = 0;
+    return std::isfinite(to.surface_tree.closest(q, out, &triangle));
+  }
+  int64_t j = to.tree.nearest(q);
+  if (j < 0) return false;
+  *out = to.surface.points[size_t(j)];
+  return true;
+}
+
+// ICP with symmetric point-to-surface correspondences, Kabsch's SVD for each update.
+// The first iterations pair each sample with the other side's nearest vertex (cheap: a k-d
+// tree); the last `surface_iterations` with the closest point of its surface (a triangle tree),
+// which removes the half-segment pull of differently tessellated copies.
+Transform refineIcp(const AlignmentShape& source, const AlignmentShape& target, Transform transform, int iterations,
+                    int surface_iterations) {
   for (int it = 0; it < iterations; ++it) {
+    bool to_surface = it >= iterations - surface_iterations;
     Transform inverse;
     if (!invert(transform, inverse)) break;
     std::vector<std::pair<Vec3, Vec3>> pairs;  // (source point, target point)
     pairs.reserve(source.samples.size() + target.samples.size());
     for (uint32_t i : source.samples) {
       const Vec3& p = source.surface.points[i];
-      int64_t j = target.tree.nearest(transformPoint(transform, p));
-      if (j >= 0) pairs.push_back({p, target.surface.points[size_t(j)]});
+      Vec3 q;
+      if (closestOn(target, transformPoint(transform, p), to_surface, &q)) pairs.push_back({p, q});
     }
     for (uint32_t i : target.samples) {
       const Vec3& q = target.surface.points[i];
-      int64_t j = source.tree.nearest(transformPoint(inverse, q));
-      if (j >= 0) pairs.push_back({source.surface.points[size_t(j)], q});
+      Vec3 p;
+      if (closestOn(source, transformPoint(inverse, q), to_surface, &p)) pairs.push_back({p, q});
     }
     if (pairs.size() < 3) break;
     Eigen::Vector3d pc = Eigen::Vector3d::Zero(), qc = Eigen::Vector3d::Zero();
@@ -164,7 +214,10 @@ Transform refineIcp(const AlignmentShape& source, const AlignmentShape& target, 
     double change = 0;
     for (int k = 0; k < 16; ++k) change = std::max(change, std::fabs(next[k] - transform[k]));
     transform = next;
-    if (change < 1e-12) break;
+    if (change < 1e-12) {
+      if (to_surface || surface_iterations <= 0) break;
+      it = std::max(it, iterations - surface_iterations - 1);  // converged on vertices: to the surface phase
+    }
   }
   return transform;
 }
@@ -181,7 +234,7 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
   Vec3 tgt_ext = sub(target.aabb_max, target.aabb_min);
   double largest = std::max({src_ext[0], src_ext[1], src_ext[2], tgt_ext[0], tgt_ext[1], tgt_ext[2]});
   auto consider = [&](const Transform& t, int axis_index) {
-    double rms = alignmentRms(source, target, t);
+    double rms = alignmentRms(source, target, t, best.rms);
     if (rms < best.rms) {
       best.rms = rms;
       best.transform = t;
@@ -190,26 +243,53 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
     }
   };
 
+  // Candidates are ranked by a quick score on a few samples and then scored in that order: the
+  // bound of the best so far stops the losers after a few samples each.
+  const size_t kQuickRounds = 8;
+  auto ranked = [&](std::vector<std::pair<Transform, int>> candidates) {
+    std::vector<std::pair<double, size_t>> order(candidates.size());
+    for (size_t i = 0; i < candidates.size(); ++i)
+      order[i] = {sampledRms(source, target, candidates[i].first, std::numeric_limits<double>::infinity(), kQuickRounds), i};
+    std::sort(order.begin(), order.end());
+    std::vector<std::pair<Transform, int>> out;
+    for (const auto& [score, i] : order) out.push_back(candidates[i]);
+    return out;
+  };
+
   if (options.axis_rotations) {
     const auto& rotations = axisAlignedRotations();
+    std::vector<std::pair<Transform, int>> candidates;
     for (size_t r = 0; r < rotations.size(); ++r) {
       // A box turned by an axis rotation is the turned box, so extents and centres map exactly.
       Vec3 ext = rotate3(rotations[r], src_ext);
       bool fits = true;
       for (int k = 0; k < 3; ++k)
         if (std::fabs(std::fabs(ext[k]) - tgt_ext[k]) > options.extent_tolerance * largest) fits = false;
-      if (!fits) continue;
-      consider(rigidTransform(rotations[r], sub(tgt_centre, rotate3(rotations[r], src_centre))), int(r));
+      if (fits) candidates.push_back({rigidTransform(rotations[r], sub(tgt_centre, rotate3(rotations[r], src_centre))), int(r)});
+    }
+    for (const auto& [t, r] : ranked(std::move(candidates))) {
+      consider(t, r);
       if (best.rms <= options.good_enough_rms * 1e-3) break;  // exact: nothing can do better
+    }
+    // The best rotation again with the translation between the area centroids: the box centres
+    // follow the extreme vertices, so a copy with vertex noise is better placed by the centroid
+    // (an area integral, which also ignores how flat faces are tessellated).
+    if (best.found && best.rms > options.good_enough_rms * 1e-3) {
+      const Matrix3& r = rotations[size_t(best.axis_rotation)];
+      int index = best.axis_rotation;
+      consider(rigidTransform(r, sub(target.moments.centroid, rotate3(r, source.moments.centroid))), index);
     }
     if (best.found && best.rms <= options.good_enough_rms) return best;
   }
 
+  // An axis-aligned copy within the accepted RMS is taken as it is: ICP cannot do better than
+  // the box or centroid translation for it and could slide a long prism along itself.
+  if (best.found && best.rms <= options.axis_accept_rms) return best;
   if (options.arbitrary_rotations) {
     // Principal axes: R maps source axis k onto +-target axis k; proper rotations only.
     const SurfaceMoments& ms = source.moments;
     const SurfaceMoments& mt = target.moments;
-    std::vector<Transform> starts;
+    std::vector<std::pair<Transform, int>> starts;
     for (int signs = 0; signs < 4; ++signs) {
       double s0 = signs & 1 ? -1.0 : 1.0, s1 = signs & 2 ? -1.0 : 1.0, s2 = s0 * s1;
       double s[3] = {s0, s1, s2};
@@ -220,12 +300,19 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
           for (int k = 0; k < 3; ++k) v += s[k] * mt.axes[k][row] * ms.axes[k][col];
           r[row * 3 + col] = v;
         }
-      starts.push_back(rigidTransform(r, sub(mt.centroid, rotate3(r, ms.centroid))));
+      starts.push_back({rigidTransform(r, sub(mt.centroid, rotate3(r, ms.centroid))), -1});
     }
     // The best axis-aligned candidate, if any, is refined too (a nearly orthogonal copy).
-    if (best.found) starts.push_back(best.transform);
-    for (const Transform& start : starts) {
-      consider(refineIcp(source, target, start, options.icp_iterations), -1);
+    if (best.found) starts.push_back({best.transform, best.axis_rotation});
+    // The start itself first: the moments are area integrals, so for a copy tessellated
+    // otherwise it is already right, and nearest-vertex ICP may pull it off. ICP refines the
+    // two best-ranked starts only (a wrong sign choice is far off and stays so).
+    std::vector<std::pair<Transform, int>> order = ranked(std::move(starts));
+    for (size_t i = 0; i < order.size(); ++i) {
+      consider(order[i].first, -1);
+      if (best.rms <= options.good_enough_rms) break;
+      if (i >= 2) continue;
+      consider(refineIcp(source, target, order[i].first, options.icp_iterations, options.icp_surface_iterations), -1);
       if (best.rms <= options.good_enough_rms) break;  // the remaining starts cannot matter
     }
   }

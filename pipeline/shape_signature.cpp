@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include "pipeline/rigid_alignment.h"
 
@@ -36,6 +39,29 @@ ShapeSignature computeShapeSignature(const SurfaceSample& s, size_t primitive_co
   }
   sig.volume = std::fabs(volume);
   for (int k = 0; k < 3; ++k) sig.principal[k] = std::sqrt(std::max(0.0, moments.eigenvalues[k]));
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Vec3& p : s.points) {
+    double x = dot(sub(p, moments.centroid), moments.axes[0]);
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  sig.major_extent = s.points.empty() ? 0 : hi - lo;
+  // Closed: every undirected edge is used exactly twice.
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  edges.reserve(s.triangles.size());
+  for (size_t t = 0; t + 2 < s.triangles.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = s.triangles[t + size_t(k)], b = s.triangles[t + size_t((k + 1) % 3)];
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  sig.closed = !edges.empty();
+  for (size_t i = 0; i < edges.size() && sig.closed;) {
+    size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i != 2) sig.closed = false;
+    i = j;
+  }
 
   return sig;
 }
@@ -51,8 +77,17 @@ bool signaturesCompatible(const ShapeSignature& a, const ShapeSignature& b, cons
   if (a.primitive_count != b.primitive_count) return false;
   if (options.include_counts && (a.vertex_count != b.vertex_count || a.triangle_count != b.triangle_count)) return false;
   std::array<double, 5> fa = signatureFeatures(a, options), fb = signatureFeatures(b, options);
-  for (size_t k = 0; k < fa.size(); ++k)
+  for (size_t k = 0; k < fa.size(); ++k) {
+    if (k == 1 && (!(a.closed && b.closed) ||
+                   std::fabs(a.volume - b.volume) <= options.volume_slack * std::max(a.area, b.area)))
+      continue;  // volume
     if (std::max(fa[k], fb[k]) > std::min(fa[k], fb[k]) * (1.0 + options.relative_tolerance)) return false;
+  }
+  if (options.major_extent_slack > 0 && a.principal[0] >= options.major_axis_separation * a.principal[1] &&
+      b.principal[0] >= options.major_axis_separation * b.principal[1]) {
+    double slack = options.major_extent_slack + options.major_extent_relative * std::max(a.major_extent, b.major_extent);
+    if (std::fabs(a.major_extent - b.major_extent) > slack) return false;
+  }
   return true;
 }
 

@@ -1,6 +1,7 @@
 #include "pipeline/similarity.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 
@@ -53,7 +54,7 @@ SurfaceSample sampleMeshSurface(const Mesh& mesh, const Transform& transform, do
   return s;
 }
 
-SimilarityShape prepareSimilarityShape(SurfaceSample surface) {
+SimilarityShape prepareSimilarityShape(SurfaceSample surface, bool with_surface_tree) {
   SimilarityShape shape;
   Vec3 mn = {0, 0, 0}, mx = {0, 0, 0};
   for (size_t i = 0; i < surface.points.size(); ++i)
@@ -84,12 +85,13 @@ SimilarityShape prepareSimilarityShape(SurfaceSample surface) {
   for (int k = 0; k < 3; ++k)
     shape.centroid_in_box[k] = shape.extents[k] > 0 ? (centroid[k] + 0.5 * shape.extents[k]) / shape.extents[k] : 0.5;
   shape.tree = PointKdTree(surface.points);
+  if (with_surface_tree) shape.surface_tree = TriangleTree(surface.points, surface.triangles);
   shape.surface = std::move(surface);
   return shape;
 }
 
 SimilarityShape prepareSimilarityShape(const Mesh& mesh, const Transform& transform, const SimilarityOptions& options) {
-  return prepareSimilarityShape(sampleMeshSurface(mesh, transform, options.weld_epsilon));
+  return prepareSimilarityShape(sampleMeshSurface(mesh, transform, options.weld_epsilon), options.surface_correspondence);
 }
 
 bool passesDiscoveryJudgement(const SimilarityShape& a, const SimilarityShape& b, const SimilarityOptions& options) {
@@ -103,6 +105,22 @@ bool passesDiscoveryJudgement(const SimilarityShape& a, const SimilarityShape& b
 
 namespace {
 
+// The normal at point c of triangle t of `shape`: its vertex normals interpolated by the
+// barycentric coordinates of c (the face normal when the triangle is degenerate).
+Vec3 surfaceNormal(const SimilarityShape& shape, uint32_t t, const Vec3& c) {
+  std::array<uint32_t, 3> v = shape.surface_tree.triangle(t);
+  const Vec3& a = shape.surface.points[v[0]];
+  Vec3 e0 = sub(shape.surface.points[v[1]], a), e1 = sub(shape.surface.points[v[2]], a), e2 = sub(c, a);
+  double d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1), d20 = dot(e2, e0), d21 = dot(e2, e1);
+  double denom = d00 * d11 - d01 * d01;
+  if (!(denom > 0)) return normalized(cross(e0, e1));
+  double wb = (d11 * d20 - d01 * d21) / denom, wc = (d00 * d21 - d01 * d20) / denom, wa = 1.0 - wb - wc;
+  const std::vector<Vec3>& n = shape.surface.normals;
+  Vec3 mixed = add(add(scale(n[v[0]], wa), scale(n[v[1]], wb)), scale(n[v[2]], wc));
+  double len = length(mixed);
+  return len > 1e-12 ? scale(mixed, 1.0 / len) : normalized(cross(e0, e1));
+}
+
 // One direction of the core calculation: for every vertex of `from`, its minimiser of Eq. 1 in
 // `to`; returns sum A_i |P_i - Q_j|^2 and adds sum A_i to *area_sum.
 double nearestUnderEq1(const SimilarityShape& from, const SimilarityShape& to, double l_average,
@@ -112,6 +130,7 @@ double nearestUnderEq1(const SimilarityShape& from, const SimilarityShape& to, d
   const std::vector<Vec3>& q_normals = to.surface.normals;
   // D >= w1 |P - Q|; with w1 = 0 there is no bound and the search degenerates to a full scan.
   double lower = options.w1 > 0 ? options.w1 : 1e-300;
+  bool surface = options.surface_correspondence && !to.surface_tree.empty();
   for (size_t i = 0; i < from.surface.points.size(); ++i) {
     const Vec3& p = from.surface.points[i];
     const Vec3& np = from.surface.normals[i];
@@ -119,9 +138,19 @@ double nearestUnderEq1(const SimilarityShape& from, const SimilarityShape& to, d
       double c = std::clamp(dot(np, q_normals[j]), -1.0, 1.0);
       return options.w1 * length(sub(p, q_points[j])) + options.w2 * std::acos(c) * l_average;  // Eq. 1
     };
-    int64_t j = to.tree.minimize(p, lower, cost);
+    double best_cost = 0;
+    int64_t j = to.tree.minimize(p, lower, cost, &best_cost);
     if (j < 0) continue;
     Vec3 d = sub(p, q_points[size_t(j)]);
+    if (surface) {
+      Vec3 c;
+      uint32_t t = 0;
+      if (std::isfinite(to.surface_tree.closest(p, &c, &t))) {
+        double value = options.w1 * length(sub(p, c)) +
+                       options.w2 * std::acos(std::clamp(dot(np, surfaceNormal(to, t, c)), -1.0, 1.0)) * l_average;
+        if (value < best_cost) d = sub(p, c);
+      }
+    }
     weighted += from.surface.areas[i] * dot(d, d);
     *area_sum += from.surface.areas[i];
   }

@@ -44,6 +44,12 @@ struct SimilarityOptions {
   double centroid_tolerance = 0.05;
   // Positions closer than this (metres, per axis) are one vertex when the mesh is prepared.
   double weld_epsilon = 1e-5;
+  // Beyond the paper: Eq. 1's Q ranges over B's vertices and, in addition, the point of B's
+  // surface closest to P (its normal interpolated from the triangle's vertex normals); the
+  // candidate with the smaller D is kept. The paper's vertex-to-vertex pairs make a copy with
+  // more segments look dissimilar (its extra vertices are half a segment from any vertex of the
+  // other) although the surfaces coincide. Needs shapes prepared with a surface tree.
+  bool surface_correspondence = false;
 };
 
 // A mesh reduced to what Eq. 1-3 and rigid alignment need: welded vertices of all primitives,
@@ -69,11 +75,12 @@ struct SimilarityShape {
   double l_average = 0;           // mean of the three extents
   double sum_squared_norm = 0;    // sum |P_i|^2 over the centred points (Eq. 3 denominator part)
   PointKdTree tree;               // over surface.points
+  TriangleTree surface_tree;      // over surface.triangles; only when prepared with_surface_tree
 };
 
 SimilarityShape prepareSimilarityShape(const Mesh& mesh, const Transform& transform = kIdentityTransform,
                                        const SimilarityOptions& options = {});
-SimilarityShape prepareSimilarityShape(SurfaceSample surface);
+SimilarityShape prepareSimilarityShape(SurfaceSample surface, bool with_surface_tree = false);
 
 // Discovery judgement steps 2 and 3 (AABB sizes, centroid positions). Step 1, the component
 // type, is the caller's: it knows which components use the mesh.

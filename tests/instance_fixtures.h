@@ -100,6 +100,48 @@ inline Mesh teeMesh(double length = 0.3, double radius = 0.05, int rings = 13, i
   return mesh;
 }
 
+// Appends a closed box [lo, hi] whose four long faces (along z) are cut into `along` segments,
+// as a duct or a tray exported with more or fewer rings: the same surface, other vertices.
+inline void appendBox(Primitive& p, std::array<double, 3> lo, std::array<double, 3> hi, int along = 1) {
+  uint32_t base = uint32_t(p.vertexCount());
+  const double corners[4][2] = {{lo[0], lo[1]}, {hi[0], lo[1]}, {hi[0], hi[1]}, {lo[0], hi[1]}};
+  for (int i = 0; i <= along; ++i) {
+    double z = lo[2] + (hi[2] - lo[2]) * i / along;
+    for (const auto& c : corners) p.positions.insert(p.positions.end(), {float(c[0]), float(c[1]), float(z)});
+  }
+  for (int i = 0; i < along; ++i)
+    for (uint32_t k = 0; k < 4; ++k) {
+      uint32_t a = base + uint32_t(i) * 4 + k, b = base + uint32_t(i) * 4 + (k + 1) % 4;
+      p.indices.insert(p.indices.end(), {a, b, b + 4, a, b + 4, a + 4});
+    }
+  uint32_t top = base + uint32_t(along) * 4;
+  p.indices.insert(p.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
+  p.indices.insert(p.indices.end(), {top, top + 1, top + 2, top, top + 2, top + 3});
+}
+
+// A closed box of w x h x length (centred in x and y), long faces in `along` segments.
+inline Mesh boxMesh(double w, double h, double length, int along = 1) {
+  Mesh mesh;
+  mesh.name = "box";
+  mesh.primitives.emplace_back();
+  appendBox(mesh.primitives[0], {-w / 2, -h / 2, 0}, {w / 2, h / 2, length}, along);
+  return mesh;
+}
+
+// A U channel (a cable tray): two walls and a bottom plate of thickness t, open at the top.
+// Turned upside down about its length, its corners all lie on (or within 0.1 mm of) its faces.
+inline Mesh channelMesh(double w = 0.3, double h = 0.06, double length = 1.0, double t = 0.004, int along = 1) {
+  Mesh mesh;
+  mesh.name = "channel";
+  mesh.primitives.emplace_back();
+  Primitive& p = mesh.primitives[0];
+  appendBox(p, {-w / 2, -h / 2, 0}, {-w / 2 + t, h / 2, length}, along);
+  appendBox(p, {w / 2 - t, -h / 2, 0}, {w / 2, h / 2, length}, along);
+  // 0.1 mm clear of the walls, so that each of the three boxes stays a closed surface when welded.
+  appendBox(p, {-w / 2 + t + 1e-4, -h / 2, 0}, {w / 2 - t - 1e-4, -h / 2 + t, length}, along);
+  return mesh;
+}
+
 // Rotation about a unit axis by an angle (radians), then a translation.
 inline Transform rotationTransform(std::array<double, 3> axis, double angle, std::array<double, 3> t = {0, 0, 0}) {
   double n = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);

@@ -79,6 +79,24 @@ TEST(Instance, ElbowTranslatedAndRotatedMapsToOneMesh) {
   }
 }
 
+TEST(Instance, DuctWithOtherSegmentsAtAnArbitraryAngleMapsToOneMesh) {
+  // Same surface, five segments instead of one, turned by 0.6 rad: full mode maps it (within
+  // 1 mm); with the paper's vertex pairs Eq. 3 rejects it.
+  std::vector<std::pair<Mesh, Transform>> parts = {
+      {boxMesh(0.4, 0.25, 2.0, 1), translation(0, 0, 0)},
+      {boxMesh(0.4, 0.25, 2.0, 1), translation(5, 0, 0)},
+      {boxMesh(0.4, 0.25, 2.0, 5), rotationTransform({0.2, 1, 0.1}, 0.6, {3, -1, 2})}};
+  Model model = bakedModel(parts, "IfcDuctSegment");
+  Model vertex_pairs = model;
+  Model before = model;
+  InstanceStats stats = instanceComponents(model);
+  EXPECT_EQ(stats.unique_meshes_after, 1u);
+  EXPECT_LE(worldDeviation(before, model), 0.001);
+  InstanceOptions options;
+  options.surface_similarity = false;
+  EXPECT_EQ(instanceComponents(vertex_pairs, options).unique_meshes_after, 2u);
+}
+
 TEST(Instance, PaperModeMapsTranslatedCopiesOnly) {
   Mesh elbow = elbowMesh();
   Model model = bakedModel({{elbow, kIdentityTransform},

@@ -84,6 +84,30 @@ TEST(TriangleTree, DistanceMatchesBruteForce) {
   }
 }
 
+TEST(TriangleTree, ClosestPointAndTriangleMatchBruteForce) {
+  Mesh elbow = elbowMesh();
+  const Primitive& p = elbow.primitives[0];
+  std::vector<Vec3> positions(p.vertexCount());
+  for (size_t v = 0; v < positions.size(); ++v) positions[v] = vertexPosition(p, v);
+  TriangleTree tree(positions, p.indices);
+  for (Vec3 q : randomPoints(100, 9)) {
+    q = scale(q, 0.2);
+    double brute = 1e300;
+    for (size_t t = 0; t < p.triangleCount(); ++t) {
+      Vec3 c = TriangleTree::closestPoint(q, positions[p.indices[t * 3]], positions[p.indices[t * 3 + 1]],
+                                          positions[p.indices[t * 3 + 2]]);
+      brute = std::min(brute, length(sub(c, q)));
+    }
+    Vec3 point{};
+    uint32_t triangle = 0;
+    EXPECT_NEAR(tree.closest(q, &point, &triangle), brute, 1e-12);
+    EXPECT_NEAR(length(sub(point, q)), brute, 1e-12);
+    std::array<uint32_t, 3> v = tree.triangle(triangle);
+    Vec3 on = TriangleTree::closestPoint(q, positions[v[0]], positions[v[1]], positions[v[2]]);
+    EXPECT_NEAR(length(sub(on, point)), 0.0, 1e-12);
+  }
+}
+
 TEST(Similarity, ElbowHasThePapersVertexCount) {
   SurfaceSample s = sampleMeshSurface(elbowMesh());
   EXPECT_EQ(s.points.size(), 456u);
@@ -116,6 +140,19 @@ TEST(Similarity, ReTessellatedCopyMapsAboveDelta) {
   Mesh fine = elbowMesh(0.05, 0.1, 18, 24);
   Mesh other = elbowMesh(0.05, 0.1, 11, 16);
   EXPECT_GT(meshSimilarity(fine, other).similarity, 0.95);
+}
+
+TEST(Similarity, SurfaceCorrespondenceSeesCoincidentSurfacesWithOtherVertices) {
+  // A 2 m duct in one segment and in five: the same surface. Vertex pairs (the paper) put the
+  // extra rings 0.2 m from any vertex; pairs with the closest surface point find them on it.
+  Mesh coarse = boxMesh(0.4, 0.25, 2.0, 1);
+  Mesh fine = boxMesh(0.4, 0.25, 2.0, 5);
+  SimilarityOptions paper, surface;
+  surface.surface_correspondence = true;
+  EXPECT_LT(meshSimilarity(coarse, fine, paper).similarity, 0.95);
+  EXPECT_GT(meshSimilarity(coarse, fine, surface).similarity, 0.9999);
+  // It does not make other shapes alike: the tee and the elbow stay apart.
+  EXPECT_LT(meshSimilarity(elbowMesh(), teeMesh(), surface).similarity, 0.95);
 }
 
 TEST(Similarity, TeeAndElbowOfTheSameSizeDoNotMap) {
@@ -165,7 +202,40 @@ TEST(RigidAlignment, FindsNinetyDegreeRotationExactly) {
   ASSERT_TRUE(a.found);
   EXPECT_GE(a.axis_rotation, 0);
   EXPECT_LT(a.rms, 1e-6);
-  for (int k = 0; k < 16; ++k) EXPECT_NEAR(a.transform[k], placed[k], 1e-6);
+  // The elbow is symmetric (a half turn about the bisector of its legs is an axis rotation too),
+  // so the placement need not be `placed` itself; it must rebuild the turned elbow exactly.
+  EXPECT_LT(symmetricDeviation(elbow, a.transform, bakedMesh(elbow, placed)), 1e-6);
+  Mesh tee = teeMesh();
+  AlignmentShape tee_source = prepareAlignmentShape(sampleMeshSurface(tee));
+  AlignmentShape tee_target = prepareAlignmentShape(sampleMeshSurface(bakedMesh(tee, placed)));
+  RigidAlignment t = alignRigid(tee_source, tee_target);
+  ASSERT_TRUE(t.found);
+  EXPECT_LT(symmetricDeviation(tee, t.transform, bakedMesh(tee, placed)), 1e-6);
+}
+
+TEST(RigidAlignment, UpsideDownChannelScoresAsWrongThoughItsCornersLieOnTheOriginal) {
+  // Turned upside down about its length, every corner of a U channel lands on a face of the
+  // original; its triangle centres (the bottom plate now across the open top) do not.
+  Mesh channel = channelMesh();
+  AlignmentShape a = prepareAlignmentShape(sampleMeshSurface(channel));
+  Transform flip = rotationTransform({0, 0, 1}, kPi);
+  EXPECT_LT(alignmentRms(a, a, kIdentityTransform), 1e-9);
+  EXPECT_GT(alignmentRms(a, a, flip), 0.005);
+  AlignmentShape noisy = prepareAlignmentShape(sampleMeshSurface(perturbedMesh(channel, 0.0002)));
+  RigidAlignment found = alignRigid(a, noisy);
+  ASSERT_TRUE(found.found);
+  EXPECT_LT(symmetricDeviation(channel, found.transform, perturbedMesh(channel, 0.0002)), 0.001);
+}
+
+TEST(RigidAlignment, CopyWithOtherSegmentsAlongAlignsAtAnArbitraryAngle) {
+  Mesh coarse = boxMesh(0.4, 0.25, 2.0, 1);
+  Mesh fine = boxMesh(0.4, 0.25, 2.0, 5);
+  Transform placed = rotationTransform({0.2, 1, 0.1}, 0.6, {3, -1, 2});
+  AlignmentShape source = prepareAlignmentShape(sampleMeshSurface(coarse));
+  AlignmentShape target = prepareAlignmentShape(sampleMeshSurface(bakedMesh(fine, placed)));
+  RigidAlignment a = alignRigid(source, target);
+  ASSERT_TRUE(a.found);
+  EXPECT_LT(symmetricDeviation(coarse, a.transform, bakedMesh(fine, placed)), 1e-4);
 }
 
 TEST(RigidAlignment, FindsArbitraryRotationWithPrincipalAxesAndIcp) {
@@ -202,6 +272,37 @@ TEST(ShapeSignature, InvariantUnderRigidMotionAndDifferentForOtherShapes) {
   ShapeSignature longer = computeShapeSignature(sampleMeshSurface(elbowMesh(0.05, 0.11)), 1);
   EXPECT_TRUE(signaturesCompatible(a, coarse));
   EXPECT_FALSE(signaturesCompatible(a, longer));
+}
+
+TEST(ShapeSignature, VolumeOfThinWallsAgreesWithinToleranceTimesArea) {
+  // A U channel with 4 mm walls and 0.4 mm of noise: its wall volume moves by more than 3%
+  // (checked below), yet the copy is within a millimetre; with the slack it stays a candidate.
+  Mesh channel = channelMesh();
+  Mesh noisy = perturbedMesh(channel, 0.0004);
+  ShapeSignature a = computeShapeSignature(sampleMeshSurface(channel), 1);
+  ShapeSignature b = computeShapeSignature(sampleMeshSurface(noisy), 1);
+  EXPECT_TRUE(a.closed);
+  ASSERT_GT(std::fabs(std::cbrt(a.volume) - std::cbrt(b.volume)), 0.0);
+  ShapeSignatureOptions slack;
+  slack.volume_slack = 0.001;
+  EXPECT_TRUE(signaturesCompatible(a, b, slack));
+  // Without the slack the relative test alone decides, and a volume far outside both bounds fails.
+  ShapeSignature far = b;
+  far.volume = a.volume * 2 + slack.volume_slack * a.area * 10;
+  EXPECT_FALSE(signaturesCompatible(a, far, slack));
+}
+
+TEST(ShapeSignature, LengthsFurtherApartThanTheSlackAreNoCandidates) {
+  // Two pipes 2.00 and 2.04 m long agree within 3% in every feature, but cannot be within 1 mm.
+  ShapeSignature a = computeShapeSignature(sampleMeshSurface(tubeMesh(2.00, 0.02, 3, 12)), 1);
+  ShapeSignature b = computeShapeSignature(sampleMeshSurface(tubeMesh(2.04, 0.02, 3, 12)), 1);
+  ShapeSignature c = computeShapeSignature(sampleMeshSurface(tubeMesh(2.001, 0.02, 3, 12)), 1);
+  EXPECT_NEAR(a.major_extent, 2.00, 1e-6);
+  EXPECT_TRUE(signaturesCompatible(a, b));
+  ShapeSignatureOptions slack;
+  slack.major_extent_slack = 0.002;
+  EXPECT_FALSE(signaturesCompatible(a, b, slack));
+  EXPECT_TRUE(signaturesCompatible(a, c, slack));
 }
 
 TEST(ShapeSignature, ExactHashIgnoresTranslationAndVertexOrderButNotShape) {
