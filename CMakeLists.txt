@@ -87,6 +87,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
   formats/mesh_stream_codec_normals.cpp
+  formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp

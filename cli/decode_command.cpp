@@ -1,5 +1,6 @@
 // mepack decode: compressed glTF (MEPACK_mesh_compression, MEPACK_properties,
-// KHR_draco_mesh_compression) -> plain glTF 2.0 that any viewer reads.
+// KHR_draco_mesh_compression, EXT_meshopt_compression) -> plain glTF 2.0 that any viewer reads
+// (KHR_mesh_quantization attributes stay quantised: every viewer reads them).
 #include <chrono>
 #include <cstdio>
 #include <vector>
@@ -12,7 +13,8 @@
 namespace mepack::cli {
 
 int runDecode(int argc, char** argv) {
-  ArgParser args("decode", "Decodes MEPACK_mesh_compression, MEPACK_properties and KHR_draco_mesh_compression\n"
+  ArgParser args("decode", "Decodes MEPACK_mesh_compression, MEPACK_properties, KHR_draco_mesh_compression and\n"
+                           "EXT_meshopt_compression "
                            "into plain glTF 2.0 (float attributes, node extras).",
                  "in.glb -o plain.glb   (or -i in.glb -o plain.glb)");
   CommonArgs common;
@@ -32,6 +34,7 @@ int runDecode(int argc, char** argv) {
   }
   DecodeStats stats;
   Status s = decodeMepack(doc.value(), &stats);
+  if (s.ok()) s = decodeMeshopt(doc.value());
   if (s.ok()) s = decodeDraco(doc.value());
   if (!s.ok()) {
     std::fprintf(stderr, "mepack: %s: %s\n", common.input.c_str(), s.message().c_str());

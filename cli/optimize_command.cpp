@@ -321,7 +321,7 @@ int runOptimize(int argc, char** argv) {
   std::string codec_name = "mepack", normal_codec_name = normalCodecName(write.encode.mepack.mesh.normal_codec);
   bool use_mepack = false, use_draco = false, use_meshopt = false, use_meshopt2 = false, no_compress = false;
   int position_bits = 0, normal_bits = 0;
-  args.option("--codec", &codec_name, "none|mepack|draco|meshopt", "geometry/property codec of the output");
+  args.option("--codec", &codec_name, "none|mepack|draco|meshopt|quantize", "geometry/property codec of the output");
   args.flag("--mepack", &use_mepack, "= --codec mepack: MEPACK_mesh_compression + MEPACK_properties (default)");
   args.flag("--draco", &use_draco, "= --codec draco: KHR_draco_mesh_compression (libdraco)");
   args.flag("-c", &use_meshopt, "= --codec meshopt: EXT_meshopt_compression (libmeshoptimizer)");
@@ -344,7 +344,7 @@ int runOptimize(int argc, char** argv) {
   if (no_compress) codec_name = "none";
   if (use_meshopt2) write.encode.meshopt_level = 3;
   if (!parseOutputCodec(codec_name, write.encode.codec)) {
-    std::fprintf(stderr, "mepack optimize: --codec must be none, mepack, draco or meshopt, not '%s'\n", codec_name.c_str());
+    std::fprintf(stderr, "mepack optimize: --codec must be none, mepack, draco, meshopt or quantize, not '%s'\n", codec_name.c_str());
     return kExitUsage;
   }
   if (normal_bits == 8) normal_codec_name = "oct8";
@@ -355,6 +355,8 @@ int runOptimize(int argc, char** argv) {
   }
   write.encode.mepack.mesh.position_bits = position_bits;
   if (position_bits) write.encode.draco.position_bits = position_bits;
+  write.encode.quantize.position_bits = std::min(position_bits, 16);  // KHR_mesh_quantization, meshopt
+  write.encode.quantize.position_tolerance = write.encode.mepack.mesh.position_tolerance;
   if (normal_bits) write.encode.draco.normal_bits = normal_bits;
   pipeline.instance.enabled = !no_instance;
   pipeline.instance.compare_types = !no_type_check;

@@ -65,8 +65,22 @@ Status encodeDocument(GltfDocument& doc, const EncodeOptions& options, nlohmann:
       break;
     }
     case OutputCodec::Meshopt:
-    case OutputCodec::Quantize:
-      return Status::error(std::string(outputCodecName(options.codec)) + " output is not available in this build yet");
+    case OutputCodec::Quantize: {
+      QuantizeStats q;
+      MEPACK_RETURN_IF_ERROR(quantizeMeshes(doc, options.quantize, &q));
+      s["quantized_meshes"] = q.meshes;
+      s["float_meshes"] = q.skipped_meshes;
+      s["primitives"] = q.primitives;
+      s["max_position_error_m"] = q.max_position_error;
+      if (options.codec == OutputCodec::Meshopt) {
+        MeshoptStats m;
+        MEPACK_RETURN_IF_ERROR(compressMeshopt(doc, &m));
+        s["meshopt_views"] = m.views;
+        s["meshopt_bytes_before"] = m.bytes_before;
+        s["meshopt_bytes"] = m.bytes_after;
+      }
+      break;
+    }
   }
   if (stats) *stats = s;
   return Status();
@@ -93,7 +107,8 @@ bool readIfCompressed(const std::string& path, GltfDocument* doc) {
   std::string head(1 << 20, '\0');
   in.read(&head[0], std::streamsize(head.size()));
   head.resize(size_t(in.gcount()));
-  if (head.find("MEPACK_") == std::string::npos && head.find("KHR_draco_mesh_compression") == std::string::npos) {
+  if (head.find("MEPACK_") == std::string::npos && head.find("KHR_draco_mesh_compression") == std::string::npos &&
+      head.find(kExtMeshoptCompression) == std::string::npos) {
     return false;
   }
   Result<GltfDocument> parsed = readGltfDocument(path);
@@ -101,7 +116,10 @@ bool readIfCompressed(const std::string& path, GltfDocument* doc) {
   const nlohmann::json used = parsed.value().json.value("extensionsUsed", nlohmann::json::array());
   bool compressed = false;
   for (const nlohmann::json& name : used) {
-    if (name == kMepackMeshCompression || name == kMepackProperties || name == "KHR_draco_mesh_compression") compressed = true;
+    if (name == kMepackMeshCompression || name == kMepackProperties || name == "KHR_draco_mesh_compression" ||
+        name == kExtMeshoptCompression) {
+      compressed = true;
+    }
   }
   if (compressed && doc) *doc = parsed.take();
   return compressed;
@@ -109,6 +127,7 @@ bool readIfCompressed(const std::string& path, GltfDocument* doc) {
 
 Status decodeDocument(GltfDocument& doc) {
   if (usesMepack(doc)) MEPACK_RETURN_IF_ERROR(decodeMepack(doc));
+  if (usesMeshopt(doc)) MEPACK_RETURN_IF_ERROR(decodeMeshopt(doc));
   return decodeDraco(doc);
 }
 

@@ -12,6 +12,7 @@
 #include "formats/draco_compression.h"
 #include "formats/gltf_document.h"
 #include "formats/mepack_extension.h"
+#include "formats/output_encoding_meshopt.h"
 #include "formats/result.h"
 #include "pipeline/model.h"
 
@@ -30,7 +31,8 @@ struct EncodeOptions {
   OutputCodec codec = OutputCodec::None;
   MepackEncodeOptions mepack;  // --mepack: -vp (0 = from the tolerance), --normal-codec, --fallback
   DracoOptions draco;          // --draco: level, -vp, -vn
-  int meshopt_level = 2;       // -c: 1, -cc: 2 (gltfpack's meaning: -cc adds the deflate-friendly filters)
+  int meshopt_level = 2;       // -c / -cc (both write the same: no filters yet)
+  QuantizeOptions quantize;    // --codec quantize and meshopt: KHR_mesh_quantization positions (-vp up to 16)
 };
 
 // Rewrites a plain document with the chosen codec. `stats` (may be null) receives a JSON object
@@ -46,8 +48,8 @@ Status writeEncodedModel(const Model& model, const std::string& path, const Writ
 // plain glTF reader sees it. *doc receives the parsed document then.
 bool readIfCompressed(const std::string& path, GltfDocument* doc);
 
-// Decodes every compression extension we know (MEPACK_*, KHR_draco_mesh_compression) into plain
-// glTF. Documents without them are left as they are.
+// Decodes every compression extension we know (MEPACK_*, KHR_draco_mesh_compression,
+// EXT_meshopt_compression) into plain glTF (KHR_mesh_quantization stays). Documents without them are left as they are.
 Status decodeDocument(GltfDocument& doc);
 
 }  // namespace mepack

@@ -1,5 +1,7 @@
 #include "formats/mepack_extension.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -9,6 +11,7 @@
 #include "formats/draco_compression.h"
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
+#include "formats/output_encoding_meshopt.h"
 #include "test_support.h"
 #include "primitive_fixtures.h"
 
@@ -291,4 +294,195 @@ TEST(MepackExtension, GlbWhoseHeaderLengthIsShorterThanTheHeaderIsRejected) {
   Result<GltfDocument> r = parseGlb(glb.data(), glb.size());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("shorter than the header"), std::string::npos) << r.error();
+}
+
+namespace {
+
+// plainDocument() plus a node with translation/rotation/scale and a node carrying
+// EXT_mesh_gpu_instancing (two instances), all showing the same meshes.
+GltfDocument placedDocument() {
+  GltfDocument doc = plainDocument();
+  doc.json["nodes"][1]["translation"] = {10.0, -2.0, 3.5};
+  doc.json["nodes"][1]["rotation"] = {0.0, 0.38268343, 0.0, 0.92387953};  // 45 degrees about +Y
+  doc.json["nodes"][1]["scale"] = {2.0, 2.0, 2.0};
+  std::vector<float> t = {1, 2, 3, -4, 0, 1}, r = {0, 0, 0, 1, 0.70710678f, 0, 0, 0.70710678f}, s = {1, 1, 1, 0.5f, 0.5f, 0.5f};
+  auto add = [&](const std::vector<float>& v, const char* type) {
+    int view = appendBufferView(doc, v.data(), v.size() * 4);
+    return appendAccessor(doc, {{"bufferView", view}, {"componentType", 5126}, {"count", 2}, {"type", type}});
+  };
+  json inst = {{"attributes", {{"TRANSLATION", add(t, "VEC3")}, {"ROTATION", add(r, "VEC4")}, {"SCALE", add(s, "VEC3")}}}};
+  doc.json["nodes"].push_back({{"name", "Instanced"}, {"mesh", 0}, {"extensions", {{"EXT_mesh_gpu_instancing", inst}}}});
+  doc.json["scenes"][0]["nodes"].push_back(3);
+  addExtensionUsed(doc, "EXT_mesh_gpu_instancing", false);
+  return doc;
+}
+
+using Vec3d = std::array<double, 3>;
+
+Vec3d applyTrs(const double t[3], const double q[4], const double s[3], const Vec3d& v) {
+  const double p[3] = {v[0] * s[0], v[1] * s[1], v[2] * s[2]};
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double tx = 2 * (y * p[2] - z * p[1]), ty = 2 * (z * p[0] - x * p[2]), tz = 2 * (x * p[1] - y * p[0]);
+  return {p[0] + w * tx + (y * tz - z * ty) + t[0], p[1] + w * ty + (z * tx - x * tz) + t[1],
+          p[2] + w * tz + (x * ty - y * tx) + t[2]};
+}
+
+// World positions of every vertex of every primitive of node n, per instance (glTF semantics:
+// world = node matrix (or TRS) x instance TRS x vertex).
+std::vector<Vec3d> worldPositions(const GltfDocument& doc, size_t n) {
+  const json& node = doc.json["nodes"][n];
+  std::vector<Vec3d> out;
+  std::vector<std::array<double, 10>> instances;  // t, q, s
+  if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing")) {
+    const json& a = node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+    AccessorData t = readAccessor(doc, a["TRANSLATION"]).take(), r = readAccessor(doc, a["ROTATION"]).take(),
+                 s = readAccessor(doc, a["SCALE"]).take();
+    for (size_t i = 0; i < t.count; ++i) {
+      instances.push_back({t.values[i * 3], t.values[i * 3 + 1], t.values[i * 3 + 2], r.values[i * 4], r.values[i * 4 + 1],
+                           r.values[i * 4 + 2], r.values[i * 4 + 3], s.values[i * 3], s.values[i * 3 + 1], s.values[i * 3 + 2]});
+    }
+  } else {
+    instances.push_back({0, 0, 0, 0, 0, 0, 1, 1, 1, 1});
+  }
+  for (const json& prim : doc.json["meshes"][node["mesh"].get<size_t>()]["primitives"]) {
+    AccessorData p = readAccessor(doc, prim["attributes"]["POSITION"]).take();
+    for (const auto& inst : instances) {
+      for (size_t v = 0; v < p.count; ++v) {
+        Vec3d x = applyTrs(&inst[0], &inst[3], &inst[7], {p.values[v * 3], p.values[v * 3 + 1], p.values[v * 3 + 2]});
+        if (node.contains("matrix")) {
+          const json& m = node["matrix"];
+          Vec3d y;
+          for (int k = 0; k < 3; ++k) {
+            y[size_t(k)] = m[size_t(k)].get<double>() * x[0] + m[size_t(4 + k)].get<double>() * x[1] +
+                           m[size_t(8 + k)].get<double>() * x[2] + m[size_t(12 + k)].get<double>();
+          }
+          x = y;
+        } else if (node.contains("translation") || node.contains("rotation") || node.contains("scale")) {
+          double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
+          for (int k = 0; k < 3 && node.contains("translation"); ++k) t[k] = node["translation"][size_t(k)];
+          for (int k = 0; k < 4 && node.contains("rotation"); ++k) q[k] = node["rotation"][size_t(k)];
+          for (int k = 0; k < 3 && node.contains("scale"); ++k) s[k] = node["scale"][size_t(k)];
+          x = applyTrs(t, q, s, x);
+        }
+        out.push_back(x);
+      }
+    }
+  }
+  return out;
+}
+
+double worldScaleOf(const GltfDocument& doc, size_t n) {
+  return doc.json["nodes"][n].contains("scale") ? 2.0 : 1.0;  // placedDocument: node 1 scales by 2
+}
+
+}  // namespace
+
+TEST(StandardCompression, QuantizedOutputIsValidAndKeepsEveryPlacedVertexWithinTheTolerance) {
+  test::TempDir dir;
+  GltfDocument original = placedDocument();
+  GltfDocument doc = original;
+  QuantizeStats stats;
+  ASSERT_TRUE(quantizeMeshes(doc, {}, &stats).ok());
+  EXPECT_EQ(stats.meshes, 2u);
+  EXPECT_LE(stats.max_position_error, 0.0005);
+  EXPECT_EQ(doc.json["extensionsRequired"], json::array({kKhrMeshQuantization}));
+  for (const json& mesh : doc.json["meshes"]) {
+    EXPECT_EQ(doc.json["accessors"][mesh["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["componentType"], 5123);
+  }
+  for (size_t n = 0; n < original.json["nodes"].size(); ++n) {
+    std::vector<Vec3d> a = worldPositions(original, n), b = worldPositions(doc, n);
+    ASSERT_EQ(a.size(), b.size()) << n;
+    double worst = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::sqrt(std::pow(a[i][0] - b[i][0], 2) + std::pow(a[i][1] - b[i][1], 2) +
+                                        std::pow(a[i][2] - b[i][2], 2)));
+    }
+    // The tolerance holds in mesh space; nodes and instances scale it (node 1 by 2). Float32
+    // transforms add a little.
+    EXPECT_LE(worst, 0.0005 * worldScaleOf(original, n) + 1e-5) << "node " << n;
+  }
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("quantized.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("quantized.glb"), &report), 0) << report;
+}
+
+TEST(StandardCompression, MeshoptOutputIsValidSmallerAndDecodesToTheQuantizedDocumentExactly) {
+  test::TempDir dir;
+  GltfDocument quantized = placedDocument();
+  ASSERT_TRUE(quantizeMeshes(quantized, {}).ok());
+  GltfDocument doc = quantized;
+  MeshoptStats stats;
+  ASSERT_TRUE(compressMeshopt(doc, &stats).ok());
+  EXPECT_GE(stats.views, 6u);  // 2 x (positions, normals, indices) and the instance attributes
+  EXPECT_LT(stats.bytes_after, stats.bytes_before);
+  const json required = doc.json["extensionsRequired"];
+  EXPECT_NE(std::find(required.begin(), required.end(), kExtMeshoptCompression), required.end());
+  ASSERT_TRUE(writeGltfDocument(doc, dir.file("meshopt.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("meshopt.glb"), &report), 0) << report;
+
+  GltfDocument decoded = readGltfDocument(dir.file("meshopt.glb")).take();
+  ASSERT_TRUE(usesMeshopt(decoded));
+  ASSERT_TRUE(decodeMeshopt(decoded).ok());
+  EXPECT_FALSE(usesMeshopt(decoded));
+  for (size_t m = 0; m < quantized.json["meshes"].size(); ++m) {
+    const json& a = quantized.json["meshes"][m]["primitives"][0];
+    const json& b = decoded.json["meshes"][m]["primitives"][0];
+    for (const char* name : {"POSITION", "NORMAL"}) {
+      EXPECT_EQ(readAccessor(quantized, a["attributes"][name]).take().values,
+                readAccessor(decoded, b["attributes"][name]).take().values) << m << " " << name;
+    }
+    // The meshopt index codec may rotate a triangle's corners (winding kept): compare each
+    // triangle rotated to start at its smallest index.
+    auto canonical = [](std::vector<double> v) {
+      for (size_t t = 0; t + 2 < v.size(); t += 3) {
+        while (v[t] > v[t + 1] || v[t] > v[t + 2]) std::rotate(v.begin() + long(t), v.begin() + long(t) + 1, v.begin() + long(t) + 3);
+      }
+      return v;
+    };
+    EXPECT_EQ(canonical(readAccessor(quantized, a["indices"]).take().values),
+              canonical(readAccessor(decoded, b["indices"]).take().values));
+  }
+  for (size_t n = 0; n < quantized.json["nodes"].size(); ++n) {
+    EXPECT_EQ(worldPositions(quantized, n), worldPositions(decoded, n)) << n;
+  }
+  ASSERT_TRUE(writeGltfDocument(decoded, dir.file("decoded.glb")).ok());
+  EXPECT_EQ(khronosErrors(dir.file("decoded.glb"), &report), 0) << report;
+}
+
+TEST(StandardCompression, CorruptMeshoptDataFailsCleanly) {
+  GltfDocument doc = placedDocument();
+  ASSERT_TRUE(quantizeMeshes(doc, {}).ok());
+  ASSERT_TRUE(compressMeshopt(doc).ok());
+  std::mt19937 rng(7);
+  size_t failures = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    GltfDocument bad = doc;
+    if (trial % 3 == 0) {
+      bad.bin.resize(rng() % bad.bin.size());  // truncated
+    } else if (trial % 3 == 1) {
+      for (int k = 0; k < 8; ++k) bad.bin[rng() % bad.bin.size()] ^= uint8_t(1 + rng() % 255);
+    } else {
+      json& view = bad.json["bufferViews"][rng() % bad.json["bufferViews"].size()];
+      if (view.contains("extensions")) view["extensions"][kExtMeshoptCompression]["count"] = 1u << 28;
+      else bad.bin.clear();
+    }
+    if (!decodeMeshopt(bad).ok()) ++failures;
+  }
+  EXPECT_GT(failures, 150u);  // most corruptions are detected; none may crash (ASan/fuzzer check the rest)
+}
+
+TEST(StandardCompression, ThreeJsLoadsMeshoptOutputWithInstancingAsTheCppDecoderDecodesIt) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "gltf-2cylinderengine/2CylinderEngine.gltf");
+  if (test::runCommand("test -x /usr/bin/chromium") != 0) GTEST_SKIP() << "/usr/bin/chromium not installed";
+  test::TempDir dir;
+  std::string mepack = test::cliPath();
+  ASSERT_EQ(test::runCommand("'" + mepack + "' optimize -i '" + path + "' -o '" + dir.file("meshopt.glb") +
+                             "' --codec meshopt -mi > /dev/null 2>&1"), 0);
+  ASSERT_EQ(test::runCommand("'" + mepack + "' decode '" + dir.file("meshopt.glb") + "' -o '" + dir.file("plain.glb") + "'"), 0);
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("meshopt.glb"), &report), 0) << report;
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/browser_test.mjs' '" + dir.file("meshopt.glb") +
+                        "' '" + dir.file("plain.glb") + "'";
+  EXPECT_EQ(test::runCommand(command), 0) << command;
 }

@@ -7,6 +7,7 @@
 
 #include "formats/gltf_document.h"
 #include "formats/mepack_extension.h"
+#include "formats/output_encoding_meshopt.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/property_dictionary.h"
 #include "formats/zlib_stream.h"
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
   framed.insert(framed.end(), z.begin(), z.end());
   save(dir / "property_stream" / "deflated.bin", framed);
 
-  for (bool fallback : {false, true}) {
+  for (int variant : {0, 1, 2}) {  // MEPACK required, MEPACK fallback, KHR_mesh_quantization + EXT_meshopt_compression
+    const bool fallback = variant == 1;
     GltfDocument doc;
     doc.json = {{"asset", {{"version", "2.0"}}}};
     nlohmann::json attributes;
@@ -63,6 +65,12 @@ int main(int argc, char** argv) {
     doc.json["meshes"] = {{{"primitives", {{{"attributes", attributes}, {"indices", idx}}}}}};
     doc.json["nodes"] = {{{"mesh", 0}, {"extras", extras}}, {{"mesh", 0}, {"extras", extras}}};
     doc.json["scenes"] = {{{"nodes", {0, 1}}}};
+    if (variant == 2) {
+      quantizeMeshes(doc, {});
+      compressMeshopt(doc);
+      save(dir / "gltf_decode" / "meshopt.glb", serializeGlb(doc));
+      continue;
+    }
     MepackEncodeOptions o;
     o.fallback = fallback;
     encodeMepack(doc, o);

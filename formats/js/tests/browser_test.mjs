@@ -1,6 +1,7 @@
 #!/usr/bin/env node
 // Browser test: headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core) loads a
-// MEPACK-compressed GLB with three.js GLTFLoader and our plugins (formats/js/), and the decoded
+// MEPACK-compressed (or EXT_meshopt_compression, with three.js's own meshopt decoder) GLB with
+// three.js GLTFLoader and our plugins (formats/js/), and the decoded
 // geometry (hashes of every primitive's positions, normals and indices) and node extras must
 // equal the C++ decoder's plain output.
 //   node formats/js/tests/browser_test.mjs encoded.glb plain-from-cpp.glb
@@ -21,7 +22,15 @@ const page = `<!doctype html><html><head><script type="importmap">
 {"imports": {"three": "/node_modules/three/build/three.module.js", "three/addons/": "/node_modules/three/examples/jsm/"}}
 </script></head><body><script type="module">
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { registerMepack } from '/formats/js/MepackGLTFLoaderPlugin.js';
+// Logical values of a (possibly interleaved or normalised) attribute, as three.js reads them.
+function values(attr) {
+  const out = [];
+  const get = [attr.getX, attr.getY, attr.getZ, attr.getW];
+  for (let i = 0; i < attr.count; i++) for (let k = 0; k < attr.itemSize; k++) out.push(get[k].call(attr, i));
+  return out;
+}
 function hash(array, asFloat) {
   const buf = asFloat ? new Float32Array(array) : new Uint32Array(array);
   const bytes = new Uint8Array(buf.buffer);
@@ -31,6 +40,7 @@ function hash(array, asFloat) {
 }
 window.result = (async () => {
   const loader = registerMepack(new GLTFLoader());
+  loader.setMeshoptDecoder(MeshoptDecoder);  // EXT_meshopt_compression (the decoder three.js ships)
   const t0 = performance.now();
   const gltf = await loader.loadAsync('/model.glb');
   const ms = performance.now() - t0;
@@ -42,8 +52,8 @@ window.result = (async () => {
     if (o.isMesh && a.meshes !== undefined) {
       const g = o.geometry;
       prims.push({ mesh: a.meshes, primitive: a.primitives || 0,
-        position: hash(g.attributes.position.array, true),
-        normal: g.attributes.normal ? hash(g.attributes.normal.array, true) : null,
+        position: hash(values(g.attributes.position), true),
+        normal: g.attributes.normal ? hash(values(g.attributes.normal), true) : null,
         index: g.index ? hash(g.index.array, false) : null, count: g.attributes.position.count });
     }
   });
@@ -110,6 +120,8 @@ try {
     const want = plain.json.nodes[n].extras;
     if (want === undefined) continue;
     nodesWithExtras++;
+    // GLTFLoader copies a node's name into the userData of an InstancedMesh it builds.
+    if (result.extras[n] && want.name === undefined) delete result.extras[n].name;
     if (!jsonEqual(result.extras[n], want)) failures.push(`node ${n}: userData ${JSON.stringify(result.extras[n])} differs from extras ${JSON.stringify(want)}`);
   }
   console.log(JSON.stringify({ primitives: result.prims.length, nodesWithExtras, loadMs: Math.round(result.ms), failures: failures.slice(0, 10) }));

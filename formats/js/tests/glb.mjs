@@ -22,14 +22,26 @@ export function viewBytes(doc, index) {
 const kSizes = { 5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4 };
 const kWidths = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
 
-// Accessor values as a plain Array of numbers (tightly packed accessors only, as mepack writes).
+// Accessor values as a plain Array of numbers (the view's byteStride honoured; normalised
+// integers mapped to floats as three.js's denormalize does).
 export function accessorValues(doc, index) {
   const a = doc.json.accessors[index];
-  const n = a.count * kWidths[a.type];
+  const width = kWidths[a.type], size = kSizes[a.componentType];
+  const view = doc.json.bufferViews[a.bufferView];
+  const stride = view.byteStride || width * size;
   const bytes = viewBytes(doc, a.bufferView).subarray(a.byteOffset || 0);
-  const copy = bytes.slice(0, n * kSizes[a.componentType]);
   const Type = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array }[a.componentType];
-  return Array.from(new Type(copy.buffer, 0, n));
+  const out = new Array(a.count * width);
+  for (let i = 0; i < a.count; i++) {
+    const element = new Type(bytes.slice(i * stride, i * stride + width * size).buffer);
+    for (let k = 0; k < width; k++) out[i * width + k] = element[k];
+  }
+  if (a.normalized) {
+    const d = { 5120: 127, 5121: 255, 5122: 32767, 5123: 65535 }[a.componentType];
+    const signed = a.componentType === 5120 || a.componentType === 5122;
+    for (let i = 0; i < out.length; i++) out[i] = signed ? Math.max(out[i] / d, -1) : out[i] / d;
+  }
+  return out;
 }
 
 // FNV-1a over the float32 (or uint32 for integers) bit patterns of the values.
