@@ -11,6 +11,7 @@
 //   mepack-instance-meshopt the same feeding the meshopt codec (compare/standard_codecs.h).
 // The stages that ran (from the pipeline's own report) are listed in the row's notes.
 // Decoding MEPACK_* for measurement uses mepack's C++ decoder (formats/gltf_decode.h).
+#include <array>
 #include <filesystem>
 #include <future>
 #include <map>
@@ -201,9 +202,32 @@ class MepackContender : public Contender {
       Status s = writeModel(model, plain_path);
       out->seconds.push_back(nowSeconds() - t);
       if (!s.ok()) { out->status = s; break; }
-      if (out->seconds.size() == 1) out->report = report.json;
+      if (out->seconds.size() == 1) {
+        out->report = report.json;
+        out->report["simplification_by_class"] = trianglesByClass(*in.model, model);
+      }
     }
     return out;
+  }
+
+  // Per IFC class: components and the triangles drawn for them before and after the pipeline
+  // (each component's own mesh, so instancing does not change the count: the difference is
+  // simplification), for the paper's Figure 11 rates.
+  static nlohmann::json trianglesByClass(const Model& before, const Model& after) {
+    std::map<std::string, std::array<size_t, 3>> rows;  // components, before, after
+    auto add = [&](const Model& m, int column) {
+      for (const Component& c : m.components) {
+        if (c.mesh < 0 || size_t(c.mesh) >= m.meshes.size()) continue;
+        auto& row = rows[c.ifc_class.empty() ? std::string("(no class)") : c.ifc_class];
+        if (column == 1) ++row[0];
+        row[size_t(column)] += m.meshes[size_t(c.mesh)].triangleCount();
+      }
+    };
+    add(before, 1);
+    add(after, 2);
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, row] : rows) j[name] = {{"components", row[0]}, {"triangles_before", row[1]}, {"triangles_after", row[2]}};
+    return j;
   }
 
   std::string name_;

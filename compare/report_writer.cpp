@@ -447,8 +447,42 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
   }
   md << "| instancing on the check-in island (Fig. 10c) | 1,367 components -> 374; 211,000 -> 50,600 triangles; -76% data | "
      << mdEscape(checkin_cell) << " |\n";
-  md << "| simplification rate per component (Fig. 11) | 70-80% complicated (camera, elbow, tuyere), 40-50% simple (pipe) | "
-        "not measured by this harness (it sees whole models, not component classes); see docs/simplification.md |\n";
+  {
+    // Pooled over every model: triangles drawn per component before and after mepack-paper's
+    // pipeline, grouped like the paper's Figure 11 (straight segments are "simple").
+    struct Pool {
+      double components = 0, before = 0, after = 0;
+    };
+    std::map<std::string, Pool> pools;
+    size_t models_used = 0;
+    for (const ModelResult& m : report.models) {
+      const ContenderResult* c = findRow(m, "mepack-paper");
+      if (!m.ok || !c || !c->ok || !c->stats.is_object() || !c->stats.contains("simplification_by_class")) continue;
+      ++models_used;
+      for (auto& [cls, v] : c->stats["simplification_by_class"].items()) {
+        std::string group = cls == "IfcPipeSegment" || cls == "IfcDuctSegment" || cls == "IfcCableCarrierSegment"
+                                ? "segments (simple: IfcPipeSegment, IfcDuctSegment, IfcCableCarrierSegment)"
+                            : cls == "IfcPipeFitting" || cls == "IfcDuctFitting" || cls == "IfcCableCarrierFitting"
+                                ? "fittings (complicated: IfcPipeFitting, IfcDuctFitting)"
+                            : cls == "IfcValve" || cls == "IfcFlowController" || cls == "IfcPump" || cls == "IfcFlowMovingDevice" ||
+                                      cls == "IfcFlowTerminal" || cls == "IfcAirTerminal" || cls == "IfcSanitaryTerminal"
+                                ? "valves, pumps, terminals (complicated)"
+                                : "all other classes";
+        Pool& p = pools[group];
+        p.components += v.value("components", 0.0);
+        p.before += v.value("triangles_before", 0.0);
+        p.after += v.value("triangles_after", 0.0);
+      }
+    }
+    std::string cell;
+    for (const auto& [group, p] : pools)
+      cell += (cell.empty() ? "" : "; ") + group + ": " + percent(reduction(p.after, p.before)) + " fewer triangles (" +
+              grouped(p.components) + " components, " + grouped(p.before) + " -> " + grouped(p.after) + ")";
+    if (cell.empty()) cell = "not measurable: mepack-paper did not run or reported no classes";
+    else cell = "mepack-paper, pooled over " + std::to_string(models_used) + " models: " + cell;
+    md << "| simplification rate per component (Fig. 11) | 70-80% complicated (camera, elbow, tuyere), 40-50% simple (pipe) | "
+       << mdEscape(cell) << " |\n";
+  }
 
   md << "\n## Per model\n\n";
   for (const ModelResult& m : report.models) {
@@ -522,7 +556,22 @@ Status writeReport(const HarnessReport& report, const std::string& dir) {
 Status writeBenchmarksDoc(const HarnessReport& report, const std::string& docs_dir) {
   fs::path d(docs_dir);
   MEPACK_RETURN_IF_ERROR(writeCharts(report, d / "benchmarks"));
-  return writeText(d / "benchmarks.md", reportToMarkdown(report, "benchmarks"));
+  std::string md = reportToMarkdown(report, "benchmarks");
+  // Benchmarks of single stages live beside this page; link the ones that exist.
+  std::string see_also;
+  for (const auto& [file, what] : std::vector<std::pair<std::string, std::string>>{
+           {"benchmarks/station.md", "station scale (10 M triangles): optimize speed and memory"},
+           {"codecs.md", "the codecs alone (normal codecs, mesh stream, dictionary)"},
+           {"simplification.md", "simplification alone (matched-count comparison, Figure 11 rates)"},
+           {"similarity.md", "similarity mapping and instancing alone"},
+           {"normals.md", "normal regeneration (method table) and the browser render test"}})
+    if (fs::exists(d / file)) see_also += "- [" + file + "](" + file + "): " + what + "\n";
+  if (!see_also.empty()) {
+    size_t at = md.find("\n## Per model\n");
+    std::string section = "\n## Other benchmark pages\n\n" + see_also;
+    md = at == std::string::npos ? md + section : md.insert(at, section);
+  }
+  return writeText(d / "benchmarks.md", md);
 }
 
 }  // namespace mepack::compare
