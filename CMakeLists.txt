@@ -79,6 +79,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
+  formats/gltf_extras_split.cpp
   formats/gltf_reader.cpp
   formats/gltf_writer.cpp
   formats/model_io.cpp
@@ -193,6 +194,7 @@ if(MEPACK_BUILD_TESTS)
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp
     tests/batch_optimize_test.cpp
+    tests/gltf_extras_split_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

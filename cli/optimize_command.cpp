@@ -70,7 +70,9 @@ JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const 
   {
     std::unique_lock<std::mutex> ifc_lock(ifcReadMutex(), std::defer_lock);
     if (isIfcPath(job.input)) ifc_lock.lock();
-    Result<Model> read = readModel(job.input);
+    ReadOptions read_options;
+    read_options.threads = pipeline.threads;
+    Result<Model> read = readModel(job.input, read_options);
     if (!read.ok()) return fail(kExitBadInput, read.error());
     model = read.take();
   }

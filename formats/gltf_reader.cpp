@@ -12,10 +12,12 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "formats/gltf_extras_split.h"
 #include "formats/gltf_gpu_instancing.h"
 #include "formats/gltf_metadata.h"
 #include "formats/gltf_writer.h"
 #include "pipeline/check_model.h"
+#include "pipeline/parallel.h"
 
 namespace mepack {
 
@@ -480,11 +482,11 @@ Result<Transform> nodeTransform(const tinygltf::Node& node, size_t index) {
   return t;
 }
 
-void readComponentMetadata(const tinygltf::Value& extras, size_t node_index, Component& c, bool* has_ours,
+// `value` is the node's extras (null when it has none).
+void readComponentMetadata(const json& value, size_t node_index, Component& c, bool* has_ours,
                            std::vector<std::string>& warnings) {
   *has_ours = false;
-  if (extras.Type() == tinygltf::NULL_TYPE) return;
-  json value = toJson(extras);
+  if (value.is_null()) return;
   if (!value.is_object()) {
     c.properties.push_back(foreignProperty("extras", value));
     return;
@@ -521,7 +523,15 @@ bool canRead(const std::string& extension) {
   return false;
 }
 
-Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, GltfReadInfo* info) {
+// Node extras: from `split` (cut out of the JSON text before tinygltf saw it, see
+// formats/gltf_extras_split.h) where it has them, else from tinygltf.
+struct NodeExtrasSource {
+  const char* text = nullptr;              // the original JSON text
+  const SplitNodeExtras* split = nullptr;  // null or !ok: all extras are in tinygltf's nodes
+};
+
+Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, const NodeExtrasSource& extras_source,
+                      unsigned threads, GltfReadInfo* info) {
   Model model;
   Reader reader{gltf, input_bytes, model.warnings};
   if (info) {
@@ -616,11 +626,46 @@ Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, GltfRea
     model.meshes.push_back(std::move(mesh));
   }
 
-  for (const Visit& v : order) {
-    const tinygltf::Node& node = gltf.nodes[size_t(v.node)];
-    Component c;
+  // Node metadata first, in parallel over nodes: in a BIM file most of the JSON is node extras.
+  // Each visit fills its own slot; the slots are merged in visit order below, so the model
+  // (warnings included) is the same for any thread count.
+  struct NodeMetadata {
+    Component component;
     bool ours = false;
-    readComponentMetadata(node.extras, size_t(v.node), c, &ours, model.warnings);
+    std::vector<std::string> warnings;
+    std::string error;
+    json instancing_extras;  // kept for EXT_mesh_gpu_instancing nodes only
+  };
+  std::vector<NodeMetadata> metadata(order.size());
+  parallelFor(order.size(), threads, [&](size_t k) {
+    const size_t index = size_t(order[k].node);
+    const tinygltf::Node& node = gltf.nodes[index];
+    NodeMetadata& m = metadata[k];
+    json value;
+    const SplitNodeExtras* split = extras_source.split;
+    if (split && split->ok && index < split->node_extras.size() &&
+        split->node_extras[index].first != split->node_extras[index].second) {
+      const auto& range = split->node_extras[index];
+      value = json::parse(extras_source.text + range.first, extras_source.text + range.second, nullptr, false);
+      if (value.is_discarded()) {
+        m.error = "invalid glTF JSON: node " + std::to_string(index) + ": extras are not valid JSON";
+        return;
+      }
+    } else if (node.extras.Type() != tinygltf::NULL_TYPE) {
+      value = toJson(node.extras);
+    }
+    readComponentMetadata(value, index, m.component, &m.ours, m.warnings);
+    if (node.mesh >= 0 && node.extensions.count("EXT_mesh_gpu_instancing")) m.instancing_extras = std::move(value);
+  });
+
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Visit& v = order[k];
+    const tinygltf::Node& node = gltf.nodes[size_t(v.node)];
+    NodeMetadata& m = metadata[k];
+    if (!m.error.empty()) return Status::error(m.error);
+    for (std::string& w : m.warnings) model.warnings.push_back(std::move(w));
+    Component c = std::move(m.component);
+    bool ours = m.ours;
     if (node.mesh < 0 && !ours) continue;  // grouping node: its transform lives on in its children
     c.name = node.name;
     if (!ours) c.id = "node-" + std::to_string(v.node);
@@ -635,7 +680,7 @@ Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, GltfRea
         if (attributes.contains(names[k]) && attributes[names[k]].is_number_integer())
           MEPACK_RETURN_IF_ERROR(reader.readFloats(attributes[names[k]].get<int>(), std::string("node ") + std::to_string(v.node) + " " + names[k],
                                                    {k == 1 ? 4 : 3}, k == 1 ? 4 : 3, 0.f, trs[k]));
-      MEPACK_RETURN_IF_ERROR(expandGpuInstances(trs[0], trs[1], trs[2], toJson(node.extras), v.world, c, model.components));
+      MEPACK_RETURN_IF_ERROR(expandGpuInstances(trs[0], trs[1], trs[2], m.instancing_extras, v.world, c, model.components));
       continue;
     }
     model.components.push_back(std::move(c));
@@ -658,7 +703,6 @@ Result<Model> convert(const tinygltf::Model& gltf, uint64_t input_bytes, GltfRea
 
 Result<Model> readGltfFromMemory(const uint8_t* data, size_t size, const std::string& base_dir,
                                  const ReadOptions& options, GltfReadInfo* info) {
-  (void)options;
   if (size == 0) return Status::error("empty file");
   if (size > kMaxGltfFileBytes) return Status::error("file too large (over 4 GiB)");
   bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
@@ -675,6 +719,33 @@ Result<Model> readGltfFromMemory(const uint8_t* data, size_t size, const std::st
   if (jsonDepth(reinterpret_cast<const char*>(data + json_offset), json_size) > kMaxJsonDepth)
     return Status::error("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
 
+  // Node extras cut out before tinygltf parses the rest (formats/gltf_extras_split.h). For GLB
+  // the container is rebuilt around the shorter JSON chunk; the BIN chunk is copied as it is.
+  const char* json_text = reinterpret_cast<const char*>(data + json_offset);
+  SplitNodeExtras split = splitNodeExtras(json_text, json_size, kMaxJsonDepth);
+  bool any_extras = false;
+  for (const auto& range : split.node_extras) any_extras = any_extras || range.first != range.second;
+  if (!any_extras) split = SplitNodeExtras();
+  std::vector<uint8_t> rebuilt;
+  if (split.ok && binary) {
+    const size_t rest = std::min<uint64_t>(read32(data + 8), size);  // checked by checkGlb
+    const size_t after_json = std::min(rest, (json_offset + json_size + 3) & ~size_t(3));
+    const size_t padded = (split.json.size() + 3) & ~size_t(3);
+    rebuilt.reserve(20 + padded + (rest - after_json));
+    rebuilt.insert(rebuilt.end(), data, data + 12);
+    auto put32 = [&](size_t at, uint32_t x) {
+      for (int k = 0; k < 4; ++k) rebuilt[at + k] = uint8_t(x >> (8 * k));
+    };
+    rebuilt.resize(20);
+    put32(8, uint32_t(20 + padded + (rest - after_json)));
+    put32(12, uint32_t(padded));
+    put32(16, 0x4E4F534A);  // "JSON"
+    rebuilt.insert(rebuilt.end(), split.json.begin(), split.json.end());
+    rebuilt.resize(20 + padded, uint8_t(' '));
+    rebuilt.insert(rebuilt.end(), data + after_json, data + rest);
+    std::string().swap(split.json);
+  }
+
   tinygltf::TinyGLTF loader;
   FsContext context{base_dir};
   tinygltf::FsCallbacks fs{&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, &context};
@@ -686,8 +757,12 @@ Result<Model> readGltfFromMemory(const uint8_t* data, size_t size, const std::st
   // tinygltf resolves external files against base_dir; "" would mean the working folder.
   const std::string dir = base_dir.empty() ? std::string("/nonexistent-mepack-dir") : base_dir;
   try {
-    if (binary)
+    if (binary && split.ok)
+      ok = loader.LoadBinaryFromMemory(&gltf, &err, &warn, rebuilt.data(), unsigned(rebuilt.size()), dir);
+    else if (binary)
       ok = loader.LoadBinaryFromMemory(&gltf, &err, &warn, data, unsigned(size), dir);
+    else if (split.ok)
+      ok = loader.LoadASCIIFromString(&gltf, &err, &warn, split.json.data(), unsigned(split.json.size()), dir);
     else
       ok = loader.LoadASCIIFromString(&gltf, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size), dir);
   } catch (const std::exception& e) {
@@ -699,7 +774,9 @@ Result<Model> readGltfFromMemory(const uint8_t* data, size_t size, const std::st
   }
   uint64_t input_bytes = size;
   for (const auto& b : gltf.buffers) input_bytes += b.data.size();
-  Result<Model> model = convert(gltf, input_bytes, info);
+  std::vector<uint8_t>().swap(rebuilt);  // tinygltf holds its own copy of the BIN chunk
+  Result<Model> model = convert(gltf, input_bytes, NodeExtrasSource{json_text, &split},
+                                resolveThreadCount(options.threads), info);
   if (model.ok()) {
     std::string line = firstLine(warn);
     if (!line.empty()) model.value().warnings.insert(model.value().warnings.begin(), "tinygltf: " + line);

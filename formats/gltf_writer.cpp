@@ -324,24 +324,36 @@ std::string base64(const std::vector<uint8_t>& bytes) {
 
 }  // namespace
 
-Result<GltfOutput> buildGltf(const Model& model, const WriteOptions& options, const GltfWriteHooks& hooks,
-                             const std::string& bin_uri, bool embed) {
+Result<GltfDocument> buildGltfDocument(const Model& model, const WriteOptions& options, const GltfWriteHooks& hooks,
+                                       const std::string& bin_uri, bool embed) {
   Writer writer(model, options, hooks);
   MEPACK_RETURN_IF_ERROR(writer.run());
-  json& doc = writer.builder.document();
-  GltfOutput out;
-  out.bin = writer.builder.mainBuffer();
+  GltfDocument out;
+  out.json = std::move(writer.builder.document());
+  out.bin = writer.builder.takeMainBuffer();
+  json& doc = out.json;
   json& buffer0 = doc["buffers"][0];
   if (out.bin.empty() && doc["buffers"].size() == 1) {
     doc.erase("buffers");  // nothing to store: a buffer must have byteLength >= 1
   } else if (embed) {
     buffer0["uri"] = "data:application/octet-stream;base64," + base64(out.bin);
-    out.bin.clear();
+    std::vector<uint8_t>().swap(out.bin);
   } else if (!bin_uri.empty()) {
     buffer0["uri"] = bin_uri;
   }
   if (doc.contains("bufferViews") && doc["bufferViews"].empty()) doc.erase("bufferViews");
-  out.json = doc.dump(options.pretty_json ? 2 : -1);
+  return out;
+}
+
+Result<GltfOutput> buildGltf(const Model& model, const WriteOptions& options, const GltfWriteHooks& hooks,
+                             const std::string& bin_uri, bool embed) {
+  Result<GltfDocument> built = buildGltfDocument(model, options, hooks, bin_uri, embed);
+  if (!built.ok()) return built.status();
+  GltfDocument& document = built.value();
+  GltfOutput out;
+  out.json = document.json.dump(options.pretty_json ? 2 : -1);
+  json().swap(document.json);  // free the tree before the caller writes the file
+  out.bin = std::move(document.bin);
   return out;
 }
 

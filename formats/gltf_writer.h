@@ -46,6 +46,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formats/gltf_document.h"
 #include "formats/model_io.h"
 #include "formats/result.h"
 #include "pipeline/model.h"
@@ -117,6 +118,8 @@ class GltfBuilder {
   using ViewEncoder = std::function<Status(GltfBuilder&, int view)>;
   Status finish(const ViewEncoder& encode_view);
   const std::vector<uint8_t>& mainBuffer() const { return main_; }
+  // Moves the main buffer out (after finish()); the builder's buffer is empty afterwards.
+  std::vector<uint8_t> takeMainBuffer() { return std::move(main_); }
 
  private:
   nlohmann::json doc_;
@@ -153,6 +156,12 @@ struct GltfOutput {
 // otherwise buffer 0 has no uri (the GLB BIN chunk).
 Result<GltfOutput> buildGltf(const Model& model, const WriteOptions& options, const GltfWriteHooks& hooks,
                              const std::string& bin_uri, bool embed);
+
+// The same document as buildGltf, as a JSON tree plus buffer 0, for callers that rewrite it
+// (formats/output_encoding.h): they skip printing and re-parsing the JSON, which at station scale
+// (100,000 nodes with their properties) took longer than everything else the writer does.
+Result<GltfDocument> buildGltfDocument(const Model& model, const WriteOptions& options, const GltfWriteHooks& hooks,
+                                       const std::string& bin_uri, bool embed);
 
 // Writes `model` to path: .glb -> binary glTF; .gltf -> JSON with an external <stem>.bin beside
 // it (or an embedded buffer when options.embed_buffers). Files are written atomically.

@@ -12,6 +12,7 @@ namespace mepack {
 
 struct ReadOptions {
   bool include_spaces = false;  // IFC: also import IfcSpace volumes
+  int threads = 0;              // glTF: threads for node metadata (0 = all cores); same model for any count
 };
 
 struct WriteOptions {

@@ -75,12 +75,10 @@ Status writeEncodedModel(const Model& model, const std::string& path, const Writ
                          nlohmann::json* stats) {
   std::string problem = checkModel(model);
   if (!problem.empty()) return Status::error(path + ": refusing to write an inconsistent model: " + problem);
-  Result<GltfOutput> built = buildGltf(model, options, GltfWriteHooks{}, "", false);
+  // The writer's JSON tree is handed over as it is (no print + parse round trip).
+  Result<GltfDocument> built = buildGltfDocument(model, options, GltfWriteHooks{}, "", false);
   if (!built.ok()) return Status::error(path + ": " + built.error());
-  GltfDocument doc;
-  doc.json = nlohmann::json::parse(built.value().json, nullptr, false);
-  if (doc.json.is_discarded()) return Status::error(path + ": internal: writer produced invalid JSON");
-  doc.bin = std::move(built.value().bin);
+  GltfDocument doc = built.take();
   Status s = encodeDocument(doc, options.encode, stats);
   if (!s.ok()) return Status::error(path + ": " + s.message());
   return writeGltfDocument(doc, path);
