@@ -10,7 +10,7 @@
 // error bound lifted. Distances are world-space, symmetric, by dense sampling
 // (compare/surface_distance.h); "new boundary edges" are counted on the position-welded mesh.
 //
-// Usage: bench_simplify [--section table|rates|storage|station|diag|all] [--models DIR] [--no-js] [--only NAME]
+// Usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME]
 //                       [--station-components N] [--station-scale S]
 #include <sys/resource.h>
 
@@ -470,7 +470,7 @@ int main(int argc, char** argv) {
     else if (a == "--station-components" && i + 1 < argc) station = size_t(std::atol(argv[++i]));
     else if (a == "--station-scale" && i + 1 < argc) station_scale = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|diag|all] [--models DIR] [--no-js] [--only NAME] [--station-components N] [--station-scale S]\n");
+      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME] [--station-components N] [--station-scale S]\n");
       return 2;
     }
   }
@@ -517,9 +517,7 @@ int main(int argc, char** argv) {
     }
     sectionStorage(files);
   }
-  if (section == "station" || section == "all") {
-    sectionStationPreset(station_scale);
-    sectionStation(station);
-  }
+  if (section == "station" || section == "all") sectionStationPreset(station_scale);
+  if (section == "station" || section == "distinct" || section == "all") sectionStation(station);
   return 0;
 }

@@ -170,8 +170,10 @@ void TriangleBvh::forEachWithin(const Vec3& query, double radius, const std::fun
   }
 }
 
-bool TriangleBvh::within(const Vec3& query, double radius) const {
-  if (nodes_.empty()) return false;
+bool TriangleBvh::within(const Vec3& query, double radius) const { return findWithin(query, radius) >= 0; }
+
+int64_t TriangleBvh::findWithin(const Vec3& query, double radius) const {
+  if (nodes_.empty()) return -1;
   const double r2 = radius * radius;
   uint32_t stack[128];
   int top = 0;
@@ -183,14 +185,14 @@ bool TriangleBvh::within(const Vec3& query, double radius) const {
       for (uint32_t i = node.first; i < node.first + node.count; ++i) {
         uint32_t t = order_[i];
         Vec3 d = sub(closestPointOnTriangle(query, soup_.corners[t * 3], soup_.corners[t * 3 + 1], soup_.corners[t * 3 + 2]), query);
-        if (dot(d, d) <= r2) return true;
+        if (dot(d, d) <= r2) return int64_t(t);
       }
       continue;
     }
     stack[top++] = node.right;
     stack[top++] = node.first;
   }
-  return false;
+  return -1;
 }
 
 double TriangleBvh::distanceWithin(const Vec3& query, double radius) const {

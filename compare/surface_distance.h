@@ -46,6 +46,9 @@ class TriangleBvh {
   void forEachWithin(const Vec3& query, double radius, const std::function<void(const Hit&)>& visit) const;
   // True when some triangle is within `radius` of the query (stops at the first one found).
   bool within(const Vec3& query, double radius) const;
+  // Like within(), but returns the triangle found within `radius` (its index in the soup), or -1.
+  int64_t findWithin(const Vec3& query, double radius) const;
+  const TriangleSoup& soup() const { return soup_; }
   // Distance to the closest triangle when it is at most `radius`; otherwise a value > radius
   // (the search prunes everything farther than radius, so it is cheaper than closest()).
   double distanceWithin(const Vec3& query, double radius) const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <queue>
 
 namespace mepack {
@@ -113,7 +114,7 @@ double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
 
 }  // namespace
 
-bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counters, const CollapseSettings& settings) {
+bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counters, const CollapseSettings& settings, bool measure) {
   const uint32_t a = c.from, b = c.to;
   std::vector<uint32_t>& edge = scratch_a_;
   edgeTriangles(a, b, edge);
@@ -174,30 +175,63 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
   if (settings.max_error > 0 && original_bvh_) {
     const double tol = settings.max_error;
     double worst = 0;
+    const TriangleSoup& original = original_bvh_->soup();
     auto near_original = [&](const Vec3& p) {
-      double d = original_bvh_->distanceWithin(p, tol);
-      worst = std::max(worst, d);
-      return d <= tol;
+      if (measure) {
+        double d = original_bvh_->distanceWithin(p, tol);
+        worst = std::max(worst, d);
+        return d <= tol;
+      }
+      // Samples of one fan mostly lie over the same few original triangles: try those first.
+      const double t2 = tol * tol;
+      for (uint32_t h : hints_) {
+        if (h >= original.triangleCount()) continue;
+        Vec3 d = sub(closestPointOnTriangle(p, original.corners[h * 3], original.corners[h * 3 + 1], original.corners[h * 3 + 2]), p);
+        if (dot(d, d) <= t2) return true;
+      }
+      int64_t t = original_bvh_->findWithin(p, tol);
+      if (t < 0) return false;
+      std::memmove(hints_ + 1, hints_, sizeof(hints_) - sizeof(hints_[0]));
+      hints_[0] = uint32_t(t);
+      return true;
     };
     // An original point must stay near simplified triangles that face the same way as its own
     // original triangle (within max_normal_change): near any triangle is not enough, since a
     // chord cut across a cylinder's rim stays close to the cap while the side moves in by the
     // chord's sagitta. Returns the distance to the nearest such triangle (> tol: none in reach).
-    auto fan_distance = [&](const OwnedPoint& p, const std::vector<uint32_t>& triangles, uint32_t* nearest = nullptr) {
-      double best = 2 * tol + 1;
+    // Without `measure` the search stops at the first triangle within the bound.
+    const double enough = measure ? 0.0 : tol;
+    // Triangles after the collapse with their unit normals, computed once per list.
+    auto geometry = [&](const std::vector<uint32_t>& triangles, std::vector<FanTriangle>& out) {
+      out.clear();
       for (uint32_t t : triangles) {
-        const Vec3 &q0 = corner(t, 0), &q1 = corner(t, 1), &q2 = corner(t, 2);
-        Vec3 n = cross(sub(q1, q0), sub(q2, q0));
+        FanTriangle f{t, corner(t, 0), corner(t, 1), corner(t, 2), {0, 0, 0}};
+        Vec3 n = cross(sub(f.q1, f.q0), sub(f.q2, f.q0));
         double ln = length(n);
-        if (!(ln > 0) || dot(n, p.normal) < cos_max * ln) continue;
-        double d = pointTriangleDistance(p.point, q0, q1, q2);
+        if (!(ln > 0)) continue;
+        f.normal = scale(n, 1.0 / ln);
+        out.push_back(f);
+      }
+    };
+    auto fan_distance = [&](const OwnedPoint& p, const std::vector<FanTriangle>& triangles, uint32_t* nearest = nullptr) {
+      double best = 2 * tol + 1;
+      for (const FanTriangle& f : triangles) {
+        if (dot(f.normal, p.normal) < cos_max) continue;
+        double d = pointTriangleDistance(p.point, f.q0, f.q1, f.q2);
         if (d < best) {
           best = d;
-          if (nearest) *nearest = t;
-          if (best == 0) break;
+          if (nearest) *nearest = f.t;
+          if (best <= enough) break;
         }
       }
       return best;
+    };
+    auto touches_edge = [&](uint32_t t) {
+      for (int k = 0; k < 3; ++k) {
+        uint32_t q = trianglePosition(t, k);
+        if (q == a || q == b) return true;
+      }
+      return false;
     };
     // Simplified -> original: the new vertex and a barycentric grid on each new triangle (n
     // steps per side: 3 for small triangles -- the centre and the edge thirds -- up to 8 for
@@ -238,26 +272,44 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
       }
       std::sort(wide.begin(), wide.end());
       wide.erase(std::unique(wide.begin(), wide.end()), wide.end());
+      geometry(wide, wide_geo_);
     };
-    auto check = [&](uint32_t owner, uint32_t i, const std::vector<uint32_t>& first) {
-      const OwnedPoint& p = owned_points_[owner][i];
-      double d = fan_distance(p, first);
+    auto check = [&](uint32_t owner, uint32_t i, const std::vector<FanTriangle>& first) {
+      OwnedPoint& p = owned_points_[owner][i];
+      // Its witness is untouched by this collapse and unchanged since it was found: still near.
+      if (owner != a && owner != b && p.witness != UINT32_MAX && triangle_alive_[p.witness] &&
+          triangle_stamp_[p.witness] == p.witness_stamp && !touches_edge(p.witness)) {
+        worst = std::max(worst, p.witness_distance);
+        return true;
+      }
+      uint32_t found = UINT32_MAX;
+      double d = fan_distance(p, first, &found);
       if (d > tol) {
         ensure_wide();
         uint32_t t = UINT32_MAX;
-        double w = fan_distance(p, wide, &t);
+        double w = fan_distance(p, wide_geo_, &t);
         if (w <= tol) {
           uint32_t to = trianglePosition(t, 0);
           if (to == a) to = b;
           if (to != owner) pending_moves_.push_back({owner, i, to});
         }
         d = std::min(d, w);
+        found = UINT32_MAX;
+      }
+      // Remember a triangle of the owner's own fan that this collapse leaves as it is (then the
+      // witness holds whether or not the collapse happens, and the owner is re-checked whenever
+      // a collapse changes it, since the owner is one of its corners).
+      if (d <= tol && found != UINT32_MAX && owner != a && owner != b && !touches_edge(found)) {
+        p.witness = found;
+        p.witness_stamp = triangle_stamp_[found];
+        p.witness_distance = d;
       }
       worst = std::max(worst, d);
       return d <= tol;
     };
+    geometry(fan, fan_geo_);
     for (uint32_t owner : {a, b})
-      for (uint32_t i = 0; ok && i < owned_points_[owner].size(); ++i) ok = check(owner, i, fan);
+      for (uint32_t i = 0; ok && i < owned_points_[owner].size(); ++i) ok = check(owner, i, fan_geo_);
     if (ok) {
       std::vector<uint32_t>& own_fan = own_fan_;
       for (uint32_t u : ring) {
@@ -265,7 +317,17 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
         own_fan.clear();
         for (uint32_t t : trianglesAround(u))
           if (!in_edge(t)) own_fan.push_back(t);
-        for (uint32_t i = 0; ok && i < owned_points_[u].size(); ++i) ok = check(u, i, own_fan);
+        bool have_geometry = false;
+        for (uint32_t i = 0; ok && i < owned_points_[u].size(); ++i) {
+          // Most points are settled by their witness; build the fan's geometry only if needed.
+          const OwnedPoint& p = owned_points_[u][i];
+          if (!have_geometry && !(p.witness != UINT32_MAX && triangle_alive_[p.witness] &&
+                                  triangle_stamp_[p.witness] == p.witness_stamp && !touches_edge(p.witness))) {
+            geometry(own_fan, own_geo_);
+            have_geometry = true;
+          }
+          ok = check(u, i, own_geo_);
+        }
         if (!ok) break;
       }
     }
@@ -335,6 +397,8 @@ void CollapseMesh::apply(const CollapseCandidate& c) {
     if (triangle_alive_[t]) position_triangles_[b].push_back(t);
   position_triangles_[a].clear();
   position_triangles_[a].shrink_to_fit();
+  if (!triangle_stamp_.empty())
+    for (uint32_t t : position_triangles_[b]) ++triangle_stamp_[t];  // b moved: its fan changed
 
   if (!owned_points_.empty()) {
     // Hand points found near other triangles to their new owners (per owner, highest index
@@ -383,6 +447,7 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
       }
     }
     original_bvh_ = std::make_unique<TriangleBvh>(soup);
+    triangle_stamp_.assign(triangles_.size() / 3, 0);
   }
 
   std::vector<uint32_t> version(n, 0);
@@ -434,7 +499,7 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
       double best_key = 0;
       bool found = false;
       for (CollapseCandidate& alt : alternatives) {
-        if (!validate(alt, trial, settings)) continue;
+        if (!validate(alt, trial, settings, true)) continue;
         alt.error = measured_error_;
         const double key = policy.measuredCost(alt);
         if (!found || key < best_key) {
@@ -458,7 +523,7 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
         heap.push({best_key, top.a, top.b, top.version_a, top.version_b});
         continue;
       }
-    } else if (!validate(candidate, counters, settings)) {
+    } else if (!validate(candidate, counters, settings, false)) {
       continue;
     }
     edgeTriangles(candidate.from, candidate.to, edge);

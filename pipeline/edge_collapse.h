@@ -87,7 +87,9 @@ class CollapseMesh {
   Mesh extract(const Mesh& original) const;
 
  private:
-  bool validate(const CollapseCandidate& c, CollapseCounters& counters, const CollapseSettings& settings);
+  // `measure`: compute the largest deviation at the samples exactly (measured_error_) instead of
+  // stopping at the first triangle within the bound.
+  bool validate(const CollapseCandidate& c, CollapseCounters& counters, const CollapseSettings& settings, bool measure);
   void apply(const CollapseCandidate& c);
 
   SurfaceDivision division_;
@@ -105,7 +107,14 @@ class CollapseMesh {
   struct OwnedPoint {
     Vec3 point;
     Vec3 normal;  // unit normal of the original triangle the point samples
+    // A current triangle found within the bound of the point, with its stamp then and the
+    // distance: while the triangle is unchanged (same stamp) the point needs no new search.
+    uint32_t witness = UINT32_MAX;
+    uint32_t witness_stamp = 0;
+    double witness_distance = 0;
   };
+  std::vector<uint32_t> triangle_stamp_;  // bumped whenever a triangle's corners move
+  uint32_t hints_[4] = {0, 0, 0, 0};      // original triangles that recently contained samples
   std::vector<std::vector<OwnedPoint>> owned_points_;
   // Points of neighbours that validate() found near the survivor's new triangles rather than
   // their owner's: (owner, point index), handed to the survivor when the collapse happens.
@@ -117,6 +126,12 @@ class CollapseMesh {
   double measured_error_ = 0;
   // Scratch.
   std::vector<uint32_t> scratch_a_, scratch_b_, scratch_c_, ring_, wide_, own_fan_;
+  struct FanTriangle {
+    uint32_t t;
+    Vec3 q0, q1, q2;
+    Vec3 normal;  // unit
+  };
+  std::vector<FanTriangle> fan_geo_, wide_geo_, own_geo_;
 };
 
 class CollapsePolicy {
