@@ -65,6 +65,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/simplify_similarity.cpp
   pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
+  pipeline/normals_component_type.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
   pipeline/normals_crease.cpp
@@ -87,6 +88,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
   formats/mesh_stream_codec_normals.cpp
+  formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
