@@ -360,7 +360,10 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
         "real flip still reads 180 but a thin wall does not. A primitive without NORMAL is measured with flat normals, "
         "as glTF requires clients to draw it (the IFC baselines have none, so they are faceted: regenerated smooth "
         "normals on curved parts read as up to half the facet angle; their accuracy against analytic normals is in "
-        "docs/normals.md).\n"
+        "docs/normals.md). Both normal errors also count orientation: where the baseline has inside-out meshes (IFC "
+        "exports have some; hvac_heating has 9 of 222 meshes, 10% of its area, with negative signed volume) and an "
+        "output's rigid-motion instancing maps them onto a correctly wound twin, that reads as error although it renders "
+        "better.\n"
         "- **stored tris**: triangles of the meshes the scene references, each mesh once; **draw calls**: primitives drawn "
         "(an instanced node counts once); **validator**: Khronos glTF-Validator errors / warnings.\n\n";
   if (!report.surface_metrics)
