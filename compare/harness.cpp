@@ -18,6 +18,7 @@
 #include "compare/io_util.h"
 #include "compare/surface_metrics.h"
 #include "formats/model_io.h"
+#include "pipeline/mesh_geometry.h"
 #include "pipeline/parallel.h"
 
 namespace mepack::compare {
@@ -199,6 +200,26 @@ double cpuSeconds() {
       total += double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + double(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
   }
   return total;
+}
+
+void countInsideOut(const Model& model, ModelResult& mr) {
+  double inside_out = 0, area_out = 0, area = 0;
+  for (const Mesh& mesh : model.meshes) {
+    double volume = 0, mesh_area = 0;
+    for (const Primitive& p : mesh.primitives)
+      for (size_t t = 0; t < p.triangleCount(); ++t) {
+        Vec3 a = vertexPosition(p, p.indices[t * 3]), b = vertexPosition(p, p.indices[t * 3 + 1]), c = vertexPosition(p, p.indices[t * 3 + 2]);
+        volume += dot(a, cross(b, c)) / 6;
+        mesh_area += length(cross(sub(b, a), sub(c, a))) / 2;
+      }
+    area += mesh_area;
+    if (volume < 0) {
+      ++inside_out;
+      area_out += mesh_area;
+    }
+  }
+  mr.inside_out_meshes = inside_out;
+  mr.inside_out_area_share = area > 0 ? area_out / area : 0;
 }
 
 // Rough relative cost of a contender, for scheduling only (results do not depend on it).
@@ -390,6 +411,7 @@ HarnessReport runComparison(const HarnessOptions& o) {
       mr.triangles = double(model.triangleCount());
       mr.instanced_triangles = double(model.instancedTriangleCount());
       mr.raw_bytes = double(fileSize(raw_glb));
+      countInsideOut(model, mr);
       Primitive& p = reference.soup;
       std::array<double, 3> lo = {1e300, 1e300, 1e300}, hi = {-1e300, -1e300, -1e300};
       for (size_t i = 0; i + 2 < p.positions.size(); i += 3)

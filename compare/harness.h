@@ -66,6 +66,9 @@ struct ModelResult {
   double import_seconds = NAN;
   double components = NAN, meshes = NAN, triangles = NAN, instanced_triangles = NAN;
   double raw_bytes = NAN, diagonal_m = NAN;
+  // Meshes wound inside out (negative signed volume; open meshes may count by chance) and their
+  // share of the stored area: outputs that fix them read as normal error.
+  double inside_out_meshes = NAN, inside_out_area_share = NAN;
   std::vector<ContenderResult> contenders;
 };
 

@@ -138,7 +138,8 @@ json reportToJson(const HarnessReport& report) {
   for (const ModelResult& m : report.models) {
     json jm = {{"name", m.name}, {"source", m.source}, {"ok", m.ok}, {"error", m.error}, {"import_seconds", num(m.import_seconds)},
                {"components", num(m.components)}, {"meshes", num(m.meshes)}, {"triangles", num(m.triangles)},
-               {"instanced_triangles", num(m.instanced_triangles)}, {"raw_bytes", num(m.raw_bytes)}, {"diagonal_m", num(m.diagonal_m)}};
+               {"instanced_triangles", num(m.instanced_triangles)}, {"raw_bytes", num(m.raw_bytes)}, {"diagonal_m", num(m.diagonal_m)},
+               {"inside_out_meshes", num(m.inside_out_meshes)}, {"inside_out_area_share", num(m.inside_out_area_share)}};
     jm["contenders"] = json::array();
     for (const ContenderResult& c : m.contenders) {
       jm["contenders"].push_back({{"name", c.name}, {"family", c.family}, {"description", c.description}, {"command", c.command},
@@ -360,8 +361,8 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
         "real flip still reads 180 but a thin wall does not. A primitive without NORMAL is measured with flat normals, "
         "as glTF requires clients to draw it (the IFC baselines have none, so they are faceted: regenerated smooth "
         "normals on curved parts read as up to half the facet angle; their accuracy against analytic normals is in "
-        "docs/normals.md). Both normal errors also count orientation: where the baseline has inside-out meshes (IFC "
-        "exports have some; hvac_heating has 9 of 222 meshes, 10% of its area, with negative signed volume) and an "
+        "docs/normals.md). Both normal errors also count orientation: where the baseline has inside-out meshes (negative "
+        "signed volume; each model's line below gives their count and share of the area) and an "
         "output's rigid-motion instancing maps them onto a correctly wound twin, that reads as error although it renders "
         "better.\n"
         "- **stored tris**: triangles of the meshes the scene references, each mesh once; **draw calls**: primitives drawn "
@@ -494,7 +495,9 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
     if (m.ok)
       md << "; " << grouped(m.components) << " components, " << grouped(m.meshes) << " meshes, " << grouped(m.triangles)
          << " stored / " << grouped(m.instanced_triangles) << " drawn triangles, raw GLB " << grouped(m.raw_bytes)
-         << " bytes, bounding-box diagonal " << fixed(m.diagonal_m, 2) << " m, import " << fixed(m.import_seconds, 2) << " s.\n\n";
+         << " bytes, bounding-box diagonal " << fixed(m.diagonal_m, 2) << " m, import " << fixed(m.import_seconds, 2) << " s; "
+         << grouped(m.inside_out_meshes) << " inside-out meshes (negative signed volume, " << percent(m.inside_out_area_share)
+         << " of the area).\n\n";
     else
       md << ". **Failed**: " << mdEscape(m.error) << "; every contender is listed as failed below.\n\n";
     if (m.ok) {
