@@ -21,7 +21,7 @@ if(MEPACK_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${MEPACK_CCACHE})
 endif()
 if(MEPACK_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -192,6 +192,7 @@ if(MEPACK_BUILD_TESTS)
     tests/compare_test.cpp
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp
+    tests/fuzz_regression_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)
@@ -235,7 +236,8 @@ target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_codecs PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
 target_link_libraries(bench_codecs PRIVATE mepack_lib)
 
-# Fuzz targets of the decoders (issue 6, docs/codecs.md "Fuzzing"). With clang:
+# Fuzz targets of the decoders (issue 6, docs/codecs.md "Fuzzing") and of the glTF/GLB, OBJ and IFC
+# readers (issue 9, docs/hardening.md). With clang:
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DMEPACK_FUZZ=ON && cmake --build build-fuzz
 # builds libFuzzer binaries fuzz_<target>; with any compiler, fuzz_<target>_standalone use
 # tests/fuzz/standalone_driver.cpp (random mutation for -seconds=N).
@@ -248,7 +250,7 @@ if(MEPACK_FUZZ)
   endif()
   add_executable(fuzz_make_seeds tests/fuzz/make_seeds.cpp)
   target_link_libraries(fuzz_make_seeds PRIVATE mepack_lib)
-  foreach(target mesh_stream property_stream gltf_decode)
+  foreach(target mesh_stream property_stream gltf_decode gltf_reader obj_reader ifc_reader)
     add_executable(fuzz_${target}_standalone tests/fuzz/fuzz_${target}.cpp tests/fuzz/standalone_driver.cpp)
     target_link_libraries(fuzz_${target}_standalone PRIVATE mepack_lib)
     if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")

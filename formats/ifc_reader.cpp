@@ -78,6 +78,7 @@
 #include <ifcpp/IFC4/include/IfcMaterialLayerSet.h>
 #include <ifcpp/IFC4/include/IfcMaterialLayerSetUsage.h>
 #include <ifcpp/IFC4/include/IfcMaterialList.h>
+#include <ifcpp/IFC4/include/IfcLocalPlacement.h>
 #include <ifcpp/IFC4/include/IfcMeasureWithUnit.h>
 #include <ifcpp/IFC4/include/IfcNamedUnit.h>
 #include <ifcpp/IFC4/include/IfcObject.h>
@@ -1073,12 +1074,34 @@ void fillMetadata(const shared_ptr<IfcProduct>& product, const ProjectUnits& uni
       appendPropertySetDefinition(definition, units, c.properties);
 }
 
-bool openingsHavePlacements(const shared_ptr<IfcElement>& element) {
+// IFC++'s PlacementConverter follows IfcLocalPlacement.PlacementRelTo recursively, one stack
+// frame per level: a hostile chain of 100,000 placements overflows the stack. Real files nest a
+// dozen levels (site, building, storey, element, ...).
+constexpr int kMaxPlacementDepth = 256;
+
+// True when the chain of relative placements from `placement` is deeper than kMaxPlacementDepth
+// (or loops, which a bounded walk cannot tell apart). Iterative.
+bool placementChainTooDeep(const shared_ptr<IfcObjectPlacement>& placement) {
+  const IfcObjectPlacement* current = placement.get();
+  for (int depth = 0; current; ++depth) {
+    if (depth > kMaxPlacementDepth) return true;
+    auto local = dynamic_cast<const IfcLocalPlacement*>(current);
+    if (!local) return false;
+    current = local->m_PlacementRelTo.get();
+  }
+  return false;
+}
+
+bool openingsHavePlacements(const shared_ptr<IfcElement>& element, bool* deep_placements) {
   for (const auto& weak : element->m_HasOpenings_inverse) {
     auto rel = weak.lock();
     if (!rel || !rel->m_RelatedOpeningElement) continue;
     if (rel->m_RelatedOpeningElement->m_Representation && !rel->m_RelatedOpeningElement->m_ObjectPlacement)
       return false;  // IFC++ would dereference the missing placement
+    if (placementChainTooDeep(rel->m_RelatedOpeningElement->m_ObjectPlacement)) {
+      *deep_placements = true;
+      return false;
+    }
   }
   return true;
 }
@@ -1092,6 +1115,16 @@ struct ImportContext {
   shared_ptr<BuildingModel> ifc;
   ProjectUnits units;
   MessageLog log;
+  bool deep_placements = false;  // some placement chain is deeper than kMaxPlacementDepth
+
+  // A deep placement chain would also be freed recursively (each placement holds the shared_ptr
+  // of its parent): cut the links while the entity map still holds every placement, so that each
+  // release frees at most one object.
+  ~ImportContext() {
+    if (!deep_placements || !ifc) return;
+    for (const auto& entry : ifc->getMapIfcEntities())
+      if (auto local = dynamic_pointer_cast<IfcLocalPlacement>(entry.second)) local->m_PlacementRelTo.reset();
+  }
 };
 
 // Sets up IFC++'s geometry converter the way its own convertGeometry does.
@@ -1163,6 +1196,11 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
       // Placement (local to world, metres, Z up).
       shared_ptr<ProductShapeData> shape(new ProductShapeData(entity_id));
       shape->m_ifc_object_definition = product;
+      if (placementChainTooDeep(product->m_ObjectPlacement)) {
+        ctx.deep_placements = true;
+        throw std::runtime_error("placement chain deeper than " + std::to_string(kMaxPlacementDepth) +
+                                 " levels or cyclic");
+      }
       if (product->m_ObjectPlacement) {
         std::unordered_set<IfcObjectPlacement*> applied;
         reps.getPlacementConverter()->convertIfcObjectPlacement(product->m_ObjectPlacement, shape, applied, false);
@@ -1209,7 +1247,7 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
           reps.convertIfcRepresentation(rep, data);
           shape->m_vec_representations.push_back(data);
         }
-        if (has_openings && openingsHavePlacements(element)) reps.subtractOpenings(element, shape);
+        if (has_openings && openingsHavePlacements(element, &ctx.deep_placements)) reps.subtractOpenings(element, shape);
         Mesh mesh;
         mesh.name = component.name;
         for (const auto& data : shape->m_vec_representations)

@@ -25,6 +25,29 @@ std::string fileExtension(const std::string& path) {
   return ext;
 }
 
+namespace {
+
+// Components whose transform no glTF file can carry (zero scale, beyond float range; see
+// transformProblem) are dropped with one warning, whatever the reader: they draw nothing, and
+// written out they would make the whole output invalid.
+void dropUnusableComponents(Model& model) {
+  size_t dropped = 0;
+  std::string first;
+  auto usable = [&](const Component& c) {
+    std::string problem = transformProblem(c.transform);
+    if (problem.empty()) return true;
+    if (dropped++ == 0) first = c.name + ": " + problem;
+    return false;
+  };
+  model.components.erase(std::remove_if(model.components.begin(), model.components.end(),
+                                        [&](const Component& c) { return !usable(c); }),
+                         model.components.end());
+  if (dropped)
+    model.warnings.push_back(std::to_string(dropped) + " components with unusable transforms dropped (first: " + first + ")");
+}
+
+}  // namespace
+
 Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   const std::string ext = fileExtension(path);
   Result<Model> result = Status::error("unknown input format '" + ext + "' (expected .gltf, .glb, .obj or .ifc)");
@@ -45,9 +68,11 @@ Result<Model> readModel(const std::string& path, const ReadOptions& options) {
   } else if (ext == ".ifc") {
     IfcReadOptions ifc_options;
     ifc_options.include_spaces = options.include_spaces;
-    return readIfc(path, ifc_options);  // its errors already name the file
+    result = readIfc(path, ifc_options);  // its errors already name the file
+    if (!result.ok()) return result;
   }
   if (!result.ok()) return Status::error(path + ": " + result.error());
+  dropUnusableComponents(result.value());
   return result;
 }
 

@@ -26,6 +26,19 @@ static std::string checkPrimitive(const Model& model, const Primitive& p, const 
   return "";
 }
 
+std::string transformProblem(const Transform& t) {
+  for (double v : t)
+    if (!std::isfinite(v)) return "non-finite transform";
+  for (double v : t)
+    if (std::fabs(v) > kMaxTransformMagnitude) return "transform out of range";
+  if (t[3] != 0 || t[7] != 0 || t[11] != 0 || t[15] != 1) return "transform is not affine";
+  // Determinant of the linear part (column-major: element (r, c) is t[c * 4 + r]).
+  double det = t[0] * (t[5] * t[10] - t[9] * t[6]) - t[4] * (t[1] * t[10] - t[9] * t[2]) +
+               t[8] * (t[1] * t[6] - t[5] * t[2]);
+  if (!(std::fabs(det) > 1e-30)) return "singular transform (zero scale)";
+  return "";
+}
+
 std::string checkModel(const Model& model) {
   for (size_t m = 0; m < model.meshes.size(); ++m)
     for (size_t k = 0; k < model.meshes[m].primitives.size(); ++k) {

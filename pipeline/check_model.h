@@ -12,4 +12,10 @@ namespace mepack {
 // component references to missing meshes or materials, non-finite transforms.
 std::string checkModel(const Model& model);
 
+// Returns "" when a component transform can be written to glTF and drawn, else why not:
+// non-finite or beyond kMaxTransformMagnitude (it would overflow glTF's 32-bit floats), not
+// affine, or singular (a zero scale: glTF requires a matrix that decomposes into TRS).
+constexpr double kMaxTransformMagnitude = 1e18;
+std::string transformProblem(const Transform& transform);
+
 }  // namespace mepack

@@ -90,23 +90,82 @@ json triangleGltf(const std::vector<float>& positions, const std::vector<uint32_
 
 const std::vector<float> kQuad = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
 
+// The same document as a GLB: the embedded buffer moves into the BIN chunk.
+std::string toGlb(json gltf, const std::string& bin) {
+  gltf["buffers"][0].erase("uri");
+  gltf["buffers"][0]["byteLength"] = bin.size();
+  std::string text = gltf.dump();
+  while (text.size() % 4) text += ' ';
+  std::string padded = bin;
+  while (padded.size() % 4) padded += '\0';
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  return "glTF" + u32(2) + u32(uint32_t(12 + 8 + text.size() + 8 + padded.size())) + u32(uint32_t(text.size())) +
+         "JSON" + text + u32(uint32_t(padded.size())) + std::string("BIN\0", 4) + padded;
+}
+
+std::string bufferBytes(const std::vector<float>& positions, const std::vector<uint32_t>& indices) {
+  return std::string(reinterpret_cast<const char*>(positions.data()), positions.size() * sizeof(float)) +
+         std::string(reinterpret_cast<const char*>(indices.data()), indices.size() * sizeof(uint32_t));
+}
+
+std::string triangleGlb(const std::vector<float>& positions, const std::vector<uint32_t>& indices) {
+  return toGlb(triangleGltf(positions, indices), bufferBytes(positions, indices));
+}
+
+// Geometry that is legal but hostile to the stages: zero-area triangles, a repeated triangle, an
+// edge shared by three triangles (non-manifold), a bow-tie vertex and a collinear sliver.
+const std::vector<float> kDegeneratePositions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 2, 0, 0,
+                                                 3, 3, 3, 4, 3, 3, 3, 4, 3, 5, 5, 5, 6, 6, 6, 7, 7, 7};
+const std::vector<uint32_t> kDegenerateIndices = {0, 1, 2, 0, 1, 3, 0, 1, 4, 0, 1, 2, 0, 5, 1, 0, 0, 0,
+                                                  6, 7, 8, 0, 6, 7, 9, 10, 11, 9, 9, 10};
+
+// A minimal IFC4 file: project in millimetres, a storey, and `body` (entities numbered from #300).
+std::string ifcFile(const std::string& body) {
+  return "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION((''),'2;1');\nFILE_NAME('','',(''),(''),'','','');\n"
+         "FILE_SCHEMA(('IFC4'));\nENDSEC;\nDATA;\n"
+         "#1=IFCPROJECT('0Project00000000000000',$,'P',$,$,$,$,(#20),#10);\n"
+         "#10=IFCUNITASSIGNMENT((#11));\n#11=IFCSIUNIT(*,.LENGTHUNIT.,.MILLI.,.METRE.);\n"
+         "#20=IFCGEOMETRICREPRESENTATIONCONTEXT($,'Model',3,1.E-05,#21,$);\n#21=IFCAXIS2PLACEMENT3D(#22,$,$);\n"
+         "#22=IFCCARTESIANPOINT((0.,0.,0.));\n"
+         "#23=IFCGEOMETRICREPRESENTATIONSUBCONTEXT('Body','Model',*,*,*,*,#20,$,.MODEL_VIEW.,$);\n"
+         "#30=IFCSITE('0Site00000000000000000',$,'Site',$,$,#31,$,$,.ELEMENT.,$,$,$,$,$);\n#31=IFCLOCALPLACEMENT($,#21);\n"
+         "#34=IFCBUILDINGSTOREY('0Storey000000000000000',$,'Level 1',$,$,#35,$,$,.ELEMENT.,0.);\n"
+         "#35=IFCLOCALPLACEMENT(#31,#21);\n#36=IFCRELAGGREGATES('0RelAggProject00000000',$,$,$,#1,(#30));\n"
+         "#37=IFCRELAGGREGATES('0RelAggSite00000000000',$,$,$,#30,(#34));\n" +
+         body + "ENDSEC;\nEND-ISO-10303-21;\n";
+}
+
+// A pipe segment placed by `placement` whose body is the tessellated face set #301 over the
+// point list #300 (`points`, "(x,y,z),(x,y,z),...") with triangles `triangles` ("(1,2,3),...").
+std::string ifcTessellatedPipe(const std::string& points, const std::string& triangles,
+                               const std::string& placement = "#35") {
+  return "#300=IFCCARTESIANPOINTLIST3D((" + points + "));\n#301=IFCTRIANGULATEDFACESET(#300,$,$,(" + triangles +
+         "),$);\n#400=IFCPIPESEGMENT('0PipeSegment0000000000',$,'Pipe',$,$,#401,#410,$,.RIGIDSEGMENT.);\n"
+         "#401=IFCLOCALPLACEMENT(" + placement + ",#21);\n#410=IFCPRODUCTDEFINITIONSHAPE($,$,(#411));\n"
+         "#411=IFCSHAPEREPRESENTATION(#23,'Body','Tessellation',(#301));\n"
+         "#420=IFCRELCONTAINEDINSPATIALSTRUCTURE('0RelContained000000000',$,$,$,(#400),#34);\n";
+}
+
+const std::string kIfcQuadPoints = "(0.,0.,0.),(1000.,0.,0.),(1000.,1000.,0.),(0.,1000.,0.)";
+
 class BadInputCorpus : public ::testing::Test {
  protected:
   // Runs `mepack optimize` on `input` (written into the temp dir) and checks the outcome.
-  void check(const std::string& name, const std::string& contents, Expect expect) {
-    SCOPED_TRACE(name);
+  // `options` are extra `mepack optimize` flags (stages and codecs other than the defaults).
+  void check(const std::string& name, const std::string& contents, Expect expect, const std::string& options = "") {
+    SCOPED_TRACE(name + " " + options);
     std::string input = dir_.file(name);
     writeText(input, contents);
-    run(input, expect);
+    run(input, expect, options);
   }
 
-  void run(const std::string& input, Expect expect) {
+  void run(const std::string& input, Expect expect, const std::string& options = "") {
     std::string output = dir_.file("out.glb");
     std::string err = dir_.file("stderr.txt");
     std::filesystem::remove(output);
     // `timeout` turns a hang into exit 124; a crash shows as 128 + signal.
     std::string command = "timeout 120 '" + test::cliPath() + "' optimize -i '" + input + "' -o '" + output +
-                          "' 2>'" + err + "' >/dev/null";
+                          "' " + options + " 2>'" + err + "' >/dev/null";
     int code = test::runCommand(command);
     std::string message = readText(err);
     ASSERT_NE(code, 124) << "hang: " << input;
@@ -181,12 +240,87 @@ TEST_F(BadInputCorpus, HugeDeclaredCountsAreRefusedWithoutAllocating) {
   check("input-buffer.gltf", gltf.dump(), Expect::Error);
 }
 
+// Every stage and codec that is not on by default, each run on the degenerate input.
+const char* const kStageVariants[] = {
+    "--simplify-algorithm classic -si 0.2",
+    "--instance-mode full --no-type-check -mi --mi-min 2",
+    "--normals onepass --normals-all --lod 2",
+    "--normals crease --codec draco",
+    "--normals flat -vp 10 -vn 12",
+    "--no-weld --no-instance --no-simplify --normals keep --no-compress --fallback",
+    "--mepack --preset-dictionary --normal-codec spherical --fallback",
+};
+
 TEST_F(BadInputCorpus, DegenerateAndNonManifoldGeometryGivesACleanResult) {
   // Zero-area triangles, a repeated triangle and an edge shared by three triangles (non-manifold),
   // plus a bow-tie vertex: every stage must cope and the output must stay valid.
-  std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 2, 0, 0, 3, 3, 3, 4, 3, 3, 3, 4, 3};
-  std::vector<uint32_t> indices = {0, 1, 2, 0, 1, 3, 0, 1, 4, 0, 1, 2, 0, 5, 1, 0, 0, 0, 6, 7, 8, 0, 6, 7};
-  check("input-degenerate.gltf", triangleGltf(positions, indices).dump(), Expect::Clean);
+  std::string gltf = triangleGltf(kDegeneratePositions, kDegenerateIndices).dump();
+  check("input-degenerate.gltf", gltf, Expect::Clean);
+  check("input-degenerate.glb", triangleGlb(kDegeneratePositions, kDegenerateIndices), Expect::Clean);
+  check("input-degenerate.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 -1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 1 2 5\nf 1 2 3\nf 1 6 2\n"
+        "f 1 1 1\nf 1 2 2\nf 1 2 6\n",
+        Expect::Clean);
+  // Only degenerate triangles: nothing with area is left for the stages.
+  check("input-all-degenerate.gltf", triangleGltf(kQuad, {0, 0, 0, 1, 1, 2, 3, 3, 3}).dump(), Expect::ErrorOrClean);
+  for (const char* options : kStageVariants) check("input-degenerate.gltf", gltf, Expect::Clean, options);
+}
+
+TEST_F(BadInputCorpus, TruncatedGltfAndGlbFailCleanly) {
+  std::string glb = triangleGlb(kQuad, {0, 1, 2, 0, 2, 3});
+  for (size_t cut : {size_t(4), size_t(11), size_t(12), size_t(19), size_t(20), glb.size() / 2, glb.size() - 8,
+                     glb.size() - 1})
+    check("input-truncated.glb", glb.substr(0, cut), Expect::Error);
+  std::string gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3}).dump();
+  for (size_t cut : {size_t(1), gltf.size() / 3, gltf.size() / 2, gltf.size() - 1})
+    check("input-truncated.gltf", gltf.substr(0, cut), Expect::Error);
+  // A valid header whose chunks are garbage.
+  std::string garbage = glb.substr(0, 20);
+  for (size_t i = 20; i < glb.size(); ++i) garbage += char((i * 2654435761u) >> 13);
+  check("input-garbage-chunks.glb", garbage, Expect::Error);
+}
+
+TEST_F(BadInputCorpus, HostileGeometryInAGlbIsRefusedLikeInAGltf) {
+  std::vector<float> nan_quad = kQuad;
+  nan_quad[4] = std::nanf("");
+  check("input-nan.glb", triangleGlb(nan_quad, {0, 1, 2, 0, 2, 3}), Expect::Error);
+  std::vector<float> inf_quad = kQuad;
+  inf_quad[2] = -INFINITY;
+  check("input-inf.glb", triangleGlb(inf_quad, {0, 1, 2, 0, 2, 3}), Expect::Error);
+  check("input-range.glb", triangleGlb(kQuad, {0, 1, 2, 0, 2, 4}), Expect::Error);
+  json gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
+  gltf["accessors"][1]["count"] = 0xFFFFFFFFull;
+  check("input-count.glb", toGlb(gltf, bufferBytes(kQuad, {0, 1, 2, 0, 2, 3})), Expect::Error);
+  gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
+  gltf["bufferViews"][1]["byteOffset"] = 0xFFFFFFF0ull;
+  check("input-offset.glb", toGlb(gltf, bufferBytes(kQuad, {0, 1, 2, 0, 2, 3})), Expect::Error);
+}
+
+TEST_F(BadInputCorpus, HugeButFiniteCoordinatesEndCleanly) {
+  // Finite in the file, but far beyond any building: squared lengths and grid cells overflow.
+  std::vector<float> huge = {0, 0, 0, 3e38f, 0, 0, 3e38f, 3e38f, 0, -3e38f, 1, 0};
+  check("input-huge.gltf", triangleGltf(huge, {0, 1, 2, 0, 2, 3}).dump(), Expect::ErrorOrClean);
+  std::vector<float> far = {1e30f, 1e30f, 1e30f, 1e30f + 1e24f, 1e30f, 1e30f, 1e30f, 1e30f + 1e24f, 1e30f};
+  check("input-far.gltf", triangleGltf(far, {0, 1, 2}).dump(), Expect::ErrorOrClean);
+  check("input-huge.obj", "v 0 0 0\nv 1e300 0 0\nv 0 1 0\nf 1 2 3\n", Expect::Error);  // beyond float: infinite
+  check("input-far.obj", "v 3e38 0 0\nv -3e38 0 0\nv 0 3e38 0\nf 1 2 3\n", Expect::ErrorOrClean);
+  json node_scale = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
+  node_scale["nodes"][0]["scale"] = {1e38, 1e38, 1e38};
+  check("input-scale.gltf", node_scale.dump(), Expect::ErrorOrClean);
+  node_scale["nodes"][0]["scale"] = {0, 0, 0};
+  check("input-zero-scale.gltf", node_scale.dump(), Expect::ErrorOrClean);
+}
+
+TEST_F(BadInputCorpus, TruncatedAndHostileObjEndsCleanly) {
+  std::string obj = "o a\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvt 0 0\nf 1/1/1 2/1/1 3/1/1 4/1/1\n";
+  for (size_t cut = 1; cut < obj.size(); cut += 7) check("input-truncated.obj", obj.substr(0, cut), Expect::ErrorOrClean);
+  check("input-overflow.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9223372036854775808\n", Expect::Error);
+  check("input-lowest.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n", Expect::Error);
+  std::string many = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
+  for (int i = 0; i < 70000; ++i) many += " 1 2 3";
+  check("input-corners.obj", many + "\n", Expect::Error);
+  check("input-lines-only.obj", "v 0 0 0\nv 1 0 0\nl 1 2\nf 1 2\n", Expect::ErrorOrClean);
+  check("input-slashes.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/ 2// 3///\n", Expect::Error);
 }
 
 TEST_F(BadInputCorpus, EmptyModelGivesACleanResultOrAClearError) {
@@ -198,7 +332,7 @@ TEST_F(BadInputCorpus, EmptyModelGivesACleanResultOrAClearError) {
 
 TEST_F(BadInputCorpus, DeepAndCyclicNodeHierarchiesNeverCrash) {
   json gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
-  const int depth = 20000;
+  const int depth = 100000;  // recursion of this depth overflows an 8 MiB stack
   json nodes = json::array();
   for (int i = 0; i < depth; ++i) {
     json node = {{"name", "n" + std::to_string(i)}, {"translation", {0.001, 0, 0}}};
@@ -208,6 +342,7 @@ TEST_F(BadInputCorpus, DeepAndCyclicNodeHierarchiesNeverCrash) {
   }
   gltf["nodes"] = nodes;
   check("input-deep.gltf", gltf.dump(), Expect::ErrorOrClean);
+  check("input-deep.glb", toGlb(gltf, bufferBytes(kQuad, {0, 1, 2, 0, 2, 3})), Expect::ErrorOrClean);
   gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
   gltf["nodes"] = json::array({{{"children", {1}}}, {{"children", {0}}, {"mesh", 0}}});
   check("input-cycle.gltf", gltf.dump(), Expect::Error);
@@ -237,4 +372,81 @@ TEST_F(BadInputCorpus, EveryPrefixOfARealIfcFileEndsCleanly) {
   std::string text = readText(path);
   for (double fraction : {0.1, 0.5, 0.9, 0.999}) check("input-prefix.ifc", text.substr(0, size_t(text.size() * fraction)),
                                                       Expect::ErrorOrClean);
+}
+
+TEST_F(BadInputCorpus, HostileIfcGeometryEndsCleanly) {
+  // The tessellated pipe itself loads: the fixture of the cases below is sound.
+  check("input-tessellated.ifc", ifcFile(ifcTessellatedPipe(kIfcQuadPoints, "(1,2,3),(1,3,4)")), Expect::Clean);
+  // Non-finite and overflowing coordinates.
+  check("input-nan.ifc", ifcFile(ifcTessellatedPipe("(0.,0.,0.),(1.E400,0.,0.),(0.,1000.,0.)", "(1,2,3)")),
+        Expect::ErrorOrClean);
+  check("input-huge.ifc", ifcFile(ifcTessellatedPipe("(0.,0.,0.),(1.E300,0.,0.),(0.,1.E300,0.)", "(1,2,3)")),
+        Expect::ErrorOrClean);
+  check("input-far-placement.ifc",
+        ifcFile(ifcTessellatedPipe(kIfcQuadPoints, "(1,2,3),(1,3,4)", "#35") +
+                "#500=IFCLOCALPLACEMENT(#35,#501);\n#501=IFCAXIS2PLACEMENT3D(#502,$,$);\n"
+                "#502=IFCCARTESIANPOINT((1.E300,-1.E300,1.E308));\n"
+                "#510=IFCPIPESEGMENT('0PipeSegmentFar0000000',$,'Far',$,$,#500,#410,$,.RIGIDSEGMENT.);\n"),
+        Expect::ErrorOrClean);
+  // Indices out of range, zero, negative and huge.
+  for (const char* triangles : {"(1,2,9)", "(0,1,2)", "(-1,1,2)", "(1,2,4294967297)", "(1,2)", "()"})
+    check("input-index.ifc", ifcFile(ifcTessellatedPipe(kIfcQuadPoints, triangles)), Expect::ErrorOrClean);
+  // Zero-area and degenerate triangles, a non-manifold edge (three triangles on edge 1-2).
+  check("input-degenerate.ifc",
+        ifcFile(ifcTessellatedPipe("(0.,0.,0.),(1000.,0.,0.),(2000.,0.,0.),(0.,1000.,0.),(0.,0.,1000.),(0.,-1000.,0.)",
+                                   "(1,2,3),(1,1,2),(1,2,4),(1,2,5),(1,2,6),(1,2,4)")),
+        Expect::ErrorOrClean);
+  // A zero-depth extrusion of a zero-size profile, and a circle of radius 0.
+  check("input-zero-extrusion.ifc",
+        ifcFile("#300=IFCRECTANGLEPROFILEDEF(.AREA.,$,#303,0.,0.);\n#303=IFCAXIS2PLACEMENT2D(#304,$);\n"
+                "#304=IFCCARTESIANPOINT((0.,0.));\n#305=IFCDIRECTION((0.,0.,1.));\n"
+                "#306=IFCCIRCLEPROFILEDEF(.AREA.,$,#303,0.);\n"
+                "#301=IFCEXTRUDEDAREASOLID(#300,#21,#305,0.);\n#302=IFCEXTRUDEDAREASOLID(#306,#21,#305,-5.);\n"
+                "#400=IFCPIPESEGMENT('0PipeSegment0000000000',$,'Pipe',$,$,#35,#410,$,.RIGIDSEGMENT.);\n"
+                "#410=IFCPRODUCTDEFINITIONSHAPE($,$,(#411));\n"
+                "#411=IFCSHAPEREPRESENTATION(#23,'Body','SweptSolid',(#301,#302));\n"),
+        Expect::ErrorOrClean);
+  // Huge entity ids and a huge tessellation request.
+  check("input-huge-ids.ifc",
+        ifcFile("#99999999999999999999=IFCCARTESIANPOINT((0.,0.,0.));\n#4294967296=IFCCARTESIANPOINT((0.,0.,0.));\n" +
+                ifcTessellatedPipe(kIfcQuadPoints, "(1,2,3),(1,3,4)")),
+        Expect::ErrorOrClean);
+}
+
+TEST_F(BadInputCorpus, DeepIfcHierarchiesNeverOverflowTheStack) {
+  // 100,000 placements, each relative to the one before: a recursive walk overflows the stack.
+  const int depth = 100000;
+  std::string chain = "#1000=IFCLOCALPLACEMENT(#35,#21);\n";
+  for (int i = 1; i < depth; ++i)
+    chain += "#" + std::to_string(1000 + i) + "=IFCLOCALPLACEMENT(#" + std::to_string(999 + i) + ",#21);\n";
+  check("input-deep-placement.ifc",
+        ifcFile(chain + ifcTessellatedPipe(kIfcQuadPoints, "(1,2,3),(1,3,4)", "#" + std::to_string(999 + depth))),
+        Expect::ErrorOrClean);
+  // An attribute nested 100,000 parentheses deep.
+  std::string nested = std::string(depth, '(') + "0." + std::string(depth, ')');
+  check("input-deep-list.ifc", ifcFile("#300=IFCCARTESIANPOINT(" + nested + ");\n"), Expect::ErrorOrClean);
+  // 100,000 nested aggregations (element decomposes element decomposes ...).
+  std::string aggregation;
+  for (int i = 0; i < depth; ++i) {
+    std::string id = std::to_string(1000000 + 2 * i);
+    aggregation += "#" + id + "=IFCBUILDINGELEMENTPROXY('" + std::string(22 - std::min<size_t>(22, id.size()), '0') + id +
+                   "',$,'x',$,$,$,$,$,$);\n";
+    if (i > 0)
+      aggregation += "#" + std::to_string(1000001 + 2 * i) + "=IFCRELAGGREGATES('" + std::string(15, '1') + id.substr(0, 7) +
+                     "',$,$,$,#" + std::to_string(1000000 + 2 * (i - 1)) + ",(#" + id + "));\n";
+  }
+  check("input-deep-aggregation.ifc", ifcFile(aggregation + ifcTessellatedPipe(kIfcQuadPoints, "(1,2,3)")),
+        Expect::ErrorOrClean);
+}
+
+TEST_F(BadInputCorpus, EmptyIfcModelsEndCleanly) {
+  check("input-project-only.ifc", ifcFile(""), Expect::ErrorOrClean);
+  check("input-no-geometry.ifc",
+        ifcFile("#400=IFCPIPESEGMENT('0PipeSegment0000000000',$,'Pipe',$,$,#35,$,$,.RIGIDSEGMENT.);\n"),
+        Expect::ErrorOrClean);
+  check("input-empty-body.ifc",
+        ifcFile("#400=IFCPIPESEGMENT('0PipeSegment0000000000',$,'Pipe',$,$,#35,#410,$,.RIGIDSEGMENT.);\n"
+                "#410=IFCPRODUCTDEFINITIONSHAPE($,$,(#411));\n#411=IFCSHAPEREPRESENTATION(#23,'Body','Tessellation',());\n"),
+        Expect::ErrorOrClean);
+  check("input-whitespace.ifc", "   \n\t\n", Expect::Error);
 }
