@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "formats/model_io.h"
+#include "pipeline/check_model.h"
 #include "tests/test_support.h"
 
 using namespace mepack;
@@ -449,4 +451,39 @@ TEST_F(BadInputCorpus, EmptyIfcModelsEndCleanly) {
                 "#410=IFCPRODUCTDEFINITIONSHAPE($,$,(#411));\n#411=IFCSHAPEREPRESENTATION(#23,'Body','Tessellation',());\n"),
         Expect::ErrorOrClean);
   check("input-whitespace.ifc", "   \n\t\n", Expect::Error);
+}
+
+TEST(BadInputTransforms, SingularOrOutOfRangeTransformsAreNamed) {
+  EXPECT_EQ(transformProblem(kIdentityTransform), "");
+  Transform t = kIdentityTransform;
+  t[0] = t[5] = t[10] = 0;
+  EXPECT_NE(transformProblem(t).find("singular"), std::string::npos);
+  t = kIdentityTransform;
+  t[12] = 1e300;
+  EXPECT_NE(transformProblem(t).find("out of range"), std::string::npos);
+  t = kIdentityTransform;
+  t[3] = 1;
+  EXPECT_NE(transformProblem(t).find("affine"), std::string::npos);
+  t = kIdentityTransform;
+  t[0] = t[5] = t[10] = 1e-3;  // a millimetre scale is fine
+  EXPECT_EQ(transformProblem(t), "");
+}
+
+TEST(BadInputTransforms, ZeroScaleNodesAreDroppedWithAWarningNotWritten) {
+  test::TempDir dir;
+  json gltf = triangleGltf(kQuad, {0, 1, 2, 0, 2, 3});
+  gltf["nodes"][0]["scale"] = {0, 0, 0};
+  gltf["nodes"].push_back({{"mesh", 0}, {"name", "visible"}});
+  gltf["scenes"][0]["nodes"].push_back(1);
+  writeText(dir.file("zero.gltf"), gltf.dump());
+  Result<Model> model = readModel(dir.file("zero.gltf"));
+  ASSERT_TRUE(model.ok()) << model.error();
+  ASSERT_EQ(model.value().components.size(), 1u);
+  EXPECT_EQ(model.value().components[0].name, "visible");
+  bool warned = false;
+  for (const auto& w : model.value().warnings) warned = warned || w.find("unusable transform") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_TRUE(writeModel(model.value(), dir.file("out.glb")).ok());
+  std::string report;
+  EXPECT_EQ(test::validateGltf(dir.file("out.glb"), &report), 0) << report;
 }
