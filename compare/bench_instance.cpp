@@ -5,10 +5,20 @@
 //     itself simplified to about 31% and 10% of its vertices (meshopt_simplify from meshoptimizer
 //     0.18), and against an equal tee, a concentric reducer and a straight tube of similar size.
 //     Prints our Eq. 3 values beside the paper's.
-//   bench_instance models [--mode paper|full] [--similarity D] [--tolerance M] file...
+//   bench_instance models [stage options] [--webifc webifc.json] file...
 //     Runs the stage on each model (any format formats/model_io.h reads) and prints components,
-//     unique meshes, stored triangles and vertices, geometry bytes before/after, time, peak
-//     memory and the largest verified deviation, one row per model.
+//     unique meshes, stored triangles, geometry bytes before/after, time, peak memory, the
+//     largest deviation the stage reports and the one measured independently on every component
+//     (world geometry after against before), one row per model, and the medians. With --webifc
+//     (the JSON of compare/bench_instance_webifc.mjs) also the ratios against the sharing web-ifc
+//     sees in the IFC source.
+//   bench_instance generated [--preset checkin|station] [--seed N] [--scale F] [stage options] [--diagnose]
+//     Generates a preset with its ground truth (assets/generator/mep_generator.h), welds it as
+//     `mepack optimize` does, runs the stage: generation, weld and stage time, peak memory, and
+//     the (design, material) groups left in more than one mesh; --diagnose compares each such
+//     pair with the stage's own comparison and prints why it stayed apart.
+//   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials
+//     --no-verify --vertex-similarity --max-comparisons N
 //   bench_instance count file...
 //     Unique meshes, stored and drawn triangles and nodes of a glTF (to count a peer's output).
 #include <sys/resource.h>
@@ -18,11 +28,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
 #include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
 
 #include "assets/generator/mep_generator.h"
 #include "assets/generator/shapes.h"
@@ -41,6 +53,28 @@ double peakMegabytes() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
+// Options shared by the modes that run the stage.
+bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
+  std::string a = argv[i];
+  if (a == "--mode" && i + 1 < argc) return parseInstanceMode(argv[++i], &options.mode);
+  if (a == "--similarity" && i + 1 < argc) return options.similarity_threshold = std::atof(argv[++i]), true;
+  if (a == "--tolerance" && i + 1 < argc) return options.tolerance = std::atof(argv[++i]), true;
+  if (a == "--threads" && i + 1 < argc) return options.threads = std::atoi(argv[++i]), true;
+  if (a == "--merge-materials") return options.merge_materials = true, true;
+  if (a == "--no-verify") return options.verify = false, true;
+  if (a == "--vertex-similarity") return options.surface_similarity = false, true;
+  if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
+  return false;
+}
+
+std::string describeOptions(const InstanceOptions& o) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s", instanceModeName(o.mode),
+                o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
+                o.verify ? "" : " --no-verify");
+  return buf;
 }
 
 Mesh meshOf(Primitive p, const char* name) {
@@ -169,28 +203,88 @@ int figure10() {
   return 0;
 }
 
+// The sharing web-ifc sees in each IFC file (compare/bench_instance_webifc.mjs --json), by file name.
+struct WebIfcBaseline {
+  size_t distinct_geometries = 0;
+  size_t distinct_product_shapes = 0;
+  size_t stored_triangles = 0;
+};
+std::map<std::string, WebIfcBaseline> readWebIfcBaseline(const std::string& path) {
+  std::map<std::string, WebIfcBaseline> out;
+  std::ifstream in(path);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_array()) {
+    std::fprintf(stderr, "bench_instance: %s: not the JSON of compare/bench_instance_webifc.mjs\n", path.c_str());
+    return out;
+  }
+  for (const auto& r : j) {
+    WebIfcBaseline b;
+    b.distinct_geometries = r.value("distinct_geometries", size_t(0));
+    b.distinct_product_shapes = r.value("distinct_product_shapes", size_t(0));
+    b.stored_triangles = r.value("stored_triangles", size_t(0));
+    out[r.value("file", std::string())] = b;
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Independent check of the result: every component is still there with its id, and its world
+// geometry after the stage against before (symmetric sampled Hausdorff distance, measured up to
+// 1 cm), whatever the stage reported.
+struct NodeCheck {
+  bool components_kept = true;
+  double max_world_deviation = 0;
+};
+NodeCheck checkNodes(const Model& before, const Model& after) {
+  NodeCheck out;
+  if (before.components.size() != after.components.size()) {
+    out.components_kept = false;
+    return out;
+  }
+  for (size_t c = 0; c < before.components.size(); ++c) {
+    const Component& b = before.components[c];
+    const Component& a = after.components[c];
+    if (a.id != b.id || (b.mesh >= 0) != (a.mesh >= 0)) out.components_kept = false;
+    if (b.mesh < 0 || a.mesh < 0) continue;
+    const Mesh& bm = before.meshes[size_t(b.mesh)];
+    const Mesh& am = after.meshes[size_t(a.mesh)];
+    // rebuilt = after mesh placed by after transform, expressed in before's local frame.
+    Transform inverse;
+    if (!invert(b.transform, inverse)) continue;
+    Transform local = multiply(inverse, a.transform);
+    double d = symmetricDeviation(am, local, bm, 0.01) * maxStretch(b.transform);
+    out.max_world_deviation = std::max(out.max_world_deviation, d);
+  }
+  return out;
+}
+
 int models(int argc, char** argv) {
   InstanceOptions options;
   std::vector<std::string> files;
+  std::string webifc_json;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--mode" && i + 1 < argc) {
-      if (!parseInstanceMode(argv[++i], &options.mode)) return 2;
-    } else if (a == "--similarity" && i + 1 < argc) {
-      options.similarity_threshold = std::atof(argv[++i]);
-    } else if (a == "--tolerance" && i + 1 < argc) {
-      options.tolerance = std::atof(argv[++i]);
-    } else if (a == "--threads" && i + 1 < argc) {
-      options.threads = std::atoi(argv[++i]);
-    } else {
+    if (parseStageOption(argc, argv, i, options)) continue;
+    if (a == "--webifc" && i + 1 < argc)
+      webifc_json = argv[++i];
+    else
       files.push_back(a);
-    }
   }
-  std::printf("# bench_instance models --mode %s --similarity %g --tolerance %g\n", instanceModeName(options.mode),
-              options.similarity_threshold, options.tolerance);
-  std::printf("| model | components | unique meshes before -> after (ratio) | stored triangles before -> after (ratio) | "
-              "geometry bytes before -> after | exact / similar / rotated | max deviation (m) | read s | stage s | peak MB |\n");
-  std::printf("|---|---:|---|---|---|---|---:|---:|---:|---:|\n");
+  std::map<std::string, WebIfcBaseline> baseline;
+  if (!webifc_json.empty()) baseline = readWebIfcBaseline(webifc_json);
+  std::printf("# bench_instance models %s%s\n", describeOptions(options).c_str(),
+              webifc_json.empty() ? "" : (" --webifc " + webifc_json).c_str());
+  std::printf("| model | components (all kept as nodes) | unique meshes before -> after (ratio) | stored triangles before -> after (ratio) | "
+              "web-ifc distinct geometries / product shapes | unique meshes after / web-ifc geometries | ... / web-ifc product shapes | "
+              "stored triangles after / web-ifc's | exact / similar / rotated | max deviation: reported / measured (mm) | read s | stage s | peak MB |\n");
+  std::printf("|---|---|---|---|---|---:|---:|---:|---|---|---:|---:|---:|\n");
+  std::vector<double> mesh_ratios, webifc_ratios, shape_ratios, triangle_ratios, webifc_triangle_ratios;
   for (const std::string& f : files) {
     auto t0 = std::chrono::steady_clock::now();
     Result<Model> read = readModel(f);
@@ -200,17 +294,49 @@ int models(int argc, char** argv) {
     }
     double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Model model = read.take();
+    // Welded first, as `mepack optimize` does before the stage.
+    WeldOptions wo;
+    wo.threads = options.threads;
+    weldVertices(model, wo);
+    Model before = model;
     InstanceStats s = instanceComponents(model, options);
+    NodeCheck check = checkNodes(before, model);
     std::string name = f.substr(f.find_last_of('/') + 1);
-    std::printf("| %s | %zu | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu -> %zu | %zu / %zu / %zu | %.2g | %.2f | %.2f | %.0f |\n",
-                name.c_str(), s.components, s.unique_meshes_before, s.unique_meshes_after,
-                s.unique_meshes_before ? double(s.unique_meshes_after) / s.unique_meshes_before : 1.0,
-                s.stored_triangles_before, s.stored_triangles_after,
-                s.stored_triangles_before ? double(s.stored_triangles_after) / s.stored_triangles_before : 1.0,
-                s.bytes_before, s.bytes_after, s.exact_matches, s.similar_matches, s.rotated_matches, s.max_deviation,
-                read_s, s.seconds, peakMegabytes());
+    auto ratio = [](size_t a, size_t b) { return b ? double(a) / double(b) : 1.0; };
+    mesh_ratios.push_back(ratio(s.unique_meshes_after, s.unique_meshes_before));
+    triangle_ratios.push_back(ratio(s.stored_triangles_after, s.stored_triangles_before));
+    std::string webifc = "-", r_geometries = "-", r_shapes = "-", r_triangles = "-";
+    auto it = baseline.find(name);
+    if (it != baseline.end()) {
+      const WebIfcBaseline& b = it->second;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%zu / %zu", b.distinct_geometries, b.distinct_product_shapes);
+      webifc = buf;
+      std::snprintf(buf, sizeof buf, "%.3f", ratio(s.unique_meshes_after, b.distinct_geometries));
+      r_geometries = buf;
+      std::snprintf(buf, sizeof buf, "%.3f", ratio(s.unique_meshes_after, b.distinct_product_shapes));
+      r_shapes = buf;
+      std::snprintf(buf, sizeof buf, "%.3f", ratio(s.stored_triangles_after, b.stored_triangles));
+      r_triangles = buf;
+      webifc_ratios.push_back(ratio(s.unique_meshes_after, b.distinct_geometries));
+      shape_ratios.push_back(ratio(s.unique_meshes_after, b.distinct_product_shapes));
+      webifc_triangle_ratios.push_back(ratio(s.stored_triangles_after, b.stored_triangles));
+    }
+    std::printf("| %s | %zu (%s) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %s | %s | %s | %s | %zu / %zu / %zu | %.3f / %.3f | %.2f | %.2f | %.0f |\n",
+                name.c_str(), s.components, check.components_kept ? "yes" : "NO", s.unique_meshes_before,
+                s.unique_meshes_after, ratio(s.unique_meshes_after, s.unique_meshes_before), s.stored_triangles_before,
+                s.stored_triangles_after, ratio(s.stored_triangles_after, s.stored_triangles_before), webifc.c_str(),
+                r_geometries.c_str(), r_shapes.c_str(), r_triangles.c_str(), s.exact_matches, s.similar_matches,
+                s.rotated_matches, s.max_deviation * 1000, check.max_world_deviation * 1000, read_s, s.seconds,
+                peakMegabytes());
     std::fflush(stdout);
   }
+  std::printf("\nmedian over %zu models: unique meshes after / before %.3f, stored triangles after / before %.3f\n",
+              mesh_ratios.size(), median(mesh_ratios), median(triangle_ratios));
+  if (!webifc_ratios.empty())
+    std::printf("median over the %zu IFC models: unique meshes after / web-ifc distinct geometries %.3f, "
+                "/ web-ifc distinct product shapes %.3f; stored triangles after / web-ifc's %.3f\n",
+                webifc_ratios.size(), median(webifc_ratios), median(shape_ratios), median(webifc_triangle_ratios));
   return 0;
 }
 
@@ -237,28 +363,6 @@ int count(int argc, char** argv) {
   return 0;
 }
 
-
-// Options shared by the modes that run the stage.
-bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
-  std::string a = argv[i];
-  if (a == "--mode" && i + 1 < argc) return parseInstanceMode(argv[++i], &options.mode);
-  if (a == "--similarity" && i + 1 < argc) return options.similarity_threshold = std::atof(argv[++i]), true;
-  if (a == "--tolerance" && i + 1 < argc) return options.tolerance = std::atof(argv[++i]), true;
-  if (a == "--threads" && i + 1 < argc) return options.threads = std::atoi(argv[++i]), true;
-  if (a == "--merge-materials") return options.merge_materials = true, true;
-  if (a == "--no-verify") return options.verify = false, true;
-  if (a == "--vertex-similarity") return options.surface_similarity = false, true;
-  if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
-  return false;
-}
-
-std::string describeOptions(const InstanceOptions& o) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s", instanceModeName(o.mode),
-                o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
-                o.verify ? "" : " --no-verify");
-  return buf;
-}
 
 int designOf(const Component& c) {
   for (const Property& p : c.properties)
@@ -376,6 +480,10 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "models") == 0) return models(argc - 2, argv + 2);
   if (argc >= 2 && std::strcmp(argv[1], "count") == 0) return count(argc - 2, argv + 2);
   if (argc >= 2 && std::strcmp(argv[1], "generated") == 0) return generated(argc - 2, argv + 2);
-  std::fprintf(stderr, "usage: bench_instance figure10 | models [--mode paper|full] [--similarity D] [--tolerance M] file... | count file...\n");
+  std::fprintf(stderr,
+               "usage: bench_instance figure10 | models [stage options] [--webifc webifc.json] file... | count file... |\n"
+               "       generated [--preset checkin|station] [--seed N] [--scale F] [stage options] [--diagnose]\n"
+               "stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-verify\n"
+               "               --vertex-similarity --max-comparisons N\n");
   return 2;
 }
