@@ -30,6 +30,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -203,6 +204,38 @@ int figure10() {
   return 0;
 }
 
+// Independent check of the result: every component is still there with its id, and its world
+// geometry after the stage against before (symmetric sampled Hausdorff distance: vertices and
+// triangle centres of each against the other's surface), whatever the stage reported.
+struct NodeCheck {
+  bool components_kept = true;
+  double max_world_deviation = 0;
+};
+NodeCheck checkNodes(const Model& before, const Model& after) {
+  NodeCheck out;
+  if (before.components.size() != after.components.size()) {
+    out.components_kept = false;
+    return out;
+  }
+  for (size_t c = 0; c < before.components.size(); ++c) {
+    const Component& b = before.components[c];
+    const Component& a = after.components[c];
+    if (a.id != b.id || (b.mesh >= 0) != (a.mesh >= 0)) out.components_kept = false;
+    if (b.mesh < 0 || a.mesh < 0) continue;
+    const Mesh& bm = before.meshes[size_t(b.mesh)];
+    const Mesh& am = after.meshes[size_t(a.mesh)];
+    // rebuilt = after mesh placed by after transform, expressed in before's local frame.
+    Transform inverse;
+    if (!invert(b.transform, inverse)) continue;
+    Transform local = multiply(inverse, a.transform);
+    // Unbounded: with a finite bound symmetricDeviation may answer with the largest displacement
+    // of corresponding vertices, an upper bound that is far off for a pipe turned by one segment.
+    double d = symmetricDeviation(am, local, bm) * maxStretch(b.transform);
+    out.max_world_deviation = std::max(out.max_world_deviation, d);
+  }
+  return out;
+}
+
 // The sharing web-ifc sees in each IFC file (compare/bench_instance_webifc.mjs --json), by file name.
 struct WebIfcBaseline {
   size_t distinct_geometries = 0;
@@ -232,36 +265,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Independent check of the result: every component is still there with its id, and its world
-// geometry after the stage against before (symmetric sampled Hausdorff distance, measured up to
-// 1 cm), whatever the stage reported.
-struct NodeCheck {
-  bool components_kept = true;
-  double max_world_deviation = 0;
-};
-NodeCheck checkNodes(const Model& before, const Model& after) {
-  NodeCheck out;
-  if (before.components.size() != after.components.size()) {
-    out.components_kept = false;
-    return out;
-  }
-  for (size_t c = 0; c < before.components.size(); ++c) {
-    const Component& b = before.components[c];
-    const Component& a = after.components[c];
-    if (a.id != b.id || (b.mesh >= 0) != (a.mesh >= 0)) out.components_kept = false;
-    if (b.mesh < 0 || a.mesh < 0) continue;
-    const Mesh& bm = before.meshes[size_t(b.mesh)];
-    const Mesh& am = after.meshes[size_t(a.mesh)];
-    // rebuilt = after mesh placed by after transform, expressed in before's local frame.
-    Transform inverse;
-    if (!invert(b.transform, inverse)) continue;
-    Transform local = multiply(inverse, a.transform);
-    double d = symmetricDeviation(am, local, bm, 0.01) * maxStretch(b.transform);
-    out.max_world_deviation = std::max(out.max_world_deviation, d);
-  }
-  return out;
 }
 
 int models(int argc, char** argv) {
@@ -386,6 +389,7 @@ int generated(int argc, char** argv) {
   g.ground_truth_properties = true;
   InstanceOptions options;
   bool diagnose = false;
+  bool measure = true;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
     if (parseStageOption(argc, argv, i, options)) continue;
@@ -397,6 +401,8 @@ int generated(int argc, char** argv) {
       g.scale = std::atof(argv[++i]);
     } else if (a == "--diagnose") {
       diagnose = true;
+    } else if (a == "--no-measure") {
+      measure = false;
     } else {
       std::fprintf(stderr, "bench_instance generated: unknown option %s\n", a.c_str());
       return 2;
@@ -412,24 +418,33 @@ int generated(int argc, char** argv) {
   wo.threads = options.threads;
   weldVertices(model, wo);
   auto t2 = now();
-  Model before = diagnose ? model : Model{};
+  Model before = diagnose || measure ? model : Model{};
   InstanceStats s = instanceComponents(model, options);
   auto t3 = now();
+  double peak = peakMegabytes();
+  NodeCheck check;
+  if (measure) check = checkNodes(before, model);
   std::printf("# bench_instance generated --preset %s --seed %llu --scale %g %s\n", generatorPresetName(g.preset),
               (unsigned long long)g.seed, g.scale, describeOptions(options).c_str());
   std::printf("| preset | components | part designs (with materials) | unique meshes before -> after (ratio) | "
               "stored triangles before -> after (ratio) | geometry bytes before -> after (ratio) | exact / similar / rotated | "
-              "max deviation (mm) | generate s | weld s | stage s | peak MB |\n");
-  std::printf("|---|---:|---:|---|---|---|---|---:|---:|---:|---:|---:|\n");
+              "max deviation: reported / measured (mm) | generate s | weld s | stage s | peak MB |\n");
+  std::printf("|---|---:|---:|---|---|---|---|---|---:|---:|---:|---:|\n");
+  std::string measured = "-";
+  if (measure) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", check.max_world_deviation * 1000);
+    measured = buf;
+  }
   auto ratio = [](size_t a, size_t b) { return b ? double(a) / double(b) : 1.0; };
-  std::printf("| %s | %zu | %zu (%zu) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu / %zu / %zu | %.2f | "
+  std::printf("| %s | %zu | %zu (%zu) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu -> %zu (%.3f) | %zu / %zu / %zu | %.2f / %s | "
               "%.2f | %.2f | %.2f | %.0f |\n",
               generatorPresetName(g.preset), s.components, truth.part_designs, truth.design_materials,
               s.unique_meshes_before, s.unique_meshes_after, ratio(s.unique_meshes_after, s.unique_meshes_before),
               s.stored_triangles_before, s.stored_triangles_after,
               ratio(s.stored_triangles_after, s.stored_triangles_before), s.bytes_before, s.bytes_after,
               ratio(s.bytes_after, s.bytes_before), s.exact_matches, s.similar_matches, s.rotated_matches,
-              s.max_deviation * 1000, seconds(t0, t1), seconds(t1, t2), seconds(t2, t3), peakMegabytes());
+              s.max_deviation * 1000, measured.c_str(), seconds(t0, t1), seconds(t1, t2), seconds(t2, t3), peak);
 
   // Against the ground truth: (design, material) groups the stage left in more than one mesh.
   std::map<std::pair<int, std::vector<int32_t>>, std::map<int32_t, size_t>> groups;  // -> mesh -> components
@@ -441,12 +456,17 @@ int generated(int argc, char** argv) {
     ++groups[{designOf(c), materials}][c.mesh];
   }
   size_t split = 0, extra = 0;
-  for (const auto& [key, meshes] : groups)
+  std::map<int32_t, std::set<int>> designs_of_mesh;
+  for (const auto& [key, meshes] : groups) {
     if (meshes.size() > 1) ++split, extra += meshes.size() - 1;
+    for (const auto& [m, n] : meshes) designs_of_mesh[m].insert(key.first);
+  }
+  size_t mixed = 0;
+  for (const auto& [m, designs] : designs_of_mesh) mixed += designs.size() > 1;
   std::printf("\nground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
-              "(%zu extra meshes), %zu meshes holding more than one design\n",
+              "(%zu extra meshes), %zu meshes holding more than one design (wrong maps)\n",
               groups.size(), options.merge_materials ? "part designs" : "(design, material) pairs", s.unique_meshes_after,
-              split, extra, size_t(0));
+              split, extra, mixed);
   if (!diagnose) return 0;
   // Each split group: its two most used meshes against each other (in the input's frames).
   std::map<int32_t, int32_t> original_mesh;  // output mesh -> an input mesh of a component using it
