@@ -463,7 +463,10 @@ int generated(int argc, char** argv) {
   }
   size_t mixed = 0;
   for (const auto& [m, designs] : designs_of_mesh) mixed += designs.size() > 1;
-  std::printf("\nground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
+  std::printf("\ncomparisons %zu in %zu buckets; rejected by similarity %zu, by the tolerance (no alignment within "
+              "it, or verification) %zu\n",
+              s.comparisons, s.buckets, s.rejected_by_similarity, s.rejected_by_verification);
+  std::printf("ground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
               "(%zu extra meshes), %zu meshes holding more than one design (wrong maps)\n",
               groups.size(), options.merge_materials ? "part designs" : "(design, material) pairs", s.unique_meshes_after,
               split, extra, mixed);

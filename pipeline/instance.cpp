@@ -221,8 +221,15 @@ PairComparison comparePrepared(const Representative& rep, const Mesh& rep_mesh, 
     // An axis-aligned fit within the tolerance (RMS) is a re-tessellated or perturbed copy:
     // refine it, do not search arbitrary angles.
     ao.axis_accept_rms = std::max(ao.axis_accept_rms, options.tolerance / stretch);
+    // With verification, an alignment above the tolerance in RMS can never verify: such
+    // candidates are dropped early (not when diagnosing, which wants the best one regardless).
+    if (options.verify && !diagnose) ao.max_rms = std::min(ao.max_rms, options.tolerance / stretch);
     RigidAlignment ra = alignRigid(rep.alignment, b, ao);
-    if (!ra.found) return out;
+    if (!ra.found) {
+      // With a finite max_rms, no alignment within the tolerance: the tolerance rejects the pair.
+      out.beyond_tolerance = std::isfinite(ao.max_rms);
+      return out;
+    }
     out.aligned = true;
     out.alignment = ra.transform;
     // The paper's judgement and Eq. 1-3 on the aligned pair: the representative moved onto the unit.
@@ -264,7 +271,7 @@ class Instancer {
     Comparison out;
     PairComparison pc = comparePrepared(rep, mesh(rep.unit), mesh(unit), units_[unit].stretch, options_, false);
     if (!pc.accepted) {
-      out.rejected_by_verification = pc.similar;
+      out.rejected_by_verification = pc.similar || pc.beyond_tolerance;
       return out;
     }
     out.accepted = true;

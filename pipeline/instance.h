@@ -134,6 +134,7 @@ struct PairComparison {
   bool judged = false;        // passed the discovery judgement
   bool similar = false;       // ... and Eq. 3 >= delta
   bool accepted = false;      // ... and verified within the tolerance (when options.verify)
+  bool beyond_tolerance = false;  // full mode with verification: no alignment within the tolerance (RMS)
   double similarity = 0;      // Eq. 3 on the aligned pair
   double deviation = std::numeric_limits<double>::infinity();  // metres, world
   Transform alignment = kIdentityTransform;  // representative coordinates -> member coordinates

@@ -115,8 +115,14 @@ AlignmentShape prepareAlignmentShape(SurfaceSample surface, size_t sample_count)
 namespace {
 
 // alignmentRms over the first `max_rounds` rounds of samples only (a quick ranking score).
+// Infinity once certain that the RMS over *all* samples exceeds `full_bound` (a subset's sum of
+// squares never exceeds the whole one's), or this subset's RMS exceeds `bound`.
 double sampledRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform, double bound,
-                  size_t max_rounds);
+                  size_t max_rounds, double full_bound = std::numeric_limits<double>::infinity());
+
+size_t sampleCount(const AlignmentShape& source, const AlignmentShape& target) {
+  return source.samples.size() + target.samples.size() + source.centre_samples.size() + target.centre_samples.size();
+}
 
 }  // namespace
 
@@ -128,7 +134,7 @@ double alignmentRms(const AlignmentShape& source, const AlignmentShape& target, 
 namespace {
 
 double sampledRms(const AlignmentShape& source, const AlignmentShape& target, const Transform& transform, double bound,
-                  size_t max_rounds) {
+                  size_t max_rounds, double full_bound) {
   Transform inverse;
   if (!invert(transform, inverse)) return std::numeric_limits<double>::infinity();
   size_t rounds = std::min(max_rounds, std::max({source.samples.size(), target.samples.size(),
@@ -137,7 +143,7 @@ double sampledRms(const AlignmentShape& source, const AlignmentShape& target, co
                  std::min(rounds, source.centre_samples.size()) + std::min(rounds, target.centre_samples.size());
   if (count == 0) return std::numeric_limits<double>::infinity();
   // Every term is non-negative, so once the partial sum passes bound^2 x count the RMS will too.
-  double limit = bound * bound * double(count);
+  double limit = std::min(bound * bound * double(count), full_bound * full_bound * double(sampleCount(source, target)));
   double sum = 0;
   auto distance2 = [](const AlignmentShape& to, const Vec3& q) {
     if (to.surface_tree.empty()) {  // no triangles (points only): nearest vertex
@@ -233,8 +239,10 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
   Vec3 src_ext = sub(source.aabb_max, source.aabb_min);
   Vec3 tgt_ext = sub(target.aabb_max, target.aabb_min);
   double largest = std::max({src_ext[0], src_ext[1], src_ext[2], tgt_ext[0], tgt_ext[1], tgt_ext[2]});
+  // No candidate above max_rms can be of use: it is pruned as soon as that is certain.
+  double hard = options.max_rms;
   auto consider = [&](const Transform& t, int axis_index) {
-    double rms = alignmentRms(source, target, t, best.rms);
+    double rms = alignmentRms(source, target, t, std::min(best.rms, hard));
     if (rms < best.rms) {
       best.rms = rms;
       best.transform = t;
@@ -246,13 +254,17 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
   // Candidates are ranked by a quick score on a few samples and then scored in that order: the
   // bound of the best so far stops the losers after a few samples each.
   const size_t kQuickRounds = 8;
-  auto ranked = [&](std::vector<std::pair<Transform, int>> candidates) {
+  // drop_hopeless: candidates certain to exceed max_rms are left out (not for ICP starts, which
+  // ICP may still bring within it).
+  auto ranked = [&](std::vector<std::pair<Transform, int>> candidates, bool drop_hopeless) {
+    const double inf = std::numeric_limits<double>::infinity();
     std::vector<std::pair<double, size_t>> order(candidates.size());
     for (size_t i = 0; i < candidates.size(); ++i)
-      order[i] = {sampledRms(source, target, candidates[i].first, std::numeric_limits<double>::infinity(), kQuickRounds), i};
+      order[i] = {sampledRms(source, target, candidates[i].first, inf, kQuickRounds, drop_hopeless ? hard : inf), i};
     std::sort(order.begin(), order.end());
     std::vector<std::pair<Transform, int>> out;
-    for (const auto& [score, i] : order) out.push_back(candidates[i]);
+    for (const auto& [score, i] : order)
+      if (std::isfinite(score) || !drop_hopeless) out.push_back(candidates[i]);
     return out;
   };
 
@@ -267,9 +279,11 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
         if (std::fabs(std::fabs(ext[k]) - tgt_ext[k]) > options.extent_tolerance * largest) fits = false;
       if (fits) candidates.push_back({rigidTransform(rotations[r], sub(tgt_centre, rotate3(rotations[r], src_centre))), int(r)});
     }
-    for (const auto& [t, r] : ranked(std::move(candidates))) {
+    // Ranked best first, so the first candidate within good_enough_rms ends the search: the
+    // other rotations of a symmetric part (a pipe has eight) would score the same.
+    for (const auto& [t, r] : ranked(std::move(candidates), true)) {
       consider(t, r);
-      if (best.rms <= options.good_enough_rms * 1e-3) break;  // exact: nothing can do better
+      if (best.rms <= options.good_enough_rms) break;
     }
     // The best rotation again with the translation between the area centroids: the box centres
     // follow the extreme vertices, so a copy with vertex noise is better placed by the centroid
@@ -307,7 +321,7 @@ RigidAlignment alignRigid(const AlignmentShape& source, const AlignmentShape& ta
     // The start itself first: the moments are area integrals, so for a copy tessellated
     // otherwise it is already right, and nearest-vertex ICP may pull it off. ICP refines the
     // two best-ranked starts only (a wrong sign choice is far off and stays so).
-    std::vector<std::pair<Transform, int>> order = ranked(std::move(starts));
+    std::vector<std::pair<Transform, int>> order = ranked(std::move(starts), false);
     for (size_t i = 0; i < order.size(); ++i) {
       consider(order[i].first, -1);
       if (best.rms <= options.good_enough_rms) break;

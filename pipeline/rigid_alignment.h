@@ -31,13 +31,17 @@ struct RigidAlignmentOptions {
   bool arbitrary_rotations = true;  // principal axes + ICP when no axis-aligned rotation is good enough
   int icp_iterations = 12;
   int icp_surface_iterations = 3;   // of those, the last ones pair points with the other surface
-  size_t sample_count = 256;        // points per side used to score candidates and drive ICP
+  size_t sample_count = 128;        // points per side used to score candidates and drive ICP
   // Stop after the axis-aligned rotations when one scores at most this RMS (metres).
   double good_enough_rms = 1e-4;
   // When the best axis-aligned rotation scores at most this RMS (metres), the copy is taken to be
   // axis-aligned (a re-tessellated or perturbed one) and that candidate is the answer: the
   // principal-axes starts for arbitrary angles are skipped. 0: always try them.
   double axis_accept_rms = 0;
+  // Candidates whose RMS exceeds this (metres) are of no use to the caller (the instancing stage
+  // passes its tolerance: a surface within the tolerance everywhere is within it in RMS too), so
+  // they are dropped as soon as that is certain; none left: found = false. Infinity: keep all.
+  double max_rms = std::numeric_limits<double>::infinity();
   // An axis-aligned candidate must reproduce the target's box extents within this fraction of the
   // largest extent (cheap rejection before scoring).
   double extent_tolerance = 0.05;

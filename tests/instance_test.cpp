@@ -121,7 +121,12 @@ TEST(Instance, TeeAndElbowOfTheSameSizeDoNotMap) {
   InstanceStats stats = instanceComponents(model, options);
   EXPECT_EQ(model.meshes.size(), 2u);
   EXPECT_EQ(stats.comparisons, 1u);
-  EXPECT_EQ(stats.rejected_by_similarity, 1u);
+  // Rejected early (no alignment within the tolerance); Eq. 3 on their best alignment says
+  // dissimilar too.
+  EXPECT_EQ(stats.rejected_by_similarity + stats.rejected_by_verification, 1u);
+  PairComparison pc = compareForInstancing(elbowMesh(), teeMesh(0.3, 0.05), options, 1.0, true);
+  EXPECT_LT(pc.similarity, options.similarity_threshold);
+  EXPECT_FALSE(pc.similar);
 }
 
 TEST(Instance, DifferentTypesDoNotMapUnlessAsked) {
