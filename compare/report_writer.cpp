@@ -138,7 +138,8 @@ json reportToJson(const HarnessReport& report) {
   for (const ModelResult& m : report.models) {
     json jm = {{"name", m.name}, {"source", m.source}, {"ok", m.ok}, {"error", m.error}, {"import_seconds", num(m.import_seconds)},
                {"components", num(m.components)}, {"meshes", num(m.meshes)}, {"triangles", num(m.triangles)},
-               {"instanced_triangles", num(m.instanced_triangles)}, {"raw_bytes", num(m.raw_bytes)}, {"diagonal_m", num(m.diagonal_m)}};
+               {"instanced_triangles", num(m.instanced_triangles)}, {"raw_bytes", num(m.raw_bytes)}, {"diagonal_m", num(m.diagonal_m)},
+               {"inside_out_meshes", num(m.inside_out_meshes)}, {"inside_out_area_share", num(m.inside_out_area_share)}};
     jm["contenders"] = json::array();
     for (const ContenderResult& c : m.contenders) {
       jm["contenders"].push_back({{"name", c.name}, {"family", c.family}, {"description", c.description}, {"command", c.command},
@@ -360,7 +361,10 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
         "real flip still reads 180 but a thin wall does not. A primitive without NORMAL is measured with flat normals, "
         "as glTF requires clients to draw it (the IFC baselines have none, so they are faceted: regenerated smooth "
         "normals on curved parts read as up to half the facet angle; their accuracy against analytic normals is in "
-        "docs/normals.md).\n"
+        "docs/normals.md). Both normal errors also count orientation: where the baseline has inside-out meshes (negative "
+        "signed volume; each model's line below gives their count and share of the area) and an "
+        "output's rigid-motion instancing maps them onto a correctly wound twin, that reads as error although it renders "
+        "better.\n"
         "- **stored tris**: triangles of the meshes the scene references, each mesh once; **draw calls**: primitives drawn "
         "(an instanced node counts once); **validator**: Khronos glTF-Validator errors / warnings.\n\n";
   if (!report.surface_metrics)
@@ -447,8 +451,42 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
   }
   md << "| instancing on the check-in island (Fig. 10c) | 1,367 components -> 374; 211,000 -> 50,600 triangles; -76% data | "
      << mdEscape(checkin_cell) << " |\n";
-  md << "| simplification rate per component (Fig. 11) | 70-80% complicated (camera, elbow, tuyere), 40-50% simple (pipe) | "
-        "not measured by this harness (it sees whole models, not component classes); see docs/simplification.md |\n";
+  {
+    // Pooled over every model: triangles drawn per component before and after mepack-paper's
+    // pipeline, grouped like the paper's Figure 11 (straight segments are "simple").
+    struct Pool {
+      double components = 0, before = 0, after = 0;
+    };
+    std::map<std::string, Pool> pools;
+    size_t models_used = 0;
+    for (const ModelResult& m : report.models) {
+      const ContenderResult* c = findRow(m, "mepack-paper");
+      if (!m.ok || !c || !c->ok || !c->stats.is_object() || !c->stats.contains("simplification_by_class")) continue;
+      ++models_used;
+      for (auto& [cls, v] : c->stats["simplification_by_class"].items()) {
+        std::string group = cls == "IfcPipeSegment" || cls == "IfcDuctSegment" || cls == "IfcCableCarrierSegment"
+                                ? "segments (simple: IfcPipeSegment, IfcDuctSegment, IfcCableCarrierSegment)"
+                            : cls == "IfcPipeFitting" || cls == "IfcDuctFitting" || cls == "IfcCableCarrierFitting"
+                                ? "fittings (complicated: IfcPipeFitting, IfcDuctFitting)"
+                            : cls == "IfcValve" || cls == "IfcFlowController" || cls == "IfcPump" || cls == "IfcFlowMovingDevice" ||
+                                      cls == "IfcFlowTerminal" || cls == "IfcAirTerminal" || cls == "IfcSanitaryTerminal"
+                                ? "valves, pumps, terminals (complicated)"
+                                : "all other classes";
+        Pool& p = pools[group];
+        p.components += v.value("components", 0.0);
+        p.before += v.value("triangles_before", 0.0);
+        p.after += v.value("triangles_after", 0.0);
+      }
+    }
+    std::string cell;
+    for (const auto& [group, p] : pools)
+      cell += (cell.empty() ? "" : "; ") + group + ": " + percent(reduction(p.after, p.before)) + " fewer triangles (" +
+              grouped(p.components) + " components, " + grouped(p.before) + " -> " + grouped(p.after) + ")";
+    if (cell.empty()) cell = "not measurable: mepack-paper did not run or reported no classes";
+    else cell = "mepack-paper, pooled over " + std::to_string(models_used) + " models: " + cell;
+    md << "| simplification rate per component (Fig. 11) | 70-80% complicated (camera, elbow, tuyere), 40-50% simple (pipe) | "
+       << mdEscape(cell) << " |\n";
+  }
 
   md << "\n## Per model\n\n";
   for (const ModelResult& m : report.models) {
@@ -457,7 +495,9 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
     if (m.ok)
       md << "; " << grouped(m.components) << " components, " << grouped(m.meshes) << " meshes, " << grouped(m.triangles)
          << " stored / " << grouped(m.instanced_triangles) << " drawn triangles, raw GLB " << grouped(m.raw_bytes)
-         << " bytes, bounding-box diagonal " << fixed(m.diagonal_m, 2) << " m, import " << fixed(m.import_seconds, 2) << " s.\n\n";
+         << " bytes, bounding-box diagonal " << fixed(m.diagonal_m, 2) << " m, import " << fixed(m.import_seconds, 2) << " s; "
+         << grouped(m.inside_out_meshes) << " inside-out meshes (negative signed volume, " << percent(m.inside_out_area_share)
+         << " of the area).\n\n";
     else
       md << ". **Failed**: " << mdEscape(m.error) << "; every contender is listed as failed below.\n\n";
     if (m.ok) {
@@ -522,7 +562,22 @@ Status writeReport(const HarnessReport& report, const std::string& dir) {
 Status writeBenchmarksDoc(const HarnessReport& report, const std::string& docs_dir) {
   fs::path d(docs_dir);
   MEPACK_RETURN_IF_ERROR(writeCharts(report, d / "benchmarks"));
-  return writeText(d / "benchmarks.md", reportToMarkdown(report, "benchmarks"));
+  std::string md = reportToMarkdown(report, "benchmarks");
+  // Benchmarks of single stages live beside this page; link the ones that exist.
+  std::string see_also;
+  for (const auto& [file, what] : std::vector<std::pair<std::string, std::string>>{
+           {"benchmarks/station.md", "station scale (10 M triangles): optimize speed and memory"},
+           {"codecs.md", "the codecs alone (normal codecs, mesh stream, dictionary)"},
+           {"simplification.md", "simplification alone (matched-count comparison, Figure 11 rates)"},
+           {"similarity.md", "similarity mapping and instancing alone"},
+           {"normals.md", "normal regeneration (method table) and the browser render test"}})
+    if (fs::exists(d / file)) see_also += "- [" + file + "](" + file + "): " + what + "\n";
+  if (!see_also.empty()) {
+    size_t at = md.find("\n## Per model\n");
+    std::string section = "\n## Other benchmark pages\n\n" + see_also;
+    md = at == std::string::npos ? md + section : md.insert(at, section);
+  }
+  return writeText(d / "benchmarks.md", md);
 }
 
 }  // namespace mepack::compare
