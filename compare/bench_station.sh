@@ -50,7 +50,7 @@ table="| scale | components | input triangles | input MiB | load | mepack wall s
 for scale in $scales; do
   input="$work/station-$scale.glb"
   read -r _ _ _ < <(measure "$mepack" generate station --scale "$scale" -o "$input")
-  "$mepack" inspect --json "$input" >"$work/inspect.json" 2>/dev/null || echo '{}' >"$work/inspect.json"
+  "$mepack" inspect --json -i "$input" >"$work/inspect.json" 2>/dev/null || echo '{}' >"$work/inspect.json"
   components=$(node -e "const r=require('$work/inspect.json'); console.log(r.components ?? '?')")
   triangles=$(node -e "const r=require('$work/inspect.json'); console.log(r.triangles ?? '?')")
   in_mib=$(awk -v b="$(stat -c %s "$input")" 'BEGIN{printf "%.1f", b/1048576}')
