@@ -10,7 +10,7 @@
 // error bound lifted. Distances are world-space, symmetric, by dense sampling
 // (compare/surface_distance.h); "new boundary edges" are counted on the position-welded mesh.
 //
-// Usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME]
+// Usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME] [--similarity S]
 //                       [--station-components N] [--station-scale S]
 #include <sys/resource.h>
 
@@ -33,6 +33,7 @@
 #include "pipeline/parallel.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/simplify.h"
+#include "pipeline/simplify_similarity.h"
 #include "pipeline/surface_division.h"
 #include "pipeline/vertex_classification.h"
 #include "pipeline/weld.h"
@@ -327,12 +328,19 @@ void sectionDiag(const std::vector<Case>& cases) {
 
 void sectionRates(const std::vector<Case>& cases) {
   std::printf("\n## Figure 11: reduction rate at our default error (1 mm, at most 1 %% of the diagonal)\n\n");
-  std::printf("| component | group | triangles | after | reduction | paper (Figure 11) | Hausdorff mm |\n|---|---|---|---|---|---|---|\n");
+  std::printf("Eq. 3 similarity of the result to the original, on vertices (the paper's form) and on surface samples (ours)\n\n");
+  std::printf("| component | group | triangles | after | reduction | paper (Figure 11) | Hausdorff mm | Eq. 3 vertices | Eq. 3 surface |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
-    Outcome o = runOurs(c, SimplifyAlgorithm::Paper, 0, defaultTolerance(c.mesh));
-    double rate = 1.0 - double(o.triangles) / double(c.mesh.triangleCount());
-    std::printf("| %s | %s | %zu | %zu | %.0f %% | %s | %.3f |\n", c.name.c_str(), c.kind.c_str(), c.mesh.triangleCount(),
-                o.triangles, rate * 100, c.kind == "simple" ? "40-50 %" : "70-80 %", o.hausdorff * 1e3);
+    SimplifyOptions o;
+    o.verify_topology = false;
+    o.min_triangles = 0;
+    MeshSimplifyResult r = simplifyMesh(c.mesh, o, defaultTolerance(c.mesh));
+    Outcome m = measure(c, r.mesh, 0);
+    double rate = 1.0 - double(m.triangles) / double(c.mesh.triangleCount());
+    std::printf("| %s | %s | %zu | %zu | %.0f %% | %s | %.3f | %.3f | %.3f |\n", c.name.c_str(), c.kind.c_str(), c.mesh.triangleCount(),
+                m.triangles, rate * 100, c.kind == "simple" ? "40-50 %" : "70-80 %", m.hausdorff * 1e3,
+                simplificationSimilarity(c.mesh, r.mesh, SimilaritySampling::Vertices),
+                simplificationSimilarity(c.mesh, r.mesh, SimilaritySampling::Surface));
     std::fflush(stdout);
   }
 }
@@ -411,7 +419,7 @@ void sectionStationPreset(double scale) {
               peakRssMb());
 }
 
-void sectionStation(size_t components) {
+void sectionStation(size_t components, double similarity) {
   // A station-scale synthetic model: many distinct, densely tessellated fittings, valves and pumps.
   std::printf("\n## Station scale: simplifyModel on %zu distinct component meshes\n\n", components);
   Model m;
@@ -442,7 +450,9 @@ void sectionStation(size_t components) {
   struct rusage ru0;
   getrusage(RUSAGE_SELF, &ru0);
   double t0 = now();
-  SimplifyStats s = simplifyModel(m, {});
+  SimplifyOptions so;
+  if (similarity >= 0) so.similarity_threshold = similarity;
+  SimplifyStats s = simplifyModel(m, so);
   double seconds = now() - t0;
   struct rusage ru1;
   getrusage(RUSAGE_SELF, &ru1);
@@ -459,6 +469,7 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("MEPACK_MODELS"); env && *env) models = env;
   bool js = true;
   std::string only;
+  double similarity = -1;
   size_t station = 300;
   double station_scale = 1.0;
   for (int i = 1; i < argc; ++i) {
@@ -467,10 +478,11 @@ int main(int argc, char** argv) {
     else if (a == "--models" && i + 1 < argc) models = argv[++i];
     else if (a == "--no-js") js = false;
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--similarity" && i + 1 < argc) similarity = std::atof(argv[++i]);
     else if (a == "--station-components" && i + 1 < argc) station = size_t(std::atol(argv[++i]));
     else if (a == "--station-scale" && i + 1 < argc) station_scale = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME] [--station-components N] [--station-scale S]\n");
+      std::fprintf(stderr, "usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME] [--similarity S] [--station-components N] [--station-scale S]\n");
       return 2;
     }
   }
@@ -518,6 +530,6 @@ int main(int argc, char** argv) {
     sectionStorage(files);
   }
   if (section == "station" || section == "all") sectionStationPreset(station_scale);
-  if (section == "station" || section == "distinct" || section == "all") sectionStation(station);
+  if (section == "station" || section == "distinct" || section == "all") sectionStation(station, similarity);
   return 0;
 }

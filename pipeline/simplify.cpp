@@ -41,7 +41,11 @@ double meshTolerance(const Mesh& mesh, double world_scale, double max_error, dou
 
 }  // namespace
 
-MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options, double tolerance) {
+namespace {
+
+// One run of the collapse loop; with `checkpoints`, Eq. 3 is evaluated every
+// similarity_check_fraction of the triangles and the run stops at the last state that met it.
+MeshSimplifyResult simplifyOnce(const Mesh& mesh, const SimplifyOptions& options, double tolerance, bool checkpoints) {
   MeshSimplifyResult result;
   const bool paper = options.algorithm == SimplifyAlgorithm::Paper;
   CollapseMesh work(mesh, divideSurfaces(mesh, paper, options.weld_epsilon));
@@ -49,7 +53,7 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
   const size_t start = work.aliveTriangles();
   // The topology check compares with the input as the engine sees it: without its degenerate
   // and duplicate triangles (dropping a duplicate can turn a doubled edge into a boundary).
-  EdgeCounts before;
+  EdgeCounts& before = result.before;
   if (options.verify_topology) before = countEdges(start < mesh.triangleCount() ? work.extract(mesh) : mesh, options.weld_epsilon);
 
   PaperPolicyReport report;
@@ -77,7 +81,7 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
   // is checked after each step, the result is the last state that still met the threshold.
   Mesh last_good = mesh;
   bool have_snapshot = false;
-  if (options.similarity_threshold > 0 && options.similarity_check_fraction > 0) {
+  if (checkpoints && options.similarity_threshold > 0 && options.similarity_check_fraction > 0) {
     for (double f = 1 - options.similarity_check_fraction; f > 0; f -= options.similarity_check_fraction)
       settings.checkpoints.push_back(size_t(f * double(start)));
     settings.on_checkpoint = [&](size_t) {
@@ -107,6 +111,20 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
       result.mesh = have_snapshot ? std::move(last_good) : mesh;
     }
   }
+  return result;
+}
+
+}  // namespace
+
+MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options, double tolerance) {
+  // Eq. 3 stop. The error bound usually keeps the result far above the threshold, so the
+  // similarity is first checked once, on the final result; only if that fails does the run
+  // repeat with checkpoints (same collapses in the same order, so the same states).
+  MeshSimplifyResult result = simplifyOnce(mesh, options, tolerance, false);
+  if (options.similarity_threshold > 0 && options.similarity_check_fraction > 0 &&
+      simplificationSimilarity(mesh, result.mesh) < options.similarity_threshold)
+    result = simplifyOnce(mesh, options, tolerance, true);
+  const EdgeCounts before = result.before;
   if (options.verify_topology) {
     EdgeCounts after = countEdges(result.mesh, options.weld_epsilon);
     if (after.boundary_edges > before.boundary_edges || after.non_manifold_edges > before.non_manifold_edges) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "compare/surface_distance.h"
 #include "pipeline/model.h"
 
 namespace mepack {
@@ -34,9 +35,11 @@ struct SimplifyOptions {
   double max_error_relative = 0.01;
   // Dihedral angle above which an edge is a feature edge (section 4.2.2), degrees.
   double feature_angle_degrees = 30.0;
-  // Stop before the similarity to the original (Eq. 3) falls below this (checked at checkpoints,
-  // every `similarity_check_fraction` of the triangles; 0 disables).
-  double similarity_threshold = 0.0;
+  // Stop before the similarity to the original (Eq. 3, on surface samples:
+  // pipeline/simplify_similarity.h) falls below this; the paper's 0.95. Checked on the final
+  // result, and only if that fails at checkpoints every `similarity_check_fraction` of the
+  // triangles (the result is then the last checkpoint that met it). 0 disables.
+  double similarity_threshold = 0.95;
   double similarity_check_fraction = 0.1;
   // Per-surface error budget (step g): a surface takes no more collapses once its accumulated
   // Delta exceeds budget_scale times the volume error of moving the whole surface by the
@@ -86,6 +89,7 @@ struct MeshSimplifyResult {
   bool reverted = false;
   size_t surfaces = 0;
   size_t irreducible_positions = 0, lagging_positions = 0, reducible_positions = 0;
+  EdgeCounts before;  // of the input as the engine saw it (for verify_topology)
 };
 
 // Simplifies one mesh. `tolerance` is the absolute error bound in the mesh's own units (metres);

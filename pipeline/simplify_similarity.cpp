@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "compare/surface_distance.h"
 #include "pipeline/mesh_geometry.h"
 #include "pipeline/weld.h"
 
@@ -18,6 +19,29 @@ struct Shape {
   double sum_squared = 0;
   double l_average = 0;
 };
+
+// Surface samples instead of vertices: `count` area-uniform points (face normals, equal areas).
+Shape prepareSampled(const Mesh& mesh, size_t count) {
+  Shape s;
+  TriangleSoup soup = soupFromMesh(mesh);
+  std::vector<SurfacePointSample> samples = sampleSurface(soup, count, false);
+  if (samples.empty()) return s;
+  Bounds b = computeBounds(mesh);
+  double total = 0;
+  for (size_t t = 0; t < soup.triangleCount(); ++t)
+    total += 0.5 * length(cross(sub(soup.corners[t * 3 + 1], soup.corners[t * 3]), sub(soup.corners[t * 3 + 2], soup.corners[t * 3])));
+  Vec3 centre{(b.min[0] + b.max[0]) * 0.5, (b.min[1] + b.max[1]) * 0.5, (b.min[2] + b.max[2]) * 0.5};
+  s.l_average = ((b.max[0] - b.min[0]) + (b.max[1] - b.min[1]) + (b.max[2] - b.min[2])) / 3.0;
+  for (const SurfacePointSample& x : samples) {
+    const Vec3* c = &soup.corners[size_t(x.triangle) * 3];
+    Vec3 p = sub(x.point, centre);
+    s.points.push_back(p);
+    s.normals.push_back(normalized(cross(sub(c[1], c[0]), sub(c[2], c[0]))));
+    s.areas.push_back(total / double(samples.size()));
+    s.sum_squared += dot(p, p);
+  }
+  return s;
+}
 
 Shape prepare(const Mesh& mesh) {
   Primitive all;
@@ -113,8 +137,18 @@ double weightedSquaredSum(const Shape& a, const Shape& b, double l_average) {
 
 }  // namespace
 
-double simplificationSimilarity(const Mesh& original, const Mesh& simplified) {
-  Shape a = prepare(original), b = prepare(simplified);
+double simplificationSimilarity(const Mesh& original, const Mesh& simplified, SimilaritySampling sampling) {
+  Shape a, b;
+  if (sampling == SimilaritySampling::Vertices) {
+    a = prepare(original);
+    b = prepare(simplified);
+  } else {
+    // The same number of samples on both, from the original's size: the two densities match
+    // wherever the surfaces do.
+    const size_t count = std::clamp<size_t>(original.triangleCount(), 500, 1500);
+    a = prepareSampled(original, count);
+    b = prepareSampled(simplified, count);
+  }
   if (a.points.empty() || b.points.empty()) return a.points.empty() && b.points.empty() ? 1.0 : 0.0;
   double l_average = 0.5 * (a.l_average + b.l_average);
   double area_sum = 0;

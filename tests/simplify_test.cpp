@@ -11,6 +11,7 @@
 #include "compare/surface_distance.h"
 #include "formats/model_io.h"
 #include "pipeline/edge_collapse.h"
+#include "pipeline/simplify_similarity.h"
 #include "pipeline/surface_division.h"
 #include "pipeline/vertex_classification.h"
 #include "pipeline/volume_quadric.h"
@@ -182,6 +183,30 @@ TEST(Simplify, DuplicatedTrianglesAreDroppedSoThePartStillSimplifies) {
   EXPECT_LT(r.mesh.triangleCount(), 12u);
   EXPECT_GT(r.collapses, 0u);
   EXPECT_NEAR(surfaceArea(r.mesh.primitives[0]), 1.0 + 1.0 / 72, 0.02);
+}
+
+TEST(SimplifySimilarity, ExactlyCollapsedFlatGridScoresHighOnSurfaceSamplesButNotOnVertices) {
+  Mesh m = meshOf(grid(12));
+  MeshSimplifyResult r = simplifyMesh(m, {}, 1e-3);
+  ASSERT_EQ(r.mesh.triangleCount(), 2u);
+  // The surface is unchanged: sampled on the surface, Eq. 3 sees that...
+  EXPECT_GT(simplificationSimilarity(m, r.mesh, SimilaritySampling::Surface), 0.95);
+  // ...while on vertices (169 grid points against 4 corners) it does not.
+  EXPECT_LT(simplificationSimilarity(m, r.mesh, SimilaritySampling::Vertices), 0.7);
+  // And a real change still lowers the surface score: the grid folded up by a quarter of its size.
+  Mesh bent = m;
+  for (size_t v = 0; v < bent.primitives[0].vertexCount(); ++v)
+    if (bent.primitives[0].positions[v * 3] > 0.5f) bent.primitives[0].positions[v * 3 + 2] = 0.25f;
+  EXPECT_LT(simplificationSimilarity(m, bent, SimilaritySampling::Surface), 0.95);
+}
+
+TEST(Simplify, FlatGridStopsAtTwoTrianglesWithThePapersSimilarityThreshold) {
+  Mesh m = meshOf(grid(12));
+  SimplifyOptions o;
+  o.similarity_threshold = 0.95;  // the paper's threshold
+  MeshSimplifyResult r = simplifyMesh(m, o, 1e-3);
+  EXPECT_EQ(r.mesh.triangleCount(), 2u);
+  EXPECT_FALSE(r.stopped_by_similarity);
 }
 
 TEST(Simplify, ClosedBoxStaysClosedWithItsEightCorners) {
