@@ -58,13 +58,25 @@ Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary,
     if (r.target == 0) {
       doc.json["asset"]["extras"] = std::move(r.value);
     } else if (r.target - 1 < node_count) {
-      doc.json["nodes"][r.target - 1]["extras"] = std::move(r.value);
+      doc.json["nodes"][r.target - 1]["extras"] = r.value;
     } else {
       return Status::error("MEPACK_properties: record for node " + std::to_string(r.target - 1) + " of " +
                            std::to_string(node_count));
     }
   }
   stats.property_records = records.value().size();
+  // "nodeNames": "classId": a node without a name whose record has mepack.class and mepack.id
+  // was named "<class> <id>" (docs/extensions/MEPACK_properties.md).
+  if (ext.value("nodeNames", std::string()) == "classId") {
+    for (const PropertyRecord& r : records.value()) {
+      if (r.target == 0) continue;
+      json& node = doc.json["nodes"][r.target - 1];
+      std::string name;
+      if (!node.contains("name") && derivedNodeName(r.value, name)) node["name"] = name;
+    }
+  } else if (ext.contains("nodeNames")) {
+    return Status::error("MEPACK_properties: unknown nodeNames rule");
+  }
   doc.json["asset"]["extensions"].erase(kMepackProperties);
   if (doc.json["asset"]["extensions"].empty()) doc.json["asset"].erase("extensions");
   return Status();

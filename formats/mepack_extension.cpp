@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "formats/zlib_stream.h"
 
@@ -81,6 +83,26 @@ json floatAccessor(size_t count, const char* type) {
 
 }  // namespace
 
+bool derivedNodeName(const json& record, std::string& name) {
+  if (!record.is_object() || !record.contains("mepack") || !record["mepack"].is_object()) return false;
+  const json& m = record["mepack"];
+  if (!m.contains("class") || !m.contains("id") || !m["class"].is_string() || !m["id"].is_string()) return false;
+  name = m["class"].get<std::string>() + " " + m["id"].get<std::string>();
+  return true;
+}
+
+double shortFloat(double x) {
+  const float f = float(x);
+  if (!std::isfinite(f)) return x;
+  char text[32];
+  for (int precision = 1; precision <= 9; ++precision) {
+    std::snprintf(text, sizeof text, "%.*g", precision, double(f));
+    double d = std::strtod(text, nullptr);
+    if (float(d) == f) return d;
+  }
+  return double(f);
+}
+
 Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, MepackEncodeStats* stats_out,
                     const PropertyDictionary& dictionary) {
   MepackEncodeStats stats;
@@ -151,6 +173,12 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           if (v == 0 || x > hi[a]) hi[a] = x;
         }
       }
+      if (options.compact_json && !options.fallback) {
+        for (int a = 0; a < 3; ++a) {  // decoded floats: their shortest text is exact
+          lo[size_t(a)] = shortFloat(lo[size_t(a)]);
+          hi[size_t(a)] = shortFloat(hi[size_t(a)]);
+        }
+      }
       position["min"] = lo;
       position["max"] = hi;
       attributes["POSITION"] = dataAccessor(position, d.positions.data(), d.positions.size() * 4, 34962);
@@ -195,6 +223,26 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           node.erase("extras");
         }
       }
+      // Names the decoder can rebuild from the records ("classId" rule), when no node with a
+      // class and id lacks a name (it would get one).
+      bool derive_names = options.compact_json && !options.fallback;
+      for (const PropertyRecord& r : records) {
+        std::string name;
+        if (r.target > 0 && derivedNodeName(r.value, name) && !doc.json["nodes"][r.target - 1].contains("name")) {
+          derive_names = false;
+        }
+      }
+      if (derive_names) {
+        for (const PropertyRecord& r : records) {
+          std::string name;
+          if (r.target == 0 || !derivedNodeName(r.value, name)) continue;
+          json& node = doc.json["nodes"][r.target - 1];
+          if (node.contains("name") && node["name"] == name) {
+            node.erase("name");
+            ++stats.derived_node_names;
+          }
+        }
+      }
       if (!records.empty()) {
         for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
         std::vector<uint8_t> tokens = encodePropertyRecords(records, dictionary);
@@ -204,11 +252,23 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         json ext = {{"bufferView", view}, {"byteLength", tokens.size()}, {"dictionary", dictionary.id},
                     {"dictionaryHash", dictionary.hash}};
         if (options.preset_dictionary) ext["presetDictionary"] = true;
+        if (stats.derived_node_names) ext["nodeNames"] = "classId";
         doc.json["asset"]["extensions"][kMepackProperties] = ext;
         addExtensionUsed(doc, kMepackProperties, false);
         stats.property_records = records.size();
         stats.property_bytes_raw = tokens.size();
         stats.property_bytes = z.size();
+      }
+    }
+    // Node transforms as the float32 values a viewer keeps, in their shortest text.
+    if (options.compact_json && !options.fallback && doc.json.contains("nodes")) {
+      for (json& node : doc.json["nodes"]) {
+        for (const char* key : {"matrix", "translation", "rotation", "scale"}) {
+          if (!node.is_object() || !node.contains(key) || !node[key].is_array()) continue;
+          for (json& v : node[key]) {
+            if (v.is_number_float()) v = shortFloat(v.get<double>());
+          }
+        }
       }
     }
     compactDocument(doc);

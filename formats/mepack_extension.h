@@ -33,9 +33,21 @@ struct MepackEncodeOptions {
   bool compress_properties = true;  // node and asset extras -> MEPACK_properties
   bool fallback = false;            // keep plain (decoded) geometry for viewers without the extension
   bool preset_dictionary = false;   // also give zlib the dictionary text as preset dictionary
+  // Required mode only: node names equal to "<class> <id>" of their record are dropped (the
+  // decoder rebuilds them), node transforms and POSITION min/max are written as the shortest
+  // text of their float32 values (what a viewer keeps; at most 2^-24 relative change).
+  bool compact_json = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
 };
+
+// The name a node gets from its property record under the "classId" rule: "<class> <id>" of the
+// record's "mepack" object; false when the record has no string class and id.
+bool derivedNodeName(const nlohmann::json& record, std::string& name);
+
+// Rounds to the float32 nearest x and returns the double whose shortest decimal form is that
+// float's shortest form (what a viewer keeps of a JSON number; the JSON text gets short).
+double shortFloat(double x);
 
 struct MepackEncodeStats {
   size_t primitives = 0;       // primitives encoded
@@ -49,6 +61,7 @@ struct MepackEncodeStats {
   size_t property_bytes_raw = 0;   // token stream before deflate
   size_t property_bytes = 0;       // after deflate
   double max_position_error = 0;   // metres, over all encoded primitives
+  size_t derived_node_names = 0;   // names left to the decoder (compact_json)
 };
 
 // Encodes `doc` in place. Fails (leaving doc unusable) on a broken document.

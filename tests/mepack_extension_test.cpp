@@ -486,3 +486,38 @@ TEST(StandardCompression, ThreeJsLoadsMeshoptOutputWithInstancingAsTheCppDecoder
                         "' '" + dir.file("plain.glb") + "'";
   EXPECT_EQ(test::runCommand(command), 0) << command;
 }
+
+TEST(MepackExtension, NodeNamesMadeOfClassAndIdAreRebuiltByTheDecoderAndOthersKept) {
+  GltfDocument original = plainDocument();
+  original.json["nodes"][0]["name"] = "IfcPipeSegment guid-0";  // derivable: dropped, rebuilt
+  original.json["nodes"][1]["name"] = "Riser 2";                // not derivable: kept
+  GltfDocument doc = original;
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(doc, {}, &stats).ok());
+  EXPECT_EQ(stats.derived_node_names, 1u);
+  EXPECT_FALSE(doc.json["nodes"][0].contains("name"));
+  EXPECT_EQ(doc.json["asset"]["extensions"][kMepackProperties]["nodeNames"], "classId");
+  ASSERT_TRUE(decodeMepack(doc).ok());
+  for (size_t n = 0; n < 3; ++n) EXPECT_EQ(doc.json["nodes"][n]["name"], original.json["nodes"][n]["name"]) << n;
+
+  // A node with class and id but no name would get one: the rule is then not used.
+  GltfDocument unnamed = plainDocument();
+  unnamed.json["nodes"][0]["name"] = "IfcPipeSegment guid-0";
+  unnamed.json["nodes"][2].erase("name");
+  GltfDocument encoded = unnamed;
+  ASSERT_TRUE(encodeMepack(encoded, {}, &stats).ok());
+  EXPECT_EQ(stats.derived_node_names, 0u);
+  ASSERT_TRUE(decodeMepack(encoded).ok());
+  EXPECT_EQ(encoded.json["nodes"], unnamed.json["nodes"]);
+}
+
+TEST(MepackExtension, CompactTransformsKeepTheirFloat32Values) {
+  GltfDocument doc = plainDocument();
+  const std::vector<double> matrix = {6.123233995736766e-17, 0.0, -1.0, 0.0, -1.0, 0.0, -6.123233995736766e-17, 0.0,
+                                      0.0, 1.0, 0.0, 0.0, 1.932699680328369, -0.299999975118606, -5.358900547027588, 1.0};
+  doc.json["nodes"][0]["matrix"] = matrix;
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  const json& m = doc.json["nodes"][0]["matrix"];
+  for (size_t i = 0; i < 16; ++i) EXPECT_EQ(float(m[i].get<double>()), float(matrix[i])) << i;
+  EXPECT_LT(m.dump().size() * 4, json(matrix).dump().size() * 3);
+}

@@ -604,6 +604,20 @@ export async function decodeDocumentProperties(json, viewBytes, dictionary) {
     else if (target - 1 < nodes.length) nodes[target - 1].extras = value;
     else throw new Error(`MEPACK_properties: record for node ${target - 1} of ${nodes.length}`);
   }
+  // "nodeNames": "classId": an unnamed node whose record has mepack.class and mepack.id was
+  // named "<class> <id>".
+  if (ext.nodeNames === 'classId') {
+    for (const { target, value } of records) {
+      if (target === 0) continue;
+      const m = value && typeof value === 'object' ? value.mepack : undefined;
+      const node = nodes[target - 1];
+      if (node.name === undefined && m && typeof m === 'object' && typeof m.class === 'string' && typeof m.id === 'string') {
+        node.name = m.class + ' ' + m.id;
+      }
+    }
+  } else if (ext.nodeNames !== undefined) {
+    throw new Error('MEPACK_properties: unknown nodeNames rule');
+  }
   delete json.asset.extensions.MEPACK_properties;
   return records.length;
 }

@@ -40,6 +40,7 @@ for (let m = 0; m < plain.json.meshes.length; m++) {
 }
 for (let n = 0; n < (plain.json.nodes || []).length; n++) {
   if (!jsonEqual(encoded.json.nodes[n].extras, plain.json.nodes[n].extras)) failures.push(`node ${n}: extras differ`);
+  if (encoded.json.nodes[n].name !== plain.json.nodes[n].name) failures.push(`node ${n}: name ${encoded.json.nodes[n].name} vs ${plain.json.nodes[n].name}`);
 }
 if (!jsonEqual(encoded.json.asset.extras, plain.json.asset.extras)) failures.push('asset extras differ');
 
