@@ -2,7 +2,8 @@
 // and decode time for raw glTF, ours (MEPACK_*), Draco levels 7 and 10 and the meshopt codec;
 // the normal-error table; the property-compression table on held-out models.
 //
-//   build/bench_codecs [model files...]      (default: every shared real model)
+//   build/bench_codecs [model files... | preset:tiny | preset:checkin]
+//   (default: every shared real model, then the generator presets tiny and checkin, seed 1)
 //
 // Every model is converted to plain glTF by the writer first (one node per component, properties
 // in extras, no instancing), and each codec then rewrites that same document. Times are the
@@ -20,7 +21,9 @@
 #include "formats/draco_compression.h"
 #include "formats/gltf_decode.h"
 #include "formats/gltf_writer.h"
+#include "assets/generator/mep_generator.h"
 #include "formats/mepack_extension.h"
+#include "formats/output_encoding_meshopt.h"
 #include "formats/model_io.h"
 #include "formats/normal_codec.h"
 #include "formats/zlib_stream.h"
@@ -71,7 +74,11 @@ int main(int argc, char** argv) {
   std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
-  if (files.empty()) files = defaultModels(models_dir);
+  if (files.empty()) {
+    files = defaultModels(models_dir);
+    files.push_back("preset:tiny");
+    files.push_back("preset:checkin");
+  }
   std::printf("# bench_codecs: %s\n", argc > 1 ? "given models" : ("every model under " + models_dir).c_str());
   std::printf("# command: build/bench_codecs%s\n\n", argc > 1 ? " <models>" : "");
 
@@ -85,7 +92,16 @@ int main(int argc, char** argv) {
 
   for (const std::string& path : files) {
     std::string name = std::filesystem::path(path).stem().string();
-    Result<Model> model = readModel(path);
+    Result<Model> model = Status::error("unread");
+    GeneratorPreset preset;
+    if (path.rfind("preset:", 0) == 0 && parseGeneratorPreset(path.substr(7), preset)) {
+      GeneratorOptions g;
+      g.preset = preset;
+      model = generateMepModel(g);
+      name = "generator " + path.substr(7);
+    } else {
+      model = readModel(path);
+    }
     if (!model.ok()) {
       std::fprintf(stderr, "bench_codecs: %s\n", model.error().c_str());
       continue;
@@ -155,6 +171,29 @@ int main(int argc, char** argv) {
       });
       std::snprintf(row, sizeof row, "| %s | Draco level %d (14/10 bits) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(), level,
                     glb.size(), gz(glb), stats.bytes, enc_ms, dec_ms);
+      byte_rows.push_back(row);
+    }
+    // The standard outputs of `mepack optimize --codec quantize|meshopt` on the same document.
+    for (bool meshopt : {false, true}) {
+      GltfDocument enc;
+      QuantizeStats qs;
+      MeshoptStats ms;
+      double enc_ms = bestMs(3, [&] {
+        enc = plain;
+        quantizeMeshes(enc, {}, &qs);
+        if (meshopt) compressMeshopt(enc, &ms);
+      });
+      std::vector<uint8_t> glb = serializeGlb(enc);
+      double dec_ms = 0;
+      if (meshopt) {
+        dec_ms = bestMs(3, [&] {
+          GltfDocument d = parseGlb(glb.data(), glb.size()).take();
+          decodeMeshopt(d);
+        });
+      }
+      std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %.1f | %s |", name.c_str(),
+                    meshopt ? "EXT_meshopt_compression + KHR_mesh_quantization" : "KHR_mesh_quantization", glb.size(), gz(glb),
+                    meshopt ? ms.bytes_after : size_t(0), enc_ms, meshopt ? std::to_string(dec_ms).substr(0, 5).c_str() : "-");
       byte_rows.push_back(row);
     }
     // meshopt codec on the geometry: positions quantized to 16 bits in the mesh bounds (4 x
@@ -235,7 +274,7 @@ int main(int argc, char** argv) {
       size_t ours = deflateBytes(tokens.data(), tokens.size(), 9).size();
       size_t ours_preset = deflateBytes(tokens.data(), tokens.size(), 9, preset).size();
       std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %zu | %zu | %zu | %.3f |", name.c_str(),
-                    inTraining(path) ? "train" : "held out", records.size(), text.size(), json_gz, json_preset, ours,
+                    inTraining(path) ? "train" : path.rfind("preset:", 0) == 0 ? "generated" : "held out", records.size(), text.size(), json_gz, json_preset, ours,
                     ours_preset, double(ours) / double(json_gz));
       prop_rows.push_back(row);
     }

@@ -54,22 +54,11 @@ Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary,
   Result<std::vector<PropertyRecord>> records = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
   if (!records.ok()) return Status::error("MEPACK_properties: " + records.error());
   size_t node_count = doc.json.contains("nodes") ? doc.json["nodes"].size() : 0;
-  for (PropertyRecord& r : records.value()) {
-    if (r.target == 0) {
-      doc.json["asset"]["extras"] = std::move(r.value);
-    } else if (r.target - 1 < node_count) {
-      doc.json["nodes"][r.target - 1]["extras"] = r.value;
-    } else {
-      return Status::error("MEPACK_properties: record for node " + std::to_string(r.target - 1) + " of " +
-                           std::to_string(node_count));
-    }
-  }
-  stats.property_records = records.value().size();
   // "nodeNames": "classId": a node without a name whose record has mepack.class and mepack.id
   // was named "<class> <id>" (docs/extensions/MEPACK_properties.md).
   if (ext.value("nodeNames", std::string()) == "classId") {
     for (const PropertyRecord& r : records.value()) {
-      if (r.target == 0) continue;
+      if (r.target == 0 || r.target - 1 >= node_count) continue;  // the loop below reports it
       json& node = doc.json["nodes"][r.target - 1];
       std::string name;
       if (!node.contains("name") && derivedNodeName(r.value, name)) node["name"] = name;
@@ -77,6 +66,17 @@ Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary,
   } else if (ext.contains("nodeNames")) {
     return Status::error("MEPACK_properties: unknown nodeNames rule");
   }
+  for (PropertyRecord& r : records.value()) {
+    if (r.target == 0) {
+      doc.json["asset"]["extras"] = std::move(r.value);
+    } else if (r.target - 1 < node_count) {
+      doc.json["nodes"][r.target - 1]["extras"] = std::move(r.value);
+    } else {
+      return Status::error("MEPACK_properties: record for node " + std::to_string(r.target - 1) + " of " +
+                           std::to_string(node_count));
+    }
+  }
+  stats.property_records = records.value().size();
   doc.json["asset"]["extensions"].erase(kMepackProperties);
   if (doc.json["asset"]["extensions"].empty()) doc.json["asset"].erase("extensions");
   return Status();

@@ -242,6 +242,8 @@ bool encodeAndDecodeEngine(const std::string& path, const test::TempDir& dir) {
   for (size_t n = 0; n < doc.json["nodes"].size(); ++n) {
     doc.json["nodes"][n]["extras"] = {{"mepack", {{"id", "node-" + std::to_string(n)}, {"class", "IfcFlowFitting"},
         {"properties", json::array({{{"set", "Pset_Test"}, {"name", "Index"}, {"value", std::to_string(n)}}})}}}};
+    // Names as the IFC import writes them ("<class> <GlobalId>", rebuilt by the decoders) and others.
+    doc.json["nodes"][n]["name"] = n % 2 ? "Part " + std::to_string(n) : "IfcFlowFitting node-" + std::to_string(n);
   }
   if (!encodeMepack(doc, {}).ok() || !writeGltfDocument(doc, dir.file("encoded.glb")).ok()) return false;
   return decodeFile(dir.file("encoded.glb"), dir.file("plain.glb")).ok();
