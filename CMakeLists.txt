@@ -217,7 +217,7 @@ if(MEPACK_BUILD_TESTS)
       --check --mepack $<TARGET_FILE:mepack> --json ${CMAKE_BINARY_DIR}/webifc_crosscheck.json)
     set_tests_properties(ifc_webifc_crosscheck PROPERTIES TIMEOUT 300)
   endif()
-  gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(mepack_tests DISCOVERY_TIMEOUT 300 PROPERTIES TIMEOUT 300)
 
   # Browser render test (viewer/ in headless Chromium): original vs optimized renders of real
   # models; PNGs land in the build tree. Exit code 77 = skipped (no models, no chromium).
