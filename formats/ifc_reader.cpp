@@ -838,10 +838,17 @@ class GeometryBuilder {
   MaterialTable& materials_;
 };
 
+// Drops primitives without triangles, and those with non-finite coordinates: IFC++ turns points
+// beyond float range and hostile placements into infinities and NaNs, which no stage can use
+// (the product then fails with a warning instead of the whole file later).
 void dropEmptyPrimitives(Mesh& mesh) {
-  mesh.primitives.erase(std::remove_if(mesh.primitives.begin(), mesh.primitives.end(),
-                                       [](const Primitive& p) { return p.indices.empty(); }),
-                        mesh.primitives.end());
+  auto unusable = [](const Primitive& p) {
+    if (p.indices.empty()) return true;
+    for (float x : p.positions)
+      if (!std::isfinite(x)) return true;
+    return false;
+  };
+  mesh.primitives.erase(std::remove_if(mesh.primitives.begin(), mesh.primitives.end(), unusable), mesh.primitives.end());
 }
 
 
