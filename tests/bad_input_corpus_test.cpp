@@ -251,6 +251,8 @@ const char* const kStageVariants[] = {
     "--normals flat -vp 10 -vn 12",
     "--no-weld --no-instance --no-simplify --normals keep --no-compress --fallback",
     "--mepack --preset-dictionary --normal-codec spherical --fallback",
+    "-cc -mi --mi-min 2",
+    "--codec quantize",
 };
 
 TEST_F(BadInputCorpus, DegenerateAndNonManifoldGeometryGivesACleanResult) {
