@@ -86,6 +86,34 @@ bool readFloatPlanes(ByteReader& r, size_t count, size_t stride, size_t channel,
   return true;
 }
 
+// The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
+// 1 and 2. `normal_codec` is null when the stream has no normals.
+Status readVertexAttributes(ByteReader& r, size_t vertex_count, const NormalCodec* normal_codec, bool has_uvs,
+                            bool has_colors, Primitive& prim) {
+  if (normal_codec) {
+    int nb = normalCodecBits(*normal_codec);
+    std::vector<uint32_t> us, vs;
+    if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, vs)) {
+      return Status::error("mesh stream: truncated normals");
+    }
+    prim.normals.resize(vertex_count * 3);
+    for (size_t v = 0; v < vertex_count; ++v) decodeNormal(*normal_codec, us[v], vs[v], &prim.normals[v * 3]);
+  }
+  if (has_uvs) {
+    prim.uvs.resize(vertex_count * 2);
+    for (size_t c = 0; c < 2; ++c) {
+      if (!readFloatPlanes(r, vertex_count, 2, c, prim.uvs)) return Status::error("mesh stream: truncated uvs");
+    }
+  }
+  if (has_colors) {
+    prim.colors.resize(vertex_count * 4);
+    for (size_t c = 0; c < 4; ++c) {
+      if (!readFloatPlanes(r, vertex_count, 4, c, prim.colors)) return Status::error("mesh stream: truncated colors");
+    }
+  }
+  return {};
+}
+
 int bitsForExtent(double extent, double axis_tolerance) {
   if (!(extent > 0)) return 0;
   if (!(axis_tolerance > 0)) return kMaxPositionBits;
@@ -142,26 +170,9 @@ Result<Primitive> decodeMeshStreamV1(ByteReader& r) {
       prim.positions[v * 3 + a] = float(double(lo[a]) + double(values[v]) * double(step[a]));
     }
   }
-  if (has_normals) {
-    int nb = normalCodecBits(normal_codec);
-    std::vector<uint32_t> us;
-    if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, values)) {
-      return Status::error("mesh stream: truncated normals");
-    }
-    prim.normals.resize(size_t(vertex_count) * 3);
-    for (size_t v = 0; v < vertex_count; ++v) decodeNormal(normal_codec, us[v], values[v], &prim.normals[v * 3]);
-  }
-  if (has_uvs) {
-    prim.uvs.resize(size_t(vertex_count) * 2);
-    for (size_t c = 0; c < 2; ++c) {
-      if (!readFloatPlanes(r, vertex_count, 2, c, prim.uvs)) return Status::error("mesh stream: truncated uvs");
-    }
-  }
-  if (has_colors) {
-    prim.colors.resize(size_t(vertex_count) * 4);
-    for (size_t c = 0; c < 4; ++c) {
-      if (!readFloatPlanes(r, vertex_count, 4, c, prim.colors)) return Status::error("mesh stream: truncated colors");
-    }
+  if (Status st = readVertexAttributes(r, vertex_count, has_normals ? &normal_codec : nullptr, has_uvs, has_colors, prim);
+      !st.ok()) {
+    return st;
   }
   uint32_t index_bytes = r.u32();
   if (r.failed() || index_bytes != r.remaining()) return Status::error("mesh stream: index block length mismatch");
@@ -571,27 +582,9 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   }
   if (regenerate) return regenerateStreamNormals(prim.positions, indices, crease_cos);
   prim.indices = std::move(indices);
-  std::vector<uint32_t> values;
-  if (has_normals) {
-    int nb = normalCodecBits(normal_codec);
-    std::vector<uint32_t> us;
-    if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, values)) {
-      return Status::error("mesh stream: truncated normals");
-    }
-    prim.normals.resize(size_t(vertex_count) * 3);
-    for (size_t v = 0; v < vertex_count; ++v) decodeNormal(normal_codec, us[v], values[v], &prim.normals[v * 3]);
-  }
-  if (has_uvs) {
-    prim.uvs.resize(size_t(vertex_count) * 2);
-    for (size_t c = 0; c < 2; ++c) {
-      if (!readFloatPlanes(r, vertex_count, 2, c, prim.uvs)) return Status::error("mesh stream: truncated uvs");
-    }
-  }
-  if (has_colors) {
-    prim.colors.resize(size_t(vertex_count) * 4);
-    for (size_t c = 0; c < 4; ++c) {
-      if (!readFloatPlanes(r, vertex_count, 4, c, prim.colors)) return Status::error("mesh stream: truncated colors");
-    }
+  if (Status st = readVertexAttributes(r, vertex_count, has_normals ? &normal_codec : nullptr, has_uvs, has_colors, prim);
+      !st.ok()) {
+    return st;
   }
   if (r.remaining() != 0) return Status::error("mesh stream: trailing bytes after the vertices");
   return prim;

@@ -138,6 +138,32 @@ function readFloatPlanes(r, count, stride, channel, out) {
   for (let i = 0; i < count; i++) out[i * stride + channel] = f[i];
 }
 
+// The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
+// 1 and 2; codec is -1 when the stream has no normals.
+function readVertexAttributes(r, vertexCount, codec, hasUvs, hasColors, out) {
+  if (codec >= 0) {
+    const nb = normalCodecBits(codec);
+    const us = readDeltaPlanes(r, vertexCount, nb), vs = readDeltaPlanes(r, vertexCount, nb);
+    const n = new Float64Array(3);
+    out.normals = new Float32Array(vertexCount * 3);
+    for (let v = 0; v < vertexCount; v++) {
+      decodeNormal(codec, us[v], vs[v], n, 0);
+      out.normals[v * 3] = n[0];
+      out.normals[v * 3 + 1] = n[1];
+      out.normals[v * 3 + 2] = n[2];
+    }
+  }
+  if (hasUvs) {
+    out.uvs = new Float32Array(vertexCount * 2);
+    for (let c = 0; c < 2; c++) readFloatPlanes(r, vertexCount, 2, c, out.uvs);
+  }
+  if (hasColors) {
+    out.colors = new Float32Array(vertexCount * 4);
+    for (let c = 0; c < 4; c++) readFloatPlanes(r, vertexCount, 4, c, out.colors);
+  }
+}
+
+
 // Version 1 streams (session 1 files): positions delta-coded along the vertex order, indices last.
 function decodeMeshStreamV1(r) {
   const flags = r.u8(), codec = r.u8();
@@ -165,26 +191,7 @@ function decodeMeshStreamV1(r) {
     const q = readDeltaPlanes(r, vertexCount, bits[a]);
     for (let v = 0; v < vertexCount; v++) out.positions[v * 3 + a] = lo[a] + q[v] * step[a];
   }
-  if (hasNormals) {
-    const nb = normalCodecBits(codec);
-    const us = readDeltaPlanes(r, vertexCount, nb), vs = readDeltaPlanes(r, vertexCount, nb);
-    const n = new Float64Array(3);
-    out.normals = new Float32Array(vertexCount * 3);
-    for (let v = 0; v < vertexCount; v++) {
-      decodeNormal(codec, us[v], vs[v], n, 0);
-      out.normals[v * 3] = n[0];
-      out.normals[v * 3 + 1] = n[1];
-      out.normals[v * 3 + 2] = n[2];
-    }
-  }
-  if (hasUvs) {
-    out.uvs = new Float32Array(vertexCount * 2);
-    for (let c = 0; c < 2; c++) readFloatPlanes(r, vertexCount, 2, c, out.uvs);
-  }
-  if (hasColors) {
-    out.colors = new Float32Array(vertexCount * 4);
-    for (let c = 0; c < 4; c++) readFloatPlanes(r, vertexCount, 4, c, out.colors);
-  }
+  readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out);
   const indexBytes = r.u32('index block length mismatch');
   if (indexBytes !== r.remaining()) r.fail('index block length mismatch');
   if (indexCount > indexBytes) r.fail('index count past the end');
@@ -416,26 +423,7 @@ export function decodeMeshStream(bytes) {
   }
   if (regenerate) return regenerateStreamNormals(positions, indices, creaseCos);
   const out = { vertexCount, positions, indices };
-  if (hasNormals) {
-    const nb = normalCodecBits(codec);
-    const us = readDeltaPlanes(r, vertexCount, nb), vs = readDeltaPlanes(r, vertexCount, nb);
-    const n = new Float64Array(3);
-    out.normals = new Float32Array(vertexCount * 3);
-    for (let v = 0; v < vertexCount; v++) {
-      decodeNormal(codec, us[v], vs[v], n, 0);
-      out.normals[v * 3] = n[0];
-      out.normals[v * 3 + 1] = n[1];
-      out.normals[v * 3 + 2] = n[2];
-    }
-  }
-  if (hasUvs) {
-    out.uvs = new Float32Array(vertexCount * 2);
-    for (let c = 0; c < 2; c++) readFloatPlanes(r, vertexCount, 2, c, out.uvs);
-  }
-  if (hasColors) {
-    out.colors = new Float32Array(vertexCount * 4);
-    for (let c = 0; c < 4; c++) readFloatPlanes(r, vertexCount, 4, c, out.colors);
-  }
+  readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out);
   if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');
   return out;
 }
