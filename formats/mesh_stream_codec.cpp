@@ -86,6 +86,19 @@ bool readFloatPlanes(ByteReader& r, size_t count, size_t stride, size_t channel,
   return true;
 }
 
+// The position quantization of the header, alike in stream versions 1 and 2: bits per axis, a
+// padding byte, the lower bounds and the steps. The caller checks r.failed() afterwards.
+Status readPositionQuantization(ByteReader& r, int bits[3], float lo[3], float step[3]) {
+  for (int a = 0; a < 3; ++a) {
+    bits[a] = r.u8();
+    if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
+  }
+  r.u8();
+  for (int a = 0; a < 3; ++a) lo[a] = r.f32();
+  for (int a = 0; a < 3; ++a) step[a] = r.f32();
+  return {};
+}
+
 // The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
 // 1 and 2. `normal_codec` is null when the stream has no normals.
 Status readVertexAttributes(ByteReader& r, size_t vertex_count, const NormalCodec* normal_codec, bool has_uvs,
@@ -134,14 +147,8 @@ Result<Primitive> decodeMeshStreamV1(ByteReader& r) {
   if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
   if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
   int bits[3];
-  for (int a = 0; a < 3; ++a) {
-    bits[a] = r.u8();
-    if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
-  }
-  r.u8();
   float lo[3], step[3];
-  for (float& x : lo) x = r.f32();
-  for (float& s : step) s = r.f32();
+  if (Status st = readPositionQuantization(r, bits, lo, step); !st.ok()) return st;
   if (r.failed()) return Status::error("mesh stream: truncated header");
 
   // Every vertex costs at least one byte per plane; check the whole vertex block fits before
@@ -518,14 +525,8 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
   if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
   int bits[3];
-  for (int a = 0; a < 3; ++a) {
-    bits[a] = r.u8();
-    if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
-  }
-  r.u8();
   float lo[3], step[3];
-  for (float& x : lo) x = r.f32();
-  for (float& s : step) s = r.f32();
+  if (Status st = readPositionQuantization(r, bits, lo, step); !st.ok()) return st;
   float crease_cos = regenerate ? r.f32() : 0.f;
   if (r.failed()) return Status::error("mesh stream: truncated header");
   if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
