@@ -74,6 +74,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/rigid_alignment.cpp
   pipeline/shape_signature.cpp
   pipeline/instance.cpp
+  pipeline/instance_geometry.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_reader.cpp
@@ -193,6 +194,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp

@@ -284,6 +284,9 @@ int runOptimize(int argc, char** argv) {
   args.option("--instance-tolerance", &pipeline.instance.tolerance, "M",
               "reject a match whose rebuilt geometry deviates more than M metres", 0.0, 1e6);
   args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
+  bool no_share_geometry = false;
+  args.flag("--no-share-geometry", &no_share_geometry,
+            "do not share geometry between meshes that differ only in material (default: shared, materials kept)");
   bool no_type_check = false;
   args.flag("--no-type-check", &no_type_check, "map across IFC classes (skips discovery step 1)");
   args.flag("-mi", &write.gpu_instancing, "also write EXT_mesh_gpu_instancing for large groups");
@@ -362,6 +365,8 @@ int runOptimize(int argc, char** argv) {
   if (normal_bits) write.encode.draco.normal_bits = normal_bits;
   pipeline.instance.enabled = !no_instance;
   pipeline.instance.compare_types = !no_type_check;
+  if (no_share_geometry) pipeline.instance.share_geometry = false;
+  write.share_geometry = pipeline.instance.enabled && pipeline.instance.share_geometry;
   if (!parseInstanceMode(instance_mode, &pipeline.instance.mode)) {
     std::fprintf(stderr, "mepack optimize: --instance-mode must be paper or full, not '%s'\n", instance_mode.c_str());
     return kExitUsage;

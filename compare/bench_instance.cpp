@@ -64,6 +64,7 @@ bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
   if (a == "--tolerance" && i + 1 < argc) return options.tolerance = std::atof(argv[++i]), true;
   if (a == "--threads" && i + 1 < argc) return options.threads = std::atoi(argv[++i]), true;
   if (a == "--merge-materials") return options.merge_materials = true, true;
+  if (a == "--no-share-geometry") return options.share_geometry = false, true;
   if (a == "--no-verify") return options.verify = false, true;
   if (a == "--vertex-similarity") return options.surface_similarity = false, true;
   if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
@@ -72,9 +73,9 @@ bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
 
 std::string describeOptions(const InstanceOptions& o) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s", instanceModeName(o.mode),
+  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s%s", instanceModeName(o.mode),
                 o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
-                o.verify ? "" : " --no-verify");
+                o.share_geometry || o.merge_materials ? "" : " --no-share-geometry", o.verify ? "" : " --no-verify");
   return buf;
 }
 
@@ -445,6 +446,10 @@ int generated(int argc, char** argv) {
               ratio(s.stored_triangles_after, s.stored_triangles_before), s.bytes_before, s.bytes_after,
               ratio(s.bytes_after, s.bytes_before), s.exact_matches, s.similar_matches, s.rotated_matches,
               s.max_deviation * 1000, measured.c_str(), seconds(t0, t1), seconds(t1, t2), seconds(t2, t3), peak);
+  std::printf("\nunique geometries (stored geometry sets; meshes that differ only in material count once): %zu -> %zu "
+              "(%.3f per component with geometry); %zu material variants; stored triangles above count each geometry once\n",
+              s.unique_geometries_before, s.unique_geometries_after,
+              ratio(s.unique_geometries_after, s.components_with_geometry), s.material_variants);
 
   // Against the ground truth: (design, material) groups the stage left in more than one mesh.
   std::map<std::pair<int, std::vector<int32_t>>, std::map<int32_t, size_t>> groups;  // -> mesh -> components
@@ -506,7 +511,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "usage: bench_instance figure10 | models [stage options] [--webifc webifc.json] file... | count file... |\n"
                "       generated [--preset checkin|station] [--seed N] [--scale F] [stage options] [--diagnose]\n"
-               "stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-verify\n"
+               "stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry --no-verify\n"
                "               --vertex-similarity --max-comparisons N\n");
   return 2;
 }

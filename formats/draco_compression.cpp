@@ -1,6 +1,7 @@
 #include "formats/draco_compression.h"
 
 #include <algorithm>
+#include <map>
 #include <memory>
 
 #include <draco/compression/decode.h>
@@ -72,11 +73,22 @@ Status encodeDraco(GltfDocument& doc, const DracoOptions& options, DracoStats* s
       if (std::find(used.begin(), used.end(), name) != used.end()) return Status::error(std::string("input already uses ") + name);
     }
     if (!doc.json.contains("meshes")) return Status();
+    // Primitives that share their accessors (a geometry stored once, formats/gltf_writer.h)
+    // share one Draco buffer and its accessors too.
+    std::map<std::string, const json*> coded_as;  // attributes + indices -> the coded primitive
     for (json& mesh_json : doc.json["meshes"]) {
       for (json& prim : mesh_json["primitives"]) {
         if (prim.value("mode", 4) != 4 || prim.contains("targets") || prim.contains("extensions") ||
             !prim.contains("attributes") || !prim["attributes"].contains("POSITION")) {
           ++stats.skipped_primitives;
+          continue;
+        }
+        const std::string key = prim["attributes"].dump() + "|" + prim.value("indices", json()).dump();
+        if (auto it = coded_as.find(key); it != coded_as.end()) {
+          prim["attributes"] = (*it->second)["attributes"];
+          prim["indices"] = (*it->second)["indices"];
+          prim["extensions"][kDraco] = (*it->second)["extensions"][kDraco];
+          ++stats.primitives;
           continue;
         }
         // Read every attribute as float; skip the primitive when one cannot be coded.
@@ -164,6 +176,7 @@ Status encodeDraco(GltfDocument& doc, const DracoOptions& options, DracoStats* s
         prim["indices"] = appendAccessor(doc, {{"componentType", dm.num_points() <= 65535 ? 5123 : 5125},
                                                {"count", size_t(dm.num_faces()) * 3}, {"type", "SCALAR"}});
         prim["extensions"][kDraco] = {{"bufferView", view}, {"attributes", ids}};
+        coded_as.emplace(key, &prim);
         ++stats.primitives;
       }
     }

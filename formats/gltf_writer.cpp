@@ -7,6 +7,7 @@
 
 #include "formats/gltf_gpu_instancing.h"
 #include "formats/gltf_metadata.h"
+#include "pipeline/instance_geometry.h"
 
 namespace mepack {
 
@@ -190,7 +191,9 @@ struct Writer {
   }
 
   // Only meshes that some component (or LOD) uses are written; an unused glTF mesh is a
-  // validator warning and dead weight.
+  // validator warning and dead weight. A primitive with the geometry of one written before (a
+  // material variant, pipeline/instance_geometry.h) reuses that one's accessors (and whatever
+  // extensions its encoder added) with its own material: the geometry is stored once.
   Status writeMeshes() {
     std::vector<char> used(model.meshes.size(), 0);
     for (const Component& c : model.components) {
@@ -200,16 +203,27 @@ struct Writer {
     }
     gltf_mesh.assign(model.meshes.size(), -1);
     json& doc = builder.document();
+    GeometryIndex written;
+    std::vector<json> encoded;  // per distinct geometry: the primitive JSON without material and mode
     for (size_t m = 0; m < model.meshes.size(); ++m) {
       if (!used[m]) continue;
       json primitives = json::array();
       for (const Primitive& p : model.meshes[m].primitives) {
         if (p.vertexCount() == 0 || p.indices.empty()) continue;  // glTF accessors need count >= 1
         json primitive = json::object();
-        if (hooks.encode_primitive)
-          MEPACK_RETURN_IF_ERROR(hooks.encode_primitive(p, builder, primitive));
-        else
-          MEPACK_RETURN_IF_ERROR(encodePrimitiveDefault(p, builder, primitive));
+        int64_t shared = options.share_geometry ? written.find(p) : -1;
+        if (shared >= 0) {
+          primitive = encoded[size_t(shared)];
+        } else {
+          if (hooks.encode_primitive)
+            MEPACK_RETURN_IF_ERROR(hooks.encode_primitive(p, builder, primitive));
+          else
+            MEPACK_RETURN_IF_ERROR(encodePrimitiveDefault(p, builder, primitive));
+          if (options.share_geometry) {
+            written.add(p, int64_t(encoded.size()));
+            encoded.push_back(primitive);
+          }
+        }
         if (p.material >= 0) primitive["material"] = p.material;
         primitive["mode"] = 4;
         primitives.push_back(std::move(primitive));

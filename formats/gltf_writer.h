@@ -6,6 +6,10 @@
 //     component has geometry, the glTF mesh of its Model mesh. Components sharing a Model mesh
 //     share one glTF mesh (that *is* instancing). A component without geometry is a node
 //     without a mesh, so its metadata survives.
+//   - with WriteOptions::share_geometry (optimize's default), primitives whose geometry equals
+//     an earlier written one's bit for bit (material variants of the instancing stage,
+//     pipeline/instance_geometry.h) reference that one's accessors with their own material:
+//     each geometry is stored once. The encode_primitive hook is called once per distinct geometry.
 //   - the component's metadata in node.extras.mepack (see kMepackExtrasKey below);
 //     model-level properties in asset.extras.mepack.properties.
 //   - materials as pbrMetallicRoughness; alpha < 1 -> alphaMode BLEND; doubleSided kept.

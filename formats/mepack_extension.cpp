@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 
 #include "formats/zlib_stream.h"
 
@@ -115,10 +116,19 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     }
     std::vector<EncodedPrimitive> encoded;
     std::vector<std::vector<uint8_t>> blocks;
+    // Primitives that share their accessors (a geometry stored once, formats/gltf_writer.h)
+    // share one stream and its accessors too.
+    std::map<std::string, size_t> encoded_as;  // attributes + indices -> index into encoded
+    std::vector<std::pair<json*, size_t>> repeats;
     if (options.compress_meshes && doc.json.contains("meshes")) {
       for (json& mesh : doc.json["meshes"]) {
         if (!mesh.contains("primitives")) continue;
         for (json& prim : mesh["primitives"]) {
+          const std::string key = prim.value("attributes", json()).dump() + "|" + prim.value("indices", json()).dump();
+          if (auto it = encoded_as.find(key); it != encoded_as.end() && !prim.contains("extensions")) {
+            repeats.emplace_back(&prim, it->second);
+            continue;
+          }
           Primitive p;
           std::string error;
           if (!readCodablePrimitive(doc, prim, p, error)) {
@@ -141,6 +151,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           e.offset = blocks.back().size();
           e.length = stream.size();
           e.decoded = decoded.take();
+          encoded_as.emplace(key, encoded.size());
           blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
           stats.mesh_bytes_raw += stream.size();
           encoded.push_back(std::move(e));
@@ -204,6 +215,13 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       prim["extensions"][kMepackMeshCompression] = {
           {"bufferView", block_views[e.block]}, {"blockLength", blocks[e.block].size()},
           {"byteOffset", e.offset}, {"byteLength", e.length}};
+      ++stats.primitives;
+    }
+    for (auto& [prim, source] : repeats) {
+      const json& coded = *encoded[source].primitive;
+      (*prim)["attributes"] = coded["attributes"];
+      (*prim)["indices"] = coded["indices"];
+      (*prim)["extensions"][kMepackMeshCompression] = coded["extensions"][kMepackMeshCompression];
       ++stats.primitives;
     }
     if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);

@@ -19,6 +19,10 @@ struct WriteOptions {
   bool binary = true;           // unused by writeModel, where the extension decides: .glb binary, .gltf JSON + .bin
   bool gpu_instancing = false;  // -mi: EXT_mesh_gpu_instancing for groups of at least min_instances
   int min_instances = 8;
+  // Primitives whose geometry equals an earlier one's bit for bit (material variants of the
+  // instancing stage, pipeline/instance_geometry.h) reference its accessors: geometry stored
+  // once. Off by default so that convert writes what it reads; optimize turns it on.
+  bool share_geometry = false;
   bool pretty_json = false;     // indent the JSON of a .gltf
   bool embed_buffers = false;   // .gltf: buffer as a base64 data URI instead of an external .bin
   EncodeOptions encode;         // transmission codec (formats/output_encoding.h); plain by default

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include <meshoptimizer.h>
 
@@ -102,6 +103,10 @@ Status quantizeMeshes(GltfDocument& doc, const QuantizeOptions& options, Quantiz
       if (nodes[n].contains("children") && !nodes[n]["children"].empty()) blocked.insert(m);
       if (nodes[n].contains("skin")) blocked.insert(m);
     }
+    // Accessors shared by several primitives (a geometry stored once, formats/gltf_writer.h)
+    // are quantized once: by source accessor and, for positions, the mesh's grid.
+    std::map<std::tuple<size_t, double, double, double, double, uint32_t>, json> quantized_positions;
+    std::map<size_t, json> quantized_normals;
     for (size_t m = 0; m < meshes.size(); ++m) {
       json& mesh = meshes[m];
       if (!mesh.contains("primitives") || blocked.count(m)) {
@@ -150,6 +155,18 @@ Status quantizeMeshes(GltfDocument& doc, const QuantizeOptions& options, Quantiz
       size_t p_index = 0;
       for (json& prim : mesh["primitives"]) {
         const AccessorData& p = positions[p_index++];
+        const auto position_key = std::make_tuple(prim["attributes"]["POSITION"].get<size_t>(), offset[0], offset[1],
+                                                  offset[2], scale, top);
+        const bool has_normal = prim["attributes"].contains("NORMAL") && isIndex(prim["attributes"]["NORMAL"]);
+        const auto cached_position = quantized_positions.find(position_key);
+        const auto cached_normal = has_normal ? quantized_normals.find(prim["attributes"]["NORMAL"].get<size_t>())
+                                              : quantized_normals.end();
+        if (cached_position != quantized_positions.end() && (!has_normal || cached_normal != quantized_normals.end())) {
+          prim["attributes"]["POSITION"] = cached_position->second;
+          if (has_normal) prim["attributes"]["NORMAL"] = cached_normal->second;
+          ++stats.primitives;
+          continue;
+        }
         std::vector<uint16_t> q(p.count * 4, 0);
         json qmin = json::array({65535, 65535, 65535}), qmax = json::array({0, 0, 0});
         for (size_t v = 0; v < p.count; ++v) {
@@ -171,8 +188,10 @@ Status quantizeMeshes(GltfDocument& doc, const QuantizeOptions& options, Quantiz
         prim["attributes"]["POSITION"] = appendAccessor(
             doc, {{"bufferView", view}, {"componentType", kUnsignedShort}, {"count", p.count}, {"type", "VEC3"},
                   {"min", qmin}, {"max", qmax}});
+        quantized_positions.emplace(position_key, prim["attributes"]["POSITION"]);
         if (prim["attributes"].contains("NORMAL") && isIndex(prim["attributes"]["NORMAL"])) {
-          Result<AccessorData> n = readAccessor(doc, prim["attributes"]["NORMAL"].get<size_t>());
+          const size_t normal_source = prim["attributes"]["NORMAL"].get<size_t>();
+          Result<AccessorData> n = readAccessor(doc, normal_source);
           if (!n.ok()) return Status::error(n.error());
           if (n.value().component_type == kFloat && n.value().components == 3) {
             std::vector<int8_t> b(n.value().count * 4, 0);
@@ -186,6 +205,7 @@ Status quantizeMeshes(GltfDocument& doc, const QuantizeOptions& options, Quantiz
             prim["attributes"]["NORMAL"] = appendAccessor(
                 doc, {{"bufferView", nview}, {"componentType", kByte}, {"normalized", true},
                       {"count", n.value().count}, {"type", "VEC3"}});
+            quantized_normals.emplace(normal_source, prim["attributes"]["NORMAL"]);
           }
         }
         ++stats.primitives;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "pipeline/instance_geometry.h"
 #include "pipeline/kdtree.h"
 #include "pipeline/parallel.h"
 
@@ -36,6 +37,7 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
                        {"exact", c.exact},
                        {"similar", c.similar},
                        {"rotated", c.rotated},
+                       {"material_variants", c.material_variants},
                        {"min_similarity", c.min_similarity},
                        {"max_deviation_m", c.max_deviation}});
   auto ratio = [](size_t after, size_t before) { return before ? double(after) / double(before) : 1.0; };
@@ -43,6 +45,10 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
           {"components_with_geometry", s.components_with_geometry},
           {"unique_meshes", {{"before", s.unique_meshes_before}, {"after", s.unique_meshes_after},
                              {"ratio", ratio(s.unique_meshes_after, s.unique_meshes_before)}}},
+          {"unique_geometries", {{"before", s.unique_geometries_before}, {"after", s.unique_geometries_after},
+                                 {"ratio", ratio(s.unique_geometries_after, s.unique_geometries_before)},
+                                 {"per_component", ratio(s.unique_geometries_after, s.components_with_geometry)}}},
+          {"material_variants", s.material_variants},
           {"stored_triangles", {{"before", s.stored_triangles_before}, {"after", s.stored_triangles_after},
                                 {"ratio", ratio(s.stored_triangles_after, s.stored_triangles_before)}}},
           {"stored_vertices", {{"before", s.stored_vertices_before}, {"after", s.stored_vertices_after}}},
@@ -438,7 +444,7 @@ std::string groupKey(const Model& model, const Mesh& mesh, const std::vector<uin
   key += "#" + std::to_string(mesh.primitives.size());
   for (const Primitive& p : mesh.primitives) {
     key += ":";
-    if (!options.merge_materials) key += std::to_string(p.material);
+    if (!options.merge_materials && !options.share_geometry) key += std::to_string(p.material);
     key += p.normals.empty() ? "" : "n";
     key += p.uvs.empty() ? "" : "t";
     key += p.colors.empty() ? "" : "c";
@@ -469,6 +475,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   stats.stored_triangles_before = model.triangleCount();
   stats.stored_vertices_before = model.vertexCount();
   stats.bytes_before = geometryBytes(model);
+  stats.unique_geometries_before = measureGeometrySharing(model).geometries;
 
   // Units: meshes referenced by components. A mesh under a component with levels of detail is
   // left alone: its LOD meshes live in its frame and would not follow a new transform.
@@ -501,7 +508,8 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   std::vector<uint32_t> leaders;
   if (options.exact_duplicates) {
     parallelFor(units.size(), threads, [&](size_t i) {
-      units[i].hash = exactGeometryHash(model.meshes[size_t(units[i].mesh)], options.hash_quantum, !options.merge_materials);
+      units[i].hash = exactGeometryHash(model.meshes[size_t(units[i].mesh)], options.hash_quantum,
+                                         !options.merge_materials && !options.share_geometry);
     });
     std::vector<uint32_t> order(units.size());
     std::iota(order.begin(), order.end(), 0u);
@@ -635,13 +643,42 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
       ++stats.rejected_by_verification;
     }
 
-  // Map: components keep their node and metadata; they now reference the representative.
+  // Map: components keep their node and metadata; they now reference the representative, or
+  // (share_geometry) the material variant of it that carries their own materials. The first
+  // member of a material combination, in unit order, lends its mesh to the variant: its
+  // geometry becomes the representative's, its name and materials stay.
+  const bool share = options.share_geometry && !options.merge_materials;
+  auto materialsOf = [&](int32_t mesh) {
+    std::vector<int32_t> out;
+    for (const Primitive& p : model.meshes[size_t(mesh)].primitives) out.push_back(p.material);
+    return out;
+  };
+  std::map<std::pair<int32_t, std::vector<int32_t>>, int32_t> variants;  // (representative, materials) -> mesh
   std::vector<char> dropped(model.meshes.size(), 0);
   std::map<int32_t, InstanceClass> classes;  // by representative mesh (old index)
+  std::map<int32_t, int32_t> variant_of;     // variant mesh -> representative mesh (old indices)
   for (uint32_t u = 0; u < units.size(); ++u) {
     const Match& m = final_matches[u];
     if (m.target < 0) continue;
     const Unit& rep = units[size_t(m.target)];
+    int32_t target_mesh = rep.mesh;
+    if (share) {
+      std::vector<int32_t> materials = materialsOf(units[u].mesh);
+      if (materials != materialsOf(rep.mesh)) {
+        auto [it, fresh] = variants.emplace(std::make_pair(rep.mesh, materials), units[u].mesh);
+        target_mesh = it->second;
+        if (fresh) {
+          Mesh& variant = model.meshes[size_t(units[u].mesh)];
+          const Mesh& source = model.meshes[size_t(rep.mesh)];
+          for (size_t i = 0; i < variant.primitives.size(); ++i) {
+            int32_t material = variant.primitives[i].material;
+            variant.primitives[i] = source.primitives[i];
+            variant.primitives[i].material = material;
+          }
+          variant_of[units[u].mesh] = rep.mesh;
+        }
+      }
+    }
     InstanceClass& cls = classes[rep.mesh];
     if (m.exact)
       ++cls.exact;
@@ -659,10 +696,11 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     for (uint32_t c : units[u].components) {
       Component& comp = model.components[c];
       comp.transform = multiply(comp.transform, m.alignment);
-      comp.mesh = rep.mesh;
+      comp.mesh = target_mesh;
     }
-    dropped[size_t(units[u].mesh)] = 1;
+    if (target_mesh != units[u].mesh) dropped[size_t(units[u].mesh)] = 1;
   }
+  stats.material_variants = variant_of.size();
   // Exact matches that a failed chain re-check undid are not matches any more.
   size_t exact_final = 0;
   for (const Match& m : final_matches)
@@ -688,18 +726,25 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   std::vector<size_t> refs_after(model.meshes.size(), 0);
   for (const Component& c : model.components)
     if (c.mesh >= 0 && size_t(c.mesh) < model.meshes.size()) ++refs_after[size_t(c.mesh)];
+  for (const auto& [variant, representative] : variant_of) {
+    ++classes[representative].material_variants;
+    classes[representative].components += refs_after[size_t(remap[size_t(variant)])];
+  }
   for (auto& [old_mesh, cls] : classes) {
     cls.mesh = remap[size_t(old_mesh)];
     const Mesh& mesh = model.meshes[size_t(cls.mesh)];
     cls.name = mesh.name;
     cls.meshes = 1 + cls.exact + cls.similar;
-    cls.components = refs_after[size_t(cls.mesh)];
+    cls.components += refs_after[size_t(cls.mesh)];
     cls.triangles = mesh.triangleCount();
     if (cls.similar == 0) cls.min_similarity = 1.0;
     stats.classes.push_back(cls);
   }
+  std::set<int32_t> in_a_class;  // new indices of representatives and their variants
+  for (const auto& [old_mesh, cls] : classes) in_a_class.insert(cls.mesh);
+  for (const auto& [variant, representative] : variant_of) in_a_class.insert(remap[size_t(variant)]);
   for (size_t m = 0; m < model.meshes.size(); ++m)
-    if (refs_after[m] > 1 && !classes.count(int32_t(m))) {
+    if (refs_after[m] > 1 && !in_a_class.count(int32_t(m))) {
       // Shared in the source and nothing new joined: still a class of the result.
       InstanceClass cls;
       cls.mesh = int32_t(m);
@@ -718,9 +763,11 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   if (stats.classes.size() > options.report_classes) stats.classes.resize(options.report_classes);
 
   stats.unique_meshes_after = uniqueReferencedMeshes(model);
-  stats.stored_triangles_after = model.triangleCount();
-  stats.stored_vertices_after = model.vertexCount();
-  stats.bytes_after = geometryBytes(model);
+  GeometrySharing sharing = measureGeometrySharing(model);
+  stats.unique_geometries_after = sharing.geometries;
+  stats.stored_triangles_after = sharing.triangles;
+  stats.stored_vertices_after = sharing.vertices;
+  stats.bytes_after = sharing.bytes;
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }

@@ -20,6 +20,11 @@
 //     most central member (closest to the class mean of the shape signatures);
 //  7. mapping: each component stays a node with its own metadata; a matched one points at the
 //     representative's mesh with transform = original transform x (representative -> member).
+//     With share_geometry, units of different materials are matched too, and a member whose
+//     materials differ from the representative's points at a "material variant": a mesh with
+//     the representative's geometry and the member's materials (one per representative and
+//     material combination). The glTF writer stores such geometry once
+//     (pipeline/instance_geometry.h); the stats count it once.
 //
 // Buckets run in parallel (pipeline/parallel.h); the result does not depend on the thread count.
 #pragma once
@@ -61,7 +66,10 @@ struct InstanceOptions {
   double hash_quantum = 1e-5;          // metres: grid of the exact-duplicate hash
   bool bucket_by_signature = true;     // false: every pair of a type is compared, as the paper (quadratic)
   bool compare_types = true;           // discovery judgement step 1: only components of one IFC class map
-  bool merge_materials = false;        // true: meshes of different materials may map onto each other
+  bool merge_materials = false;        // true: meshes of different materials may map onto each other (members take the representative's materials)
+  // Meshes of different materials are matched by geometry and share it (material variants, see
+  // step 7 above); each component keeps its materials. Ignored when merge_materials.
+  bool share_geometry = true;
   bool verify = true;                  // rebuild and measure every accepted match
   double tolerance = 0.001;            // metres (world): largest accepted deviation of a rebuilt instance
   size_t max_comparisons = 8;          // representatives a unit is compared with before it becomes one
@@ -81,6 +89,7 @@ struct InstanceClass {
   size_t exact = 0;             // members merged by the exact-duplicate hash
   size_t similar = 0;           // members merged by similarity (Eq. 3 >= delta)
   size_t rotated = 0;           // members whose alignment includes a rotation
+  size_t material_variants = 0; // meshes of other materials that share the representative's geometry
   double min_similarity = 1.0;  // smallest Eq. 3 value among the similarity matches
   double max_deviation = 0;     // metres, world: largest verified deviation in the class
 };
@@ -88,13 +97,21 @@ struct InstanceClass {
 struct InstanceStats {
   size_t components = 0;
   size_t components_with_geometry = 0;
-  size_t unique_meshes_before = 0;      // distinct meshes referenced by components
+  size_t unique_meshes_before = 0;      // distinct meshes referenced by components (glTF meshes)
   size_t unique_meshes_after = 0;
-  size_t stored_triangles_before = 0;   // over referenced meshes, each once
+  // Distinct geometry sets among those meshes (meshes that differ only in material count once):
+  // what is stored (pipeline/instance_geometry.h).
+  size_t unique_geometries_before = 0;
+  size_t unique_geometries_after = 0;
+  size_t material_variants = 0;         // meshes after the stage that share another mesh's geometry
+  // Stored triangles, vertices and raw geometry bytes (pipeline/model.h byteBreakdown without
+  // properties). Before: each mesh of the input once, as read. After: each distinct geometry
+  // once, as the writer stores it (pipeline/instance_geometry.h measureGeometrySharing).
+  size_t stored_triangles_before = 0;
   size_t stored_triangles_after = 0;
   size_t stored_vertices_before = 0;
   size_t stored_vertices_after = 0;
-  size_t bytes_before = 0;              // raw geometry arrays (pipeline/model.h byteBreakdown, without properties)
+  size_t bytes_before = 0;
   size_t bytes_after = 0;
   size_t source_shared_components = 0;  // components that already shared a mesh in the source
   size_t exact_matches = 0;             // meshes merged by the exact-duplicate hash

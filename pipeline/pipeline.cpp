@@ -3,6 +3,8 @@
 #include <chrono>
 #include <ctime>
 
+#include "pipeline/instance_geometry.h"
+
 namespace mepack {
 
 using nlohmann::json;
@@ -11,7 +13,13 @@ json modelSummary(const Model& model) {
   ByteBreakdown bytes = byteBreakdown(model);
   size_t properties = 0;
   for (const Component& c : model.components) properties += c.properties.size();
+  GeometrySharing sharing = measureGeometrySharing(model);
   return json{{"components", model.components.size()},
+              // Meshes that differ only in material count once, and equal primitives' triangles
+              // once: what the writer stores with WriteOptions::share_geometry (optimize's
+              // default; pipeline/instance_geometry.h).
+              {"unique_geometries", sharing.geometries},
+              {"geometry_triangles", sharing.triangles},
               {"meshes", model.meshes.size()},
               {"materials", model.materials.size()},
               {"triangles", model.triangleCount()},
