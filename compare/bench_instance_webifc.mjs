@@ -15,13 +15,7 @@
 //   out.json reads the JSON and prints the ratios against it.
 import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { createRequire } from 'node:module';
-
-const require = createRequire(import.meta.url);
-const here = path.dirname(fileURLToPath(import.meta.url));
-const repo = path.resolve(here, '..');
-const WebIFC = require(path.join(repo, 'node_modules/web-ifc/web-ifc-api-node.js'));
+import { forEachProductGeometry, listIfcFiles, openWebIfc } from './webifc_common.mjs';
 
 const args = process.argv.slice(2);
 let jsonOut = null;
@@ -30,18 +24,7 @@ for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--json') jsonOut = args[++i];
   else inputs.push(args[i]);
 }
-if (inputs.length === 0) inputs.push(process.env.MEPACK_MODELS || path.join(repo, '../shared/models'));
-
-function listIfc(p) {
-  if (!fs.existsSync(p)) return [];
-  if (fs.statSync(p).isFile()) return [p];
-  return fs.readdirSync(p, { withFileTypes: true })
-    .flatMap((d) => listIfc(path.join(p, d.name)))
-    .filter((f) => f.toLowerCase().endsWith('.ifc'))
-    .sort();
-}
-const files = inputs.flatMap(listIfc);
-const kSkipped = new Set(['IFCOPENINGELEMENT', 'IFCOPENINGSTANDARDCASE', 'IFCSPACE']);
+const { files } = listIfcFiles(inputs);
 
 // Column-major 4x4: inverse of a rigid-or-affine matrix (general 4x4 inverse via cofactors of the 3x3).
 function invertAffine(m) {
@@ -65,27 +48,16 @@ function multiply(a, b) {  // column-major a * b
 }
 
 function counts(api, file) {
-  const model = api.OpenModel(new Uint8Array(fs.readFileSync(file)), { COORDINATE_TO_ORIGIN: false });
   const triangles = new Map();  // geometryExpressID -> triangles
   const shapes = new Set();
   let products = 0;
-  api.StreamAllMeshes(model, (mesh) => {
-    const cls = String(api.GetNameFromTypeCode(api.GetLineType(model, mesh.expressID))).toUpperCase();
-    if (kSkipped.has(cls)) return;
-    const n = mesh.geometries.size();
+  forEachProductGeometry(api, file, (cls, geometries) => {
     const items = [];
     let first = null;
     let tris = 0;
-    for (let i = 0; i < n; ++i) {
-      const placed = mesh.geometries.get(i);
-      const id = placed.geometryExpressID;
-      if (!triangles.has(id)) {
-        const g = api.GetGeometry(model, id);
-        triangles.set(id, g.GetIndexDataSize() / 3);
-        g.delete();
-      }
-      tris += triangles.get(id);
-      const m = Array.from(placed.flatTransformation);
+    for (const { id, triangles: t, transform: m } of geometries) {
+      triangles.set(id, t);
+      tris += t;
       if (first === null) first = invertAffine(m);
       // The item's placement relative to the product's first item, to 0.1 mm and 1e-6.
       const rel = first ? multiply(first, m) : m;
@@ -96,15 +68,12 @@ function counts(api, file) {
     products += 1;
     shapes.add(`${cls}|${items.sort().join(';')}`);
   });
-  api.CloseModel(model);
   let stored = 0;
   for (const t of triangles.values()) stored += t;
   return { products, distinct_geometries: triangles.size, stored_triangles: stored, distinct_product_shapes: shapes.size };
 }
 
-const api = new WebIFC.IfcAPI();
-await api.Init();
-if (WebIFC.LogLevel && api.SetLogLevel) api.SetLogLevel(WebIFC.LogLevel.LOG_LEVEL_OFF);
+const api = await openWebIfc();
 const results = [];
 for (const file of files) results.push({ file: path.basename(file), ...counts(api, file) });
 if (jsonOut) fs.writeFileSync(jsonOut, JSON.stringify(results, null, 2) + '\n');

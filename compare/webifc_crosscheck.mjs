@@ -13,13 +13,7 @@
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { createRequire } from 'node:module';
-
-const require = createRequire(import.meta.url);
-const here = path.dirname(fileURLToPath(import.meta.url));
-const repo = path.resolve(here, '..');
-const WebIFC = require(path.join(repo, 'node_modules/web-ifc/web-ifc-api-node.js'));
+import { forEachProductGeometry, listIfcFiles, openWebIfc, repo } from './webifc_common.mjs';
 
 const args = process.argv.slice(2);
 let mepack = process.env.MEPACK_CLI || path.join(repo, 'build/mepack');
@@ -34,49 +28,23 @@ for (let i = 0; i < args.length; ++i) {
   else if (args[i] === '--check') check = true;
   else inputs.push(args[i]);
 }
-if (inputs.length === 0) inputs.push(process.env.MEPACK_MODELS || path.join(repo, '../shared/models'));
-
-function listIfc(p) {
-  if (!fs.existsSync(p)) return [];
-  if (fs.statSync(p).isFile()) return [p];
-  return fs.readdirSync(p, { withFileTypes: true })
-    .flatMap((d) => listIfc(path.join(p, d.name)))
-    .filter((f) => f.toLowerCase().endsWith('.ifc'))
-    .sort();
-}
-const files = inputs.flatMap(listIfc);
+const { roots, files } = listIfcFiles(inputs);
 if (files.length === 0) {
-  console.log(`webifc_crosscheck: no IFC files under ${inputs.join(', ')}: skipped`);
+  console.log(`webifc_crosscheck: no IFC files under ${roots.join(', ')}: skipped`);
   process.exit(0);
 }
 
-const kSkipped = new Set(['IFCOPENINGELEMENT', 'IFCOPENINGSTANDARDCASE', 'IFCSPACE']);
-
 function webIfcCounts(api, file) {
   const t0 = process.hrtime.bigint();
-  const model = api.OpenModel(new Uint8Array(fs.readFileSync(file)), { COORDINATE_TO_ORIGIN: false });
   const byClass = {};
   const distinct = new Set();
   let products = 0;
   let triangles = 0;
-  const triangleCache = new Map();
-  api.StreamAllMeshes(model, (mesh) => {
-    const cls = String(api.GetNameFromTypeCode(api.GetLineType(model, mesh.expressID))).toUpperCase();
-    if (kSkipped.has(cls)) return;
+  forEachProductGeometry(api, file, (cls, geometries) => {
     let tris = 0;
-    const n = mesh.geometries.size();
-    for (let i = 0; i < n; ++i) {
-      const placed = mesh.geometries.get(i);
-      const id = placed.geometryExpressID;
-      distinct.add(id);
-      let t = triangleCache.get(id);
-      if (t === undefined) {
-        const g = api.GetGeometry(model, id);
-        t = g.GetIndexDataSize() / 3;
-        g.delete();
-        triangleCache.set(id, t);
-      }
-      tris += t;
+    for (const g of geometries) {
+      distinct.add(g.id);
+      tris += g.triangles;
     }
     if (tris === 0) return;
     products += 1;
@@ -85,7 +53,6 @@ function webIfcCounts(api, file) {
     k.with_geometry += 1;
     k.triangles += tris;
   });
-  api.CloseModel(model);
   const seconds = Number(process.hrtime.bigint() - t0) / 1e9;
   return { products_with_geometry: products, triangles, distinct_geometries: distinct.size, by_class: byClass, seconds };
 }
@@ -113,11 +80,7 @@ function mepackCounts(file) {
 
 const relDiff = (a, b) => (Math.max(a, b) === 0 ? 0 : Math.abs(a - b) / Math.max(a, b));
 
-const api = new WebIFC.IfcAPI();
-await api.Init();
-// web-ifc logs an error for every representation it does not mesh (bounding boxes, 2D curves):
-// hundreds of lines per file that say nothing about the counts compared here.
-if (WebIFC.LogLevel && api.SetLogLevel) api.SetLogLevel(WebIFC.LogLevel.LOG_LEVEL_OFF);
+const api = await openWebIfc();
 const results = [];
 for (const file of files) {
   const w = webIfcCounts(api, file);
