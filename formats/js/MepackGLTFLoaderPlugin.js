@@ -10,7 +10,8 @@
 // Both work in beforeRoot(): they decode the streams and rewrite the parsed glTF JSON into plain
 // glTF (new accessors whose bufferViews are served from the parser's cache), so the rest of
 // GLTFLoader (materials, instancing, node hierarchy, userData from extras) runs unchanged.
-import { decodeDocumentPrimitives, decodeDocumentProperties, makeDictionary } from './mepack_decoder.js';
+import { decodeDocumentPrimitives } from './mepack_decoder.js';
+import { decodeDocumentProperties, makeDictionary } from './mepack_properties.js';
 import * as dictionaryV1 from './mepack_dictionary_v1.js';
 
 export const builtinDictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
