@@ -559,6 +559,28 @@ Status writeReport(const HarnessReport& report, const std::string& dir) {
   return writeText(d / "index.html", html.str());
 }
 
+// The part of a benchmark page between `<!-- benchmarks-summary -->` and
+// `<!-- /benchmarks-summary -->`, so that this page also shows the headline measurements of the
+// others (the station's time, memory and growth curve) as their last real run wrote them.
+// `file` is relative to the docs folder; the summary's relative links are rebased onto it.
+static std::string pageSummary(const fs::path& docs_dir, const std::string& file) {
+  std::ifstream in(docs_dir / file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- benchmarks-summary -->", end = "<!-- /benchmarks-summary -->";
+  size_t b = text.find(begin), e = text.find(end);
+  if (b == std::string::npos || e == std::string::npos || e < b) return "";
+  std::string summary = text.substr(b + begin.size(), e - b - begin.size());
+  std::string folder = fs::path(file).parent_path().generic_string();
+  if (!folder.empty()) {
+    for (size_t at = 0; (at = summary.find("](", at)) != std::string::npos; at += 2) {
+      size_t target = at + 2;
+      if (summary.compare(target, 4, "http") != 0 && summary.compare(target, 1, "#") != 0)
+        summary.insert(target, folder + "/");
+    }
+  }
+  return "\n" + summary + "\n";
+}
+
 Status writeBenchmarksDoc(const HarnessReport& report, const std::string& docs_dir) {
   fs::path d(docs_dir);
   MEPACK_RETURN_IF_ERROR(writeCharts(report, d / "benchmarks"));
@@ -571,7 +593,7 @@ Status writeBenchmarksDoc(const HarnessReport& report, const std::string& docs_d
            {"simplification.md", "simplification alone (matched-count comparison, Figure 11 rates)"},
            {"similarity.md", "similarity mapping and instancing alone"},
            {"normals.md", "normal regeneration (method table) and the browser render test"}})
-    if (fs::exists(d / file)) see_also += "- [" + file + "](" + file + "): " + what + "\n";
+    if (fs::exists(d / file)) see_also += "- [" + file + "](" + file + "): " + what + "\n" + pageSummary(d, file);
   if (!see_also.empty()) {
     size_t at = md.find("\n## Per model\n");
     std::string section = "\n## Other benchmark pages\n\n" + see_also;

@@ -304,5 +304,27 @@ TEST(CompareNormalError, PrimitiveWithoutNormalsIsMeasuredWithFlatNormals) {
   }
 }
 
+TEST(CompareBenchmarksDoc, EmbedsTheSummaryOfALinkedPageWithItsLinksRebased) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.file("docs/benchmarks"));
+  {
+    std::ofstream page(dir.file("docs/benchmarks/station.md"));
+    page << "# Station\n\nnot copied\n<!-- benchmarks-summary -->\n| scale | wall s |\n|---:|---:|\n"
+            "| 1 | 61.5 |\n\nSee [the curve](curve.svg) and [paper](https://example.org).\n"
+            "<!-- /benchmarks-summary -->\nnot copied either\n";
+  }
+  compare::HarnessReport report;
+  report.machine = compare::machineInfo();
+  report.versions = nlohmann::json::object();
+  ASSERT_TRUE(compare::writeBenchmarksDoc(report, dir.file("docs")).ok());
+  std::ifstream in(dir.file("docs/benchmarks.md"));
+  std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("[benchmarks/station.md](benchmarks/station.md)"), std::string::npos);
+  EXPECT_NE(md.find("| 1 | 61.5 |"), std::string::npos);
+  EXPECT_NE(md.find("[the curve](benchmarks/curve.svg)"), std::string::npos);
+  EXPECT_NE(md.find("[paper](https://example.org)"), std::string::npos);
+  EXPECT_EQ(md.find("not copied"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mepack
