@@ -76,7 +76,9 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/instance.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/ifc_chunk.cpp
   formats/ifc_reader.cpp
+  formats/step_scanner.cpp
   formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
@@ -175,6 +177,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
+    tests/ifc_chunk_test.cpp
     tests/model_test.cpp
     tests/gltf_io_test.cpp
     tests/pipeline_test.cpp

@@ -1,8 +1,11 @@
 // Benchmark: IFC import time and peak memory (readIfc on IFC++), one child process per file so
 // that each peak resident set size is that file's own (wait4's ru_maxrss of the child).
 //
-// Usage: bench_ifc_import [--repeat N] [--json] [file.ifc | folder]...
+// Usage: bench_ifc_import [--repeat N] [--json] [--chunk-above MiB] [--chunk-mib MiB] [--threads N]
+//                         [file.ifc | folder]...
 //   default input: $MEPACK_MODELS or ../shared/models (every *.ifc below it).
+//   --chunk-above / --chunk-mib / --threads set IfcReadOptions' chunked import (formats/ifc_chunk.h):
+//   files above the first size are imported in chunks of about the second (0: never chunk).
 // Prints, per file: size, products, products with geometry, distinct meshes, drawn triangles,
 // the best import time of N runs, and the child's peak RSS, then the command line.
 #include <sys/resource.h>
@@ -27,13 +30,15 @@ namespace {
 
 struct ChildReport {
   double seconds = 0;
+  double cpu_seconds = 0;  // user + system of the best run's child (whole child, all runs)
   size_t components = 0, with_mesh = 0, meshes = 0, triangles = 0, warnings = 0;
   int ok = 0;
 };
 
 // Runs readIfc `repeat` times in a child; returns the best time and the counts, and the child's
 // peak RSS in KiB through `peak_kib`.
-bool measure(const std::string& path, int repeat, ChildReport& report, long& peak_kib) {
+bool measure(const std::string& path, int repeat, const IfcReadOptions& options, ChildReport& report,
+             long& peak_kib) {
   int fds[2];
   std::fflush(stdout);  // the child must not write our buffered output a second time
   if (pipe(fds) != 0) return false;
@@ -45,7 +50,7 @@ bool measure(const std::string& path, int repeat, ChildReport& report, long& pea
     r.seconds = 1e30;
     for (int i = 0; i < repeat; ++i) {
       auto t0 = std::chrono::steady_clock::now();
-      auto model = readIfc(path);
+      auto model = readIfc(path, options);
       double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       r.seconds = std::min(r.seconds, s);
       if (!model.ok()) break;
@@ -68,6 +73,8 @@ bool measure(const std::string& path, int repeat, ChildReport& report, long& pea
   struct rusage usage {};
   wait4(pid, &status, 0, &usage);
   peak_kib = usage.ru_maxrss;
+  report.cpu_seconds = (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                       (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
   return got == static_cast<ssize_t>(sizeof(report)) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
@@ -93,13 +100,23 @@ void collect(const fs::path& p, std::vector<std::string>& out) {
 int main(int argc, char** argv) {
   int repeat = 3;
   bool json = false;
+  IfcReadOptions options;
   std::vector<std::string> files;
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
     command += " ";
-    command += argv[i];
+    command += argv[i];  // option values are appended where they are read
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) {
       repeat = std::max(1, std::atoi(argv[++i]));
+      command += " " + std::string(argv[i]);
+    } else if (!std::strcmp(argv[i], "--chunk-above") && i + 1 < argc) {
+      options.chunk_above_bytes = static_cast<uint64_t>(std::atof(argv[++i]) * 1048576.0);
+      command += " " + std::string(argv[i]);
+    } else if (!std::strcmp(argv[i], "--chunk-mib") && i + 1 < argc) {
+      options.chunk_bytes = std::max<uint64_t>(1, static_cast<uint64_t>(std::atof(argv[++i]) * 1048576.0));
+      command += " " + std::string(argv[i]);
+    } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      options.threads = std::max(1, std::atoi(argv[++i]));
       command += " " + std::string(argv[i]);
     } else if (!std::strcmp(argv[i], "--json")) {
       json = true;
@@ -117,22 +134,22 @@ int main(int argc, char** argv) {
   }
   if (json) std::printf("[\n");
   else
-    std::printf("%-44s %10s %8s %8s %7s %10s %9s %9s\n", "file", "bytes", "products", "w/geom", "meshes", "triangles",
-                "time s", "peak MiB");
+    std::printf("%-44s %10s %8s %8s %7s %10s %9s %9s %9s\n", "file", "bytes", "products", "w/geom", "meshes",
+                "triangles", "time s", "CPU s", "peak MiB");
   for (size_t i = 0; i < files.size(); ++i) {
     ChildReport r;
     long peak_kib = 0;
-    bool ok = measure(files[i], repeat, r, peak_kib) && r.ok;
+    bool ok = measure(files[i], repeat, options, r, peak_kib) && r.ok;
     size_t bytes = fs::file_size(files[i]);
     std::string name = fs::path(files[i]).filename().string();
     if (json) {
       std::printf("  {\"file\": \"%s\", \"ok\": %s, \"bytes\": %zu, \"products\": %zu, \"with_geometry\": %zu, "
-                  "\"meshes\": %zu, \"triangles\": %zu, \"seconds\": %.4f, \"peak_rss_kib\": %ld}%s\n",
+                  "\"meshes\": %zu, \"triangles\": %zu, \"seconds\": %.4f, \"cpu_seconds\": %.2f, \"peak_rss_kib\": %ld}%s\n",
                   name.c_str(), ok ? "true" : "false", bytes, r.components, r.with_mesh, r.meshes, r.triangles,
-                  r.seconds, peak_kib, i + 1 < files.size() ? "," : "");
+                  r.seconds, r.cpu_seconds, peak_kib, i + 1 < files.size() ? "," : "");
     } else {
-      std::printf("%-44s %10zu %8zu %8zu %7zu %10zu %9.3f %9.1f%s\n", name.c_str(), bytes, r.components, r.with_mesh,
-                  r.meshes, r.triangles, r.seconds, peak_kib / 1024.0, ok ? "" : "  FAILED");
+      std::printf("%-44s %10zu %8zu %8zu %7zu %10zu %9.3f %9.2f %9.1f%s\n", name.c_str(), bytes, r.components,
+                  r.with_mesh, r.meshes, r.triangles, r.seconds, r.cpu_seconds, peak_kib / 1024.0, ok ? "" : "  FAILED");
     }
   }
   if (json) std::printf("]\n");

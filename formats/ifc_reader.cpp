@@ -26,6 +26,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -128,6 +129,9 @@
 #undef MEPACK_IFC_VALUE_INCLUDES
 
 #include <carve/triangulator.hpp>
+
+#include "formats/ifc_chunk.h"
+#include "pipeline/parallel.h"
 
 namespace mepack {
 namespace {
@@ -569,8 +573,7 @@ std::string lowerName(const std::string& s) {
 
 // IFC++ keeps going on errors and can leave half-built models; this loads the bytes and checks
 // that an IfcProject came out of them.
-Result<shared_ptr<BuildingModel>> parseIfc(const std::string& bytes, const std::string& name,
-                                           MessageLog& log) {
+Result<shared_ptr<BuildingModel>> parseIfc(std::string bytes, const std::string& name, MessageLog& log) {
   if (!hasStepHeader(bytes)) return Status::error(name + ": not an IFC file (no ISO-10303-21 header)");
   if (bytes.find("FILE_SCHEMA") == std::string::npos)
     return Status::error(name + ": not an IFC file (no FILE_SCHEMA in the STEP header)");
@@ -585,8 +588,7 @@ Result<shared_ptr<BuildingModel>> parseIfc(const std::string& bytes, const std::
   shared_ptr<ReaderSTEP> reader(new ReaderSTEP());
   reader->setMessageCallBack(&log, &MessageLog::callback);
   try {
-    std::string content = bytes;  // IFC++ edits the buffer in place (comments, line splitting)
-    reader->loadModelFromString(content, model);
+    reader->loadModelFromString(bytes, model);  // edits the buffer in place (comments, line splitting)
   } catch (const std::exception& e) {
     return Status::error(name + ": IFC parse error: " + e.what());
   } catch (...) {
@@ -1149,9 +1151,23 @@ bool wantedProduct(const shared_ptr<IfcProduct>& product, const IfcReadOptions& 
   return true;
 }
 
-Result<Model> importIfc(const std::string& bytes, const std::string& name, const IfcReadOptions& options) {
+// What a chunked import (formats/ifc_chunk.h) asks of one chunk's import, and what it gets back.
+struct ChunkScope {
+  uint32_t first_product_id = 0;  // import only the products with ids in [first, last]
+  uint32_t last_product_id = 0;
+  bool first_chunk = false;       // the model-level properties and warnings come from it alone
+  // Out: per mesh of the result, its (IfcRepresentationMap id, style material) when it is the
+  // shared mesh of a map, else (-1, -1); and IFC++'s message counts.
+  std::vector<std::pair<int, int32_t>> mesh_keys;
+  size_t errors = 0;
+  size_t warnings = 0;
+  std::string first_error;
+};
+
+Result<Model> importIfc(std::string bytes, const std::string& name, const IfcReadOptions& options,
+                        ChunkScope* scope = nullptr) {
   ImportContext ctx;
-  Result<shared_ptr<BuildingModel>> parsed = parseIfc(bytes, name, ctx.log);
+  Result<shared_ptr<BuildingModel>> parsed = parseIfc(std::move(bytes), name, ctx.log);
   if (!parsed.ok()) return parsed.status();
   ctx.ifc = parsed.take();
   ctx.units = readProjectUnits(ctx.ifc->getIfcProject());
@@ -1159,12 +1175,14 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
   Model model;
   MaterialTable materials;
   materials.materials = &model.materials;
-  model.properties.push_back({"ifc", "schema", utf8(ctx.ifc->getIfcSchemaVersion().m_IFC_FILE_SCHEMA), "",
-                              PropertyType::String});
-  model.properties.push_back({"ifc", "project", text(ctx.ifc->getIfcProject()->m_Name), "", PropertyType::String});
-  model.properties.push_back({"ifc", "length_unit_in_metres", formatReal(ctx.units.length_in_metres), "m",
-                              PropertyType::Real});
-  if (!ctx.units.length_found) model.warnings.push_back(name + ": no length unit in the project; metres assumed");
+  if (!scope || scope->first_chunk) {
+    model.properties.push_back({"ifc", "schema", utf8(ctx.ifc->getIfcSchemaVersion().m_IFC_FILE_SCHEMA), "",
+                                PropertyType::String});
+    model.properties.push_back({"ifc", "project", text(ctx.ifc->getIfcProject()->m_Name), "", PropertyType::String});
+    model.properties.push_back({"ifc", "length_unit_in_metres", formatReal(ctx.units.length_in_metres), "m",
+                                PropertyType::Real});
+    if (!ctx.units.length_found) model.warnings.push_back(name + ": no length unit in the project; metres assumed");
+  }
 
   GeometryConverter converter(ctx.ifc);
   setUpConverter(converter, ctx, options);
@@ -1174,6 +1192,9 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
   std::map<std::pair<int, int32_t>, int32_t> mesh_of_map;  // (IfcRepresentationMap id, style) -> mesh
   size_t failed = 0;
   for (const auto& [entity_id, entity] : ctx.ifc->getMapIfcEntities()) {
+    if (scope && (entity_id < 0 || static_cast<uint32_t>(entity_id) < scope->first_product_id ||
+                  static_cast<uint32_t>(entity_id) > scope->last_product_id))
+      continue;
     auto product = dynamic_pointer_cast<IfcProduct>(entity);
     if (!wantedProduct(product, options)) continue;
     std::vector<shared_ptr<IfcRepresentation>> bodies = bodyRepresentations(product);
@@ -1236,6 +1257,7 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
           if (!mesh.primitives.empty()) {
             index = static_cast<int32_t>(model.meshes.size());
             model.meshes.push_back(std::move(mesh));
+            if (scope) scope->mesh_keys.push_back(key);
           }
           it = mesh_of_map.emplace(key, index).first;
         }
@@ -1263,6 +1285,7 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
         if (!mesh.primitives.empty()) {
           component.mesh = static_cast<int32_t>(model.meshes.size());
           model.meshes.push_back(std::move(mesh));
+          if (scope) scope->mesh_keys.emplace_back(-1, -1);
         }
         component.transform = multiply(kZUpToYUp, placement);
       }
@@ -1285,10 +1308,96 @@ Result<Model> importIfc(const std::string& bytes, const std::string& name, const
     }
     model.components.push_back(std::move(component));
   }
-  if (ctx.log.errors > 0)
+  if (scope) {
+    scope->errors = ctx.log.errors;
+    scope->warnings = ctx.log.warnings;
+    scope->first_error = ctx.log.first_error;
+  } else if (ctx.log.errors > 0) {
     model.warnings.push_back(name + ": IFC++ reported " + std::to_string(ctx.log.errors) + " errors and " +
                              std::to_string(ctx.log.warnings) + " warnings; first: " + ctx.log.first_error);
+  }
   return model;
+}
+
+// Appends one chunk's model to the merged one. Chunks come in product id order, and each
+// chunk's materials and meshes are in the order its products first used them, so mapping them
+// through one material table and keeping a map's first mesh gives the single-pass import's model.
+void mergeChunk(Model& merged, MaterialTable& materials, std::map<std::pair<int, int32_t>, int32_t>& mesh_of_map,
+                Model&& part, const ChunkScope& scope) {
+  std::vector<int32_t> material_index(part.materials.size());
+  for (size_t m = 0; m < part.materials.size(); ++m) material_index[m] = materials.indexOf(part.materials[m]);
+  std::vector<int32_t> mesh_index(part.meshes.size(), -1);
+  for (size_t m = 0; m < part.meshes.size(); ++m) {
+    std::pair<int, int32_t> key = m < scope.mesh_keys.size() ? scope.mesh_keys[m] : std::make_pair(-1, -1);
+    if (key.first >= 0) {
+      if (key.second >= 0) key.second = material_index[static_cast<size_t>(key.second)];
+      auto it = mesh_of_map.find(key);
+      if (it != mesh_of_map.end()) {
+        mesh_index[m] = it->second;  // the map was converted by an earlier chunk
+        continue;
+      }
+    }
+    Mesh& mesh = part.meshes[m];
+    for (auto& prim : mesh.primitives)
+      if (prim.material >= 0) prim.material = material_index[static_cast<size_t>(prim.material)];
+    mesh_index[m] = static_cast<int32_t>(merged.meshes.size());
+    if (key.first >= 0) mesh_of_map.emplace(key, mesh_index[m]);
+    merged.meshes.push_back(std::move(mesh));
+  }
+  for (auto& c : part.components) {
+    if (c.mesh >= 0) c.mesh = mesh_index[static_cast<size_t>(c.mesh)];
+    merged.components.push_back(std::move(c));
+  }
+  for (auto& p : part.properties) merged.properties.push_back(std::move(p));
+  for (auto& w : part.warnings) merged.warnings.push_back(std::move(w));
+}
+
+// Large files: the chunks of formats/ifc_chunk.h, imported one after the other (or two at a
+// time) and merged in chunk order, so the model is the same for any thread count.
+Result<Model> importIfcChunked(const std::string& bytes, const std::string& name, const IfcReadOptions& options) {
+  IfcChunkOptions chunk_options;
+  chunk_options.chunk_bytes = std::max<uint64_t>(1, options.chunk_bytes);
+  Result<IfcChunker> planned = IfcChunker::plan(bytes, name, chunk_options);
+  if (!planned.ok()) return planned.status();
+  const IfcChunker& chunker = planned.value();
+  const size_t count = chunker.chunkCount();
+  if (count < 2) return importIfc(bytes, name, options);
+
+  Model merged;
+  MaterialTable materials;
+  materials.materials = &merged.materials;
+  std::map<std::pair<int, int32_t>, int32_t> mesh_of_map;
+  size_t errors = 0, warnings = 0;
+  std::string first_error;
+  const unsigned threads = std::max(1, std::min(options.threads, 2));
+  // Chunks are imported in rounds of `threads`; each round's results are merged in chunk order.
+  for (size_t round = 0; round < count; round += threads) {
+    size_t in_round = std::min<size_t>(threads, count - round);
+    std::vector<ChunkScope> scopes(in_round);
+    std::vector<std::optional<Result<Model>>> parts(in_round);
+    parallelFor(in_round, threads, [&](size_t k) {
+      size_t i = round + k;
+      scopes[k].first_product_id = chunker.firstProductId(i);
+      scopes[k].last_product_id = chunker.lastProductId(i);
+      scopes[k].first_chunk = i == 0;
+      parts[k].emplace(importIfc(chunker.chunkText(i), name, options, &scopes[k]));
+    });
+    for (size_t k = 0; k < in_round; ++k) {
+      Result<Model>& part = *parts[k];
+      if (!part.ok())
+        return Status::error(part.error() + " (in chunk " + std::to_string(round + k + 1) + " of " +
+                             std::to_string(count) + ")");
+      errors += scopes[k].errors;
+      warnings += scopes[k].warnings;
+      if (first_error.empty()) first_error = scopes[k].first_error;
+      mergeChunk(merged, materials, mesh_of_map, part.take(), scopes[k]);
+    }
+  }
+  if (errors > 0)
+    merged.warnings.push_back(name + ": IFC++ reported " + std::to_string(errors) + " errors and " +
+                              std::to_string(warnings) + " warnings over " + std::to_string(count) +
+                              " chunks; first: " + first_error);
+  return merged;
 }
 
 }  // namespace
@@ -1298,6 +1407,8 @@ bool looksLikeIfc(const std::string& first_bytes) { return hasStepHeader(first_b
 Result<Model> readIfcFromMemory(const std::string& bytes, const std::string& name, const IfcReadOptions& options) {
   ConsoleSilencer silence(options.silence_library_output);
   try {
+    if (options.chunk_above_bytes > 0 && bytes.size() > options.chunk_above_bytes && hasStepHeader(bytes))
+      return importIfcChunked(bytes, name, options);
     return importIfc(bytes, name, options);
   } catch (const std::exception& e) {
     return Status::error(name + ": IFC import failed: " + e.what());
@@ -1309,10 +1420,21 @@ Result<Model> readIfcFromMemory(const std::string& bytes, const std::string& nam
 Result<Model> readIfc(const std::string& path, const IfcReadOptions& options) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::error(path + ": cannot open file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (!in.good() && !in.eof()) return Status::error(path + ": read error");
-  return readIfcFromMemory(buffer.str(), path, options);
+  // Straight into one string of the file's size (a stringstream would hold a second copy).
+  std::string bytes;
+  in.seekg(0, std::ios::end);
+  std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0) {
+    bytes.resize(static_cast<size_t>(size));
+    in.read(&bytes[0], size);
+    if (in.gcount() != size) return Status::error(path + ": read error");
+  } else {
+    std::ostringstream buffer;  // not seekable (a pipe): read as a stream
+    buffer << in.rdbuf();
+    bytes = buffer.str();
+  }
+  return readIfcFromMemory(bytes, path, options);
 }
 
 Result<std::vector<IfcBakedProduct>> bakeIfcWorldGeometry(const std::string& path, const IfcReadOptions& options) {

@@ -28,6 +28,12 @@ struct IfcReadOptions {
   bool share_mapped_items = true;   // IfcMappedItem over one IfcRepresentationMap -> one shared Mesh
   bool silence_library_output = true;  // swallow what IFC++/Carve print to stdout/stderr while reading
   int circle_segments = 14;         // vertices per full circle when tessellating curved solids (IFC++ default 14)
+  // Files larger than this are imported in chunks (formats/ifc_chunk.h) of about chunk_bytes of
+  // STEP text each, which bounds IFC++'s memory (~15 bytes per byte of text); 0 never chunks.
+  // The chunked import gives the same model as the single pass.
+  uint64_t chunk_above_bytes = 96ull << 20;
+  uint64_t chunk_bytes = 48ull << 20;
+  int threads = 1;                  // chunks imported at once (1 or 2); the model is the same for both
 };
 
 // Reads an IFC file. Returns an error (one line, naming the file) when the file is not IFC or
