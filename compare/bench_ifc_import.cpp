@@ -7,7 +7,9 @@
 //   --chunk-above / --chunk-mib / --threads set IfcReadOptions' chunked import (formats/ifc_chunk.h):
 //   files above the first size are imported in chunks of about the second (0: never chunk).
 // Prints, per file: size, products, products with geometry, distinct meshes, drawn triangles,
-// the best import time of N runs, and the child's peak RSS, then the command line.
+// the best import time of N runs, the child's CPU time and peak RSS, and a digest of the model
+// (to check that chunked and single-pass imports, and 1 and 2 threads, give the same model),
+// then the command line.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,10 +30,53 @@ namespace fs = std::filesystem;
 
 namespace {
 
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  }
+  void text(const std::string& s) { bytes(s.data(), s.size() + 1); }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    size_t n = v.size();
+    bytes(&n, sizeof(n));
+    if (n) bytes(v.data(), n * sizeof(T));
+  }
+};
+
+uint64_t modelDigest(const Model& m) {
+  Fnv f;
+  for (const auto& c : m.components) {
+    for (const std::string* s : {&c.id, &c.name, &c.ifc_class, &c.predefined_type, &c.object_type, &c.type_name, &c.storey})
+      f.text(*s);
+    for (const auto& s : c.systems) f.text(s);
+    for (const auto& p : c.properties) {
+      f.text(p.set), f.text(p.name), f.text(p.value), f.text(p.unit);
+      f.bytes(&p.type, sizeof(p.type));
+    }
+    f.bytes(c.transform.data(), sizeof(c.transform));
+    f.bytes(&c.mesh, sizeof(c.mesh));
+  }
+  for (const auto& mesh : m.meshes) {
+    f.text(mesh.name);
+    for (const auto& prim : mesh.primitives) {
+      f.vec(prim.positions), f.vec(prim.indices);
+      f.bytes(&prim.material, sizeof(prim.material));
+    }
+  }
+  for (const auto& mat : m.materials) {
+    f.text(mat.name);
+    f.bytes(mat.base_color.data(), sizeof(mat.base_color));
+  }
+  return f.h;
+}
+
 struct ChildReport {
   double seconds = 0;
   double cpu_seconds = 0;  // user + system of the best run's child (whole child, all runs)
   size_t components = 0, with_mesh = 0, meshes = 0, triangles = 0, warnings = 0;
+  uint64_t digest = 0;  // FNV-1a over the model (components, meshes, materials): equal models, equal digests
   int ok = 0;
 };
 
@@ -62,6 +107,7 @@ bool measure(const std::string& path, int repeat, const IfcReadOptions& options,
       r.meshes = m.meshes.size();
       r.triangles = m.instancedTriangleCount();
       r.warnings = m.warnings.size();
+      r.digest = modelDigest(m);
     }
     ssize_t n = write(fds[1], &r, sizeof(r));
     _exit(n == static_cast<ssize_t>(sizeof(r)) ? 0 : 1);
@@ -134,8 +180,8 @@ int main(int argc, char** argv) {
   }
   if (json) std::printf("[\n");
   else
-    std::printf("%-44s %10s %8s %8s %7s %10s %9s %9s %9s\n", "file", "bytes", "products", "w/geom", "meshes",
-                "triangles", "time s", "CPU s", "peak MiB");
+    std::printf("%-44s %10s %8s %8s %7s %10s %9s %9s %9s %16s\n", "file", "bytes", "products", "w/geom", "meshes",
+                "triangles", "time s", "CPU s", "peak MiB", "model digest");
   for (size_t i = 0; i < files.size(); ++i) {
     ChildReport r;
     long peak_kib = 0;
@@ -144,12 +190,13 @@ int main(int argc, char** argv) {
     std::string name = fs::path(files[i]).filename().string();
     if (json) {
       std::printf("  {\"file\": \"%s\", \"ok\": %s, \"bytes\": %zu, \"products\": %zu, \"with_geometry\": %zu, "
-                  "\"meshes\": %zu, \"triangles\": %zu, \"seconds\": %.4f, \"cpu_seconds\": %.2f, \"peak_rss_kib\": %ld}%s\n",
+                  "\"meshes\": %zu, \"triangles\": %zu, \"seconds\": %.4f, \"cpu_seconds\": %.2f, \"peak_rss_kib\": %ld, \"digest\": \"%016llx\"}%s\n",
                   name.c_str(), ok ? "true" : "false", bytes, r.components, r.with_mesh, r.meshes, r.triangles,
-                  r.seconds, r.cpu_seconds, peak_kib, i + 1 < files.size() ? "," : "");
+                  r.seconds, r.cpu_seconds, peak_kib, static_cast<unsigned long long>(r.digest), i + 1 < files.size() ? "," : "");
     } else {
-      std::printf("%-44s %10zu %8zu %8zu %7zu %10zu %9.3f %9.2f %9.1f%s\n", name.c_str(), bytes, r.components,
-                  r.with_mesh, r.meshes, r.triangles, r.seconds, r.cpu_seconds, peak_kib / 1024.0, ok ? "" : "  FAILED");
+      std::printf("%-44s %10zu %8zu %8zu %7zu %10zu %9.3f %9.2f %9.1f %016llx%s\n", name.c_str(), bytes, r.components,
+                  r.with_mesh, r.meshes, r.triangles, r.seconds, r.cpu_seconds, peak_kib / 1024.0,
+                  static_cast<unsigned long long>(r.digest), ok ? "" : "  FAILED");
     }
   }
   if (json) std::printf("]\n");
