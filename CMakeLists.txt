@@ -91,6 +91,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
+  formats/property_dictionary_columns.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
   formats/gltf_decode.cpp

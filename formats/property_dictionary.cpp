@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include "formats/byte_io.h"
+#include "formats/property_dictionary_columns.h"
 
 namespace mepack {
 
@@ -295,10 +296,16 @@ std::string presetDictionaryText(const PropertyDictionary& dictionary) {
 }
 
 std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary) {
+                                           const PropertyDictionary& dictionary, uint8_t version) {
   ByteWriter w;
   w.raw(kMagic, 4);
-  w.u8(kPropertyStreamVersion);
+  if (version == 2) {
+    w.u8(2);
+    std::vector<uint8_t> body = encodePropertyColumns(records, dictionary);
+    w.raw(body.data(), body.size());
+    return std::move(w.bytes());
+  }
+  w.u8(1);
   w.varint(dictionary.entries.size());
   w.varint(records.size());
   StringTable table{dictionary, {}, {}};
@@ -317,7 +324,8 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
   const uint8_t* magic = r.take(4);
   if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("property stream: bad magic (not MPKP)");
   uint8_t version = r.u8();
-  if (version != kPropertyStreamVersion) {
+  if (!r.failed() && version == 2) return decodePropertyColumns(data + 5, size - 5, dictionary);
+  if (version != 1) {
     return Status::error("property stream: unsupported version " + std::to_string(version));
   }
   uint64_t entries = r.varint();

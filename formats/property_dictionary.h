@@ -44,15 +44,19 @@ struct PropertyRecord {
   nlohmann::json value;
 };
 
-// Token stream of the records (before deflate). Records must be in increasing target order.
-std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary);
+constexpr uint8_t kPropertyStreamVersion = 2;  // what the encoder writes; the decoder reads 1 and 2
 
-// Decodes a token stream. Untrusted input: counts are checked against the bytes left, nesting is
-// limited to 64 levels, and a dictionary token past the dictionary's end is an error.
+// Property stream of the records (before deflate). Records must be in increasing target order.
+// Version 2 (default): typed columns (formats/property_dictionary_columns.h); version 1: the
+// session-1 token stream in document order (kept for tests and old files).
+std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
+                                           const PropertyDictionary& dictionary,
+                                           uint8_t version = kPropertyStreamVersion);
+
+// Decodes a property stream of version 1 or 2. Untrusted input: counts are checked against the
+// bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token
+// past the dictionary's end is an error.
 Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, size_t size,
                                                           const PropertyDictionary& dictionary);
-
-constexpr uint8_t kPropertyStreamVersion = 1;
 
 }  // namespace mepack

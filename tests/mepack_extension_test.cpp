@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 #include "formats/draco_compression.h"
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
+#include "formats/gltf_writer.h"
+#include "formats/model_io.h"
 #include "formats/output_encoding_meshopt.h"
 #include "test_support.h"
 #include "primitive_fixtures.h"
@@ -258,6 +261,39 @@ TEST(MepackExtension, JavaScriptDecoderEqualsTheCppDecoderOnARealModel) {
   std::string command = "node '" + test::sourceDir() + "/formats/js/tests/roundtrip.mjs' '" + dir.file("encoded.glb") +
                         "' '" + dir.file("plain.glb") + "'";
   EXPECT_EQ(test::runCommand(command), 0) << command;
+}
+
+// Every real model's properties round-trip through the C++ codec in
+// PropertyColumns.EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall; here the JavaScript
+// decoder on the IFC models of four different exporters (Revit, ArchiCAD, IFC2x3, an old
+// hand-made file), held out of the dictionary's training.
+TEST(MepackExtension, JavaScriptDecoderRestoresTheSamePropertiesAsTheCppDecoderOnIfcModels) {
+  if (test::sharedModel("eneff-bim/4.1_AHUheating_VDI6020.ifc").empty()) GTEST_SKIP() << "shared models not found";
+  size_t models = 0;
+  for (const char* relative : {"eneff-bim/4.1_AHUheating_VDI6020.ifc", "web-ifc/AC20-FZK-Haus.ifc",
+                               "buildingsmart-duplex/Duplex_Electrical_20121207.ifc",
+                               "bimserver-testfiles/PART02_Wilfer_200302_20070209_IFC.ifc"}) {
+    MEPACK_REQUIRE_SHARED_MODEL(path, relative);
+    {
+      std::filesystem::path file(path);
+      SCOPED_TRACE(file.filename().string());
+      test::TempDir dir;
+      Result<Model> model = readModel(path);
+      ASSERT_TRUE(model.ok()) << model.error();
+      Result<GltfDocument> doc = buildGltfDocument(model.value(), WriteOptions{}, GltfWriteHooks{}, "", false);
+      ASSERT_TRUE(doc.ok()) << doc.error();
+      MepackEncodeStats stats;
+      ASSERT_TRUE(encodeMepack(doc.value(), {}, &stats).ok());
+      EXPECT_GT(stats.property_records, 0u);
+      ASSERT_TRUE(writeGltfDocument(doc.value(), dir.file("encoded.glb")).ok());
+      ASSERT_TRUE(decodeFile(dir.file("encoded.glb"), dir.file("plain.glb")).ok());
+      std::string command = "node '" + test::sourceDir() + "/formats/js/tests/roundtrip.mjs' '" + dir.file("encoded.glb") +
+                            "' '" + dir.file("plain.glb") + "'";
+      EXPECT_EQ(test::runCommand(command), 0) << command;
+      ++models;
+    }
+  }
+  EXPECT_EQ(models, 4u);
 }
 
 TEST(MepackExtension, ThreeJsInHeadlessChromiumDecodesTheSameGeometry) {

@@ -1,5 +1,14 @@
 #include "formats/property_dictionary.h"
 
+#include "formats/byte_io.h"
+#include "formats/gltf_writer.h"
+#include "formats/model_io.h"
+#include "formats/property_dictionary_columns.h"
+#include "formats/zlib_stream.h"
+#include "tests/test_support.h"
+
+#include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -98,4 +107,207 @@ TEST(PropertyDictionary, DeepNestingIsRejected) {
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), d);
   ASSERT_FALSE(back.ok());
   EXPECT_NE(back.error().find("nested"), std::string::npos);
+}
+
+// ---- version 2: typed columns (formats/property_dictionary_columns.h) ----
+
+namespace {
+
+nlohmann::json row(const std::string& set, const std::string& name, const std::string& value, const char* unit = nullptr,
+                   const char* type = nullptr) {
+  nlohmann::json r = {{"set", set}, {"name", name}, {"value", value}};
+  if (unit) r["unit"] = unit;
+  if (type) r["type"] = type;
+  return r;
+}
+
+// Component records with the strings version 2 codes specially (GlobalIds, UUIDs, decimals)
+// and look-alikes that must stay text, repeated property sets, and records of other shapes.
+std::vector<PropertyRecord> columnRecords() {
+  using nlohmann::json;
+  std::vector<PropertyRecord> records;
+  records.push_back({0, {{"mepack", {{"properties", json::array({row("ifc", "schema", "IFC4")})}}}}});
+  const char* values[] = {"0", "270", "-12.50", "0.0022249079999987", "007", "-0", "-0.0", "1e-07", "1.", ".5",
+                          "9007199254740991", "9007199254740992", "12345678901234567890", "", "TRUE", "F\xc3\xbcr",
+                          "8C826359-B394-49D6-BDD5-49D50F806B56", "8baf7d75-8b9b-46d0-b8ce-3ad1c19e6b19",
+                          "8baf7d75-8B9B-46d0-b8ce-3ad1c19e6b19", "4lZgrXC6jDkASNXvyPr5TP", "3$$$$$$$$$$$$$$$$$$$$$",
+                          "0.000000000000000000000000000000000000000000000000000000000000000000001"};
+  uint32_t target = 1;
+  for (const char* v : values) {
+    json properties = json::array({row("Dimensions", "Width", v, "mm", "real"), row("Dimensions", "Note", v),
+                                   row("Other", "Family", "Duct: Bogen"), row("Other", "Type", "Duct: Bogen"),
+                                   row("Phasing", "Phase Created", "Neue Konstruktion", nullptr, "string")});
+    json m = {{"id", target % 2 ? "1lZgrXC6jDkASNXvyPr5TP" : "0000000000000000000000"},
+              {"class", "IfcDuctSegment"},
+              {"storey", v},
+              {"systems", json::array({"Zuluft", v})},
+              {"properties", properties}};
+    if (target % 3 == 0) m.erase("systems");
+    if (target % 4 == 0) m["properties"] = json::array();
+    records.push_back({target++, {{"mepack", m}}});
+  }
+  records.push_back({target++, {{"mepack", json::object()}}});
+  // Not the component layout: foreign keys, a non-string value, a row without "set".
+  records.push_back({target++, {{"mepack", {{"id", "x"}}}, {"foreign", 1}}});
+  records.push_back({target++, {{"mepack", {{"properties", json::array({{{"name", "a"}, {"value", "b"}}})}}}}});
+  records.push_back({target++, {{"mepack", {{"id", 5}}}}});
+  records.push_back({target + 7, {{"n", -12}, {"u", 18446744073709551615ull}, {"f", 0.1}, {"b", true}, {"z", nullptr},
+                                 {"t", json::array({{{"a", 1}}, {{"b", "x"}}})}}});
+  return records;
+}
+
+void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<uint8_t> bytes = encodePropertyRecords(records, d, version);
+  ASSERT_EQ(bytes[4], version);
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), d);
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().size(), records.size());
+  for (size_t i = 0; i < records.size(); ++i) {
+    EXPECT_EQ(back.value()[i].target, records[i].target);
+    EXPECT_EQ(back.value()[i].value, records[i].value) << back.value()[i].value.dump() << "\n" << records[i].value.dump();
+  }
+}
+
+}  // namespace
+
+TEST(PropertyColumns, ComponentRecordsAndOtherShapesRoundTripExactly) { expectRoundTrip(columnRecords(), 2); }
+
+TEST(PropertyColumns, VersionOneStreamsStillDecode) {
+  expectRoundTrip(columnRecords(), 1);
+  expectRoundTrip(sampleRecords(), 1);
+}
+
+TEST(PropertyColumns, GlobalIdsUuidsAndDecimalsPackOnlyWhenTheTextComesBackExactly) {
+  uint8_t bytes[16];
+  for (const char* id : {"1lZgrXC6jDkASNXvyPr5TP", "0000000000000000000000", "3$$$$$$$$$$$$$$$$$$$$$", "2O2Fr$t4X7Zf8NOew3FLOH"}) {
+    ASSERT_TRUE(packGlobalId(id, bytes)) << id;
+    EXPECT_EQ(unpackGlobalId(bytes), id);
+  }
+  for (const char* not_id : {"4lZgrXC6jDkASNXvyPr5TP", "1lZgrXC6jDkASNXvyPr5T", "1lZgrXC6jDkASNXvyPr5T-"}) {
+    EXPECT_FALSE(packGlobalId(not_id, bytes)) << not_id;
+  }
+  uint32_t scale = 0;
+  bool negative = false;
+  uint64_t magnitude = 0;
+  for (const char* text : {"0", "270", "-12.50", "0.05", "0.0", "9007199254740991", "-0.000001"}) {
+    ASSERT_TRUE(parseDecimal(text, &scale, &negative, &magnitude)) << text;
+    EXPECT_EQ(formatDecimal(scale, negative, magnitude), text);
+  }
+  for (const char* text : {"007", "-0", "-0.0", "1e-07", "1.", ".5", "+1", "9007199254740992", "1 ", "", "-", "0x10"}) {
+    EXPECT_FALSE(parseDecimal(text, &scale, &negative, &magnitude)) << text;
+  }
+}
+
+TEST(PropertyColumns, RepeatedPropertySetsCostLessThanTheirFirstOccurrence) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  nlohmann::json properties = nlohmann::json::array();
+  for (int k = 0; k < 20; ++k) properties.push_back(row("Custom Set", "Custom name " + std::to_string(k), "value " + std::to_string(k)));
+  nlohmann::json record = {{"mepack", {{"class", "IfcValve"}, {"properties", properties}}}};
+  size_t one = encodePropertyRecords({{1, record}}, d).size();
+  size_t two = encodePropertyRecords({{1, record}, {2, record}}, d).size();
+  EXPECT_LT(two - one, 10u) << one << " " << two;  // the second: target, kind, mask, group count, layout, repeat
+}
+
+TEST(PropertyColumns, EveryTruncationAndCorruptionFailsCleanly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, 2);
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    EXPECT_FALSE(decodePropertyRecords(bytes.data(), n, d).ok()) << n;
+  }
+  std::mt19937 rng(7);
+  size_t failures = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = bytes;
+    for (int k = 0; k < 2; ++k) bad[rng() % bad.size()] = uint8_t(rng());
+    Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bad.data(), bad.size(), d);
+    failures += !back.ok();
+    if (!back.ok()) {
+      EXPECT_EQ(back.error().find('\n'), std::string::npos) << back.error();
+    }
+  }
+  EXPECT_GT(failures, 0u);
+}
+
+TEST(PropertyColumns, AStreamOfRepeatedGroupsCannotExpandWithoutBound) {
+  // Hand-made stream: one definition, a layout of it 1000 times, one record whose 1000 groups
+  // all repeat the first: 2 bytes restore 1000 rows, so the decoder must stop at its row bound.
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<ByteWriter> sections(16);
+  ByteWriter& s = sections[0];
+  s.varint(1);     // target delta
+  s.u8(1);         // component record
+  s.u8(0x80);      // properties only
+  s.varint(1000);  // groups
+  s.varint(0);
+  s.varint(0);     // the first: new values
+  for (int g = 1; g < 1000; ++g) {
+    s.varint(0);
+    s.varint(1);   // repeat of group 1 of layout 0
+  }
+  sections[2].varint(1);
+  sections[2].u8(0);
+  for (int c : {3, 4}) {
+    sections[size_t(c)].varint(0);  // literal "x"
+    sections[size_t(c)].varint(1);
+    sections[size_t(c)].u8('x');
+  }
+  sections[7].varint(1);
+  sections[7].varint(1000);
+  for (int k = 0; k < 1000; ++k) sections[7].varint(k == 0 ? 0 : 1);  // definition 0 each time
+  sections[15].varint(0);
+  sections[15].varint(0);  // literal ""
+  for (int k = 1; k < 1000; ++k) sections[15].varint(7);  // back-reference to it
+  ByteWriter w;
+  w.raw("MPKP", 4);
+  w.u8(2);
+  w.varint(d.entries.size());
+  w.varint(1);
+  w.varint(sections.size());
+  for (ByteWriter& section : sections) w.varint(section.size());
+  for (ByteWriter& section : sections) w.raw(section.bytes().data(), section.size());
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(w.bytes().data(), w.size(), d);
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.error().find("bound"), std::string::npos) << back.error();
+}
+
+TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall) {
+  if (test::sharedModel("eneff-bim/4.1_AHUheating_VDI6020.ifc").empty()) GTEST_SKIP() << "shared models not found";
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  size_t models = 0, v1_total = 0, v2_total = 0;
+  for (const auto& dir : std::filesystem::directory_iterator(test::modelsDir())) {
+    if (!dir.is_directory()) continue;
+    for (const auto& file : std::filesystem::directory_iterator(dir.path())) {
+      std::string ext = file.path().extension().string();
+      if (ext != ".ifc" && ext != ".gltf") continue;
+      SCOPED_TRACE(file.path().filename().string());
+      Result<Model> model = readModel(file.path().string());
+      ASSERT_TRUE(model.ok()) << model.error();
+      Result<GltfDocument> doc = buildGltfDocument(model.value(), WriteOptions{}, GltfWriteHooks{}, "", false);
+      ASSERT_TRUE(doc.ok()) << doc.error();
+      std::vector<PropertyRecord> records;
+      const nlohmann::json& j = doc.value().json;
+      if (j["asset"].contains("extras")) records.push_back({0, j["asset"]["extras"]});
+      for (size_t n = 0; n < j["nodes"].size(); ++n) {
+        if (j["nodes"][n].contains("extras")) records.push_back({uint32_t(n + 1), j["nodes"][n]["extras"]});
+      }
+      ASSERT_FALSE(records.empty());
+      std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2);
+      Result<std::vector<PropertyRecord>> back = decodePropertyRecords(v2.data(), v2.size(), d);
+      ASSERT_TRUE(back.ok()) << back.error();
+      ASSERT_EQ(back.value().size(), records.size());
+      for (size_t i = 0; i < records.size(); ++i) {
+        ASSERT_EQ(back.value()[i].target, records[i].target);
+        ASSERT_EQ(back.value()[i].value, records[i].value) << "record " << i;
+      }
+      std::vector<uint8_t> v1 = encodePropertyRecords(records, d, 1);
+      size_t z1 = deflateBytes(v1.data(), v1.size(), 9).size(), z2 = deflateBytes(v2.data(), v2.size(), 9).size();
+      std::printf("  %-45s records %5zu  v1 %7zu  v2 %7zu bytes after deflate\n", file.path().stem().c_str(), records.size(), z1, z2);
+      v1_total += z1;
+      v2_total += z2;
+      ++models;
+    }
+  }
+  EXPECT_GE(models, 2u);
+  EXPECT_LT(v2_total, v1_total);
 }

@@ -95,9 +95,11 @@ export function presetDictionaryBytes(dictionary) {
 }
 
 const kMaxDepth = 64;
-// An own property even for keys like "__proto__" (as JSON.parse does).
+// An own property even for the key "__proto__" (as JSON.parse does); plain assignment otherwise
+// (defineProperty on every key made decoding several times slower).
 function setOwn(o, key, value) {
-  Object.defineProperty(o, key, { value, enumerable: true, writable: true, configurable: true });
+  if (key === '__proto__') Object.defineProperty(o, key, { value, enumerable: true, writable: true, configurable: true });
+  else o[key] = value;
 }
 const kMaxDecodedStringBytes = 256 << 20;
 
@@ -107,6 +109,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
+  if (version === 2) return decodePropertyColumns(bytes.subarray(5), dictionary);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -204,6 +207,332 @@ export function decodePropertyRecords(bytes, dictionary) {
   if (r.remaining() !== 0) r.fail('trailing bytes');
   return records;
 }
+
+
+// ---- version 2: typed columns (formats/property_dictionary_columns.cpp) ----
+
+const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
+// Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
+// fields, systems; then one value column per definition.
+const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14 };
+const kFixedSections = 15;
+const kMaxDecimalScale = 64;
+const kMaxRowsPerByte = 32, kMinRowBudget = 1 << 16;
+const kGlobalIdAlphabet = '0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_$';
+const kHexUpper = '0123456789ABCDEF', kHexLower = '0123456789abcdef';
+
+function unpackGlobalId(b, o) {
+  let s = kGlobalIdAlphabet[b[o] >> 6];
+  // 21 characters of 6 bits each from bit 2 on, most significant first.
+  for (let i = 0, bit = 2; i < 21; i++, bit += 6) {
+    const byte = bit >> 3, shift = bit & 7;
+    const word = (b[o + byte] << 8) | (byte + 1 < 16 ? b[o + byte + 1] : 0);
+    s += kGlobalIdAlphabet[(word >> (10 - shift)) & 63];
+  }
+  return s;
+}
+
+function unpackUuid(b, o, digits) {
+  let s = '';
+  for (let i = 0; i < 16; i++) {
+    if (i === 4 || i === 6 || i === 8 || i === 10) s += '-';
+    s += digits[b[o + i] >> 4] + digits[b[o + i] & 15];
+  }
+  return s;
+}
+
+function formatDecimal(scale, negative, magnitude) {
+  let digits = String(magnitude);
+  if (scale > 0) {
+    if (digits.length < scale + 1) digits = '0'.repeat(scale + 1 - digits.length) + digits;
+    digits = digits.slice(0, digits.length - scale) + '.' + digits.slice(digits.length - scale);
+  }
+  return negative ? '-' + digits : digits;
+}
+
+const utf8 = new TextDecoder('utf-8');
+function decodeText(bytes, begin, end) {
+  if (end - begin < 48) {
+    let ascii = true;
+    for (let i = begin; i < end; i++) if (bytes[i] >= 0x80) { ascii = false; break; }
+    if (ascii) return String.fromCharCode.apply(null, bytes.subarray(begin, end));
+  }
+  return utf8.decode(bytes.subarray(begin, end));
+}
+
+// A section: its bytes, a read position and its table of distinct strings.
+class Column {
+  constructor(bytes, begin, end) {
+    this.b = bytes;
+    this.pos = begin;
+    this.end = end;
+    this.seen = [];
+  }
+}
+
+function fail(message) {
+  throw new Error(`property stream: ${message}`);
+}
+
+function colVarint(c, message) {
+  let v = 0, scale = 1;
+  for (let i = 0; i < 10; i++) {
+    if (c.pos >= c.end) fail(message);
+    const b = c.b[c.pos++];
+    v += (b & 0x7f) * scale;
+    if (!(b & 0x80)) return v;
+    scale *= 128;
+  }
+  fail('overlong varint');
+}
+
+// Decodes the stream after magic and version.
+function decodePropertyColumns(bytes, dictionary) {
+  const top = new Reader(bytes, 'property stream');
+  const entries = top.varint('truncated header');
+  if (entries !== dictionary.entries.length) {
+    top.fail(`made with a dictionary of ${entries} entries, but '${dictionary.id}' has ${dictionary.entries.length}`);
+  }
+  const recordCount = top.varint('truncated header'), sectionCount = top.varint('truncated header');
+  if (sectionCount < kFixedSections || sectionCount > top.remaining()) top.fail('bad section count');
+  const lengths = [];
+  for (let i = 0; i < sectionCount; i++) lengths.push(top.varint('truncated section table'));
+  let total = 0;
+  for (const length of lengths) {
+    if (length > top.remaining() - total) top.fail('section past the end');
+    total += length;
+  }
+  if (total !== top.remaining()) top.fail('trailing bytes after the sections');
+  const columns = [];
+  let at = top.pos;
+  for (const length of lengths) {
+    columns.push(new Column(bytes, at, at + length));
+    at += length;
+  }
+  const structure = columns[S.structure];
+  if (recordCount > (structure.end - structure.pos) / 2) fail('record count past the end');
+  const dictEntries = dictionary.entries;
+  const literals = [];
+  let decoded = 0;
+  let rowsLeft = Math.max(kMinRowBudget, bytes.length * kMaxRowsPerByte);
+  const counted = (s) => {
+    decoded += s.length;
+    if (decoded > kMaxDecodedStringBytes) fail('decoded text exceeds 256 MiB');
+    return s;
+  };
+  const u8 = (c, message) => {
+    if (c.pos >= c.end) fail(message);
+    return c.b[c.pos++];
+  };
+  const readString = (c) => {
+    const code = colVarint(c, 'truncated string');
+    let s;
+    switch (code) {
+      case 0: {
+        const length = colVarint(c, 'string literal past the end');
+        if (length > c.end - c.pos) fail('string literal past the end');
+        s = decodeText(c.b, c.pos, c.pos + length);
+        c.pos += length;
+        literals.push(s);
+        break;
+      }
+      case 1: {
+        const i = colVarint(c, 'dictionary id past the dictionary');
+        if (i >= dictEntries.length) fail('dictionary id past the dictionary');
+        s = dictEntries[i];
+        break;
+      }
+      case 2: {
+        const i = colVarint(c, 'literal reference past the literal table');
+        if (i >= literals.length) fail('literal reference past the literal table');
+        s = literals[i];
+        break;
+      }
+      case 3: case 5: case 6: {
+        if (16 > c.end - c.pos) fail('truncated GlobalId or UUID');
+        s = code === 3 ? unpackGlobalId(c.b, c.pos) : unpackUuid(c.b, c.pos, code === 5 ? kHexUpper : kHexLower);
+        c.pos += 16;
+        break;
+      }
+      case 4: {
+        const scale = colVarint(c, 'truncated decimal'), magnitude = colVarint(c, 'truncated decimal');
+        if (Math.floor(scale / 2) > kMaxDecimalScale || magnitude > Number.MAX_SAFE_INTEGER || (scale % 2 && magnitude === 0)) {
+          fail('bad decimal');
+        }
+        s = formatDecimal(Math.floor(scale / 2), scale % 2 === 1, magnitude);
+        break;
+      }
+      default: {
+        const i = code - 7;
+        if (i >= c.seen.length) fail('back-reference past the column');
+        return counted(c.seen[i]);
+      }
+    }
+    c.seen.push(s);
+    return counted(s);
+  };
+
+  // Definitions: the rows without their values.
+  const defs = columns[S.definitions];
+  const defCount = colVarint(defs, 'truncated definitions');
+  if (defCount !== sectionCount - kFixedSections) fail('definition count does not match the value columns');
+  const templates = new Array(defCount);
+  for (let d = 0; d < defCount; d++) {
+    const flags = u8(defs, 'bad definition flags');
+    if (flags > 3) fail('bad definition flags');
+    const set = readString(columns[S.dset]), name = readString(columns[S.dname]);
+    const unit = flags & 1 ? readString(columns[S.dunit]) : undefined;
+    const type = flags & 2 ? readString(columns[S.dtype]) : undefined;
+    templates[d] = { set, name, unit, type };
+  }
+  const lay = columns[S.layouts];
+  const layoutCount = colVarint(lay, 'layout count past the end');
+  if (layoutCount > lay.end - lay.pos) fail('layout count past the end');
+  const layouts = new Array(layoutCount), groups = new Array(layoutCount);
+  for (let l = 0; l < layoutCount; l++) {
+    const k = colVarint(lay, 'layout size past the end');
+    if (k === 0 || k > lay.end - lay.pos) fail('layout size past the end');
+    const layout = new Array(k);
+    let next = 0;
+    for (let i = 0; i < k; i++) {
+      const z = colVarint(lay, 'layout names a definition past the table');
+      const half = Math.floor(z / 2);
+      const d = z % 2 ? next - 1 - half : next + half;
+      if (!(d >= 0 && d < defCount)) fail('layout names a definition past the table');
+      layout[i] = d;
+      next = d + 1;
+    }
+    layouts[l] = layout;
+    groups[l] = [];
+  }
+
+  const rowOf = (t, value) => {
+    // Keys in the C++ decoder's (sorted) order.
+    if (t.unit === undefined) return t.type === undefined ? { name: t.name, set: t.set, value } : { name: t.name, set: t.set, type: t.type, value };
+    return t.type === undefined ? { name: t.name, set: t.set, unit: t.unit, value } : { name: t.name, set: t.set, type: t.type, unit: t.unit, value };
+  };
+  const appendRows = (layout, values, rows) => {
+    if (layout.length > rowsLeft) fail("rows exceed the stream's bound");
+    rowsLeft -= layout.length;
+    for (let i = 0; i < layout.length; i++) rows.push(rowOf(templates[layout[i]], values[i]));
+  };
+
+  const component = () => {
+    const mask = u8(structure, 'truncated record');
+    const m = {};
+    for (let f = 0; f < 6; f++) if (mask & (1 << f)) m[kFieldKeys[f]] = readString(columns[S.fields + f]);
+    if (mask & 64) {
+      const sys = columns[S.systems];
+      const n = colVarint(structure, 'systems count past the end');
+      if (n > sys.end - sys.pos) fail('systems count past the end');
+      const a = new Array(n);
+      for (let i = 0; i < n; i++) a[i] = readString(sys);
+      m.systems = a;
+    }
+    if (mask & 128) {
+      const groupCount = colVarint(structure, 'group count past the end');
+      if (groupCount > (structure.end - structure.pos) / 2) fail('group count past the end');
+      const rows = [];
+      for (let g = 0; g < groupCount; g++) {
+        const l = colVarint(structure, 'truncated group'), repeat = colVarint(structure, 'truncated group');
+        if (l >= layoutCount) fail('group names a layout past the table');
+        const layout = layouts[l], known = groups[l];
+        if (repeat > 0) {
+          if (repeat - 1 >= known.length) fail('group repeat past the groups of its layout');
+          const values = known[repeat - 1];
+          for (const v of values) counted(v);
+          appendRows(layout, values, rows);
+          continue;
+        }
+        const values = new Array(layout.length);
+        for (let i = 0; i < layout.length; i++) values[i] = readString(columns[kFixedSections + layout[i]]);
+        appendRows(layout, values, rows);
+        known.push(values);
+      }
+      m.properties = rows;
+    }
+    return { mepack: m };
+  };
+
+  const gen = columns[S.generic];
+  const generic = (depth, inTable) => {
+    if (depth > kMaxDepth) fail('values nested deeper than 64 levels');
+    const tag = colVarint(gen, 'truncated value');
+    switch (tag) {
+      case 9:
+        if (!inTable) fail('absent marker outside a table');
+        return kAbsentCell;
+      case 0: return null;
+      case 1: return false;
+      case 2: return true;
+      case 3: {
+        const z = colVarint(gen, 'truncated integer');
+        return z % 2 ? -(Math.floor(z / 2) + 1) : z / 2;
+      }
+      case 4: return colVarint(gen, 'truncated integer');
+      case 5: {
+        if (8 > gen.end - gen.pos) fail('truncated number');
+        const v = new DataView(gen.b.buffer, gen.b.byteOffset + gen.pos, 8).getFloat64(0, true);
+        gen.pos += 8;
+        return v;
+      }
+      case 10: return readString(gen);
+      case 6: {
+        const n = colVarint(gen, 'array count past the end');
+        if (n > gen.end - gen.pos) fail('array count past the end');
+        const a = new Array(n);
+        for (let i = 0; i < n; i++) a[i] = generic(depth + 1, false);
+        return a;
+      }
+      case 7: {
+        const n = colVarint(gen, 'object count past the end');
+        if (n > (gen.end - gen.pos) / 2) fail('object count past the end');
+        const o = {};
+        for (let i = 0; i < n; i++) {
+          const key = readString(gen);
+          setOwn(o, key, generic(depth + 1, false));
+        }
+        return o;
+      }
+      case 8: {
+        const rows = colVarint(gen, 'table size past the end'), keyCount = colVarint(gen, 'table size past the end');
+        const left = gen.end - gen.pos;
+        if (rows > left || keyCount > left || (keyCount && rows > left / keyCount)) fail('table size past the end');
+        const keys = [];
+        for (let i = 0; i < keyCount; i++) keys.push(readString(gen));
+        const out = [];
+        for (let i = 0; i < rows; i++) out.push({});
+        for (const k of keys) {
+          for (let i = 0; i < rows; i++) {
+            const v = generic(depth + 1, true);
+            if (v !== kAbsentCell) setOwn(out[i], k, v);
+          }
+        }
+        return out;
+      }
+      default:
+        fail(`unknown value tag ${tag}`);
+    }
+  };
+
+  const records = new Array(recordCount);
+  let target = 0;
+  for (let i = 0; i < recordCount; i++) {
+    target += colVarint(structure, 'bad record target');
+    if (target > 0xffffffff) fail('bad record target');
+    const kind = u8(structure, 'bad record target');
+    let value;
+    if (kind === 0) value = generic(0, false);
+    else if (kind === 1) value = component();
+    else fail(`unknown record kind ${kind}`);
+    records[i] = { target, value };
+  }
+  for (let i = 0; i < columns.length; i++) {
+    if (columns[i].pos !== columns[i].end) fail(`trailing bytes in section ${i}`);
+  }
+  return records;
+}
+const kAbsentCell = {};
 
 // ---- whole documents ----
 

@@ -1,0 +1,838 @@
+#include "formats/property_dictionary_columns.h"
+
+#include <algorithm>
+#include <array>
+#include <deque>
+#include <map>
+#include <string_view>
+#include <unordered_map>
+
+#include "formats/byte_io.h"
+
+namespace mepack {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFieldKeys[6] = {"id", "class", "predefinedType", "objectType", "typeName", "storey"};
+constexpr int kFieldCount = 6;
+constexpr uint8_t kSystemsBit = 1u << 6, kPropertiesBit = 1u << 7;
+
+// Sections, in stream order; the value column of definition d is section kFixedSections + d.
+enum Section : size_t {
+  kStructure = 0,  // per record: target delta, kind, and for component records the counts and group codes
+  kGeneric,        // records of other shapes, version 1's value grammar
+  kDefinitions,    // property definitions: count, then a flags byte each (has unit, has type)
+  kDefinitionSet,  // their set names, property names, units and types, one column each
+  kDefinitionName,
+  kDefinitionUnit,
+  kDefinitionType,
+  kLayouts,        // runs of definitions
+  kFieldBase,      // the six string fields of the component, one column each
+  kSystems = kFieldBase + kFieldCount,
+  kFixedSections,
+};
+
+enum RecordKind : uint8_t { kGenericRecord = 0, kComponentRecord = 1 };
+
+// String codes inside a column.
+enum StringCode : uint64_t {
+  kLiteral = 0,         // varint byte length, UTF-8 bytes (joins the file's literal table)
+  kDictionary = 1,      // varint dictionary index
+  kEarlierLiteral = 2,  // varint index into the literal table
+  kGlobalId = 3,        // 16 bytes
+  kDecimal = 4,         // varint scale * 2 + negative, varint magnitude
+  kUuidUpper = 5,       // 16 bytes: "XXXXXXXX-XXXX-XXXX-XXXX-XXXXXXXXXXXX" in upper-case hex
+  kUuidLower = 6,       // the same in lower-case hex
+  kBackReference = 7,   // kBackReference + i: the column's i-th distinct string
+};
+
+// The 8-4-4-4-12 hex form of a UUID in one case (ArchiCAD and Revit write them as property
+// values); 36 characters as 16 bytes.
+bool packUuid(const std::string& s, bool upper, uint8_t out[16]) {
+  if (s.size() != 36) return false;
+  size_t n = 0;
+  int high = -1;
+  for (size_t i = 0; i < 36; ++i) {
+    char c = s[i];
+    if (i == 8 || i == 13 || i == 18 || i == 23) {
+      if (c != '-') return false;
+      continue;
+    }
+    int v = c >= '0' && c <= '9' ? c - '0'
+            : upper && c >= 'A' && c <= 'F' ? c - 'A' + 10
+            : !upper && c >= 'a' && c <= 'f' ? c - 'a' + 10
+                                               : -1;
+    if (v < 0) return false;
+    if (high < 0) {
+      high = v;
+    } else {
+      out[n++] = uint8_t(high * 16 + v);
+      high = -1;
+    }
+  }
+  return true;
+}
+
+std::string unpackUuid(const uint8_t bytes[16], bool upper) {
+  const char* digits = upper ? "0123456789ABCDEF" : "0123456789abcdef";
+  std::string s;
+  s.reserve(36);
+  for (int i = 0; i < 16; ++i) {
+    if (i == 4 || i == 6 || i == 8 || i == 10) s += '-';
+    s += digits[bytes[i] >> 4];
+    s += digits[bytes[i] & 15];
+  }
+  return s;
+}
+
+// Generic values: version 1's tags, with tag 10 a string in the string code above.
+enum Tag : uint64_t {
+  kNull = 0, kFalse = 1, kTrue = 2, kInt = 3, kUnsigned = 4, kDouble = 5, kArray = 6, kObject = 7,
+  kTable = 8, kAbsent = 9, kString = 10,
+};
+
+constexpr int kMaxDepth = 64;
+constexpr uint32_t kMaxDecimalScale = 64;
+constexpr uint64_t kMaxDecimalMagnitude = (uint64_t(1) << 53) - 1;  // exact in a JavaScript number
+constexpr size_t kMaxDecodedStringBytes = size_t(256) << 20;
+// Rows a stream may expand to: a repeated group costs two bytes and restores all its rows, so the
+// bound is per stream byte (plus a floor for tiny streams); real models stay below 3 rows a byte.
+constexpr size_t kMaxRowsPerByte = 32, kMinRowBudget = size_t(1) << 16;
+
+constexpr char kGlobalIdAlphabet[] = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_$";
+
+int globalIdDigit(char c) {
+  static const auto table = [] {
+    std::array<int8_t, 256> t{};
+    t.fill(-1);
+    for (int i = 0; i < 64; ++i) t[uint8_t(kGlobalIdAlphabet[i])] = int8_t(i);
+    return t;
+  }();
+  return table[uint8_t(c)];
+}
+
+bool isTable(const json& v) {
+  if (!v.is_array() || v.size() < 2) return false;
+  for (const auto& e : v) {
+    if (!e.is_object() || e.empty()) return false;
+  }
+  return true;
+}
+
+int fieldIndex(const std::string& key) {
+  for (int f = 0; f < kFieldCount; ++f) {
+    if (key == kFieldKeys[f]) return f;
+  }
+  return -1;
+}
+
+bool isPropertyRow(const json& row) {
+  if (!row.is_object() || !row.contains("set") || !row.contains("name") || !row.contains("value")) return false;
+  for (auto it = row.begin(); it != row.end(); ++it) {
+    const std::string& k = it.key();
+    if (!it->is_string()) return false;
+    if (k != "set" && k != "name" && k != "value" && k != "unit" && k != "type") return false;
+  }
+  return true;
+}
+
+// mepack's component layout (formats/gltf_metadata.h, componentExtras): {"mepack": {...}} with
+// string fields, a string array "systems" and a "properties" list of string rows.
+bool isComponentRecord(const json& v) {
+  if (!v.is_object() || v.size() != 1) return false;
+  auto m = v.find("mepack");
+  if (m == v.end() || !m->is_object()) return false;
+  for (auto it = m->begin(); it != m->end(); ++it) {
+    const std::string& k = it.key();
+    if (k == "systems") {
+      if (!it->is_array()) return false;
+      for (const json& s : *it) {
+        if (!s.is_string()) return false;
+      }
+    } else if (k == "properties") {
+      if (!it->is_array()) return false;
+      for (const json& row : *it) {
+        if (!isPropertyRow(row)) return false;
+      }
+    } else if (fieldIndex(k) < 0 || !it->is_string()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// A property definition: everything of a row but its value.
+struct Definition {
+  std::string set, name, unit, type;
+  bool has_unit = false, has_type = false;
+};
+
+std::string definitionKey(const json& row) {
+  std::string key;
+  for (const char* k : {"set", "name", "unit", "type"}) {
+    auto it = row.find(k);
+    if (it == row.end()) {
+      key += '\x01';
+      continue;
+    }
+    const std::string& s = it->get_ref<const std::string&>();
+    key += '\x02';
+    key += std::to_string(s.size());
+    key += ':';
+    key += s;
+  }
+  return key;
+}
+
+// ---- encoder ----
+
+struct EncodeColumn {
+  ByteWriter w;
+  std::unordered_map<std::string, uint32_t> seen;
+};
+
+struct Encoder {
+  const PropertyDictionary& dictionary;
+  std::unordered_map<std::string, uint32_t> literals;
+
+  void string(EncodeColumn& c, const std::string& s) {
+    auto it = c.seen.find(s);
+    if (it != c.seen.end()) {
+      c.w.varint(kBackReference + it->second);
+      return;
+    }
+    uint32_t scale = 0;
+    bool negative = false;
+    uint64_t magnitude = 0;
+    uint8_t id[16];
+    if (parseDecimal(s, &scale, &negative, &magnitude)) {
+      c.w.varint(kDecimal);
+      c.w.varint(uint64_t(scale) * 2 + (negative ? 1 : 0));
+      c.w.varint(magnitude);
+    } else if (packGlobalId(s, id)) {
+      c.w.varint(kGlobalId);
+      c.w.raw(id, 16);
+    } else if (packUuid(s, true, id) || packUuid(s, false, id)) {
+      c.w.varint(packUuid(s, true, id) ? kUuidUpper : kUuidLower);
+      c.w.raw(id, 16);
+    } else if (auto d = dictionary.index.find(s); d != dictionary.index.end()) {
+      c.w.varint(kDictionary);
+      c.w.varint(d->second);
+    } else if (auto l = literals.find(s); l != literals.end()) {
+      c.w.varint(kEarlierLiteral);
+      c.w.varint(l->second);
+    } else {
+      c.w.varint(kLiteral);
+      c.w.varint(s.size());
+      c.w.raw(s.data(), s.size());
+      literals.emplace(s, uint32_t(literals.size()));
+    }
+    c.seen.emplace(s, uint32_t(c.seen.size()));
+  }
+
+  void generic(EncodeColumn& c, const json& v) {
+    ByteWriter& w = c.w;
+    switch (v.type()) {
+      case json::value_t::null: w.varint(kNull); break;
+      case json::value_t::boolean: w.varint(v.get<bool>() ? kTrue : kFalse); break;
+      case json::value_t::number_integer: {
+        int64_t i = v.get<int64_t>();
+        w.varint(kInt);
+        w.varint(i >= 0 ? uint64_t(i) * 2 : (~uint64_t(i)) * 2 + 1);
+        break;
+      }
+      case json::value_t::number_unsigned: w.varint(kUnsigned); w.varint(v.get<uint64_t>()); break;
+      case json::value_t::number_float: w.varint(kDouble); w.f64(v.get<double>()); break;
+      case json::value_t::string: w.varint(kString); string(c, v.get_ref<const std::string&>()); break;
+      case json::value_t::array:
+        if (isTable(v)) {
+          std::vector<std::string> keys;
+          std::unordered_map<std::string, size_t> seen_keys;
+          for (const auto& row : v)
+            for (auto it = row.begin(); it != row.end(); ++it)
+              if (seen_keys.emplace(it.key(), keys.size()).second) keys.push_back(it.key());
+          w.varint(kTable);
+          w.varint(v.size());
+          w.varint(keys.size());
+          for (const std::string& k : keys) string(c, k);
+          for (const std::string& k : keys) {
+            for (const auto& row : v) {
+              auto it = row.find(k);
+              if (it == row.end()) w.varint(kAbsent);
+              else generic(c, *it);
+            }
+          }
+          break;
+        }
+        w.varint(kArray);
+        w.varint(v.size());
+        for (const auto& e : v) generic(c, e);
+        break;
+      case json::value_t::object:
+        w.varint(kObject);
+        w.varint(v.size());
+        for (auto it = v.begin(); it != v.end(); ++it) {
+          string(c, it.key());
+          generic(c, it.value());
+        }
+        break;
+      default: w.varint(kNull); break;  // binary/discarded values do not occur in glTF JSON
+    }
+  }
+};
+
+// Rows split into runs of the same set: a property set of a component. Runs are what repeats
+// with identical values across components of the same type.
+template <typename F>
+void forEachRun(const json& rows, F&& f) {
+  size_t begin = 0;
+  while (begin < rows.size()) {
+    size_t end = begin + 1;
+    const json& set = rows[begin]["set"];
+    while (end < rows.size() && rows[end]["set"] == set) ++end;
+    f(begin, end);
+    begin = end;
+  }
+}
+
+// ---- decoder ----
+
+struct DecodeColumn {
+  ByteReader r{nullptr, 0};
+  std::vector<std::string_view> seen;
+};
+
+struct Group {
+  uint32_t layout = 0;
+  std::vector<std::string_view> values;
+};
+
+struct Decoder {
+  const PropertyDictionary& dictionary;
+  std::vector<DecodeColumn> columns;
+  std::vector<std::string_view> literals;
+  std::deque<std::string> made;  // GlobalId and decimal texts (stable addresses)
+  std::vector<json> templates;   // per definition: the row without its value
+  std::vector<std::vector<uint32_t>> layouts;
+  std::vector<std::vector<Group>> groups;  // per layout, in first-seen order
+  size_t decoded_bytes = 0;
+  size_t rows_left = 0;
+  std::string error;
+
+  bool fail(const std::string& message) {
+    if (error.empty()) error = message;
+    return false;
+  }
+
+  bool count(size_t bytes) {
+    decoded_bytes += bytes;
+    return decoded_bytes <= kMaxDecodedStringBytes || fail("decoded text exceeds 256 MiB");
+  }
+
+  bool string(DecodeColumn& c, std::string_view& out) {
+    ByteReader& r = c.r;
+    uint64_t code = r.varint();
+    if (r.failed()) return fail("truncated string");
+    switch (code) {
+      case kLiteral: {
+        uint64_t length = r.varint();
+        const uint8_t* bytes = r.failed() || length > r.remaining() ? nullptr : r.take(size_t(length));
+        if (!bytes) return fail("string literal past the end");
+        out = std::string_view(reinterpret_cast<const char*>(bytes), size_t(length));
+        literals.push_back(out);
+        break;
+      }
+      case kDictionary: {
+        uint64_t i = r.varint();
+        if (r.failed() || i >= dictionary.entries.size()) return fail("dictionary id past the dictionary");
+        out = dictionary.entries[size_t(i)];
+        break;
+      }
+      case kEarlierLiteral: {
+        uint64_t i = r.varint();
+        if (r.failed() || i >= literals.size()) return fail("literal reference past the literal table");
+        out = literals[size_t(i)];
+        break;
+      }
+      case kGlobalId:
+      case kUuidUpper:
+      case kUuidLower: {
+        const uint8_t* bytes = r.take(16);
+        if (!bytes) return fail("truncated GlobalId or UUID");
+        made.push_back(code == kGlobalId ? unpackGlobalId(bytes) : unpackUuid(bytes, code == kUuidUpper));
+        out = made.back();
+        break;
+      }
+      case kDecimal: {
+        uint64_t scale = r.varint(), magnitude = r.varint();
+        if (r.failed()) return fail("truncated decimal");
+        if (scale / 2 > kMaxDecimalScale || magnitude > kMaxDecimalMagnitude || (scale % 2 && magnitude == 0)) {
+          return fail("bad decimal");
+        }
+        made.push_back(formatDecimal(uint32_t(scale / 2), scale % 2 != 0, magnitude));
+        out = made.back();
+        break;
+      }
+      default: {
+        uint64_t i = code - kBackReference;
+        if (i >= c.seen.size()) return fail("back-reference past the column");
+        out = c.seen[size_t(i)];
+        return count(out.size());
+      }
+    }
+    c.seen.push_back(out);
+    return count(out.size());
+  }
+
+  bool stringValue(DecodeColumn& c, json& out) {
+    std::string_view s;
+    if (!string(c, s)) return false;
+    out = std::string(s);
+    return true;
+  }
+
+  // `absent` non-null: a table cell, where kAbsent is allowed.
+  bool generic(json& out, int depth, bool* absent = nullptr) {
+    if (depth > kMaxDepth) return fail("values nested deeper than 64 levels");
+    DecodeColumn& c = columns[kGeneric];
+    ByteReader& r = c.r;
+    uint64_t tag = r.varint();
+    if (r.failed()) return fail("truncated value");
+    switch (tag) {
+      case kAbsent:
+        if (!absent) return fail("absent marker outside a table");
+        *absent = true;
+        return true;
+      case kNull: out = nullptr; return count(1);
+      case kFalse: out = false; return count(1);
+      case kTrue: out = true; return count(1);
+      case kInt: {
+        uint64_t z = r.varint();
+        out = int64_t((z & 1) ? ~(z >> 1) : (z >> 1));
+        return (!r.failed() || fail("truncated integer")) && count(1);
+      }
+      case kUnsigned: out = r.varint(); return (!r.failed() || fail("truncated integer")) && count(1);
+      case kDouble: out = r.f64(); return (!r.failed() || fail("truncated number")) && count(1);
+      case kString: return stringValue(c, out);
+      case kArray: {
+        uint64_t n = r.varint();
+        if (r.failed() || n > r.remaining()) return fail("array count past the end");
+        out = json::array();
+        json::array_t& a = out.get_ref<json::array_t&>();
+        a.reserve(size_t(n));
+        for (uint64_t i = 0; i < n; ++i) {
+          a.emplace_back();
+          if (!generic(a.back(), depth + 1)) return false;
+        }
+        return true;
+      }
+      case kTable: {
+        uint64_t rows = r.varint(), key_count = r.varint();
+        if (r.failed() || rows > r.remaining() || key_count > r.remaining() ||
+            (key_count && rows > r.remaining() / key_count)) {
+          return fail("table size past the end");
+        }
+        std::vector<std::string> keys(static_cast<size_t>(key_count));
+        for (std::string& k : keys) {
+          std::string_view s;
+          if (!string(c, s)) return false;
+          k = std::string(s);
+        }
+        out = json::array();
+        json::array_t& a = out.get_ref<json::array_t&>();
+        a.assign(size_t(rows), json::object());
+        for (const std::string& k : keys) {
+          for (uint64_t i = 0; i < rows; ++i) {
+            json e;
+            bool is_absent = false;
+            if (!generic(e, depth + 1, &is_absent)) return false;
+            if (!is_absent) a[size_t(i)][k] = std::move(e);
+          }
+        }
+        return true;
+      }
+      case kObject: {
+        uint64_t n = r.varint();
+        if (r.failed() || n > r.remaining() / 2) return fail("object count past the end");
+        out = json::object();
+        for (uint64_t i = 0; i < n; ++i) {
+          std::string_view key;
+          if (!string(c, key)) return false;
+          json& slot = out[std::string(key)];
+          if (!generic(slot, depth + 1)) return false;
+        }
+        return true;
+      }
+      default: return fail("unknown value tag " + std::to_string(tag));
+    }
+  }
+
+  bool definitions() {
+    DecodeColumn& c = columns[kDefinitions];
+    uint64_t n = c.r.varint();
+    if (c.r.failed() || n != columns.size() - kFixedSections) {
+      return fail("definition count does not match the value columns");
+    }
+    templates.reserve(size_t(n));
+    for (uint64_t d = 0; d < n; ++d) {
+      uint8_t flags = c.r.u8();
+      if (c.r.failed() || flags > 3) return fail("bad definition flags");
+      json row = json::object();
+      if (!stringValue(columns[kDefinitionSet], row["set"]) || !stringValue(columns[kDefinitionName], row["name"])) {
+        return false;
+      }
+      if ((flags & 1) && !stringValue(columns[kDefinitionUnit], row["unit"])) return false;
+      if ((flags & 2) && !stringValue(columns[kDefinitionType], row["type"])) return false;
+      templates.push_back(std::move(row));
+    }
+    return true;
+  }
+
+  bool readLayouts() {
+    ByteReader& r = columns[kLayouts].r;
+    uint64_t n = r.varint();
+    if (r.failed() || n > r.remaining()) return fail("layout count past the end");
+    layouts.resize(size_t(n));
+    groups.resize(size_t(n));
+    for (std::vector<uint32_t>& layout : layouts) {
+      uint64_t k = r.varint();
+      if (r.failed() || k == 0 || k > r.remaining()) return fail("layout size past the end");
+      layout.resize(size_t(k));
+      // Definitions as zigzag deltas from the successor of the previous one (new layouts mostly
+      // introduce new definitions in order: deltas of 0).
+      uint64_t next = 0;
+      for (uint32_t& d : layout) {
+        uint64_t z = r.varint();
+        if (r.failed() || z / 2 > templates.size()) return fail("layout names a definition past the table");
+        uint64_t i = z % 2 ? next - 1 - z / 2 : next + z / 2;  // wraps below 0 to a huge value
+        if (i >= templates.size()) return fail("layout names a definition past the table");
+        d = uint32_t(i);
+        next = i + 1;
+      }
+    }
+    return true;
+  }
+
+  bool appendRows(const std::vector<uint32_t>& layout, const std::vector<std::string_view>& values, json::array_t& out) {
+    if (layout.size() > rows_left) return fail("rows exceed the stream's bound");
+    rows_left -= layout.size();
+    for (size_t i = 0; i < layout.size(); ++i) {
+      out.push_back(templates[layout[i]]);
+      out.back()["value"] = std::string(values[i]);
+    }
+    return true;
+  }
+
+  bool component(json& out) {
+    ByteReader& s = columns[kStructure].r;
+    uint8_t mask = s.u8();
+    if (s.failed()) return fail("truncated record");
+    json m = json::object();
+    for (int f = 0; f < kFieldCount; ++f) {
+      if ((mask & (1u << f)) && !stringValue(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]])) return false;
+    }
+    if (mask & kSystemsBit) {
+      uint64_t n = s.varint();
+      DecodeColumn& c = columns[kSystems];
+      if (s.failed() || n > c.r.remaining()) return fail("systems count past the end");
+      json& systems = m["systems"];
+      systems = json::array();
+      json::array_t& a = systems.get_ref<json::array_t&>();
+      a.reserve(size_t(n));
+      for (uint64_t i = 0; i < n; ++i) {
+        a.emplace_back();
+        if (!stringValue(c, a.back())) return false;
+      }
+    }
+    if (mask & kPropertiesBit) {
+      uint64_t group_count = s.varint();
+      if (s.failed() || group_count > s.remaining() / 2) return fail("group count past the end");
+      json& properties = m["properties"];
+      properties = json::array();
+      json::array_t& rows = properties.get_ref<json::array_t&>();
+      for (uint64_t g = 0; g < group_count; ++g) {
+        uint64_t l = s.varint(), repeat = s.varint();
+        if (s.failed() || l >= layouts.size()) return fail("group names a layout past the table");
+        const std::vector<uint32_t>& layout = layouts[size_t(l)];
+        std::vector<Group>& known = groups[size_t(l)];
+        if (repeat > 0) {
+          if (repeat - 1 >= known.size()) return fail("group repeat past the groups of its layout");
+          const Group& group = known[size_t(repeat - 1)];
+          size_t bytes = 0;
+          for (std::string_view v : group.values) bytes += v.size();
+          if (!count(bytes) || !appendRows(layout, group.values, rows)) return false;
+          continue;
+        }
+        Group group;
+        group.layout = uint32_t(l);
+        group.values.resize(layout.size());
+        for (size_t i = 0; i < layout.size(); ++i) {
+          if (!string(columns[kFixedSections + layout[i]], group.values[i])) return false;
+        }
+        if (!appendRows(layout, group.values, rows)) return false;
+        known.push_back(std::move(group));
+      }
+    }
+    out = json::object();
+    out["mepack"] = std::move(m);
+    return true;
+  }
+};
+
+}  // namespace
+
+bool packGlobalId(const std::string& s, uint8_t out[16]) {
+  if (s.size() != 22) return false;
+  uint64_t hi = 0, lo = 0;  // 2 + 21 * 6 = 128 bits, most significant first
+  for (size_t i = 0; i < 22; ++i) {
+    int v = globalIdDigit(s[i]);
+    if (v < 0 || (i == 0 && v > 3)) return false;
+    int bits = i == 0 ? 2 : 6;
+    hi = (hi << bits) | (lo >> (64 - bits));
+    lo = (lo << bits) | uint64_t(v);
+  }
+  for (int i = 0; i < 8; ++i) {
+    out[i] = uint8_t(hi >> (56 - 8 * i));
+    out[8 + i] = uint8_t(lo >> (56 - 8 * i));
+  }
+  return true;
+}
+
+std::string unpackGlobalId(const uint8_t bytes[16]) {
+  uint64_t hi = 0, lo = 0;
+  for (int i = 0; i < 8; ++i) {
+    hi = (hi << 8) | bytes[i];
+    lo = (lo << 8) | bytes[8 + i];
+  }
+  std::string s(22, '0');
+  for (int i = 21; i >= 1; --i) {
+    s[size_t(i)] = kGlobalIdAlphabet[lo & 63];
+    lo = (lo >> 6) | (hi << 58);
+    hi >>= 6;
+  }
+  s[0] = kGlobalIdAlphabet[lo & 3];
+  return s;
+}
+
+bool parseDecimal(const std::string& s, uint32_t* scale, bool* negative, uint64_t* magnitude) {
+  size_t i = 0, n = s.size();
+  bool neg = i < n && s[i] == '-';
+  if (neg) ++i;
+  size_t int_begin = i;
+  while (i < n && s[i] >= '0' && s[i] <= '9') ++i;
+  size_t int_length = i - int_begin;
+  if (int_length == 0 || (int_length > 1 && s[int_begin] == '0')) return false;
+  uint32_t frac = 0;
+  if (i < n) {
+    if (s[i] != '.') return false;
+    size_t frac_begin = ++i;
+    while (i < n && s[i] >= '0' && s[i] <= '9') ++i;
+    if (i != n || i == frac_begin || i - frac_begin > kMaxDecimalScale) return false;
+    frac = uint32_t(i - frac_begin);
+  }
+  uint64_t m = 0;
+  for (size_t k = int_begin; k < n; ++k) {
+    if (s[k] == '.') continue;
+    uint64_t d = uint64_t(s[k] - '0');
+    if (m > (kMaxDecimalMagnitude - d) / 10) return false;
+    m = m * 10 + d;
+  }
+  if (neg && m == 0) return false;
+  *scale = frac;
+  *negative = neg;
+  *magnitude = m;
+  return true;
+}
+
+std::string formatDecimal(uint32_t scale, bool negative, uint64_t magnitude) {
+  std::string digits = std::to_string(magnitude);
+  if (scale > 0) {
+    if (digits.size() < size_t(scale) + 1) digits.insert(0, size_t(scale) + 1 - digits.size(), '0');
+    digits.insert(digits.size() - scale, 1, '.');
+  }
+  return negative ? "-" + digits : digits;
+}
+
+std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
+                                           const PropertyDictionary& dictionary) {
+  // Pass 1: definitions and layouts in first-seen order (the decoder reads their tables before
+  // the records, so their strings come first in the literal table too).
+  std::vector<bool> component(records.size());
+  std::unordered_map<std::string, uint32_t> definition_index;
+  std::vector<const json*> definition_rows;
+  std::map<std::vector<uint32_t>, uint32_t> layout_index;
+  std::vector<const std::vector<uint32_t>*> layouts;
+  for (size_t i = 0; i < records.size(); ++i) {
+    component[i] = isComponentRecord(records[i].value);
+    if (!component[i]) continue;
+    const json& m = records[i].value["mepack"];
+    if (!m.contains("properties")) continue;
+    const json& rows = m["properties"];
+    forEachRun(rows, [&](size_t begin, size_t end) {
+      std::vector<uint32_t> layout;
+      for (size_t k = begin; k < end; ++k) {
+        auto d = definition_index.emplace(definitionKey(rows[k]), uint32_t(definition_rows.size()));
+        if (d.second) definition_rows.push_back(&rows[k]);
+        layout.push_back(d.first->second);
+      }
+      auto l = layout_index.emplace(std::move(layout), uint32_t(layouts.size()));
+      if (l.second) layouts.push_back(&l.first->first);
+    });
+  }
+
+  Encoder enc{dictionary, {}};
+  std::vector<EncodeColumn> columns(kFixedSections + definition_rows.size());
+  {
+    EncodeColumn& c = columns[kDefinitions];
+    c.w.varint(definition_rows.size());
+    for (const json* row : definition_rows) {
+      bool unit = row->contains("unit"), type = row->contains("type");
+      c.w.u8(uint8_t((unit ? 1 : 0) | (type ? 2 : 0)));
+      enc.string(columns[kDefinitionSet], (*row)["set"].get_ref<const std::string&>());
+      enc.string(columns[kDefinitionName], (*row)["name"].get_ref<const std::string&>());
+      if (unit) enc.string(columns[kDefinitionUnit], (*row)["unit"].get_ref<const std::string&>());
+      if (type) enc.string(columns[kDefinitionType], (*row)["type"].get_ref<const std::string&>());
+    }
+    ByteWriter& w = columns[kLayouts].w;
+    w.varint(layouts.size());
+    for (const std::vector<uint32_t>* layout : layouts) {
+      w.varint(layout->size());
+      int64_t next = 0;
+      for (uint32_t d : *layout) {
+        int64_t delta = int64_t(d) - next;
+        w.varint(delta >= 0 ? uint64_t(delta) * 2 : uint64_t(-delta) * 2 - 1);
+        next = int64_t(d) + 1;
+      }
+    }
+  }
+
+  // Pass 2: the records.
+  std::vector<std::unordered_map<std::string, uint32_t>> groups(layouts.size());
+  ByteWriter& s = columns[kStructure].w;
+  uint32_t previous = 0;
+  for (size_t i = 0; i < records.size(); ++i) {
+    s.varint(records[i].target - previous);  // targets ascend: mostly 1
+    previous = records[i].target;
+    if (!component[i]) {
+      s.u8(kGenericRecord);
+      enc.generic(columns[kGeneric], records[i].value);
+      continue;
+    }
+    s.u8(kComponentRecord);
+    const json& m = records[i].value["mepack"];
+    uint8_t mask = 0;
+    for (int f = 0; f < kFieldCount; ++f) {
+      if (m.contains(kFieldKeys[f])) mask |= uint8_t(1u << f);
+    }
+    if (m.contains("systems")) mask |= kSystemsBit;
+    if (m.contains("properties")) mask |= kPropertiesBit;
+    s.u8(mask);
+    for (int f = 0; f < kFieldCount; ++f) {
+      if (mask & (1u << f)) enc.string(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]].get_ref<const std::string&>());
+    }
+    if (mask & kSystemsBit) {
+      s.varint(m["systems"].size());
+      for (const json& name : m["systems"]) enc.string(columns[kSystems], name.get_ref<const std::string&>());
+    }
+    if (!(mask & kPropertiesBit)) continue;
+    const json& rows = m["properties"];
+    std::vector<std::pair<size_t, size_t>> runs;
+    forEachRun(rows, [&](size_t begin, size_t end) { runs.emplace_back(begin, end); });
+    s.varint(runs.size());
+    for (const auto& [begin, end] : runs) {
+      std::vector<uint32_t> layout;
+      std::string content;
+      for (size_t k = begin; k < end; ++k) {
+        layout.push_back(definition_index.at(definitionKey(rows[k])));
+        const std::string& v = rows[k]["value"].get_ref<const std::string&>();
+        content += std::to_string(v.size());
+        content += ':';
+        content += v;
+      }
+      uint32_t l = layout_index.at(layout);
+      s.varint(l);
+      auto known = groups[l].find(content);
+      if (known != groups[l].end()) {
+        s.varint(1 + uint64_t(known->second));
+        continue;
+      }
+      s.varint(0);
+      groups[l].emplace(std::move(content), uint32_t(groups[l].size()));
+      for (size_t k = begin; k < end; ++k) {
+        enc.string(columns[kFixedSections + layout[k - begin]], rows[k]["value"].get_ref<const std::string&>());
+      }
+    }
+  }
+
+  ByteWriter w;
+  w.varint(dictionary.entries.size());
+  w.varint(records.size());
+  w.varint(columns.size());
+  for (const EncodeColumn& c : columns) w.varint(c.w.size());
+  for (EncodeColumn& c : columns) w.raw(c.w.bytes().data(), c.w.size());
+  return std::move(w.bytes());
+}
+
+Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, size_t size,
+                                                          const PropertyDictionary& dictionary) {
+  ByteReader r(data, size);
+  uint64_t entries = r.varint();
+  if (r.failed()) return Status::error("property stream: truncated header");
+  if (entries != dictionary.entries.size()) {
+    return Status::error("property stream: made with a dictionary of " + std::to_string(entries) +
+                         " entries, but '" + dictionary.id + "' has " + std::to_string(dictionary.entries.size()));
+  }
+  uint64_t record_count = r.varint(), section_count = r.varint();
+  if (r.failed() || section_count < kFixedSections || section_count > r.remaining()) {
+    return Status::error("property stream: bad section count");
+  }
+  Decoder dec{dictionary, {}, {}, {}, {}, {}, {}, 0, 0, {}};
+  std::vector<uint64_t> lengths(static_cast<size_t>(section_count));
+  for (uint64_t& length : lengths) {
+    length = r.varint();
+    if (r.failed()) return Status::error("property stream: truncated section table");
+  }
+  uint64_t total = 0;
+  for (uint64_t length : lengths) {
+    if (length > r.remaining() - total) return Status::error("property stream: section past the end");
+    total += length;
+  }
+  if (total != r.remaining()) return Status::error("property stream: trailing bytes after the sections");
+  const uint8_t* at = r.take(size_t(total));
+  dec.columns.resize(size_t(section_count));
+  for (size_t i = 0; i < lengths.size(); ++i) {
+    dec.columns[i].r = ByteReader(at, size_t(lengths[i]));
+    at += lengths[i];
+  }
+  if (record_count > dec.columns[kStructure].r.remaining() / 2) {
+    return Status::error("property stream: record count past the end");
+  }
+  dec.rows_left = std::max(kMinRowBudget, size * kMaxRowsPerByte);
+  if (!dec.definitions() || !dec.readLayouts()) return Status::error("property stream: " + dec.error);
+  std::vector<PropertyRecord> records;
+  records.reserve(size_t(record_count));
+  ByteReader& s = dec.columns[kStructure].r;
+  uint64_t target = 0;
+  for (uint64_t i = 0; i < record_count; ++i) {
+    target += s.varint();
+    uint8_t kind = s.u8();
+    if (s.failed() || target > 0xFFFFFFFFu) return Status::error("property stream: bad record target");
+    records.emplace_back();
+    PropertyRecord& record = records.back();
+    record.target = uint32_t(target);
+    bool ok = kind == kGenericRecord ? dec.generic(record.value, 0)
+              : kind == kComponentRecord ? dec.component(record.value)
+                                         : dec.fail("unknown record kind " + std::to_string(kind));
+    if (!ok) return Status::error("property stream: " + dec.error);
+  }
+  for (size_t i = 0; i < dec.columns.size(); ++i) {
+    if (dec.columns[i].r.remaining() != 0) {
+      return Status::error("property stream: trailing bytes in section " + std::to_string(i));
+    }
+  }
+  return records;
+}
+
+}  // namespace mepack
