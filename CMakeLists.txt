@@ -54,6 +54,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/model.cpp
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
+  pipeline/error_budget.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
   pipeline/surface_division.cpp
@@ -166,6 +167,10 @@ target_link_libraries(bench_ifc_import PRIVATE mepack_lib)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)
+# Error budget (issue 5): build/bench_error_budget [--setting ...] inputs... (docs/error-budget.md).
+add_executable(bench_error_budget compare/bench_error_budget.cpp)
+target_compile_options(bench_error_budget PRIVATE -Wall -Wextra)
+target_link_libraries(bench_error_budget PRIVATE mepack_lib)
 add_executable(bench_generate compare/bench_generate.cpp)
 target_compile_options(bench_generate PRIVATE -Wall -Wextra)
 target_link_libraries(bench_generate PRIVATE mepack_lib)
@@ -199,6 +204,7 @@ if(MEPACK_BUILD_TESTS)
     tests/fuzz_regression_test.cpp
     tests/batch_optimize_test.cpp
     tests/gltf_extras_split_test.cpp
+    tests/error_budget_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

@@ -44,6 +44,15 @@ std::mutex& ifcReadMutex() {
   return mutex;
 }
 
+// True when argv names the option (as "--name value" or "--name=value").
+bool optionGiven(int argc, char** argv, const std::string& name) {
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == name || arg.rfind(name + "=", 0) == 0) return true;
+  }
+  return false;
+}
+
 bool isIfcPath(const std::string& path) {
   std::string ext = fileExtension(path);
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -83,18 +92,36 @@ JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const 
 
   PipelineReport report = runPipeline(model, pipeline);
   if (progress) bar.clear();
+  // The error budget's quantization share (pipeline/error_budget.h) reaches the encoder here.
+  WriteOptions write_budgeted = write;
+  if (report.encoder_position_tolerance > 0) {
+    write_budgeted.encode.mepack.mesh.position_tolerance = report.encoder_position_tolerance;
+    write_budgeted.encode.quantize.position_tolerance = report.encoder_position_tolerance;
+  }
 
   auto write_start = std::chrono::steady_clock::now();
   const double write_cpu_start = processCpuSeconds();
   nlohmann::json encode_stats;
   {
-    Status status = write.encode.codec == OutputCodec::None ? writeModel(model, job.output, write)
-                                                             : writeEncodedModel(model, job.output, write, &encode_stats);
+    Status status = write.encode.codec == OutputCodec::None ? writeModel(model, job.output, write_budgeted)
+                                                             : writeEncodedModel(model, job.output, write_budgeted, &encode_stats);
     if (!status.ok()) return fail(kExitBadInput, status.message());
   }
   double write_seconds = secondsSince(write_start);
   double write_cpu_seconds = processCpuSeconds() - write_cpu_start;
   report.json["encode"] = encode_stats.is_null() ? nlohmann::json{{"codec", "none"}} : encode_stats;
+  if (report.encoder_position_tolerance > 0) {
+    // Fixed bit counts (-vp N, Draco's 14) do not follow the budget's quantization share.
+    const OutputCodec codec = write.encode.codec;
+    const bool follows = codec == OutputCodec::None ||
+                         (codec == OutputCodec::Mepack && write.encode.mepack.mesh.position_bits == 0) ||
+                         ((codec == OutputCodec::Meshopt || codec == OutputCodec::Quantize) &&
+                          write.encode.quantize.position_bits == 0);
+    report.json["error_budget"]["encoder_follows_budget"] = follows;
+    if (!follows && verbose)
+      std::fprintf(stderr, "mepack: %s: warning: the codec's fixed position bits are not bounded by --max-error\n",
+                   job.input.c_str());
+  }
 
   nlohmann::json& r = report.json;
   r["input"]["file"] = job.input;
@@ -267,6 +294,17 @@ int runOptimize(int argc, char** argv) {
   args.positional(&more_inputs, "input", 1 << 20);
   int jobs = 1;
   args.option("-j,--jobs", &jobs, "N", "batch: files optimized at the same time (0 = one per core); --threads is shared among them", 0, 1024);
+  args.group("Error budget (pipeline/error_budget.h, docs/error-budget.md)");
+  args.option("--max-error", &pipeline.budget.max_error, "M",
+              "every component within M metres of its input: split between instancing, simplification and "
+              "quantization (0 = off: each stage uses its own bound below)", 0, 1e6);
+  args.option("--budget-quantization", &pipeline.budget.quantization_share, "F",
+              "share of --max-error for position quantization", 0, 1);
+  args.option("--budget-simplify-floor", &pipeline.budget.simplify_floor_share, "F",
+              "share of --max-error kept for simplifying the worst-matched instance group", 0, 1);
+  bool no_budget_verify = false;
+  args.flag("--no-budget-verify", &no_budget_verify,
+            "trust the simplification guard instead of measuring every simplified mesh against its input");
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
   args.group("Weld (pipeline/weld.h)");
@@ -282,7 +320,8 @@ int runOptimize(int argc, char** argv) {
               "paper: translation only (the paper's Figure 2); full: also rotations");
   args.option("--similarity", &pipeline.instance.similarity_threshold, "D", "map when Eq. 3 similarity >= D", 0.0, 1.0);
   args.option("--instance-tolerance", &pipeline.instance.tolerance, "M",
-              "reject a match whose rebuilt geometry deviates more than M metres", 0.0, 1e6);
+              "reject a match whose rebuilt geometry deviates more than M metres (used with --max-error 0; "
+              "otherwise the budget sets it, and giving it takes that part of the budget)", 0.0, 1e6);
   args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
   bool no_type_check = false;
   args.flag("--no-type-check", &no_type_check, "map across IFC classes (skips discovery step 1)");
@@ -294,7 +333,8 @@ int runOptimize(int argc, char** argv) {
   args.option("-si", &pipeline.simplify.target_ratio, "R",
               "target triangle ratio per mesh, 0..1 (0 = as far as the error bound allows, 1 = off)", 0, 1);
   args.option("--simplify-error", &pipeline.simplify.max_error, "M",
-              "maximum deviation from the original surface, metres", 0, 1e6);
+              "maximum deviation from the original surface, metres (with --max-error: an upper limit on "
+              "every mesh's share of the budget)", 0, 1e6);
   args.option("--simplify-error-relative", &pipeline.simplify.max_error_relative, "F",
               "maximum deviation as a fraction of the mesh's bounding-box diagonal (smaller bound wins; 0 = off)", 0, 1);
   std::string algorithm = "paper";
@@ -331,7 +371,8 @@ int runOptimize(int argc, char** argv) {
   args.flag("--no-compress", &no_compress, "= --codec none: plain float glTF");
   args.option("-vp", &position_bits, "N", "position bits per axis (0: mepack picks per mesh from --vp-tolerance; draco: 14)", 0, 24);
   args.option("--vp-tolerance", &write.encode.mepack.mesh.position_tolerance, "M",
-              "mepack: largest position error in metres when -vp is 0", 1e-7, 1.0);
+              "mepack: largest position error in metres when -vp is 0 (used with --max-error 0; otherwise "
+              "the budget sets it, and giving it takes that part of the budget)", 1e-7, 1.0);
   args.option("-vn", &normal_bits, "N", "normal bits (mepack: 8 -> oct8, 12 -> oct12; draco: default 10)", 0, 16);
   args.option("--normal-codec", &normal_codec_name, "spherical|oct8|oct12", "mepack normal mapping (spherical is the paper's)");
   args.flag("--fallback", &write.encode.mepack.fallback, "mepack: keep plain geometry for viewers without the extension");
@@ -340,6 +381,13 @@ int runOptimize(int argc, char** argv) {
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
+  // Stage bounds given explicitly take that stage's part of the budget; the others share the rest.
+  pipeline.budget.verify_simplification = !no_budget_verify;
+  if (pipeline.budget.max_error > 0) {
+    if (optionGiven(argc, argv, "--vp-tolerance")) pipeline.budget.quantization = write.encode.mepack.mesh.position_tolerance;
+    if (optionGiven(argc, argv, "--instance-tolerance")) pipeline.budget.instance_tolerance = pipeline.instance.tolerance;
+    if (optionGiven(argc, argv, "--simplify-error")) pipeline.budget.simplify_cap = pipeline.simplify.max_error;
+  }
   if (use_mepack) codec_name = "mepack";
   if (use_draco) codec_name = "draco";
   if (use_meshopt || use_meshopt2) codec_name = "meshopt";

@@ -6,7 +6,8 @@
 //                           dictionary + deflate (4.3.1) in MEPACK_mesh_compression/_properties;
 //   mepack-best             our best compression: rigid-motion instancing, improved QEM,
 //                           MEPACK_* with octahedral 12+12 normals and quantization chosen per
-//                           mesh within 0.5 mm;
+//                           mesh within the error budget's quantization share
+//                           (pipeline/error_budget.h);
 //   mepack-instance-draco   our instancing + simplification feeding Draco (14/10/12, level 7);
 //   mepack-instance-meshopt the same feeding the meshopt codec (compare/standard_codecs.h).
 // The stages that ran (from the pipeline's own report) are listed in the row's notes.
@@ -102,6 +103,10 @@ class MepackContender : public Contender {
     std::string key = (dir.parent_path() / ("pipeline-" + pipelineKey() + ".glb")).string();
     std::shared_ptr<const SharedPipeline> pipeline = cache_->get(key, [&] { return runSharedPipeline(in, options, key); });
     if (!pipeline->status.ok()) { r.status = pipeline->status; return r; }
+    // The error budget's quantization share (pipeline/error_budget.h), as `mepack optimize` does.
+    const nlohmann::json budget = pipeline->report.value("error_budget", nlohmann::json::object());
+    if (budget.value("encoder_position_tolerance", 0.0) > 0)
+      encode.mesh.position_tolerance = budget["encoder_position_tolerance"].get<double>();
     double pipeline_seconds = median(pipeline->seconds);
     for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();

@@ -465,6 +465,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   InstanceStats stats;
   unsigned threads = resolveThreadCount(options.threads);
   stats.components = model.components.size();
+  stats.component_deviation.assign(model.components.size(), 0.0);
   stats.unique_meshes_before = uniqueReferencedMeshes(model);
   stats.stored_triangles_before = model.triangleCount();
   stats.stored_vertices_before = model.vertexCount();
@@ -660,6 +661,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
       Component& comp = model.components[c];
       comp.transform = multiply(comp.transform, m.alignment);
       comp.mesh = rep.mesh;
+      stats.component_deviation[c] = m.deviation;
     }
     dropped[size_t(units[u].mesh)] = 1;
   }

@@ -108,6 +108,10 @@ struct InstanceStats {
   double seconds = 0;
   size_t classes_total = 0;             // classes with more than one component
   std::vector<InstanceClass> classes;   // the report_classes largest savings, descending
+  // Per component (index into model.components): the verified deviation of the geometry it now
+  // references from its own (metres, world; 0 when it kept its mesh). Read by the error budget
+  // (pipeline/error_budget.h); not part of the JSON stats.
+  std::vector<double> component_deviation;
 };
 
 // Runs the stage on the model in place.

@@ -1,5 +1,6 @@
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 
@@ -108,6 +109,12 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   //   normals: regenerate display normals by clustering (paper 4.3.2);
   //   encode: quantize / compress attributes and properties for the writer (paper 4.3.1).
 
+  // The error budget's split (pipeline/error_budget.h): the stages below take their bounds from it.
+  const ErrorBudgetSplit split =
+      splitErrorBudget(options.budget, options.weld.enabled ? double(options.weld.position_epsilon) : 0.0);
+  std::vector<double> component_deviation;     // instance deviation per component (metres, world)
+  std::vector<double> mesh_simplify_deviation; // measured simplification deviation per mesh (metres, world)
+
   if (options.weld.enabled)
     runStage(report, model, options, "weld", [&](const ProgressCallback&) {
       WeldOptions o = options.weld;
@@ -119,13 +126,43 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       InstanceOptions o = options.instance;
       if (o.threads == 0) o.threads = options.threads;
       o.progress = progress;
-      return instanceStatsJson(instanceComponents(model, o));
+      if (split.enabled) o.tolerance = split.instance_tolerance;
+      InstanceStats stats = instanceComponents(model, o);
+      component_deviation = std::move(stats.component_deviation);
+      json j = instanceStatsJson(stats);
+      j["tolerance_m"] = o.tolerance;
+      return j;
     });
   if (options.simplify.enabled)
     runStage(report, model, options, "simplify", [&](const ProgressCallback&) {
       SimplifyOptions o = options.simplify;
       o.threads = options.threads;
-      return simplifyStatsJson(simplifyModel(model, o));
+      if (!split.enabled) return simplifyStatsJson(simplifyModel(model, o));
+      // Each mesh gets what its worst instanced component left of the budget.
+      const std::vector<double> instance_deviation = meshInstanceDeviation(model, component_deviation);
+      std::vector<double> share(model.meshes.size());
+      for (size_t m = 0; m < share.size(); ++m) share[m] = simplificationShare(split, options.budget, instance_deviation[m]);
+      o.mesh_max_error = share;
+      std::vector<Mesh> before;
+      if (options.budget.verify_simplification) before = model.meshes;
+      json j = simplifyStatsJson(simplifyModel(model, o));
+      double smallest = share.empty() ? 0.0 : *std::min_element(share.begin(), share.end());
+      double largest = share.empty() ? 0.0 : *std::max_element(share.begin(), share.end());
+      j["budget"] = {{"mesh_share_min_m", smallest}, {"mesh_share_max_m", largest}};
+      if (options.budget.verify_simplification) {
+        SimplifyBudgetCheck check = enforceSimplificationBudget(model, before, share, meshWorldScale(model), o, options.budget);
+        j["budget"]["meshes_measured"] = check.meshes_measured;
+        j["budget"]["meshes_resimplified"] = check.meshes_resimplified;
+        j["budget"]["meshes_reverted"] = check.meshes_reverted;
+        j["budget"]["triangles_restored"] = check.triangles_restored;
+        j["budget"]["largest_deviation_m"] = check.largest_deviation;
+        j["budget"]["largest_share_used"] = check.largest_share_used;
+        mesh_simplify_deviation = std::move(check.mesh_deviation);
+      } else {
+        // Not measured: trust each mesh's share as its bound.
+        mesh_simplify_deviation = share;
+      }
+      return j;
     });
 
   // normals: after simplification (which leaves facets) and before encoding (which quantizes them).
@@ -139,6 +176,22 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       return stats;
     });
 
+  // What the budget promises for this output: the largest per-component bound of the
+  // composition (weld + instance + simplification + quantization), checked against the budget.
+  json budget = errorBudgetSplitJson(split, options.budget);
+  if (split.enabled) {
+    report.encoder_position_tolerance = encoderPositionTolerance(model, split);
+    ComponentBound bound = componentBound(model, split, component_deviation, mesh_simplify_deviation,
+                                          report.encoder_position_tolerance);
+    budget["encoder_position_tolerance"] = report.encoder_position_tolerance;
+    budget["simplification_verified"] = options.budget.verify_simplification;
+    budget["achieved_m"] = {{"largest_component_bound", bound.largest},
+                            {"largest_instance_deviation", bound.largest_instance},
+                            {"largest_simplify_deviation", bound.largest_simplify},
+                            {"components", bound.components},
+                            {"components_over_budget", bound.over_budget}};
+  }
+  report.json["error_budget"] = std::move(budget);
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);
   report.json["cpu_seconds"] = processCpuSeconds() - cpu_start;

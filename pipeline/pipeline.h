@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/error_budget.h"
 #include "pipeline/instance.h"
 #include "pipeline/model.h"
 #include "pipeline/regenerate_normals.h"
@@ -30,6 +31,10 @@ struct PipelineOptions {
   // One options struct per stage, in pipeline order (later issues add theirs here):
   //   WeldOptions weld;  InstanceOptions instance;  SimplifyOptions simplify;
   //   NormalsOptions normals;  EncodeOptions encode;
+  // One error budget for every stage that moves surfaces (pipeline/error_budget.h, --max-error):
+  // when on (the default, 1 mm), it sets the instancing tolerance, each mesh's simplification
+  // bound and the encoder's position tolerance (PipelineReport::encoder_position_tolerance).
+  ErrorBudgetOptions budget;
   WeldOptions weld;          // pipeline/weld.h
   InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
   SimplifyOptions simplify;  // pipeline/simplify.h
@@ -50,6 +55,9 @@ double processCpuSeconds();
 // "input": summary, "output": summary, "seconds", "cpu_seconds"}. The CLI adds file names and sizes.
 struct PipelineReport {
   nlohmann::json json;
+  // With the error budget on: the Euclidean position tolerance the encoder must keep, in mesh
+  // units (MeshStreamOptions / QuantizeOptions position_tolerance); 0 when the budget is off.
+  double encoder_position_tolerance = 0;
 };
 
 // Runs every enabled stage on model in order; the model is changed in place.

@@ -155,11 +155,12 @@ SimplifyStats simplifyModel(Model& model, const SimplifyOptions& options) {
   parallelFor(mesh_count, resolveThreadCount(options.threads), [&](size_t m) {
     const Mesh& mesh = model.meshes[m];
     Slot& slot = slots[m];
-    if (mesh.triangleCount() < options.min_triangles) {
+    const double max_error = m < options.mesh_max_error.size() ? options.mesh_max_error[m] : options.max_error;
+    if (mesh.triangleCount() < options.min_triangles || (m < options.mesh_max_error.size() && !(max_error > 0))) {
       slot.skipped = true;
       return;
     }
-    double tol = meshTolerance(mesh, world_scale[m], options.max_error, options.max_error_relative);
+    double tol = meshTolerance(mesh, world_scale[m], max_error, options.max_error_relative);
     slot.result = simplifyMesh(mesh, options, tol);
     // Coarser levels, each from the previous one with a looser bound.
     const Mesh* previous = &slot.result.mesh;

@@ -33,6 +33,10 @@ struct SimplifyOptions {
   // Relative bound: fraction of the mesh's bounding-box diagonal; the smaller bound applies, so a
   // small part (a 3 cm valve handle) is not flattened by the absolute millimetre.
   double max_error_relative = 0.01;
+  // Per mesh (index into model.meshes), replacing max_error when the vector is long enough:
+  // the error budget (pipeline/error_budget.h) gives each mesh what instancing left of the
+  // budget. Metres, world; a mesh whose entry is <= 0 is left alone.
+  std::vector<double> mesh_max_error;
   // Dihedral angle above which an edge is a feature edge (section 4.2.2), degrees.
   double feature_angle_degrees = 30.0;
   // Stop before the similarity to the original (Eq. 3, on surface samples:

@@ -1,0 +1,178 @@
+#include "pipeline/error_budget.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "compare/surface_distance.h"
+#include "pipeline/instance.h"
+#include "pipeline/parallel.h"
+
+namespace mepack {
+
+ErrorBudgetSplit splitErrorBudget(const ErrorBudgetOptions& options, double weld_epsilon) {
+  ErrorBudgetSplit s;
+  if (!(options.max_error > 0)) return s;
+  s.enabled = true;
+  s.budget = options.max_error;
+  // Weld joins positions within epsilon on every axis (transitively, but the chains of real
+  // models are one step long): a welded vertex moves at most the cell diagonal.
+  s.weld = std::max(0.0, weld_epsilon) * std::sqrt(3.0);
+  const double after_weld = std::max(0.0, s.budget - s.weld);
+  s.quantization = options.quantization > 0 ? options.quantization : std::max(0.0, options.quantization_share) * s.budget;
+  s.quantization = std::min(s.quantization, after_weld);
+  s.simplify_max = after_weld - s.quantization;
+  const double floor = std::min(std::max(0.0, options.simplify_floor_share) * s.budget, s.simplify_max);
+  s.instance_tolerance = options.instance_tolerance > 0 ? options.instance_tolerance : s.simplify_max - floor;
+  s.simplify_floor = std::max(0.0, s.simplify_max - s.instance_tolerance);
+  return s;
+}
+
+double simplificationShare(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options, double instance_deviation) {
+  double share = split.simplify_max - std::max(0.0, instance_deviation);
+  if (options.simplify_cap > 0) share = std::min(share, options.simplify_cap);
+  return std::max(0.0, share);
+}
+
+std::vector<double> meshWorldScale(const Model& model) {
+  std::vector<double> scale(model.meshes.size(), 0.0);
+  for (const Component& c : model.components)
+    if (c.mesh >= 0 && size_t(c.mesh) < scale.size()) scale[size_t(c.mesh)] = std::max(scale[size_t(c.mesh)], maxStretch(c.transform));
+  for (double& s : scale)
+    if (!(s > 0) || !std::isfinite(s)) s = 1.0;
+  return scale;
+}
+
+std::vector<double> meshInstanceDeviation(const Model& model, const std::vector<double>& component_deviation) {
+  std::vector<double> deviation(model.meshes.size(), 0.0);
+  for (size_t i = 0; i < model.components.size() && i < component_deviation.size(); ++i) {
+    const Component& c = model.components[i];
+    if (c.mesh >= 0 && size_t(c.mesh) < deviation.size())
+      deviation[size_t(c.mesh)] = std::max(deviation[size_t(c.mesh)], component_deviation[i]);
+  }
+  return deviation;
+}
+
+namespace {
+
+double boundsDiagonal(const Mesh& mesh) {
+  Bounds b = computeBounds(mesh);
+  if (b.empty) return 0;
+  double dx = b.max[0] - b.min[0], dy = b.max[1] - b.min[1], dz = b.max[2] - b.min[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// Symmetric Hausdorff distance between two versions of a mesh in its own units, by dense
+// area-uniform sampling of both plus their vertices (compare/surface_distance.h).
+double meshDeviation(const Mesh& a, const Mesh& b, const ErrorBudgetOptions& options) {
+  SurfaceDistanceOptions o;
+  o.samples = std::clamp<size_t>(4 * std::max(a.triangleCount(), b.triangleCount()), options.min_verify_samples,
+                                 options.max_verify_samples);
+  o.include_vertices = true;
+  SurfaceDistance d = surfaceDistance(soupFromMesh(a), soupFromMesh(b), o);
+  if (!d.valid) return a.triangleCount() == 0 && b.triangleCount() == 0 ? 0.0 : std::numeric_limits<double>::infinity();
+  return d.hausdorff;
+}
+
+}  // namespace
+
+SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<Mesh>& before,
+                                                const std::vector<double>& share, const std::vector<double>& world_scale,
+                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options) {
+  SimplifyBudgetCheck check;
+  const size_t count = std::min(before.size(), model.meshes.size());
+  check.mesh_deviation.assign(before.size(), 0.0);
+  struct Slot {
+    bool measured = false, resimplified = false, reverted = false;
+    double deviation = 0;  // world
+    size_t restored = 0;
+  };
+  std::vector<Slot> slots(count);
+  parallelFor(count, resolveThreadCount(simplify.threads), [&](size_t m) {
+    Mesh& out = model.meshes[m];
+    const Mesh& in = before[m];
+    if (out.triangleCount() == in.triangleCount() && out.vertexCount() == in.vertexCount()) return;  // untouched
+    Slot& slot = slots[m];
+    slot.measured = true;
+    const double scale = m < world_scale.size() ? world_scale[m] : 1.0;
+    const double allowed = m < share.size() ? share[m] : 0.0;
+    double deviation = meshDeviation(in, out, options) * scale;
+    if (deviation > allowed) {
+      // The guard samples vertices, edge midpoints and centres; between them the surface can
+      // stray further. Retry once with the bound tightened by the overshoot, with a margin.
+      double tolerance = allowed / scale;
+      if (simplify.max_error_relative > 0) tolerance = std::min(tolerance, simplify.max_error_relative * boundsDiagonal(in));
+      tolerance *= 0.8 * allowed / deviation;
+      MeshSimplifyResult again = simplifyMesh(in, simplify, tolerance);
+      const double retry = again.mesh.triangleCount() < in.triangleCount() ? meshDeviation(in, again.mesh, options) * scale
+                                                                              : std::numeric_limits<double>::infinity();
+      const size_t had = out.triangleCount();
+      if (!again.reverted && retry <= allowed) {
+        slot.resimplified = true;
+        deviation = retry;
+        out = std::move(again.mesh);
+      } else {
+        slot.reverted = true;
+        deviation = 0;
+        out = in;
+      }
+      slot.restored = out.triangleCount() > had ? out.triangleCount() - had : 0;
+    }
+    slot.deviation = deviation;
+  });
+  for (size_t m = 0; m < count; ++m) {
+    const Slot& slot = slots[m];
+    if (!slot.measured) continue;
+    ++check.meshes_measured;
+    check.meshes_resimplified += slot.resimplified ? 1 : 0;
+    check.meshes_reverted += slot.reverted ? 1 : 0;
+    check.triangles_restored += slot.restored;
+    check.mesh_deviation[m] = slot.deviation;
+    check.largest_deviation = std::max(check.largest_deviation, slot.deviation);
+    if (m < share.size() && share[m] > 0) check.largest_share_used = std::max(check.largest_share_used, slot.deviation / share[m]);
+  }
+  return check;
+}
+
+ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
+                              const std::vector<double>& mesh_simplify_deviation, double encoder_position_tolerance) {
+  ComponentBound b;
+  for (size_t i = 0; i < model.components.size(); ++i) {
+    const Component& c = model.components[i];
+    if (c.mesh < 0 || size_t(c.mesh) >= model.meshes.size()) continue;
+    ++b.components;
+    const double stretch = maxStretch(c.transform);
+    const double instance = i < component_deviation.size() ? component_deviation[i] : 0.0;
+    const double simplify =
+        (size_t(c.mesh) < mesh_simplify_deviation.size() ? mesh_simplify_deviation[size_t(c.mesh)] : 0.0) * stretch;
+    const double bound = split.weld + instance + simplify + encoder_position_tolerance * stretch;
+    b.largest = std::max(b.largest, bound);
+    b.largest_instance = std::max(b.largest_instance, instance);
+    b.largest_simplify = std::max(b.largest_simplify, simplify);
+    // A relative slack of 1e-9 for the rounding of the sums.
+    if (split.enabled && bound > split.budget * (1 + 1e-9)) ++b.over_budget;
+  }
+  return b;
+}
+
+double encoderPositionTolerance(const Model& model, const ErrorBudgetSplit& split) {
+  double stretch = 0;
+  for (const Component& c : model.components)
+    if (c.mesh >= 0) stretch = std::max(stretch, maxStretch(c.transform));
+  if (!(stretch > 0) || !std::isfinite(stretch)) stretch = 1.0;
+  return split.quantization / stretch;
+}
+
+nlohmann::json errorBudgetSplitJson(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options) {
+  return nlohmann::json{{"enabled", split.enabled},
+                        {"max_error_m", split.budget},
+                        {"quantization_share", options.quantization_share},
+                        {"simplify_floor_share", options.simplify_floor_share},
+                        {"split_m",
+                         {{"weld", split.weld},
+                          {"instance_tolerance", split.instance_tolerance},
+                          {"simplify_max", split.simplify_max},
+                          {"simplify_floor", split.simplify_floor},
+                          {"quantization", split.quantization}}}};
+}
+
+}  // namespace mepack

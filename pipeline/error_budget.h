@@ -1,0 +1,140 @@
+// One geometric error budget for the whole optimize pipeline, split between the stages that
+// move surfaces, so that every component of the output stays within it of its input.
+//
+// Each stage bounds its own step as a Hausdorff distance (a metric), so the steps compose by the
+// triangle inequality. For a component c drawn with mesh m:
+//
+//   d(input_c, output_c) <= weld + dev_instance(c) + dev_simplify(m) * s_c + quantization
+//
+// where weld is the largest move of a welded vertex (sqrt(3) x the per-axis epsilon), dev_instance
+// the verified deviation of the representative placed for c from c's own geometry
+// (pipeline/instance.h), dev_simplify the deviation of the simplified representative from
+// itself, s_c the largest stretch of c's transform, and quantization the Euclidean bound the
+// encoder is given (formats/mesh_stream_codec.h position_tolerance). Normals, property coding
+// and the draw-order work of the writer do not move positions. Levels of detail (--lod) are
+// coarser on purpose and not part of the budget.
+//
+// The split (docs/error-budget.md has the measurements behind the defaults):
+//   - quantization: a small fixed share. Halving the quantization step costs one bit per axis
+//     per stored vertex, a few per cent of the output, while the budget it frees is worth far
+//     more to simplification and instancing.
+//   - instancing: budget - weld - quantization - a floor kept for simplification; matches up to
+//     that deviation are accepted.
+//   - simplification: per mesh, what its worst instanced component left:
+//     budget - weld - quantization - max over c of dev_instance(c). A mesh whose group mapped
+//     exactly (the common case: copies) keeps nearly the whole budget; the worst group still
+//     gets the floor.
+// The simplification guard samples the surface, so after the stage every simplified mesh is
+// measured densely against its input; one that exceeds its share is simplified again with a
+// tighter bound, and kept as it was if that fails too. The largest per-component bound that
+// results is reported (errorBudgetJson), so the guarantee is checked on every run.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/model.h"
+#include "pipeline/simplify.h"
+
+namespace mepack {
+
+struct ErrorBudgetOptions {
+  // Largest deviation of any component's output surface from its input, metres (world).
+  // <= 0 turns the budget off: each stage then uses its own bound (InstanceOptions::tolerance,
+  // SimplifyOptions::max_error, the encoder's position tolerance), as before the budget existed.
+  double max_error = 1e-3;
+  // Share of the budget for position quantization by the encoder (fraction of max_error).
+  // 0.15 from the measurements in docs/error-budget.md: on the real models the bytes fall as
+  // the share grows (+10 % over the session-2 output at 0.05, +4 % at 0.15) while simplification
+  // loses triangles (median stored/raw 57.1 % at 0.05, 58.9 % at 0.15, 61.7 % at 0.3, over the
+  // issue's 60 %); on checkin the share also comes off the instancing tolerance, and 0.1-0.15
+  // send the fewest bytes.
+  double quantization_share = 0.15;
+  // Share reserved for simplifying the worst-matched instance group (fraction of max_error):
+  // the instancing tolerance is what is left after weld, quantization and this floor. 0 by
+  // default: a near copy mapped at the tolerance saves more as an instance than its separate
+  // mesh would by simplification (checkin: 203.1 kB sent at 0, 207.0 kB at 0.05, 211.0 kB at 0.1).
+  double simplify_floor_share = 0.0;
+  // Explicit stage bounds in metres, each used instead of its share when > 0 (the CLI's
+  // --vp-tolerance, --instance-tolerance, --simplify-error). simplify_cap bounds every mesh's
+  // simplification share from above.
+  double quantization = 0;
+  double instance_tolerance = 0;
+  double simplify_cap = 0;
+  // Measure every simplified mesh against its input after the stage (dense sampling) and
+  // re-simplify or revert the ones over their share. Off: the guard's sampled bound is trusted.
+  bool verify_simplification = true;
+  // Area samples per surface for that measurement: 4 per triangle, within these limits.
+  size_t min_verify_samples = 2000;
+  size_t max_verify_samples = 20000;
+};
+
+// The budget in metres, stage by stage.
+struct ErrorBudgetSplit {
+  bool enabled = false;
+  double budget = 0;              // max_error
+  double weld = 0;                // largest move of a welded vertex
+  double quantization = 0;        // Euclidean position error allowed to the encoder (world)
+  double instance_tolerance = 0;  // largest accepted instance deviation
+  double simplify_floor = 0;      // share left for a mesh whose group used the whole instance tolerance
+  double simplify_max = 0;        // share of a mesh that instancing did not move
+};
+
+// Splits options.max_error. weld_epsilon: the weld stage's per-axis epsilon (0 when it is off).
+// Shares are clamped so that no stage gets a negative bound; a budget smaller than weld plus
+// the explicit bounds leaves simplification nothing (it is then skipped, never overdrawn).
+ErrorBudgetSplit splitErrorBudget(const ErrorBudgetOptions& options, double weld_epsilon);
+
+// Simplification share of a mesh whose components deviate at most instance_deviation after
+// instancing: simplify_max - instance_deviation, capped by options.simplify_cap, >= 0.
+double simplificationShare(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options, double instance_deviation);
+
+// Largest stretch of the transforms of the components drawing each mesh (1 for meshes no
+// component draws), so that world-space shares become bounds in each mesh's own units.
+std::vector<double> meshWorldScale(const Model& model);
+
+// Per mesh: the largest instance deviation of the components drawing it (component_deviation
+// from InstanceStats, indexed like model.components; may be empty).
+std::vector<double> meshInstanceDeviation(const Model& model, const std::vector<double>& component_deviation);
+
+// What the dense check after simplification found and did.
+struct SimplifyBudgetCheck {
+  size_t meshes_measured = 0;     // simplified meshes measured against their input
+  size_t meshes_resimplified = 0; // over their share, simplified again with a tighter bound (and then within)
+  size_t meshes_reverted = 0;     // still over after that: the input mesh was kept
+  size_t triangles_restored = 0;  // triangles the re-simplifications and reverts gave back
+  double largest_deviation = 0;   // metres, world: largest measured simplification deviation kept
+  double largest_share_used = 0;  // largest deviation / share over the kept meshes (<= 1)
+  std::vector<double> mesh_deviation;  // per mesh of `before`: measured deviation kept (world, 0 when unchanged)
+};
+
+// The dense check: `before` are the meshes as the simplification stage got them (same indices
+// as model.meshes; meshes appended by the stage, the LODs, are not checked); `share` the
+// per-mesh budget (metres, world); `world_scale` from meshWorldScale. Meshes are measured in
+// parallel and the result does not depend on the thread count.
+SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<Mesh>& before,
+                                                const std::vector<double>& share, const std::vector<double>& world_scale,
+                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options);
+
+// Per component: the bound on its output's deviation the composition gives (the formula at the
+// top of this file). Reported as its maximum and checked against the budget.
+struct ComponentBound {
+  double largest = 0;         // metres
+  size_t components = 0;      // components with geometry
+  size_t over_budget = 0;     // components whose bound exceeds the budget (0 unless an explicit stage bound overdrew it)
+  double largest_instance = 0;
+  double largest_simplify = 0;  // world, stretch applied
+};
+ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
+                              const std::vector<double>& mesh_simplify_deviation, double encoder_position_tolerance);
+
+// The position tolerance to hand the encoder, in mesh units: split.quantization divided by the
+// largest stretch of any component transform (quantization works in each mesh's own frame).
+double encoderPositionTolerance(const Model& model, const ErrorBudgetSplit& split);
+
+// The split as the report's "error_budget" object (metres).
+nlohmann::json errorBudgetSplitJson(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options);
+
+}  // namespace mepack
