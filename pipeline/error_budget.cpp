@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
 
 #include "compare/surface_distance.h"
 #include "pipeline/instance.h"
@@ -31,6 +34,56 @@ double simplificationShare(const ErrorBudgetSplit& split, const ErrorBudgetOptio
   double share = split.simplify_max - std::max(0.0, instance_deviation);
   if (options.simplify_cap > 0) share = std::min(share, options.simplify_cap);
   return std::max(0.0, share);
+}
+
+namespace {
+
+bool sameGeometry(const Mesh& a, const Mesh& b) {
+  if (a.primitives.size() != b.primitives.size()) return false;
+  for (size_t i = 0; i < a.primitives.size(); ++i)
+    if (a.primitives[i].positions != b.primitives[i].positions || a.primitives[i].indices != b.primitives[i].indices)
+      return false;
+  return true;
+}
+
+uint64_t geometryHash(const Mesh& mesh) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of positions and indices
+  auto add = [&h](const void* data, size_t bytes) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  for (const Primitive& p : mesh.primitives) {
+    add(p.positions.data(), p.positions.size() * sizeof(float));
+    add(p.indices.data(), p.indices.size() * sizeof(uint32_t));
+    const uint64_t sizes[2] = {p.positions.size(), p.indices.size()};
+    add(sizes, sizeof sizes);
+  }
+  return h;
+}
+
+}  // namespace
+
+void equalizeSharesOfEqualGeometry(const Model& model, std::vector<double>& share) {
+  // Groups by hash, each group split into classes of exactly equal geometry (hash collisions).
+  std::map<uint64_t, std::vector<std::vector<size_t>>> groups;
+  for (size_t m = 0; m < model.meshes.size() && m < share.size(); ++m) {
+    auto& classes = groups[geometryHash(model.meshes[m])];
+    bool placed = false;
+    for (auto& cls : classes)
+      if (sameGeometry(model.meshes[cls.front()], model.meshes[m])) {
+        cls.push_back(m);
+        placed = true;
+        break;
+      }
+    if (!placed) classes.push_back({m});
+  }
+  for (auto& [hash, classes] : groups)
+    for (const auto& cls : classes) {
+      if (cls.size() < 2) continue;
+      double smallest = share[cls.front()];
+      for (size_t m : cls) smallest = std::min(smallest, share[m]);
+      for (size_t m : cls) share[m] = smallest;
+    }
 }
 
 std::vector<double> meshWorldScale(const Model& model) {

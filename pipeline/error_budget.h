@@ -91,6 +91,11 @@ ErrorBudgetSplit splitErrorBudget(const ErrorBudgetOptions& options, double weld
 // instancing: simplify_max - instance_deviation, capped by options.simplify_cap, >= 0.
 double simplificationShare(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options, double instance_deviation);
 
+// Meshes with the same geometry (positions and indices of every primitive, materials aside:
+// the instance stage's material variants, pipeline/instance.h share_geometry) get the smallest
+// share among them, so that they simplify alike and the writer can still store them once.
+void equalizeSharesOfEqualGeometry(const Model& model, std::vector<double>& share);
+
 // Largest stretch of the transforms of the components drawing each mesh (1 for meshes no
 // component draws), so that world-space shares become bounds in each mesh's own units.
 std::vector<double> meshWorldScale(const Model& model);

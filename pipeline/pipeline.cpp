@@ -4,6 +4,8 @@
 #include <chrono>
 #include <ctime>
 
+#include "pipeline/instance_geometry.h"
+
 namespace mepack {
 
 using nlohmann::json;
@@ -12,7 +14,13 @@ json modelSummary(const Model& model) {
   ByteBreakdown bytes = byteBreakdown(model);
   size_t properties = 0;
   for (const Component& c : model.components) properties += c.properties.size();
+  GeometrySharing sharing = measureGeometrySharing(model);
   return json{{"components", model.components.size()},
+              // Meshes that differ only in material count once, and equal primitives' triangles
+              // once: what the writer stores with WriteOptions::share_geometry (optimize's
+              // default; pipeline/instance_geometry.h).
+              {"unique_geometries", sharing.geometries},
+              {"geometry_triangles", sharing.triangles},
               {"meshes", model.meshes.size()},
               {"materials", model.materials.size()},
               {"triangles", model.triangleCount()},
@@ -142,6 +150,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       const std::vector<double> instance_deviation = meshInstanceDeviation(model, component_deviation);
       std::vector<double> share(model.meshes.size());
       for (size_t m = 0; m < share.size(); ++m) share[m] = simplificationShare(split, options.budget, instance_deviation[m]);
+      equalizeSharesOfEqualGeometry(model, share);
       o.mesh_max_error = share;
       std::vector<Mesh> before;
       if (options.budget.verify_simplification) before = model.meshes;

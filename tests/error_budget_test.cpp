@@ -306,3 +306,16 @@ TEST(ErrorBudget, CliMaxErrorAndExplicitStageBoundsReachTheReport) {
       EXPECT_DOUBLE_EQ(stage["stats"]["tolerance_m"].get<double>(), 0.0004);
     }
 }
+
+TEST(ErrorBudget, MeshesOfEqualGeometryGetTheSmallestShareAmongThem) {
+  // The instance stage's material variants carry the representative's geometry with other
+  // materials; they must simplify alike so the writer can still store the geometry once.
+  Model model;
+  model.meshes = {flatSquare(1.0), flatSquare(1.0), flatSquare(2.0)};
+  model.meshes[1].primitives[0].material = 3;
+  std::vector<double> share = {8e-4, 3e-4, 9e-4};
+  equalizeSharesOfEqualGeometry(model, share);
+  EXPECT_DOUBLE_EQ(share[0], 3e-4);
+  EXPECT_DOUBLE_EQ(share[1], 3e-4);
+  EXPECT_DOUBLE_EQ(share[2], 9e-4);  // another geometry keeps its own
+}
