@@ -88,6 +88,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
+  formats/mesh_stream_codec_connectivity.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp

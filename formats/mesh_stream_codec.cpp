@@ -8,6 +8,7 @@
 #include <meshoptimizer.h>
 
 #include "formats/byte_io.h"
+#include "formats/mesh_stream_codec_connectivity.h"
 #include "formats/mesh_stream_codec_normals.h"
 
 namespace mepack {
@@ -277,6 +278,76 @@ uint32_t maxValence(const std::vector<uint32_t>& indices, size_t vertex_count) {
 const float kCreaseCandidates[] = {0.5f /* 60 deg */, 0.70710678f /* 45 */, 0.8660254f /* 30 */,
                                    0.9659258f /* 15 */, 0.99619470f /* 5 */};
 
+bool unitFaceNormal(const float* p0, const float* p1, const float* p2, double n[3]) {
+  double ax = double(p1[0]) - p0[0], ay = double(p1[1]) - p0[1], az = double(p1[2]) - p0[2];
+  double bx = double(p2[0]) - p0[0], by = double(p2[1]) - p0[1], bz = double(p2[2]) - p0[2];
+  n[0] = ay * bz - az * by;
+  n[1] = az * bx - ax * bz;
+  n[2] = ax * by - ay * bx;
+  double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(l > 0)) return false;
+  for (int a = 0; a < 3; ++a) n[a] /= l;
+  return true;
+}
+
+double angleBetween(const double a[3], const double b[3]) {
+  return std::acos(std::max(-1.0, std::min(1.0, a[0] * b[0] + a[1] * b[1] + a[2] * b[2])));
+}
+
+// The crease angles worth trying, widest first, read off the input instead of trying all five
+// (each try regenerates every normal): two corners at one welded position whose input normals
+// agree (within 0.5 degrees) smooth across their faces, so the crease must be wider than the
+// angle between those faces; two whose normals differ by more than twice the tolerance plus
+// 2 degrees sit on a crease, so it must be narrower. Only triangles that quantisation turned
+// by less than a degree count (a sliver's face says nothing). Candidates outside the interval
+// would fail the check; an empty interval means the normals are sent.
+std::vector<float> creaseCandidates(const Primitive& input, const std::vector<uint32_t>& welded_indices,
+                                    size_t welded_count, const std::vector<double>& faces,
+                                    const std::vector<double>& allowance, double tolerance) {
+  std::vector<uint32_t> start(welded_count + 1, 0);
+  for (uint32_t v : welded_indices) ++start[v + 1];
+  for (size_t v = 0; v < welded_count; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> fan(welded_indices.size());
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t c = 0; c < welded_indices.size(); ++c) fan[fill[welded_indices[c]]++] = uint32_t(c);
+  }
+  const double kSmooth = std::cos(0.5 * M_PI / 180), kHard = std::cos(2 * tolerance + 2 * M_PI / 180);
+  const double kTurn = 1.0 * M_PI / 180;
+  double cos_max = 2, cos_min = -2;
+  auto unitNormal = [&](uint32_t corner, double n[3]) {
+    const float* m = &input.normals[size_t(input.indices[corner]) * 3];
+    double l = std::sqrt(double(m[0]) * m[0] + double(m[1]) * m[1] + double(m[2]) * m[2]);
+    if (!(l > 0)) return false;
+    for (int a = 0; a < 3; ++a) n[a] = m[a] / l;
+    return true;
+  };
+  for (size_t v = 0; v < welded_count; ++v) {
+    const uint32_t b = start[v], e = start[v + 1];
+    if (e - b > 64) continue;  // quadratic in the valence; the check itself still runs
+    for (uint32_t i = b; i < e; ++i) {
+      const uint32_t ci = fan[i], ti = ci / 3;
+      double ni[3];
+      if (allowance[ti] < 0 || allowance[ti] - tolerance > kTurn || !unitNormal(ci, ni)) continue;
+      for (uint32_t j = i + 1; j < e; ++j) {
+        const uint32_t cj = fan[j], tj = cj / 3;
+        double nj[3];
+        if (tj == ti || allowance[tj] < 0 || allowance[tj] - tolerance > kTurn || !unitNormal(cj, nj)) continue;
+        const double sent = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2];
+        const double face = faces[ti * 3] * faces[tj * 3] + faces[ti * 3 + 1] * faces[tj * 3 + 1] +
+                            faces[ti * 3 + 2] * faces[tj * 3 + 2];
+        if (sent >= kSmooth) cos_max = std::min(cos_max, face);
+        else if (sent <= kHard) cos_min = std::max(cos_min, face);
+      }
+    }
+  }
+  std::vector<float> out;
+  for (float c : kCreaseCandidates) {
+    if (double(c) > cos_min && double(c) <= cos_max) out.push_back(c);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
@@ -335,6 +406,10 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   for (size_t v = 0; v < vertex_count; ++v) source[v] = uint32_t(v);
   float crease_cos = 0;
   bool regenerate = false;
+  // Version 3 (traversal-coded connectivity) unless the caller keeps the vertex order.
+  bool v3 = options.reorder && options.stream_version >= 3 && !input.indices.empty();
+  EncodedConnectivity conn;
+  bool have_conn = false;
   if (has_normals && !has_uvs && !has_colors && options.regenerate_normals && !input.indices.empty()) {
     // Weld equal codes (exact, after quantisation), then see whether the decoder's regenerated
     // normals reproduce the sent ones within the tolerance at every corner.
@@ -365,52 +440,66 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
       // triangle: the face of a small triangle turns when its corners move by up to the position
       // tolerance, whatever the normals do, and that turn is within the geometric error budget.
       const double tolerance = options.normal_regeneration_tolerance_degrees * M_PI / 180.0;
-      auto faceNormal = [](const float* p0, const float* p1, const float* p2, double n[3]) {
-        double ax = double(p1[0]) - p0[0], ay = double(p1[1]) - p0[1], az = double(p1[2]) - p0[2];
-        double bx = double(p2[0]) - p0[0], by = double(p2[1]) - p0[1], bz = double(p2[2]) - p0[2];
-        n[0] = ay * bz - az * by;
-        n[1] = az * bx - ax * bz;
-        n[2] = ax * by - ay * bx;
-        double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (!(l > 0)) return false;
-        for (int a = 0; a < 3; ++a) n[a] /= l;
-        return true;
-      };
-      auto angle = [](const double a[3], const double b[3]) {
-        return std::acos(std::max(-1.0, std::min(1.0, a[0] * b[0] + a[1] * b[1] + a[2] * b[2])));
-      };
       const size_t triangles = indices.size() / 3;
       std::vector<double> allowance(triangles, -1);  // radians; negative: nothing to match
+      std::vector<double> faces(triangles * 3, 0.0);  // unit normals of the quantised triangles
       for (size_t t = 0; t < triangles; ++t) {
         double before[3], after[3];
         const uint32_t* tri = &indices[t * 3];
         const uint32_t* wtri = &welded_indices[t * 3];
-        if (!faceNormal(&input.positions[size_t(tri[0]) * 3], &input.positions[size_t(tri[1]) * 3],
-                        &input.positions[size_t(tri[2]) * 3], before) ||
-            !faceNormal(&welded_positions[size_t(wtri[0]) * 3], &welded_positions[size_t(wtri[1]) * 3],
-                        &welded_positions[size_t(wtri[2]) * 3], after)) {
+        if (!unitFaceNormal(&input.positions[size_t(tri[0]) * 3], &input.positions[size_t(tri[1]) * 3],
+                            &input.positions[size_t(tri[2]) * 3], before) ||
+            !unitFaceNormal(&welded_positions[size_t(wtri[0]) * 3], &welded_positions[size_t(wtri[1]) * 3],
+                            &welded_positions[size_t(wtri[2]) * 3], after)) {
           continue;
         }
-        allowance[t] = tolerance + angle(before, after);
+        allowance[t] = tolerance + angleBetween(before, after);
+        for (int a = 0; a < 3; ++a) faces[t * 3 + a] = after[a];
       }
-      for (float candidate : kCreaseCandidates) {
-        Result<Primitive> regen = regenerateStreamNormals(welded_positions, welded_indices, candidate);
-        if (!regen.ok()) break;
+      // Does the decoder's regeneration on (positions, tris) reproduce every input normal?
+      // corner_of maps a corner of tris to the input corner (null: the same index).
+      auto reproduces = [&](const std::vector<float>& positions, const std::vector<uint32_t>& tris,
+                            const std::vector<uint32_t>* corner_of, float candidate) {
+        Result<Primitive> regen = regenerateStreamNormals(positions, tris, candidate);
+        if (!regen.ok()) return false;
         const Primitive& g = regen.value();
-        bool good = true;
-        for (size_t c = 0; c < indices.size() && good; ++c) {
-          if (allowance[c / 3] < 0) continue;
-          const float* m = &input.normals[size_t(indices[c]) * 3];
+        for (size_t c = 0; c < tris.size(); ++c) {
+          const size_t ic = corner_of ? (*corner_of)[c] : c;
+          if (allowance[ic / 3] < 0) continue;
+          const float* m = &input.normals[size_t(input.indices[ic]) * 3];
           const float* n = &g.normals[size_t(g.indices[c]) * 3];
           double ml = std::sqrt(double(m[0]) * m[0] + double(m[1]) * m[1] + double(m[2]) * m[2]);
           if (!(ml > 0)) continue;  // no normal to reproduce
           const double sent[3] = {m[0] / ml, m[1] / ml, m[2] / ml}, made[3] = {n[0], n[1], n[2]};
-          good = angle(sent, made) <= allowance[c / 3];
+          if (angleBetween(sent, made) > allowance[ic / 3]) return false;
         }
-        if (good) {
-          regenerate = true;
-          crease_cos = candidate;
-          break;
+        return true;
+      };
+      const std::vector<float> candidates =
+          creaseCandidates(input, welded_indices, welded_source.size(), faces, allowance, tolerance);
+      if (!candidates.empty()) {
+        if (v3 && encodeConnectivity(welded_indices, welded_source.size(), conn)) {
+          std::vector<float> decoded_positions(conn.vertex_source.size() * 3);
+          for (size_t v = 0; v < conn.vertex_source.size(); ++v) {
+            for (int a = 0; a < 3; ++a) decoded_positions[v * 3 + a] = welded_positions[size_t(conn.vertex_source[v]) * 3 + a];
+          }
+          for (float candidate : candidates) {
+            if (reproduces(decoded_positions, conn.decoded.indices, &conn.corner_source, candidate)) {
+              regenerate = true;
+              crease_cos = candidate;
+              have_conn = true;
+              break;
+            }
+          }
+        } else {
+          v3 = false;
+          for (float candidate : candidates) {
+            if (reproduces(welded_positions, welded_indices, nullptr, candidate)) {
+              regenerate = true;
+              crease_cos = candidate;
+              break;
+            }
+          }
         }
       }
     }
@@ -421,10 +510,17 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
       has_normals = false;
     }
   }
+  if (v3 && !have_conn) v3 = encodeConnectivity(indices, vertex_count, conn);
 
-  // Reorder for locality: cache order for triangles, then vertices in first-use order, so that
-  // index codes are small and neighbours predict each other.
-  if (options.reorder && !indices.empty()) {
+  if (v3) {
+    std::vector<uint32_t> stream_source(conn.vertex_source.size());
+    for (size_t v = 0; v < stream_source.size(); ++v) stream_source[v] = source[conn.vertex_source[v]];
+    source.swap(stream_source);
+    vertex_count = source.size();
+    indices = conn.decoded.indices;
+  } else if (options.reorder && !indices.empty()) {
+    // Version 2: cache order for triangles, then vertices in first-use order, so that index
+    // codes are small and neighbours predict each other.
     meshopt_optimizeVertexCache(indices.data(), indices.data(), indices.size(), vertex_count);
     std::vector<unsigned int> remap(vertex_count);
     size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), indices.data(), indices.size(), vertex_count);
@@ -439,7 +535,7 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
 
   ByteWriter w;
   w.raw(kMagic, 4);
-  w.u8(kMeshStreamVersion);
+  w.u8(v3 ? 3 : 2);
   w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0) |
                (regenerate ? kRegenerateNormals : 0)));
   w.u8(uint8_t(options.normal_codec));
@@ -452,26 +548,44 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   for (float s : step) w.f32(s);
   if (regenerate) w.f32(crease_cos);
 
-  // Indices: zigzag(next - index) as varints, where next is one past the highest index so far.
-  ByteWriter iw;
-  uint64_t next = 0;
-  for (uint32_t idx : indices) {
-    int64_t s = int64_t(next) - int64_t(idx);
-    iw.varint(s >= 0 ? uint64_t(s) * 2 : uint64_t(-s) * 2 - 1);
-    next = std::max<uint64_t>(next, uint64_t(idx) + 1);
-  }
-  w.u32(uint32_t(iw.size()));
-  w.raw(iw.bytes().data(), iw.size());
-
-  // Positions: residuals against the parallelogram / neighbour prediction, per axis byte planes.
   std::vector<std::vector<uint32_t>> sq(3, std::vector<uint32_t>(vertex_count));
   for (int a = 0; a < 3; ++a) {
     for (size_t v = 0; v < vertex_count; ++v) sq[a][v] = q[a][source[v]];
   }
   std::vector<std::vector<uint32_t>> residual(3, std::vector<uint32_t>(vertex_count));
-  traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
-    for (int x = 0; x < 3; ++x) residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], kind, a, b, c, bits[x]), bits[x]);
-  });
+  if (v3) {
+    // Connectivity: symbols, operands, extra triangles; then the positions predicted as the
+    // connectivity decoder says (vertex order = creation order).
+    const ConnectivityStreams& cs = conn.streams;
+    w.u32(uint32_t(cs.symbols.size()));
+    w.u32(uint32_t(cs.operands.size()));
+    w.u32(cs.extra_triangles);
+    w.u32(uint32_t(cs.extras.size()));
+    w.raw(cs.symbols.data(), cs.symbols.size());
+    w.raw(cs.operands.data(), cs.operands.size());
+    w.raw(cs.extras.data(), cs.extras.size());
+    for (size_t v = 0; v < vertex_count; ++v) {
+      const VertexPredictor& p = conn.decoded.predictors[v];
+      for (int x = 0; x < 3; ++x) {
+        residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
+      }
+    }
+  } else {
+    // Indices: zigzag(next - index) as varints, where next is one past the highest index so far.
+    ByteWriter iw;
+    uint64_t next = 0;
+    for (uint32_t idx : indices) {
+      int64_t s = int64_t(next) - int64_t(idx);
+      iw.varint(s >= 0 ? uint64_t(s) * 2 : uint64_t(-s) * 2 - 1);
+      next = std::max<uint64_t>(next, uint64_t(idx) + 1);
+    }
+    w.u32(uint32_t(iw.size()));
+    w.raw(iw.bytes().data(), iw.size());
+    // Positions: residuals against the parallelogram / neighbour prediction.
+    traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
+      for (int x = 0; x < 3; ++x) residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], kind, a, b, c, bits[x]), bits[x]);
+    });
+  }
   for (int a = 0; a < 3; ++a) writePlanes(w, residual[a], bits[a]);
 
   if (has_normals) {
@@ -498,6 +612,7 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     stats->max_position_error = std::sqrt(max_error2);
     stats->bytes = w.size();
     stats->regenerated_normals = regenerate;
+    stats->version = v3 ? 3 : 2;
   }
   return std::move(w.bytes());
 }
@@ -508,7 +623,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("mesh stream: bad magic (not MPKM)");
   uint8_t version = r.u8();
   if (version == 1) return decodeMeshStreamV1(r);
-  if (version != kMeshStreamVersion) {
+  if (version != 2 && version != 3) {
     return Status::error("mesh stream: unsupported version " + std::to_string(version));
   }
   uint8_t flags = r.u8();
@@ -531,49 +646,79 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (r.failed()) return Status::error("mesh stream: truncated header");
   if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
 
-  uint32_t index_bytes = r.u32();
-  if (r.failed() || index_bytes > r.remaining()) return Status::error("mesh stream: index block past the end");
-  if (index_count > index_bytes) return Status::error("mesh stream: index count past the end");
-  // The vertex block after the indices has a fixed size: check it before allocating anything
-  // proportional to vertex_count.
   const bool has_normals = flags & kHasNormals, has_uvs = flags & kHasUvs, has_colors = flags & kHasColors;
   const NormalCodec normal_codec = NormalCodec(codec);
   uint64_t planes = uint64_t(planesFor(bits[0]) + planesFor(bits[1]) + planesFor(bits[2]));
   if (has_normals) planes += 2 * uint64_t(planesFor(normalCodecBits(normal_codec)));
   if (has_uvs) planes += 8;
   if (has_colors) planes += 16;
-  if (uint64_t(vertex_count) * planes != r.remaining() - index_bytes) {
-    return Status::error("mesh stream: " + std::to_string(vertex_count) + " vertices do not fit in the stream");
-  }
-  // With zero-bit positions a vertex costs no stream bytes: bound the count by the indices (every
-  // vertex an encoder keeps is referenced), so memory stays proportional to the input.
-  if (planes == 0 && vertex_count > index_count) return Status::error("mesh stream: more vertices than indices");
-  if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
-
-  std::vector<uint32_t> indices(index_count);
-  {
-    ByteReader ir(r.take(index_bytes), index_bytes);
-    uint64_t next = 0;
-    for (uint32_t i = 0; i < index_count; ++i) {
-      uint64_t code = ir.varint();
-      if (ir.failed()) return Status::error("mesh stream: truncated or overlong index code");
-      if ((code >> 1) > (uint64_t(1) << 33)) return Status::error("mesh stream: index out of range");
-      int64_t s = (code & 1) ? -int64_t((code >> 1) + 1) : int64_t(code >> 1);
-      int64_t idx = int64_t(next) - s;
-      if (idx < 0 || idx >= int64_t(vertex_count)) return Status::error("mesh stream: index out of range");
-      indices[i] = uint32_t(idx);
-      next = std::max<uint64_t>(next, uint64_t(idx) + 1);
-    }
-    if (ir.remaining() != 0) return Status::error("mesh stream: trailing bytes after indices");
-  }
-
+  std::vector<uint32_t> indices;
   std::vector<std::vector<uint32_t>> q(3);
-  for (int a = 0; a < 3; ++a) {
-    if (!readPlanes(r, vertex_count, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+  if (version == 3) {
+    const uint32_t symbol_count = r.u32(), operand_bytes = r.u32(), extra_triangles = r.u32(), extra_bytes = r.u32();
+    if (r.failed()) return Status::error("mesh stream: truncated connectivity header");
+    const uint64_t connectivity = uint64_t(symbol_count) + operand_bytes + extra_bytes;
+    if (connectivity > r.remaining()) return Status::error("mesh stream: connectivity past the end");
+    // The vertex block after the connectivity has a fixed size: check it before allocating.
+    if (uint64_t(vertex_count) * planes != r.remaining() - connectivity) {
+      return Status::error("mesh stream: " + std::to_string(vertex_count) + " vertices do not fit in the stream");
+    }
+    if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+    const uint8_t* symbols = r.take(symbol_count);
+    const uint8_t* operands = r.take(operand_bytes);
+    const uint8_t* extras = r.take(extra_bytes);
+    DecodedConnectivity dc;
+    if (Status st = decodeConnectivity(symbols, symbol_count, operands, operand_bytes, extras, extra_bytes,
+                                       extra_triangles, vertex_count, index_count, dc);
+        !st.ok()) {
+      return st;
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (!readPlanes(r, vertex_count, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+    }
+    for (size_t v = 0; v < vertex_count; ++v) {
+      const VertexPredictor& p = dc.predictors[v];
+      for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
+    }
+    indices = std::move(dc.indices);
+  } else {  // version 2: varint indices, then positions predicted along them
+    uint32_t index_bytes = r.u32();
+    if (r.failed() || index_bytes > r.remaining()) return Status::error("mesh stream: index block past the end");
+    if (index_count > index_bytes) return Status::error("mesh stream: index count past the end");
+    // The vertex block after the indices has a fixed size: check it before allocating anything
+    // proportional to vertex_count.
+    if (uint64_t(vertex_count) * planes != r.remaining() - index_bytes) {
+      return Status::error("mesh stream: " + std::to_string(vertex_count) + " vertices do not fit in the stream");
+    }
+    // With zero-bit positions a vertex costs no stream bytes: bound the count by the indices (every
+    // vertex an encoder keeps is referenced), so memory stays proportional to the input.
+    if (planes == 0 && vertex_count > index_count) return Status::error("mesh stream: more vertices than indices");
+    if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+
+    indices.resize(index_count);
+    {
+      ByteReader ir(r.take(index_bytes), index_bytes);
+      uint64_t next = 0;
+      for (uint32_t i = 0; i < index_count; ++i) {
+        uint64_t code = ir.varint();
+        if (ir.failed()) return Status::error("mesh stream: truncated or overlong index code");
+        if ((code >> 1) > (uint64_t(1) << 33)) return Status::error("mesh stream: index out of range");
+        int64_t s = (code & 1) ? -int64_t((code >> 1) + 1) : int64_t(code >> 1);
+        int64_t idx = int64_t(next) - s;
+        if (idx < 0 || idx >= int64_t(vertex_count)) return Status::error("mesh stream: index out of range");
+        indices[i] = uint32_t(idx);
+        next = std::max<uint64_t>(next, uint64_t(idx) + 1);
+      }
+      if (ir.remaining() != 0) return Status::error("mesh stream: trailing bytes after indices");
+    }
+
+    for (int a = 0; a < 3; ++a) {
+      if (!readPlanes(r, vertex_count, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+    }
+    traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
+      for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], kind, a, b, c, bits[x]), bits[x]);
+    });
   }
-  traversePrediction(indices, vertex_count, [&](uint32_t v, int kind, uint32_t a, uint32_t b, uint32_t c) {
-    for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], kind, a, b, c, bits[x]), bits[x]);
-  });
   Primitive prim;
   prim.positions.resize(size_t(vertex_count) * 3);
   for (int a = 0; a < 3; ++a) {

@@ -33,7 +33,11 @@ struct MeshStreamOptions {
   // always send their normals.
   bool regenerate_normals = true;
   double normal_regeneration_tolerance_degrees = 3.0;
-  bool reorder = true;       // vertex-cache + vertex-fetch order (changes vertex order, not shape)
+  bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
+  // 3: connectivity as a traversal (formats/mesh_stream_codec_connectivity.h), vertices in its
+  // order; 2: varint indices after a vertex-cache reordering. Version 3 falls back to 2 for
+  // primitives its encoder cannot take (work bound) and when `reorder` is false.
+  int stream_version = 3;
 };
 
 struct MeshStreamStats {
@@ -43,6 +47,7 @@ struct MeshStreamStats {
   double max_position_error = 0;  // metres, measured on the encoded data
   size_t bytes = 0;               // stream bytes before deflate
   bool regenerated_normals = false;  // normals left to the decoder
+  int version = 0;                   // stream version written
 };
 
 // Encodes one primitive (positions required; normals, uvs, colors optional). Triangles whose
@@ -55,6 +60,6 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStre
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
 
 // Current stream version (first byte after the magic).
-constexpr uint8_t kMeshStreamVersion = 2;  // version 1 streams still decode
+constexpr uint8_t kMeshStreamVersion = 3;  // versions 1 and 2 still decode
 
 }  // namespace mepack
