@@ -184,6 +184,7 @@ if(MEPACK_BUILD_TESTS)
     tests/cli_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
+    tests/mesh_stream_codec_connectivity_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp

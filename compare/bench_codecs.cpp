@@ -24,6 +24,8 @@
 #include "assets/generator/mep_generator.h"
 #include "formats/mepack_extension.h"
 #include "formats/output_encoding_meshopt.h"
+#include "formats/byte_io.h"
+#include "formats/mesh_stream_codec.h"
 #include "formats/model_io.h"
 #include "formats/normal_codec.h"
 #include "formats/zlib_stream.h"
@@ -68,12 +70,81 @@ bool inTraining(const std::string& path) {
   return false;
 }
 
+// `bench_codecs --breakdown <models>`: where the geometry stream's bytes go, per model and stream
+// version: the primitives' streams split into header, connectivity (version 2: varint indices;
+// 3: symbols, operands, extra triangles), positions and other attributes; each part's
+// concatenation over the model deflated on its own (level 9), and the whole concatenation.
+int breakdown(const std::vector<std::string>& files) {
+  std::printf("| model | version | primitives | regenerated | triangles | vertices | header | connectivity | positions | attributes | all deflated |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& path : files) {
+    Result<Model> model = readModel(path);
+    if (!model.ok()) {
+      std::fprintf(stderr, "bench_codecs: %s\n", model.error().c_str());
+      continue;
+    }
+    for (int version : {2, 3}) {
+      MeshStreamOptions options;
+      options.stream_version = version;
+      std::vector<uint8_t> parts[4], all;
+      size_t prims = 0, regen = 0, tris = 0, verts = 0;
+      for (const Mesh& m : model.value().meshes) {
+        for (const Primitive& p : m.primitives) {
+          MeshStreamStats st;
+          std::vector<uint8_t> b = encodeMeshStream(p, options, &st);
+          ++prims;
+          regen += st.regenerated_normals;
+          tris += st.triangles;
+          verts += st.vertices;
+          all.insert(all.end(), b.begin(), b.end());
+          ByteReader r(b.data(), b.size());
+          r.take(5);
+          const uint8_t flags = r.u8();
+          r.take(2);
+          const uint32_t vc = r.u32();
+          r.u32();
+          int bits[3];
+          for (int& x : bits) x = r.u8();
+          r.take(25 + ((flags & 8) ? 4 : 0));
+          size_t conn = 0;
+          if (st.version == 3) {
+            uint32_t a = r.u32(), o = r.u32();
+            r.u32();
+            uint32_t e = r.u32();
+            conn = size_t(a) + o + e;
+          } else {
+            conn = r.u32();
+          }
+          const size_t header = r.position();
+          const size_t pos = size_t(vc) * size_t((bits[0] + 7) / 8 + (bits[1] + 7) / 8 + (bits[2] + 7) / 8);
+          parts[0].insert(parts[0].end(), b.begin(), b.begin() + std::ptrdiff_t(header));
+          parts[1].insert(parts[1].end(), b.begin() + std::ptrdiff_t(header), b.begin() + std::ptrdiff_t(header + conn));
+          parts[2].insert(parts[2].end(), b.begin() + std::ptrdiff_t(header + conn), b.begin() + std::ptrdiff_t(header + conn + pos));
+          parts[3].insert(parts[3].end(), b.begin() + std::ptrdiff_t(header + conn + pos), b.end());
+        }
+      }
+      auto z = [](const std::vector<uint8_t>& v) { return deflateBytes(v.data(), v.size(), 9).size(); };
+      std::printf("| %s | %d | %zu | %zu | %zu | %zu | %zu -> %zu | %zu -> %zu | %zu -> %zu | %zu -> %zu | %zu -> %zu |\n",
+                  std::filesystem::path(path).stem().string().c_str(), version, prims, regen, tris, verts, parts[0].size(),
+                  z(parts[0]), parts[1].size(), z(parts[1]), parts[2].size(), z(parts[2]), parts[3].size(), z(parts[3]),
+                  all.size(), z(all));
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
+  if (!files.empty() && files[0] == "--breakdown") {
+    files.erase(files.begin());
+    if (files.empty()) files = defaultModels(models_dir);
+    std::printf("# command: build/bench_codecs --breakdown%s\n\n", argc > 2 ? " <models>" : "");
+    return breakdown(files);
+  }
   if (files.empty()) {
     files = defaultModels(models_dir);
     files.push_back("preset:tiny");

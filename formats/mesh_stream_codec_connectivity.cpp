@@ -1,6 +1,7 @@
 #include "formats/mesh_stream_codec_connectivity.h"
 
 #include <algorithm>
+#include <array>
 #include <string>
 #include <utility>
 
@@ -97,17 +98,31 @@ Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uin
     nfar.push_back(far);
     return uint32_t(nv.size() - 1);
   };
+  // An existing vertex d ids back (1 <= d <= made).
+  auto copyOf = [&](uint32_t d) -> uint32_t {
+    if (ops.failed || d < 1 || d > made) return kNone;
+    return made - d;
+  };
+  const Status bad_copy = Status::error("mesh stream: vertex copy out of range or truncated");
   const Status too_many_vertices = Status::error("mesh stream: connectivity makes more vertices than the header says");
   const Status too_many_indices = Status::error("mesh stream: connectivity makes more indices than the header says");
 
   for (size_t i = 0; i < symbol_count; ++i) {
     const uint8_t sym = symbols[i];
-    if (sym == kSymbolN) {
+    if (sym == kSymbolN || sym == kSymbolNCopy) {
       if (active) return Status::error("mesh stream: new component inside a loop");
+      const uint32_t mask = sym == kSymbolNCopy ? ops.next() : 0;
+      if (ops.failed) return Status::error("mesh stream: truncated connectivity operands");
+      if (sym == kSymbolNCopy && (mask < 1 || mask > 7)) return Status::error("mesh stream: bad copy mask");
       uint32_t x[3];
       for (int k = 0; k < 3; ++k) {
-        x[k] = newVertex(lastPredictor());
-        if (x[k] == kNone) return too_many_vertices;
+        if (mask & (1u << k)) {
+          x[k] = copyOf(ops.next());
+          if (x[k] == kNone) return bad_copy;
+        } else {
+          x[k] = newVertex(lastPredictor());
+          if (x[k] == kNone) return too_many_vertices;
+        }
       }
       if (!emit(x[0], x[1], x[2])) return too_many_indices;
       uint32_t n[3];
@@ -126,9 +141,13 @@ Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uin
     const uint32_t a = nv[A], b = nv[B];
     switch (sym) {
       case kSymbolC:
-      case kSymbolD: {
+      case kSymbolD:
+      case kSymbolCCopy: {
         uint32_t x = kDummy;
-        if (sym == kSymbolC) {
+        if (sym == kSymbolCCopy) {
+          x = copyOf(ops.next());
+          if (x == kNone) return bad_copy;
+        } else if (sym == kSymbolC) {
           const uint32_t f = nfar[A];
           VertexPredictor p;
           if (!((a | b | f) & kDummy)) {
@@ -268,9 +287,26 @@ Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uin
 bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_count, EncodedConnectivity& out) {
   out = EncodedConnectivity();
   // Triangles with a repeated vertex go to the extra list; the others into a corner table.
+  // A triangle equal to an earlier one (same vertices in the same cyclic order) is dropped: it
+  // adds nothing to the surface and would make its three edges non-manifold.
+  std::vector<uint8_t> duplicate(indices.size() / 3, 0);
+  {
+    std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys;
+    keys.reserve(indices.size() / 3);
+    for (size_t t = 0; t * 3 + 2 < indices.size(); ++t) {
+      std::array<uint32_t, 3> k = {indices[t * 3], indices[t * 3 + 1], indices[t * 3 + 2]};
+      while (k[0] > k[1] || k[0] > k[2]) k = {k[1], k[2], k[0]};
+      keys.push_back({k, uint32_t(t)});
+    }
+    std::sort(keys.begin(), keys.end());
+    for (size_t i = 1; i < keys.size(); ++i) {
+      if (keys[i].first == keys[i - 1].first) duplicate[keys[i].second] = 1;
+    }
+  }
   std::vector<uint32_t> cv, tri_of, extra_tris;
   for (size_t t = 0; t * 3 + 2 < indices.size(); ++t) {
     const uint32_t a = indices[t * 3], b = indices[t * 3 + 1], c = indices[t * 3 + 2];
+    if (duplicate[t]) continue;
     if (a == b || b == c || a == c) {
       extra_tris.push_back(uint32_t(t));
     } else {
@@ -380,7 +416,6 @@ bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_coun
     uint32_t gate, length;
   };
   std::vector<Stacked> stack;
-  std::vector<uint32_t> created;  // decoded vertex -> connectivity vertex
   std::vector<uint8_t>& symbols = out.streams.symbols;
   ByteWriter ops;
   uint64_t work = 0, rotation_work = 0;
@@ -403,15 +438,36 @@ bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_coun
     for (uint32_t c : {c0, c1, c2}) out.corner_source.push_back(tri_of[t] * 3 + c % 3);
   };
 
+  // Decoded ids: a connectivity vertex whose input vertex has an id already is a copy.
+  std::vector<uint32_t> decoded_of(vertex_count, kNone);
+  auto create = [&](uint32_t v, uint32_t& copy_distance) {
+    const uint32_t s = fan_source[v];
+    const uint32_t made = uint32_t(out.vertex_source.size());
+    if (decoded_of[s] != kNone) {
+      copy_distance = made - decoded_of[s];
+      return;
+    }
+    copy_distance = 0;
+    decoded_of[s] = made;
+    out.vertex_source.push_back(s);
+  };
   for (uint32_t t0 = 0; t0 < real_tris; ++t0) {
     if (visited_t[t0]) continue;
-    symbols.push_back(kSymbolN);
     visited_t[t0] = 1;
+    uint32_t distance[3], mask = 0;
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = cv[t0 * 3 + k];
       if (visited_v[v] || dummy[v]) return false;
       visited_v[v] = 1;
-      created.push_back(v);
+      create(v, distance[k]);
+      if (distance[k]) mask |= 1u << k;
+    }
+    symbols.push_back(mask ? kSymbolNCopy : kSymbolN);
+    if (mask) {
+      ops.varint(mask);
+      for (int k = 0; k < 3; ++k) {
+        if (distance[k]) ops.varint(distance[k]);
+      }
     }
     recordCorners(t0, t0 * 3, t0 * 3 + 1, t0 * 3 + 2);
     const uint32_t n0 = newNode(cv[t0 * 3], t0 * 3 + 2), n1 = newNode(cv[t0 * 3 + 1], t0 * 3),
@@ -428,10 +484,16 @@ bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_coun
       const uint32_t cn = nextCorner(o), cp = prevCorner(o);
       recordCorners(t, cn, cp, o);
       if (!visited_v[x]) {
-        symbols.push_back(dummy[x] ? kSymbolD : kSymbolC);
         visited_t[t] = 1;
         visited_v[x] = 1;
-        if (!dummy[x]) created.push_back(x);
+        if (dummy[x]) {
+          symbols.push_back(kSymbolD);
+        } else {
+          uint32_t distance = 0;
+          create(x, distance);
+          symbols.push_back(distance ? kSymbolCCopy : kSymbolC);
+          if (distance) ops.varint(distance);
+        }
         const uint32_t X = newNode(x, cp);
         nnext[A] = X, nprev[X] = A, nnext[X] = B, nprev[B] = X;
         setOut(A, cn);
@@ -546,13 +608,7 @@ bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_coun
   if (work > kConnectivityWorkPerSymbol * uint64_t(symbols.size()) + kConnectivityWorkSlack) return false;
   out.streams.operands = std::move(ops.bytes());
 
-  // Decoded vertices: in creation order, then those only the extra triangles use.
-  std::vector<uint32_t> decoded_of(vertex_count, kNone);
-  for (uint32_t v : created) {
-    const uint32_t s = fan_source[v];
-    if (decoded_of[s] == kNone) decoded_of[s] = uint32_t(out.vertex_source.size());
-    out.vertex_source.push_back(s);
-  }
+  // Then the vertices only the extra triangles use.
   ByteWriter ex;
   for (uint32_t t : extra_tris) {
     for (int k = 0; k < 3; ++k) {

@@ -33,6 +33,10 @@ enum ConnectivitySymbol : uint8_t {
   kSymbolM = 5,  // third vertex on a stacked loop (operands: depth, signed offset)
   kSymbolD = 6,  // new dummy vertex (a filled border loop)
   kSymbolN = 7,  // new component: a triangle of three new vertices
+  // The same with vertices that already have an id (a vertex split into several fans for the
+  // traversal, e.g. where two parts touch at a point): no new id, no position sent.
+  kSymbolNCopy = 8,  // operands: a mask of the copied corners (1..7), then per copied corner d
+  kSymbolCCopy = 9,  // operand: d; the vertex is id (vertices so far - d), 1 <= d
 };
 
 // Position predictor of a decoded vertex: kind 0 predicts 0, kind 1 vertex a, kind 2 the

@@ -316,6 +316,247 @@ function unzigzagWrap(code, previous, bits) {
   return (previous + s) & mask;
 }
 
+// ---- stream version 3 (formats/mesh_stream_codec_connectivity.cpp) ----
+
+const kSymbolC = 0, kSymbolR = 1, kSymbolL = 2, kSymbolE = 3, kSymbolS = 4, kSymbolM = 5, kSymbolD = 6, kSymbolN = 7;
+const kSymbolNCopy = 8, kSymbolCCopy = 9;
+const kConnectivityWorkPerSymbol = 64, kConnectivityWorkSlack = 1 << 20;
+const kDummyVertex = -1;
+
+// Unsigned LEB128 of at most 5 bytes and a value below 2^32.
+function varint32(bytes, state, message) {
+  let v = 0, scale = 1;
+  for (let i = 0; i < 5; i++) {
+    if (state.pos >= bytes.length) break;
+    const b = bytes[state.pos++];
+    v += (b & 0x7f) * scale;
+    if (!(b & 0x80)) {
+      if (v > 0xffffffff) break;
+      return v;
+    }
+    scale *= 128;
+  }
+  throw new Error(`mesh stream: ${message}`);
+}
+const unzigzag = (c) => (c % 2 ? -((c + 1) / 2) : c / 2);
+
+// Returns {indices, kind, pa, pb, pc}: triangles and per-vertex position predictors.
+export function decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount) {
+  const fail = (m) => {
+    throw new Error(`mesh stream: ${m}`);
+  };
+  const symbolCount = symbols.length;
+  if (extraTriangles * 3 > extras.length) fail('extra triangle count past the end');
+  if (indexCount > 3 * symbolCount + 3 * extraTriangles) fail('index count exceeds what the connectivity can make');
+  if (vertexCount > 3 * symbolCount + extras.length) fail('vertex count exceeds what the connectivity can make');
+  const indices = new Uint32Array(indexCount);
+  let ni = 0;
+  const kind = new Uint8Array(vertexCount), pa = new Uint32Array(vertexCount), pb = new Uint32Array(vertexCount), pc = new Uint32Array(vertexCount);
+  const maxNodes = 3 * symbolCount;
+  const nv = new Int32Array(maxNodes), nnext = new Int32Array(maxNodes), nprev = new Int32Array(maxNodes), nfar = new Int32Array(maxNodes);
+  let nodes = 0;
+  const stack = [];
+  let active = false, gate = 0, length = 0, made = 0;
+  let budget = kConnectivityWorkPerSymbol * symbolCount + kConnectivityWorkSlack;
+  const ops = { pos: 0 };
+  const newVertex = (k, a, b, c) => {
+    if (made >= vertexCount) fail('connectivity makes more vertices than the header says');
+    kind[made] = k;
+    pa[made] = a;
+    pb[made] = b;
+    pc[made] = c;
+    return made++;
+  };
+  const newLast = () => (made > 0 ? newVertex(1, made - 1, 0, 0) : newVertex(0, 0, 0, 0));
+  // An existing vertex d ids back (1 <= d <= made).
+  const copyOf = () => {
+    let d;
+    try {
+      d = varint32(operands, ops, 'vertex copy out of range or truncated');
+    } catch (e) {
+      d = 0;
+    }
+    if (d < 1 || d > made) fail('vertex copy out of range or truncated');
+    return made - d;
+  };
+  const emit = (a, b, c) => {
+    if (a < 0 || b < 0 || c < 0) return;  // a triangle of a filled border: not output
+    if (ni + 3 > indexCount) fail('connectivity makes more indices than the header says');
+    indices[ni++] = a;
+    indices[ni++] = b;
+    indices[ni++] = c;
+  };
+  const newNode = (v, far) => {
+    nv[nodes] = v;
+    nfar[nodes] = far;
+    return nodes++;
+  };
+  for (let i = 0; i < symbolCount; i++) {
+    const sym = symbols[i];
+    if (sym === kSymbolN || sym === kSymbolNCopy) {
+      if (active) fail('new component inside a loop');
+      const mask = sym === kSymbolNCopy ? varint32(operands, ops, 'truncated connectivity operands') : 0;
+      if (sym === kSymbolNCopy && (mask < 1 || mask > 7)) fail('bad copy mask');
+      const x0 = mask & 1 ? copyOf() : newLast();
+      const x1 = mask & 2 ? copyOf() : newLast();
+      const x2 = mask & 4 ? copyOf() : newLast();
+      emit(x0, x1, x2);
+      const n0 = newNode(x0, x2), n1 = newNode(x1, x0), n2 = newNode(x2, x1);
+      nnext[n0] = n1, nnext[n1] = n2, nnext[n2] = n0;
+      nprev[n0] = n2, nprev[n1] = n0, nprev[n2] = n1;
+      gate = n0;
+      length = 3;
+      active = true;
+      continue;
+    }
+    if (!active) fail('connectivity symbol outside a loop');
+    const A = gate, B = nnext[A];
+    const a = nv[A], b = nv[B];
+    if (sym === kSymbolC || sym === kSymbolD || sym === kSymbolCCopy) {
+      let x = kDummyVertex;
+      if (sym === kSymbolCCopy) {
+        x = copyOf();
+      } else if (sym === kSymbolC) {
+        const f = nfar[A];
+        if (a >= 0 && b >= 0 && f >= 0) x = newVertex(2, a, b, f);
+        else if (a >= 0) x = newVertex(1, a, 0, 0);
+        else if (b >= 0) x = newVertex(1, b, 0, 0);
+        else x = newLast();
+      }
+      emit(b, a, x);
+      const X = newNode(x, a);
+      nnext[A] = X, nprev[X] = A, nnext[X] = B, nprev[B] = X;
+      nfar[A] = b;
+      gate = X;
+      length++;
+    } else if (sym === kSymbolL) {
+      if (length < 4) fail('L on a loop of three');
+      const P = nprev[A];
+      emit(b, a, nv[P]);
+      nnext[P] = B, nprev[B] = P;
+      nfar[P] = a;
+      gate = P;
+      length--;
+    } else if (sym === kSymbolR) {
+      if (length < 4) fail('R on a loop of three');
+      const N = nnext[B];
+      emit(b, a, nv[N]);
+      nnext[A] = N, nprev[N] = A;
+      nfar[A] = b;
+      length--;
+    } else if (sym === kSymbolE) {
+      if (length !== 3) fail('E on a loop longer than three');
+      emit(b, a, nv[nprev[A]]);
+      if (stack.length === 0) active = false;
+      else [gate, length] = stack.pop();
+    } else if (sym === kSymbolS || sym === kSymbolM) {
+      let occ, pos = 0, erase = 0, merged = 0;
+      if (sym === kSymbolS) {
+        const off = unzigzag(varint32(operands, ops, 'truncated connectivity operands'));
+        const k = Math.abs(off);
+        if (k < 2 || k + 3 > length) fail('split offset outside the loop');
+        if (k > budget) fail('connectivity offsets exceed the work bound');
+        budget -= k;
+        occ = off > 0 ? B : A;
+        if (off > 0) for (let s = 0; s < k; s++) occ = nnext[occ];
+        else for (let s = 0; s < k; s++) occ = nprev[occ];
+        pos = off > 0 ? k : length - 1 - k;
+      } else {
+        const depth = varint32(operands, ops, 'truncated connectivity operands');
+        const off = unzigzag(varint32(operands, ops, 'truncated connectivity operands'));
+        if (depth >= stack.length) fail('merge with a loop not on the stack');
+        erase = stack.length - 1 - depth;
+        const k = Math.abs(off);
+        if (k >= stack[erase][1]) fail('merge offset outside the loop');
+        if (k > budget) fail('connectivity offsets exceed the work bound');
+        budget -= k;
+        occ = stack[erase][0];
+        if (off >= 0) for (let s = 0; s < k; s++) occ = nnext[occ];
+        else for (let s = 0; s < k; s++) occ = nprev[occ];
+        merged = stack[erase][1];
+      }
+      const x = nv[occ];
+      emit(b, a, x);
+      const Y = nprev[occ];
+      const X = newNode(x, a);
+      nnext[A] = occ, nprev[occ] = A;
+      nfar[A] = b;
+      nnext[Y] = X, nprev[X] = Y, nnext[X] = B, nprev[B] = X;
+      gate = X;
+      if (sym === kSymbolS) {
+        stack.push([A, length - pos]);
+        length = pos + 1;
+      } else {
+        stack.splice(erase, 1);
+        length = length + merged + 1;
+      }
+    } else {
+      fail(`unknown connectivity symbol ${sym}`);
+    }
+  }
+  if (active) fail('connectivity ends inside a loop');
+  if (ops.pos !== operands.length) fail('trailing connectivity operands');
+  const ex = { pos: 0 };
+  for (let t = 0; t < extraTriangles; t++) {
+    for (let k = 0; k < 3; k++) {
+      const d = varint32(extras, ex, 'truncated extra triangles');
+      if (d > made) fail('extra triangle index out of range');
+      const idx = d === 0 ? newLast() : made - d;
+      if (ni + 1 > indexCount) fail('connectivity makes more indices than the header says');
+      indices[ni++] = idx;
+    }
+  }
+  if (ex.pos !== extras.length) fail('trailing bytes after the extra triangles');
+  if (made !== vertexCount) fail('connectivity makes fewer vertices than the header says');
+  if (ni !== indexCount) fail('connectivity makes fewer indices than the header says');
+  return { indices, kind, pa, pb, pc };
+}
+
+function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos) {
+  const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
+  const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
+  const connectivity = symbolCount + operandBytes + extraBytes;
+  if (connectivity > r.remaining()) r.fail('connectivity past the end');
+  const hasNormals = (flags & 1) !== 0, hasUvs = (flags & 2) !== 0, hasColors = (flags & 4) !== 0;
+  let planes = bits.reduce((s, b) => s + ((b + 7) >> 3), 0);
+  if (hasNormals) planes += 2 * ((normalCodecBits(codec) + 7) >> 3);
+  if (hasUvs) planes += 8;
+  if (hasColors) planes += 16;
+  if (vertexCount * planes !== r.remaining() - connectivity) r.fail(`${vertexCount} vertices do not fit in the stream`);
+  if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+  const symbols = r.take(symbolCount), operands = r.take(operandBytes), extras = r.take(extraBytes);
+  const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
+  const q = [];
+  for (let a = 0; a < 3; a++) {
+    const values = new Uint32Array(vertexCount);
+    const np = (bits[a] + 7) >> 3;
+    for (let p = 0; p < np; p++) {
+      const plane = r.take(vertexCount, 'truncated positions');
+      for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
+    }
+    q.push(values);
+  }
+  const positions = new Float32Array(vertexCount * 3);
+  const { kind, pa, pb, pc } = dc;
+  for (let x = 0; x < 3; x++) {
+    const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
+    for (let v = 0; v < vertexCount; v++) {
+      const k = kind[v];
+      let pred = 0;
+      if (k === 1) pred = qx[pa[v]];
+      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+      const value = unzigzagWrap(qx[v], pred, bx);
+      qx[v] = value;
+      positions[v * 3 + x] = lx + value * sx;
+    }
+  }
+  if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
+  const out = { vertexCount, positions, indices: dc.indices };
+  readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out);
+  if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');
+  return out;
+}
+
 // Decodes one stream: {vertexCount, positions, normals?, uvs?, colors?, indices} as typed arrays.
 export function decodeMeshStream(bytes) {
   const r = new Reader(bytes, 'mesh stream');
@@ -323,7 +564,7 @@ export function decodeMeshStream(bytes) {
   if (String.fromCharCode(...magic) !== 'MPKM') r.fail('bad magic (not MPKM)');
   const version = r.u8();
   if (version === 1) return decodeMeshStreamV1(r);
-  if (version !== 2) r.fail(`unsupported version ${version}`);
+  if (version !== 2 && version !== 3) r.fail(`unsupported version ${version}`);
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
@@ -339,6 +580,9 @@ export function decodeMeshStream(bytes) {
   const step = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
   if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
+  if (version === 3) {
+    return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos);
+  }
   const indexBytes = r.u32('index block past the end');
   if (indexBytes > r.remaining()) r.fail('index block past the end');
   if (indexCount > indexBytes) r.fail('index count past the end');
