@@ -92,6 +92,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/normal_codec.cpp
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
+  formats/mesh_stream_codec_connectivity.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
@@ -193,6 +194,7 @@ if(MEPACK_BUILD_TESTS)
     tests/cli_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
+    tests/mesh_stream_codec_connectivity_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
