@@ -78,7 +78,7 @@ Outcome runOurs(const Case& c, SimplifyAlgorithm algorithm, size_t target, doubl
   SimplifyOptions o;
   if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
-  if (const char* e = std::getenv("ABL_FLIP")) o.max_normal_change_degrees = std::atof(e);
+  if (const char* e = std::getenv("ABL_FLIP"); e && algorithm == SimplifyAlgorithm::Paper) o.max_normal_change_degrees = std::atof(e);
   o.algorithm = algorithm;
   o.verify_topology = false;  // measure the algorithm, not the safety net
   o.min_triangles = 0;
@@ -309,7 +309,8 @@ void sectionDiag(const std::vector<Case>& cases) {
                     length(sub(from.corners[w.triangle * 3 + 2], from.corners[w.triangle * 3])) * 1e3);
       }
     }
-    const size_t n = c.mesh.triangleCount(), end = r.mesh.triangleCount();
+    const size_t n = c.mesh.triangleCount();
+    const size_t end = std::getenv("DIAG_TO") ? size_t(std::atol(std::getenv("DIAG_TO"))) : r.mesh.triangleCount();
     std::printf("| triangles | ours | classic | meshopt | meshopt LockBorder |\n|---|---|---|---|---|\n");
     const int steps = std::getenv("DIAG_STEPS") ? std::atoi(std::getenv("DIAG_STEPS")) : 5;
     const size_t from = std::getenv("DIAG_FROM") ? size_t(std::atol(std::getenv("DIAG_FROM"))) : n;

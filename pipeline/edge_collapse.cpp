@@ -156,6 +156,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
 
   // No flips, no new degenerate triangles.
   const double cos_max = std::cos(settings.max_normal_change_degrees * M_PI / 180.0);
+
   for (uint32_t t : fan) {
     const Vec3 &p0 = position_[trianglePosition(t, 0)], &p1 = position_[trianglePosition(t, 1)], &p2 = position_[trianglePosition(t, 2)];
     Vec3 before = cross(sub(p1, p0), sub(p2, p0));
@@ -524,7 +525,17 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
         continue;
       }
     } else if (!validate(candidate, counters, settings, false)) {
-      continue;
+      // The policy's next choices for the same edge (counted once, as the first rejection).
+      policy.fallbacks(*this, top.a, top.b, candidate, alternatives);
+      CollapseCounters trial;
+      bool found = false;
+      for (const CollapseCandidate& alt : alternatives)
+        if (validate(alt, trial, settings, false)) {
+          candidate = alt;
+          found = true;
+          break;
+        }
+      if (!found) continue;
     }
     edgeTriangles(candidate.from, candidate.to, edge);
     surfaces.clear();

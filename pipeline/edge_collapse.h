@@ -159,6 +159,9 @@ class CollapsePolicy {
   // Every candidate collapse of edge {a, b} the engine should measure when it pops the edge
   // (evaluate()'s is one of them); empty: only evaluate()'s.
   virtual void alternatives(CollapseMesh&, uint32_t, uint32_t, std::vector<CollapseCandidate>& out) { out.clear(); }
+  // Other collapses of edge {a, b} to try, in order, when `chosen` (evaluate()'s) fails the
+  // engine's checks; empty: none (the edge waits until its neighbourhood changes).
+  virtual void fallbacks(CollapseMesh&, uint32_t, uint32_t, const CollapseCandidate&, std::vector<CollapseCandidate>& out) { out.clear(); }
 };
 
 }  // namespace mepack

@@ -65,6 +65,8 @@ MeshSimplifyResult simplifyOnce(const Mesh& mesh, const SimplifyOptions& options
     po.budget_scale = options.budget_scale;
     po.measured_order = options.measured_order;
     po.history_in_cost = options.history_in_cost;
+    po.feature_slides = options.improved;
+    po.endpoint_lines = options.improved;
     policy = makePaperPolicy(po, &report);
   } else {
     policy = makeClassicPolicy();
@@ -77,6 +79,10 @@ MeshSimplifyResult simplifyOnce(const Mesh& mesh, const SimplifyOptions& options
   // on real parts, so the guard works to a fraction of the bound and the bound holds.
   settings.max_error = tolerance * kGuardMargin;
   settings.max_normal_change_degrees = options.max_normal_change_degrees;
+  // The improved mode allows normals to turn by up to 90 degrees (a true flip): the deviation
+  // guard bounds the error anyway, and on coarse faceted parts 60 degrees blocks most collapses
+  // that sliver triangles of a few segments (docs/simplification.md).
+  if (paper && options.improved) settings.max_normal_change_degrees = std::max(settings.max_normal_change_degrees, 90.0);
   // Similarity (Eq. 3) at checkpoints: cheaper than before every collapse and, since the bound
   // is checked after each step, the result is the last state that still met the threshold.
   Mesh last_good = mesh;

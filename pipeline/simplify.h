@@ -49,6 +49,13 @@ struct SimplifyOptions {
   // original surface as measured by the guard, in metres, instead of by the volume error alone;
   // Eq. 7 still places the vertex and the volume error still charges the budgets.
   bool measured_order = false;
+  // Beyond the paper (docs/simplification.md, "Improved mode"), on by default; false runs the
+  // paper's algorithm as written (with the engine's guarantees). With it: an irreducible
+  // position (poignant-angular or boundary corner, not complex) may collapse onto a neighbour
+  // along one of its feature or boundary edges; a lagging-reducible end slides to the other end
+  // of its edge, never to a point in between; and triangles may turn by up to 90 degrees
+  // (max(max_normal_change_degrees, 90)), the deviation guard bounding the error.
+  bool improved = true;
   // Eq. 8: the historical errors h(v1) + h(v2) are part of the cost.
   bool history_in_cost = true;
   // Collapses that turn a surviving triangle's normal by more than this are rejected, degrees.

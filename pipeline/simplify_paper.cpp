@@ -40,6 +40,7 @@ class PaperPolicy : public CollapsePolicy {
     VertexClassification c = classifyVertices(alive, points, options_.feature_angle_degrees);
     kind_ = std::move(c.position_kind);
     lines_ = std::move(c.lines);
+    feature_neighbours_ = std::move(c.feature_neighbours);
     const uint32_t n = mesh.positionCount();
     history_.assign(n, 0.0);  // step d)
     quadric_.assign(n, Quadric{});
@@ -78,6 +79,15 @@ class PaperPolicy : public CollapsePolicy {
     return true;
   }
 
+  void fallbacks(CollapseMesh& mesh, uint32_t a, uint32_t b, const CollapseCandidate& chosen, std::vector<CollapseCandidate>& out) override {
+    out.clear();
+    if (!options_.feature_slides && !options_.endpoint_lines) return;  // the paper: one choice per edge
+    if (!candidates(mesh, a, b, alternatives_)) return;
+    for (const CollapseCandidate& c : alternatives_)
+      if (!(c.from == chosen.from && c.to == chosen.to && c.position == chosen.position)) out.push_back(c);
+    std::stable_sort(out.begin(), out.end(), [](const CollapseCandidate& x, const CollapseCandidate& y) { return x.cost < y.cost; });
+  }
+
   void alternatives(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) override {
     out.clear();
     if (measured()) candidates(mesh, a, b, out);
@@ -110,6 +120,30 @@ class PaperPolicy : public CollapsePolicy {
       for (const auto& [s, delta] : deltas_) spent_[s] += delta;
     // Eq. 9: the history of the new vertex is the largest collapse error it has been through.
     history_[c.to] = std::max({measured() ? c.error : c.delta, history_[c.from], history_[c.to]});
+    if (options_.feature_slides) {
+      // A corner that slid onto a neighbour makes that neighbour the corner; feature edges of
+      // the vanished end now end at the survivor.
+      if (kind_[c.from] == Reducibility::Irreducible && kind_[c.to] != Reducibility::Irreducible) {
+        kind_[c.to] = Reducibility::Irreducible;
+        for (uint32_t q : lines_[c.to]) addUnique(feature_neighbours_[c.to], q);
+        lines_[c.to].clear();
+      }
+      for (uint32_t q : feature_neighbours_[c.from]) {
+        if (q == c.to) continue;
+        std::replace(feature_neighbours_[q].begin(), feature_neighbours_[q].end(), c.from, c.to);
+        std::replace(lines_[q].begin(), lines_[q].end(), c.from, c.to);
+        addUnique(feature_neighbours_[c.to], q);
+      }
+      std::vector<uint32_t>& f = feature_neighbours_[c.to];
+      f.erase(std::remove(f.begin(), f.end(), c.from), f.end());
+      std::sort(f.begin(), f.end());
+      for (uint32_t q : f) {  // no duplicates after the replace
+        std::vector<uint32_t>& g = feature_neighbours_[q];
+        std::sort(g.begin(), g.end());
+        g.erase(std::unique(g.begin(), g.end()), g.end());
+      }
+      feature_neighbours_[c.from].clear();
+    }
     // A lagging vertex slid along its line: its line neighbours now continue through the survivor.
     for (uint32_t q : lines_[c.from]) {
       if (q == c.to) continue;
@@ -138,8 +172,11 @@ class PaperPolicy : public CollapsePolicy {
   bool candidates(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) {
     out.clear();
     const Reducibility ka = kind_[a], kb = kind_[b];
-    if (ka == Reducibility::Irreducible && kb == Reducibility::Irreducible) return false;  // rule a)
-    const bool move_a = canMove(a, b), move_b = canMove(b, a);
+    // Beyond the paper (feature_slides): an irreducible end may still collapse onto a
+    // neighbour along one of its feature edges, staying at that neighbour's position.
+    const bool slide_a = slides(a, b), slide_b = slides(b, a);
+    if (ka == Reducibility::Irreducible && kb == Reducibility::Irreducible && !slide_a && !slide_b) return false;  // rule a)
+    const bool move_a = canMove(a, b) || slide_a, move_b = canMove(b, a) || slide_b;
     if (!move_a && !move_b) return false;
     if (options_.tolerance > 0) {
       mesh.edgeTriangles(a, b, scratch_);
@@ -166,12 +203,27 @@ class PaperPolicy : public CollapsePolicy {
       if (options_.history_in_cost) c.cost += history_[a] + history_[b];  // Eq. 8
       out.push_back(c);
     };
-    if (move_a && move_b) {
+    if (slide_a || slide_b) {
+      // A sliding corner stays where its feature neighbour is (no new position on a corner).
+      // Ordinary moves first: on a tie (a flat boundary has no volume error either way) the corner stays.
+      if (!slide_a && move_a) add(a, b, pb, q.evaluate(pb), q.weight());
+      if (!slide_b && move_b) add(b, a, pa, q.evaluate(pa), q.weight());
+      if (slide_a) add(a, b, pb, q.evaluate(pb), q.weight());
+      if (slide_b) add(b, a, pa, q.evaluate(pa), q.weight());
+    } else if (move_a && move_b) {
       // Rule c): both reducible. Ordinary ends take Eq. 7; a lagging end stays on its line, which
       // the edge is part of, so the position is sought along the edge.
       OptimalPosition o = (ka == Reducibility::Reducible && kb == Reducibility::Reducible) ? optimalPosition(q, pa, pb)
                                                                                         : bestOnSegment(q, pa, pb);
-      add(b, a, o.position, o.error, q.weight());
+      const bool lagging = !(ka == Reducibility::Reducible && kb == Reducibility::Reducible);
+      if (!(lagging && endpointLines())) add(b, a, o.position, o.error, q.weight());
+      if (lagging && endpointLines()) {
+        // Beyond the paper: a lagging end slides to the other end of its line segment, not to a
+        // point in between (on a tessellated circle a point inside the chord cuts the rim by
+        // more than dropping the vertex does); the cheaper direction wins.
+        add(b, a, pa, q.evaluate(pa), q.weight());
+        add(a, b, pb, q.evaluate(pb), q.weight());
+      }
       if (measured()) {
         if (!(o.position == pa)) add(b, a, pa, q.evaluate(pa), q.weight());
         if (!(o.position == pb)) add(a, b, pb, q.evaluate(pb), q.weight());
@@ -192,6 +244,16 @@ class PaperPolicy : public CollapsePolicy {
 
   bool measured() const { return options_.measured_order && options_.tolerance > 0; }
   static double weight(Reducibility k) { return k == Reducibility::LaggingReducible ? 2.0 : 1.0; }  // Eq. 6: k
+
+  bool endpointLines() const { return options_.endpoint_lines; }
+
+  bool slides(uint32_t p, uint32_t toward) const {
+    return options_.feature_slides && kind_[p] == Reducibility::Irreducible &&
+           std::binary_search(feature_neighbours_[p].begin(), feature_neighbours_[p].end(), toward);
+  }
+  static void addUnique(std::vector<uint32_t>& v, uint32_t x) {
+    if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+  }
 
   bool canMove(uint32_t p, uint32_t toward) const {
     if (kind_[p] == Reducibility::Reducible) return true;
@@ -240,6 +302,7 @@ class PaperPolicy : public CollapsePolicy {
   PaperPolicyReport* report_;
   std::vector<Reducibility> kind_;
   std::vector<std::vector<uint32_t>> lines_;
+  std::vector<std::vector<uint32_t>> feature_neighbours_;
   std::vector<double> history_;
   std::vector<Quadric> quadric_;
   std::vector<uint8_t> quadric_valid_;

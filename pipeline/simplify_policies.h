@@ -17,6 +17,13 @@ struct PaperPolicyOptions {
   bool measured_order = false;
   // Eq. 8's history terms h(v1) + h(v2) in the cost (false: the cost is Delta alone).
   bool history_in_cost = true;
+  // Beyond the paper: an irreducible position (poignant-angular, boundary corner; not complex)
+  // may collapse onto a neighbour along one of its feature or boundary edges, which keeps its
+  // place; the survivor becomes the corner.
+  bool feature_slides = false;
+  // Beyond the paper: a collapse involving a lagging-reducible end places the survivor at one
+  // end of the edge (either direction), not at the best point in between.
+  bool endpoint_lines = false;
 };
 
 struct PaperPolicyReport {

@@ -31,6 +31,7 @@ VertexClassification classifyVertices(const SurfaceDivision& d, const std::vecto
   // Lines each vertex may slide along, as neighbour vertex ids; empty = free or fixed.
   std::vector<std::vector<uint32_t>> vertex_lines(vertex_count);
   std::vector<uint8_t> vertex_fixed(vertex_count, 0);
+  std::vector<std::vector<uint32_t>> vertex_features(vertex_count);
 
   struct EdgeUse {
     uint32_t other;
@@ -70,6 +71,10 @@ VertexClassification classifyVertices(const SurfaceDivision& d, const std::vecto
       if (boundary == 0 && edges.size() != fan_size) complex = true;  // two cones touching
       if (boundary > 0 && (boundary != 2 || edges.size() != fan_size + 1)) complex = true;
     }
+    if (!complex)
+      for (const EdgeUse& e : edges)
+        if (e.count == 1 || dot(face_normal[e.triangles[0]], face_normal[e.triangles[1]]) < cos_feature)
+          vertex_features[v].push_back(e.other);
     if (complex) {
       out.vertex_type[v] = VertexType::Complex;
       vertex_fixed[v] = 1;
@@ -107,8 +112,18 @@ VertexClassification classifyVertices(const SurfaceDivision& d, const std::vecto
   // Combine associated vertices into one class per position.
   out.position_kind.assign(d.position_count, Reducibility::Reducible);
   out.lines.assign(d.position_count, {});
+  out.feature_neighbours.assign(d.position_count, {});
+  std::vector<uint8_t> position_no_slide(d.position_count, 0);
   for (uint32_t v = 0; v < vertex_count; ++v) {
     uint32_t p = d.vertex_position[v];
+    // No slides where a surface or material boundary meets the position: there moving the
+    // corner moves the boundary, which the geometric guard cannot see on a flat seam.
+    if (out.vertex_type[v] == VertexType::Complex || out.vertex_type[v] == VertexType::Boundary) position_no_slide[p] = 1;
+    for (uint32_t w : vertex_features[v]) {
+      uint32_t q = d.vertex_position[w];
+      std::vector<uint32_t>& f = out.feature_neighbours[p];
+      if (std::find(f.begin(), f.end(), q) == f.end()) f.push_back(q);
+    }
     if (vertex_fixed[v]) out.position_kind[p] = Reducibility::Irreducible;
     for (uint32_t w : vertex_lines[v]) {
       uint32_t q = d.vertex_position[w];
@@ -116,6 +131,8 @@ VertexClassification classifyVertices(const SurfaceDivision& d, const std::vecto
     }
   }
   for (uint32_t p = 0; p < d.position_count; ++p) {
+    if (position_no_slide[p]) out.feature_neighbours[p].clear();
+    std::sort(out.feature_neighbours[p].begin(), out.feature_neighbours[p].end());
     if (out.position_kind[p] == Reducibility::Irreducible) {
       out.lines[p].clear();
       continue;

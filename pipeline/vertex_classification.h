@@ -36,6 +36,9 @@ struct VertexClassification {
   std::vector<VertexType> vertex_type;          // per vertex of the division
   std::vector<Reducibility> position_kind;      // per associated position
   std::vector<std::vector<uint32_t>> lines;     // per position: neighbour positions it may slide to
+  // Per position: neighbours across a feature edge in any surface (also for irreducible
+  // positions); empty where a complex or boundary vertex sits. Used beyond the paper (slides).
+  std::vector<std::vector<uint32_t>> feature_neighbours;
   size_t feature_edges = 0;                     // undirected feature edges found (index topology)
 };
 
