@@ -78,6 +78,8 @@ Outcome runOurs(const Case& c, SimplifyAlgorithm algorithm, size_t target, doubl
   SimplifyOptions o;
   if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
+  if (const char* e = std::getenv("ABL_BUDGET")) o.budget_scale = std::atof(e);
+  if (const char* e = std::getenv("ABL_IMPROVED")) o.improved = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_FLIP"); e && algorithm == SimplifyAlgorithm::Paper) o.max_normal_change_degrees = std::atof(e);
   o.algorithm = algorithm;
   o.verify_topology = false;  // measure the algorithm, not the safety net
@@ -255,6 +257,8 @@ void sectionDiag(const std::vector<Case>& cases) {
     if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
     if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
     if (const char* e = std::getenv("ABL_FLIP")) o.max_normal_change_degrees = std::atof(e);
+    if (const char* e = std::getenv("ABL_BUDGET")) o.budget_scale = std::atof(e);
+    if (const char* e = std::getenv("ABL_IMPROVED")) o.improved = std::atoi(e) != 0;
     o.verify_topology = false;
     o.min_triangles = 0;
     MeshSimplifyResult r = simplifyMesh(c.mesh, o, tol);
@@ -365,7 +369,11 @@ void sectionStorage(const std::vector<std::string>& models) {
     // can be compared with its raw mesh under the same transform.
     Model simp = raw;
     weldVertices(simp, {});
-    simplifyModel(simp, {});
+    SimplifyOptions so0;
+    if (const char* e = std::getenv("ABL_BUDGET")) so0.budget_scale = std::atof(e);
+    if (const char* e = std::getenv("ABL_IMPROVED")) so0.improved = std::atoi(e) != 0;
+    if (const char* e = std::getenv("ABL_FLIP")) so0.max_normal_change_degrees = std::atof(e);
+    simplifyModel(simp, so0);
     double worst = 0;
     size_t over = 0, compared = 0;
     SurfaceDistanceOptions so;
@@ -453,6 +461,8 @@ void sectionStation(size_t components, double similarity) {
   double t0 = now();
   SimplifyOptions so;
   if (similarity >= 0) so.similarity_threshold = similarity;
+  if (const char* e = std::getenv("ABL_BUDGET")) so.budget_scale = std::atof(e);
+  if (const char* e = std::getenv("ABL_IMPROVED")) so.improved = std::atoi(e) != 0;
   SimplifyStats s = simplifyModel(m, so);
   double seconds = now() - t0;
   struct rusage ru1;

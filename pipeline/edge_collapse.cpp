@@ -156,6 +156,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
 
   // No flips, no new degenerate triangles.
   const double cos_max = std::cos(settings.max_normal_change_degrees * M_PI / 180.0);
+  const double cos_facing = settings.max_facing_change_degrees > 0 ? std::cos(settings.max_facing_change_degrees * M_PI / 180.0) : cos_max;
 
   for (uint32_t t : fan) {
     const Vec3 &p0 = position_[trianglePosition(t, 0)], &p1 = position_[trianglePosition(t, 1)], &p2 = position_[trianglePosition(t, 2)];
@@ -217,7 +218,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
     auto fan_distance = [&](const OwnedPoint& p, const std::vector<FanTriangle>& triangles, uint32_t* nearest = nullptr) {
       double best = 2 * tol + 1;
       for (const FanTriangle& f : triangles) {
-        if (dot(f.normal, p.normal) < cos_max) continue;
+        if (dot(f.normal, p.normal) < cos_facing) continue;
         double d = pointTriangleDistance(p.point, f.q0, f.q1, f.q2);
         if (d < best) {
           best = d;

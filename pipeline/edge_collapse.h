@@ -46,6 +46,8 @@ struct CollapseSettings {
   size_t target_triangles = 0;            // stop at or below this many triangles
   double max_error = 0;                   // local units (metres); <= 0: unbounded
   double max_normal_change_degrees = 60;  // reject collapses that turn a triangle more than this
+  // The guard's "facing the same way" for original points, degrees (<= 0: max_normal_change).
+  double max_facing_change_degrees = 0;
   // Called whenever the triangle count falls below the next of `checkpoints` (descending);
   // returning false stops the simplification (the caller keeps its last good snapshot).
   std::vector<size_t> checkpoints;

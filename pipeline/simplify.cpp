@@ -14,6 +14,8 @@ namespace mepack {
 namespace {
 
 constexpr double kGuardMargin = 0.8;
+constexpr double kImprovedFlipDegrees = 90.0;
+constexpr double kImprovedFacingDegrees = 85.0;
 
 double boundsDiagonal(const Mesh& mesh) {
   Bounds b = computeBounds(mesh);
@@ -79,10 +81,15 @@ MeshSimplifyResult simplifyOnce(const Mesh& mesh, const SimplifyOptions& options
   // on real parts, so the guard works to a fraction of the bound and the bound holds.
   settings.max_error = tolerance * kGuardMargin;
   settings.max_normal_change_degrees = options.max_normal_change_degrees;
-  // The improved mode allows normals to turn by up to 90 degrees (a true flip): the deviation
-  // guard bounds the error anyway, and on coarse faceted parts 60 degrees blocks most collapses
-  // that sliver triangles of a few segments (docs/simplification.md).
-  if (paper && options.improved) settings.max_normal_change_degrees = std::max(settings.max_normal_change_degrees, 90.0);
+  // The improved mode lets triangles turn by up to 90 degrees (a true flip) and the guard match
+  // original points with simplified triangles facing within 85 degrees: on coarse faceted parts
+  // 60 degrees blocks most collapses that sliver triangles of a few segments, while the
+  // deviation guard bounds the error anyway. (At 88-90 degrees the guard's samples let a
+  // thermostatic valve reach 1.0 mm between them; docs/simplification.md.)
+  if (paper && options.improved) {
+    settings.max_normal_change_degrees = std::max(options.max_normal_change_degrees, kImprovedFlipDegrees);
+    settings.max_facing_change_degrees = std::max(options.max_normal_change_degrees, kImprovedFacingDegrees);
+  }
   // Similarity (Eq. 3) at checkpoints: cheaper than before every collapse and, since the bound
   // is checked after each step, the result is the last state that still met the threshold.
   Mesh last_good = mesh;

@@ -43,8 +43,10 @@ struct SimplifyOptions {
   double similarity_check_fraction = 0.1;
   // Per-surface error budget (step g): a surface takes no more collapses once its accumulated
   // Delta exceeds budget_scale times the volume error of moving the whole surface by the
-  // tolerance, sum over its triangles of (S_p t / 3)^2.
-  double budget_scale = 1.0;
+  // tolerance, sum over its triangles of (S_p t / 3)^2. The paper gives no value; 2 since
+  // session 3 (1 before: the budget, not the error bound, ended smooth parts such as the gate
+  // valve at 70 %; docs/simplification.md).
+  double budget_scale = 2.0;
   // Beyond the paper (docs/simplification.md): order collapses by their deviation from the
   // original surface as measured by the guard, in metres, instead of by the volume error alone;
   // Eq. 7 still places the vertex and the volume error still charges the budgets.
@@ -52,8 +54,9 @@ struct SimplifyOptions {
   // Beyond the paper (docs/simplification.md, "Improved mode"), on by default; false runs the
   // paper's algorithm as written (with the engine's guarantees). With it: an irreducible
   // position (poignant-angular or boundary corner, not complex) may collapse onto a neighbour
-  // along one of its feature or boundary edges; a lagging-reducible end slides to the other end
-  // of its edge, never to a point in between; and triangles may turn by up to 90 degrees
+  // along one of its feature edges (not where a surface boundary meets it); a lagging-reducible
+  // end slides to the other end of its edge (the paper's point in between only as a last resort
+  // when both ends fail the checks); and triangles may turn by up to 90 degrees
   // (max(max_normal_change_degrees, 90)), the deviation guard bounding the error.
   bool improved = true;
   // Eq. 8: the historical errors h(v1) + h(v2) are part of the cost.

@@ -10,6 +10,7 @@
 //   k)     the driver's target ratio, the similarity checkpoints (Eq. 3), or all budgets spent.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "pipeline/simplify_policies.h"
 #include "pipeline/vertex_classification.h"
@@ -74,8 +75,8 @@ class PaperPolicy : public CollapsePolicy {
   bool evaluate(CollapseMesh& mesh, uint32_t a, uint32_t b, CollapseCandidate& out) override {
     if (!candidates(mesh, a, b, alternatives_)) return false;
     out = alternatives_[0];
-    for (const CollapseCandidate& c : alternatives_)
-      if (c.cost < out.cost) out = c;
+    for (size_t i = 0; i < std::min(primary_, alternatives_.size()); ++i)
+      if (alternatives_[i].cost < out.cost) out = alternatives_[i];
     return true;
   }
 
@@ -83,9 +84,14 @@ class PaperPolicy : public CollapsePolicy {
     out.clear();
     if (!options_.feature_slides && !options_.endpoint_lines) return;  // the paper: one choice per edge
     if (!candidates(mesh, a, b, alternatives_)) return;
-    for (const CollapseCandidate& c : alternatives_)
+    // The other primary choices by cost, then the last resorts in their order.
+    const size_t primary = std::min(primary_, alternatives_.size());
+    for (size_t i = 0; i < primary; ++i) {
+      const CollapseCandidate& c = alternatives_[i];
       if (!(c.from == chosen.from && c.to == chosen.to && c.position == chosen.position)) out.push_back(c);
+    }
     std::stable_sort(out.begin(), out.end(), [](const CollapseCandidate& x, const CollapseCandidate& y) { return x.cost < y.cost; });
+    out.insert(out.end(), alternatives_.begin() + long(primary), alternatives_.end());
   }
 
   void alternatives(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) override {
@@ -171,6 +177,7 @@ class PaperPolicy : public CollapsePolicy {
   // all and takes the one with the lowest measured cost.
   bool candidates(CollapseMesh& mesh, uint32_t a, uint32_t b, std::vector<CollapseCandidate>& out) {
     out.clear();
+    primary_ = SIZE_MAX;
     const Reducibility ka = kind_[a], kb = kind_[b];
     // Beyond the paper (feature_slides): an irreducible end may still collapse onto a
     // neighbour along one of its feature edges, staying at that neighbour's position.
@@ -223,8 +230,13 @@ class PaperPolicy : public CollapsePolicy {
         // more than dropping the vertex does); the cheaper direction wins.
         add(b, a, pa, q.evaluate(pa), q.weight());
         add(a, b, pb, q.evaluate(pb), q.weight());
+        // Last resort when both ends fail the checks: the paper's point on the segment.
+        if (!(o.position == pa) && !(o.position == pb)) {
+          primary_ = out.size();
+          add(b, a, o.position, o.error, q.weight());
+        }
       }
-      if (measured()) {
+      if (measured() && !(lagging && endpointLines())) {
         if (!(o.position == pa)) add(b, a, pa, q.evaluate(pa), q.weight());
         if (!(o.position == pb)) add(a, b, pb, q.evaluate(pb), q.weight());
         Vec3 mid = scale(add3(pa, pb), 0.5);
@@ -303,6 +315,7 @@ class PaperPolicy : public CollapsePolicy {
   std::vector<Reducibility> kind_;
   std::vector<std::vector<uint32_t>> lines_;
   std::vector<std::vector<uint32_t>> feature_neighbours_;
+  size_t primary_ = SIZE_MAX;  // candidates() output: the first primary_ are evaluate()'s choices
   std::vector<double> history_;
   std::vector<Quadric> quadric_;
   std::vector<uint8_t> quadric_valid_;

@@ -23,6 +23,7 @@ struct PaperPolicyOptions {
   bool feature_slides = false;
   // Beyond the paper: a collapse involving a lagging-reducible end places the survivor at one
   // end of the edge (either direction), not at the best point in between.
+  // When both ends fail the engine's checks, the paper's point on the segment is the last resort.
   bool endpoint_lines = false;
 };
 

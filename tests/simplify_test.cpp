@@ -458,5 +458,98 @@ TEST(Simplify, LevelsOfDetailAreWrittenAsMsftLodThatValidates) {
   EXPECT_NE(bytes.find("\"MSFT_lod\":{\"ids\""), std::string::npos);
 }
 
+
+TEST(VertexClassification, FeatureNeighboursFollowTheCreasesButNotSurfaceBoundaries) {
+  // One surface with creases: each corner has its three crease neighbours, each edge midpoint its two.
+  Mesh smooth = meshOf(subdividedCube(2));
+  weldPrimitive(smooth.primitives[0], [] {
+    WeldOptions o;
+    o.normal_epsilon = 10;
+    return o;
+  }());
+  smooth.primitives[0].normals.clear();
+  SurfaceDivision d = divideSurfaces(smooth);
+  std::vector<Vec3> pts;
+  for (size_t v = 0; v < smooth.primitives[0].vertexCount(); ++v) pts.push_back(vertexPosition(smooth.primitives[0], v));
+  VertexClassification c = classifyVertices(d, pts, 30);
+  size_t sizes[4] = {0, 0, 0, 0};
+  for (const auto& f : c.feature_neighbours) ++sizes[std::min<size_t>(f.size(), 3)];
+  EXPECT_EQ(sizes[0], 6u);   // face centres
+  EXPECT_EQ(sizes[2], 12u);  // edge midpoints
+  EXPECT_EQ(sizes[3], 8u);   // corners
+  // Split at the hard edges, the creases are surface boundaries: nothing may slide there.
+  Mesh split = meshOf(subdividedCube(2));
+  SurfaceDivision ds = divideSurfaces(split);
+  std::vector<Vec3> ps;
+  for (size_t v = 0; v < split.primitives[0].vertexCount(); ++v) ps.push_back(vertexPosition(split.primitives[0], v));
+  VertexClassification cs = classifyVertices(ds, ps, 30);
+  for (const auto& f : cs.feature_neighbours) EXPECT_TRUE(f.empty());
+}
+
+TEST(Simplify, PaperModeAsWrittenStillPassesTheKnownAnswers) {
+  SimplifyOptions paper;
+  paper.improved = false;
+  Mesh flat = meshOf(grid(12));
+  EXPECT_EQ(simplifyMesh(flat, paper, 1e-3).mesh.triangleCount(), 2u);
+  Mesh box = meshOf(subdividedCube(6));
+  MeshSimplifyResult r = simplifyMesh(box, paper, 1e-3);
+  EXPECT_EQ(countEdges(r.mesh).boundary_edges, countEdges(box).boundary_edges);
+  std::set<std::array<float, 3>> corners;
+  for (float x : {-0.5f, 0.5f})
+    for (float y : {-0.5f, 0.5f})
+      for (float z : {-0.5f, 0.5f}) corners.insert({x, y, z});
+  std::set<std::array<float, 3>> kept = uniquePositions(r.mesh);
+  for (const auto& c : corners) EXPECT_TRUE(kept.count(c)) << "corner lost";
+  EXPECT_LE(hausdorff(box, r.mesh), 1e-3 * 1.05);
+}
+
+TEST(Simplify, ImprovedModeKeepsAPipeRimCloserToItsCircleThanThePaperAtTheSameCount) {
+  // A pipe of one segment along (every vertex on a rim, as IFC pipe segments come): the paper's
+  // lagging vertices slide to points inside the chords, which add up around the circle; the
+  // improved mode drops rim vertices (endpoints) first.
+  ShapeOptions so;
+  so.segments_around = 48;
+  so.segments_along = 1;
+  so.normals = ShapeNormals::Smooth;
+  Mesh m = meshOf(makePipe({0.057, 2.0, 0.0525}, so));
+  weldPrimitive(m.primitives[0]);
+  SimplifyOptions improved, paper;
+  paper.improved = false;
+  for (SimplifyOptions* o : {&improved, &paper}) {
+    o->target_ratio = 0.6;
+    o->similarity_threshold = 0;
+  }
+  MeshSimplifyResult ri = simplifyMesh(m, improved, 1e-3), rp = simplifyMesh(m, paper, 1e-3);
+  ASSERT_LE(ri.mesh.triangleCount(), size_t(0.6 * double(m.triangleCount())));
+  ASSERT_LE(rp.mesh.triangleCount(), size_t(0.6 * double(m.triangleCount())));
+  const double hi = hausdorff(m, ri.mesh), hp = hausdorff(m, rp.mesh);
+  EXPECT_LT(hi, hp);
+  // Dropping every other vertex of the 48-gon costs its sagitta: 57 mm (1 - cos 7.5 deg) = 0.49 mm.
+  EXPECT_LT(hi, 0.5e-3);
+  EXPECT_EQ(countEdges(ri.mesh).boundary_edges, countEdges(m).boundary_edges);
+}
+
+TEST(Simplify, ImprovedModeSimplifiesAFacetedThermostaticValveFurtherWithinTheBound) {
+  // The EnEff thermostatic valve: a coarse faceted part where the paper's classes mark 1,309 of
+  // 1,330 positions lagging or irreducible (docs/simplification.md).
+  MEPACK_REQUIRE_SHARED_MODEL(path, "eneff-bim/1.2_BoilerGasRadiatorDomesticHotWater.ifc");
+  auto read = readModel(path);
+  ASSERT_TRUE(read.ok()) << read.error();
+  Model model = read.take();
+  weldVertices(model, {});
+  const Mesh* valve = nullptr;
+  for (const Component& c : model.components)
+    if (c.mesh >= 0 && c.name.find("Thermostatic Valve") != std::string::npos) valve = &model.meshes[c.mesh];
+  ASSERT_NE(valve, nullptr);
+  SimplifyOptions improved, paper;
+  paper.improved = false;
+  for (SimplifyOptions* o : {&improved, &paper}) o->verify_topology = false;
+  MeshSimplifyResult ri = simplifyMesh(*valve, improved, 1e-3), rp = simplifyMesh(*valve, paper, 1e-3);
+  EXPECT_LT(double(ri.mesh.triangleCount()), 0.7 * double(rp.mesh.triangleCount()));
+  EXPECT_LE(hausdorff(*valve, ri.mesh), 1e-3);
+  EXPECT_LE(countEdges(ri.mesh).boundary_edges, countEdges(*valve).boundary_edges);
+  EXPECT_LE(countEdges(ri.mesh).non_manifold_edges, countEdges(*valve).non_manifold_edges);
+}
+
 }  // namespace
 }  // namespace mepack
