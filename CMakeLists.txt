@@ -74,9 +74,12 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/rigid_alignment.cpp
   pipeline/shape_signature.cpp
   pipeline/instance.cpp
+  pipeline/instance_geometry.cpp
 )
 set(MEPACK_FORMATS_SOURCES
+  formats/ifc_chunk.cpp
   formats/ifc_reader.cpp
+  formats/step_scanner.cpp
   formats/ifc_writer.cpp
   formats/tinygltf_impl.cpp
   formats/gltf_metadata.cpp
@@ -91,6 +94,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
+  formats/property_dictionary_columns.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
   formats/gltf_decode.cpp
@@ -175,6 +179,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
+    tests/ifc_chunk_test.cpp
     tests/model_test.cpp
     tests/gltf_io_test.cpp
     tests/pipeline_test.cpp
@@ -193,6 +198,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp
     tests/bad_input_corpus_test.cpp
