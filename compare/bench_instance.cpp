@@ -19,6 +19,12 @@
 //     pair with the stage's own comparison and prints why it stayed apart.
 //   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials
 //     --no-verify --vertex-similarity --max-comparisons N
+//   bench_instance orientation [stage options] file...
+//     Face orientation, component by component: runs the stage with its orientation check and
+//     without it (orientation_tolerance 1) and lists every component whose rebuilt faces point
+//     against its original ones (pipeline/instance.h flippedAreaFraction above 1%), with the
+//     signed volume of its source geometry (negative: inside-out in the source) and of the
+//     component whose mesh it was mapped onto.
 //   bench_instance count file...
 //     Unique meshes, stored and drawn triangles and nodes of a glTF (to count a peer's output).
 #include <sys/resource.h>
@@ -235,6 +241,83 @@ NodeCheck checkNodes(const Model& before, const Model& after) {
     out.max_world_deviation = std::max(out.max_world_deviation, d);
   }
   return out;
+}
+
+// World geometry of component c (its mesh placed by its transform) and its signed volume.
+Mesh worldMesh(const Model& model, size_t c) {
+  Mesh out = model.meshes[size_t(model.components[c].mesh)];
+  for (Primitive& p : out.primitives)
+    for (size_t v = 0; v < p.vertexCount(); ++v) {
+      std::array<double, 3> q = transformPoint(model.components[c].transform,
+                                               {double(p.positions[v * 3]), double(p.positions[v * 3 + 1]), double(p.positions[v * 3 + 2])});
+      for (int k = 0; k < 3; ++k) p.positions[v * 3 + size_t(k)] = float(q[size_t(k)]);
+    }
+  return out;
+}
+double signedVolume(const Mesh& mesh) {
+  double v = 0;
+  for (const Primitive& p : mesh.primitives)
+    for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+      const float* a = &p.positions[p.indices[t] * 3];
+      const float* b = &p.positions[p.indices[t + 1] * 3];
+      const float* c = &p.positions[p.indices[t + 2] * 3];
+      v += (double(a[0]) * (double(b[1]) * c[2] - double(b[2]) * c[1]) - double(a[1]) * (double(b[0]) * c[2] - double(b[2]) * c[0]) +
+            double(a[2]) * (double(b[0]) * c[1] - double(b[1]) * c[0])) / 6.0;
+    }
+  return v;
+}
+
+int orientation(int argc, char** argv) {
+  InstanceOptions options;
+  std::vector<std::string> files;
+  for (int i = 0; i < argc; ++i)
+    if (!parseStageOption(argc, argv, i, options)) files.push_back(argv[i]);
+  std::printf("# bench_instance orientation %s\n", describeOptions(options).c_str());
+  for (const std::string& f : files) {
+    Result<Model> read = readModel(f);
+    if (!read.ok()) {
+      std::fprintf(stderr, "bench_instance: %s\n", read.error().c_str());
+      continue;
+    }
+    Model before = read.take();
+    WeldOptions wo;
+    wo.threads = options.threads;
+    weldVertices(before, wo);
+    size_t inside_out = 0;
+    for (size_t c = 0; c < before.components.size(); ++c)
+      if (before.components[c].mesh >= 0 && signedVolume(worldMesh(before, c)) < 0) ++inside_out;
+    std::printf("\n%s: %zu components, %zu inside-out in the source (negative signed volume)\n", f.c_str(),
+                before.components.size(), inside_out);
+    for (bool checked : {false, true}) {
+      InstanceOptions o = options;
+      if (!checked) o.orientation_tolerance = 1.0;
+      Model after = before;
+      InstanceStats s = instanceComponents(after, o);
+      std::printf("\n%s orientation check: %zu unique meshes, %zu rejected by orientation\n", checked ? "with the" : "without the",
+                  s.unique_meshes_after, s.rejected_by_orientation);
+      std::printf("| component | class | source volume (m3) | flipped area | mapped onto (a component of its mesh before) | its volume |\n|---|---|--:|--:|---|--:|\n");
+      size_t flipped = 0;
+      for (size_t c = 0; c < before.components.size(); ++c) {
+        if (before.components[c].mesh < 0) continue;
+        Mesh original = worldMesh(before, c);
+        double fraction = flippedAreaFraction(worldMesh(after, c), kIdentityTransform, original, o.tolerance);
+        if (fraction <= 0.01) continue;
+        ++flipped;
+        // A component whose source mesh is now the mesh this one references (the representative).
+        size_t onto = c;
+        for (size_t k = 0; k < before.components.size(); ++k)
+          if (after.components[k].mesh == after.components[c].mesh && k != c &&
+              flippedAreaFraction(worldMesh(after, k), kIdentityTransform, worldMesh(before, k), o.tolerance) <= 0.01) {
+            onto = k;
+            break;
+          }
+        std::printf("| %s | %s | %.5f | %.3f | %s | %.5f |\n", before.components[c].name.c_str(), before.components[c].ifc_class.c_str(),
+                    signedVolume(original), fraction, before.components[onto].name.c_str(), signedVolume(worldMesh(before, onto)));
+      }
+      std::printf("%zu components drawn with faces turned against their source\n", flipped);
+    }
+  }
+  return 0;
 }
 
 // The sharing web-ifc sees in each IFC file (compare/bench_instance_webifc.mjs --json), by file name.
@@ -507,6 +590,7 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "figure10") == 0) return figure10();
   if (argc >= 2 && std::strcmp(argv[1], "models") == 0) return models(argc - 2, argv + 2);
   if (argc >= 2 && std::strcmp(argv[1], "count") == 0) return count(argc - 2, argv + 2);
+  if (argc >= 2 && std::strcmp(argv[1], "orientation") == 0) return orientation(argc - 2, argv + 2);
   if (argc >= 2 && std::strcmp(argv[1], "generated") == 0) return generated(argc - 2, argv + 2);
   std::fprintf(stderr,
                "usage: bench_instance figure10 | models [stage options] [--webifc webifc.json] file... | count file... |\n"

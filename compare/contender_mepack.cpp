@@ -199,7 +199,9 @@ class MepackContender : public Contender {
       Model model = *in.model;
       double t = nowSeconds();
       PipelineReport report = runPipeline(model, options);
-      Status s = writeModel(model, plain_path);
+      WriteOptions write;  // geometry shared between material variants, as `mepack optimize` writes it
+      write.share_geometry = options.instance.enabled && options.instance.share_geometry;
+      Status s = writeModel(model, plain_path, write);
       out->seconds.push_back(nowSeconds() - t);
       if (!s.ok()) { out->status = s; break; }
       if (out->seconds.size() == 1) {

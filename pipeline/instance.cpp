@@ -60,6 +60,7 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
           {"rotated_matches", s.rotated_matches},
           {"rejected_by_similarity", s.rejected_by_similarity},
           {"rejected_by_verification", s.rejected_by_verification},
+          {"rejected_by_orientation", s.rejected_by_orientation},
           {"buckets", s.buckets},
           {"comparisons", s.comparisons},
           {"max_deviation_m", s.max_deviation},
@@ -151,7 +152,58 @@ double symmetricDeviation(const Mesh& representative, const Transform& alignment
   return worst;
 }
 
+double flippedAreaFraction(const Mesh& representative, const Transform& alignment, const Mesh& member, double slack) {
+  if (representative.primitives.size() != member.primitives.size()) return 1.0;
+  double flipped = 0, total = 0;
+  for (size_t i = 0; i < member.primitives.size(); ++i) {
+    const Primitive& rp = representative.primitives[i];
+    const Primitive& mp = member.primitives[i];
+    TriangleTree rebuilt(primitivePoints(rp, alignment), rp.indices);
+    if (rebuilt.empty()) return 1.0;
+    std::vector<Vec3> original = primitivePoints(mp, kIdentityTransform);
+    for (size_t t = 0; t + 2 < mp.indices.size(); t += 3) {
+      uint32_t a = mp.indices[t], b = mp.indices[t + 1], c = mp.indices[t + 2];
+      if (a >= original.size() || b >= original.size() || c >= original.size()) continue;
+      Vec3 n = cross(sub(original[b], original[a]), sub(original[c], original[a]));
+      double area = length(n);
+      if (!(area > 0)) continue;
+      Vec3 centre = scale(add(add(original[a], original[b]), original[c]), 1.0 / 3.0);
+      Vec3 point;
+      uint32_t nearest = 0;
+      double d = rebuilt.closest(centre, &point, &nearest);
+      std::array<uint32_t, 3> r = rebuilt.triangle(nearest);
+      Vec3 m = cross(sub(rebuilt.position(r[1]), rebuilt.position(r[0])), sub(rebuilt.position(r[2]), rebuilt.position(r[0])));
+      total += area;
+      if (dot(n, m) > 0) continue;
+      // The nearest face points the other way: is there one facing this way about as near?
+      // (Rounding: coincident faces are never exactly at the same distance.)
+      const double allowed = d + slack + 1e-6 * std::sqrt(area);
+      if (rebuilt.distanceFacing(centre, n, allowed) > allowed) flipped += area;
+    }
+  }
+  return total > 0 ? flipped / total : 0.0;
+}
+
 namespace {
+
+// True when the pair's faces point the same way (InstanceOptions::orientation_tolerance). Two
+// primitives with the same triangle list placed by a proper rigid motion keep their winding,
+// so they are not measured.
+bool orientationAgrees(const Mesh& representative, const Transform& alignment, const Mesh& member,
+                       const InstanceOptions& options, double slack, double* fraction = nullptr) {
+  if (fraction) *fraction = 0;
+  if (!(options.orientation_tolerance < 1.0)) return true;
+  bool same_triangles = representative.primitives.size() == member.primitives.size();
+  for (size_t i = 0; same_triangles && i < member.primitives.size(); ++i)
+    same_triangles = representative.primitives[i].indices == member.primitives[i].indices;
+  const double det = alignment[0] * (alignment[5] * alignment[10] - alignment[9] * alignment[6]) -
+                     alignment[4] * (alignment[1] * alignment[10] - alignment[9] * alignment[2]) +
+                     alignment[8] * (alignment[1] * alignment[6] - alignment[5] * alignment[2]);
+  if (same_triangles && det > 0) return true;
+  double f = flippedAreaFraction(representative, alignment, member, slack);
+  if (fraction) *fraction = f;
+  return f <= options.orientation_tolerance;
+}
 
 // A mesh referenced by components: the unit that is matched (source sharing is kept).
 struct Unit {
@@ -177,6 +229,7 @@ struct Match {
 struct Comparison {
   bool accepted = false;
   bool rejected_by_verification = false;
+  bool flipped = false;
   Match match;
 };
 
@@ -191,6 +244,7 @@ struct BucketCounters {
   size_t comparisons = 0;
   size_t rejected_by_similarity = 0;
   size_t rejected_by_verification = 0;
+  size_t rejected_by_orientation = 0;
 };
 
 Representative prepareRepresentative(const Mesh& mesh, const InstanceOptions& options) {
@@ -258,6 +312,10 @@ PairComparison comparePrepared(const Representative& rep, const Mesh& rep_mesh, 
     out.deviation = symmetricDeviation(rep_mesh, out.alignment, member, stop) * stretch;
   }
   out.accepted = out.similar && (!options.verify || out.deviation <= options.tolerance);
+  if ((out.accepted && options.verify) || (diagnose && out.deviation <= options.tolerance)) {
+    out.flipped = !orientationAgrees(rep_mesh, out.alignment, member, options, options.tolerance / stretch, &out.flipped_area);
+    if (out.flipped) out.accepted = false;
+  }
   return out;
 }
 
@@ -278,6 +336,7 @@ class Instancer {
     PairComparison pc = comparePrepared(rep, mesh(rep.unit), mesh(unit), units_[unit].stretch, options_, false);
     if (!pc.accepted) {
       out.rejected_by_verification = pc.similar || pc.beyond_tolerance;
+      out.flipped = pc.flipped;
       return out;
     }
     out.accepted = true;
@@ -346,6 +405,7 @@ class Instancer {
           members.push_back(candidates[i]);
         } else {
           ++rejections[candidates[i]];
+          if (results[i].flipped) ++counters.rejected_by_orientation;
           if (results[i].rejected_by_verification)
             ++counters.rejected_by_verification;
           else
@@ -420,6 +480,7 @@ class Instancer {
         double stretch = units_[u].stretch;
         m.deviation = symmetricDeviation(mesh(best), m.alignment, mesh(u), options_.tolerance / stretch) * stretch;
         if (!(m.deviation <= options_.tolerance)) ok[i] = 0;
+        else if (!orientationAgrees(mesh(best), m.alignment, mesh(u), options_, options_.tolerance / stretch)) ok[i] = 0;
       }
       moved[i] = m;
     });
@@ -597,6 +658,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     stats.comparisons += c.comparisons;
     stats.rejected_by_similarity += c.rejected_by_similarity;
     stats.rejected_by_verification += c.rejected_by_verification;
+    stats.rejected_by_orientation += c.rejected_by_orientation;
   }
 
   progress(0.9);
@@ -633,9 +695,11 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     Match& m = final_matches[u];
     if (m.target < 0 || !options.verify || m.deviation <= options.tolerance) return;
     double stretch = units[u].stretch;
-    m.deviation = symmetricDeviation(model.meshes[size_t(units[size_t(m.target)].mesh)], m.alignment,
-                                     model.meshes[size_t(units[u].mesh)], options.tolerance / stretch) * stretch;
-    if (!(m.deviation <= options.tolerance)) recheck_ok[u] = 0;
+    const Mesh& target = model.meshes[size_t(units[size_t(m.target)].mesh)];
+    const Mesh& member = model.meshes[size_t(units[u].mesh)];
+    m.deviation = symmetricDeviation(target, m.alignment, member, options.tolerance / stretch) * stretch;
+    if (!(m.deviation <= options.tolerance) || !orientationAgrees(target, m.alignment, member, options, options.tolerance / stretch))
+      recheck_ok[u] = 0;
   });
   for (uint32_t u = 0; u < units.size(); ++u)
     if (!recheck_ok[u]) {

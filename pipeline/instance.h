@@ -72,6 +72,11 @@ struct InstanceOptions {
   bool share_geometry = true;
   bool verify = true;                  // rebuild and measure every accepted match
   double tolerance = 0.001;            // metres (world): largest accepted deviation of a rebuilt instance
+  // Verification of face orientation: the largest fraction of a member's surface area whose
+  // faces may point against the rebuilt representative's nearest faces. An inside-out copy
+  // (reversed winding) lies on the same surface, so the distance test alone accepts it, and the
+  // rebuilt instance would show the representative's orientation. 1 disables the test.
+  double orientation_tolerance = 0.01;
   size_t max_comparisons = 8;          // representatives a unit is compared with before it becomes one
   size_t report_classes = 100;         // rows of the per-class table kept in the stats (largest savings first)
   int threads = 0;                     // 0: hardware concurrency
@@ -118,7 +123,8 @@ struct InstanceStats {
   size_t similar_matches = 0;           // meshes merged after the similarity comparison
   size_t rotated_matches = 0;           // ... of which with a rotation
   size_t rejected_by_similarity = 0;    // comparisons below delta or failing the discovery judgement
-  size_t rejected_by_verification = 0;  // candidates (exact or similar) whose rebuilt geometry deviated too much
+  size_t rejected_by_verification = 0;  // candidates (exact or similar) whose rebuilt geometry deviated too much (or faced the other way)
+  size_t rejected_by_orientation = 0;   // ... of which similar pairs within the distance tolerance whose faces point the other way
   size_t buckets = 0;
   size_t comparisons = 0;               // representative/unit pairs compared
   double max_deviation = 0;             // metres, world: largest verified deviation of any accepted match
@@ -140,6 +146,15 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options = 
 double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member,
                           double stop_above = std::numeric_limits<double>::infinity());
 
+// The fraction (0..1) of the member's triangle area whose faces point against the surface of
+// `representative` placed by `alignment`: a member triangle is flipped when the nearest
+// triangle of the placed representative facing the same way (positive dot product of the face
+// normals) is farther from its centre than the nearest triangle of any orientation plus
+// `slack` (member units). About 0 for a copy, about 1 for an inside-out copy (reversed
+// winding); coincident faces of both orientations (double-sided sheets) count as agreeing.
+// Primitives are compared pairwise in order (counts must match, else 1).
+double flippedAreaFraction(const Mesh& representative, const Transform& alignment, const Mesh& member, double slack = 0.0);
+
 // One comparison as the stage makes it: the representative aligned onto the member (full mode:
 // rigid alignment; paper mode: AABB centres), the discovery judgement, Eq. 1-3 against delta, and
 // the verification in world units (`stretch`: the largest stretch of the member's component
@@ -152,6 +167,8 @@ struct PairComparison {
   bool similar = false;       // ... and Eq. 3 >= delta
   bool accepted = false;      // ... and verified within the tolerance (when options.verify)
   bool beyond_tolerance = false;  // full mode with verification: no alignment within the tolerance (RMS)
+  bool flipped = false;       // within the distance tolerance but the faces point the other way (orientation_tolerance)
+  double flipped_area = 0;    // flippedAreaFraction of the pair (measured for similar pairs within the tolerance)
   double similarity = 0;      // Eq. 3 on the aligned pair
   double deviation = std::numeric_limits<double>::infinity();  // metres, world
   Transform alignment = kIdentityTransform;  // representative coordinates -> member coordinates

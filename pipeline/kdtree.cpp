@@ -161,7 +161,11 @@ double TriangleTree::closest(const Vec3& q, Vec3* point, uint32_t* triangle) con
   return std::sqrt(search(q, 0.0, point, triangle));
 }
 
-double TriangleTree::search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle) const {
+double TriangleTree::distanceFacing(const Vec3& q, const Vec3& direction, double stop_below) const {
+  return std::sqrt(search(q, stop_below, nullptr, nullptr, &direction));
+}
+
+double TriangleTree::search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle, const Vec3* facing) const {
   if (nodes_.empty()) return kInfinity;
   double best2 = kInfinity;
   double stop2 = stop_below * stop_below;
@@ -185,6 +189,8 @@ double TriangleTree::search(const Vec3& q, double stop_below, Vec3* point, uint3
     if (node.left < 0) {
       for (uint32_t k = node.begin; k < node.end; ++k) {
         const Triangle& t = triangles_[order_[k]];
+        if (facing && !(dot(cross(sub(positions_[t.b], positions_[t.a]), sub(positions_[t.c], positions_[t.a])), *facing) > 0))
+          continue;
         Vec3 c = closestPoint(q, positions_[t.a], positions_[t.b], positions_[t.c]);
         Vec3 d = sub(c, q);
         double dd = dot(d, d);

@@ -106,6 +106,10 @@ class TriangleTree {
   // Distance from q to the surface, with the closest point and the index of its triangle (in
   // the order of the valid input triangles); infinity (outputs untouched) when empty.
   double closest(const Vec3& q, Vec3* point, uint32_t* triangle) const;
+  // Distance from q to the nearest triangle whose face normal (by winding) points along
+  // `direction` (positive dot product); infinity when there is none. Stops early, like
+  // distance(), once one within stop_below is found.
+  double distanceFacing(const Vec3& q, const Vec3& direction, double stop_below = 0.0) const;
   // Vertex indices of triangle t (as given to the constructor).
   std::array<uint32_t, 3> triangle(uint32_t t) const { return {triangles_[t].a, triangles_[t].b, triangles_[t].c}; }
   const Vec3& position(uint32_t v) const { return positions_[v]; }
@@ -125,7 +129,8 @@ class TriangleTree {
   static constexpr size_t kStackDepth = 128;  // > 2 x (log2(2^32) + 2): any triangle count fits
   int32_t build(uint32_t begin, uint32_t end);
   // Squared distance of the closest point; stops once one is within stop_below.
-  double search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle) const;
+  double search(const Vec3& q, double stop_below, Vec3* point, uint32_t* triangle,
+                const Vec3* facing = nullptr) const;
 
   std::vector<Vec3> positions_;
   std::vector<Triangle> triangles_;

@@ -399,3 +399,52 @@ TEST(GpuInstancing, LargeGroupsBecomeOneInstancedNodeWithMetadataPerInstance) {
   ASSERT_TRUE(writeModel(model, dir.file("plain.glb"), options).ok());
   EXPECT_EQ(glbJson(dir.file("plain.glb"))["nodes"].size(), 11u);
 }
+
+// An inside-out copy (every triangle's winding reversed, as some exporters write mirrored
+// parts) lies on the same surface: only the orientation check tells it apart. Mapped onto the
+// normally wound elbow, it would be drawn with its faces (and lighting) turned around.
+TEST(Instance, ElbowWithReversedWindingDoesNotMapOntoTheNormalOne) {
+  // Thin and long (20 mm pipe, 2 m bend radius): Eq. 3 divides by the squared distances from the
+  // centre, so for such parts it stays above delta (0.998) although every normal points the
+  // other way, as for the inside-out pipes of bim2sim/hvac_heating (docs/similarity.md).
+  Mesh elbow = elbowMesh(0.02, 2.0);
+  Mesh inside_out = elbow;
+  for (size_t t = 0; t + 2 < inside_out.primitives[0].indices.size(); t += 3)
+    std::swap(inside_out.primitives[0].indices[t + 1], inside_out.primitives[0].indices[t + 2]);
+  for (float& n : inside_out.primitives[0].normals) n = -n;
+  EXPECT_GT(flippedAreaFraction(elbow, kIdentityTransform, inside_out), 0.99);
+  EXPECT_LT(flippedAreaFraction(elbow, kIdentityTransform, elbow), 0.01);
+  // Faces of both windings on one surface (a double-sided sheet) agree with either orientation.
+  Mesh both = elbow;
+  both.primitives[0].indices.insert(both.primitives[0].indices.end(), inside_out.primitives[0].indices.begin(),
+                                    inside_out.primitives[0].indices.end());
+  EXPECT_LT(flippedAreaFraction(both, kIdentityTransform, inside_out), 0.01);
+  EXPECT_LT(flippedAreaFraction(both, kIdentityTransform, elbow), 0.01);
+  for (InstanceMode mode : {InstanceMode::Full, InstanceMode::Paper}) {
+    SCOPED_TRACE(instanceModeName(mode));
+    Model model = bakedModel({{elbow, kIdentityTransform},
+                              {inside_out, translation(1, 0, 0)},
+                              {elbow, translation(0, 1, 0)},
+                              {inside_out, multiply(translation(0, 0, 1), Transform{0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})}});
+    const Model before = model;
+    InstanceOptions options;
+    options.mode = mode;
+    InstanceStats s = instanceComponents(model, options);
+    // The normal elbows map onto each other and the inside-out ones onto each other, never across.
+    EXPECT_EQ(s.unique_meshes_after, mode == InstanceMode::Full ? 2u : 3u);
+    EXPECT_EQ(model.components[0].mesh, model.components[2].mesh);
+    EXPECT_EQ(model.components[1].mesh == model.components[3].mesh, mode == InstanceMode::Full);  // paper: no rotations
+    EXPECT_NE(model.components[0].mesh, model.components[1].mesh);
+    EXPECT_GT(s.rejected_by_orientation, 0u);
+    for (size_t c = 0; c < 4; ++c) {
+      Mesh rebuilt = bakedMesh(model.meshes[size_t(model.components[c].mesh)], model.components[c].transform);
+      Mesh original = bakedMesh(before.meshes[size_t(before.components[c].mesh)], before.components[c].transform);
+      EXPECT_LT(flippedAreaFraction(original, kIdentityTransform, rebuilt), 0.01) << c;
+    }
+    // Without the check (orientation_tolerance 1) the distance test alone maps them: the bug.
+    Model unchecked = before;
+    options.orientation_tolerance = 1.0;
+    instanceComponents(unchecked, options);
+    EXPECT_EQ(unchecked.components[0].mesh, unchecked.components[1].mesh);
+  }
+}
