@@ -158,6 +158,21 @@ add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
 target_link_libraries(mepack PRIVATE mepack_lib)
 
+# tcmalloc (Debian libtcmalloc-minimal4) for the CLI and the IFC benchmark: IFC++ builds millions
+# of small objects per chunk and spends ~45 % of the import in glibc malloc/free; with tcmalloc the
+# 0.1x station's import takes 6.2 instead of 10.1 s CPU, same model (docs/ifc-import.md). Optional
+# (absent: glibc malloc), and off with the sanitizers, which bring their own allocator.
+option(MEPACK_TCMALLOC "Link the mepack CLI with tcmalloc_minimal when it is installed" ON)
+if(MEPACK_TCMALLOC AND NOT MEPACK_SANITIZE AND NOT MEPACK_FUZZ)
+  find_library(MEPACK_TCMALLOC_LIBRARY NAMES tcmalloc_minimal libtcmalloc_minimal.so.4)
+endif()
+function(mepack_use_tcmalloc target)
+  if(MEPACK_TCMALLOC_LIBRARY)
+    target_link_libraries(${target} PRIVATE -Wl,--no-as-needed ${MEPACK_TCMALLOC_LIBRARY})
+  endif()
+endfunction()
+mepack_use_tcmalloc(mepack)
+
 # Benchmarks (compare/): executables that print measured numbers and the command that made them.
 add_executable(bench_normals compare/bench_normals.cpp)
 target_compile_options(bench_normals PRIVATE -Wall -Wextra)
@@ -166,6 +181,7 @@ add_executable(bench_ifc_import compare/bench_ifc_import.cpp)
 target_compile_options(bench_ifc_import PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_ifc_import PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
 target_link_libraries(bench_ifc_import PRIVATE mepack_lib)
+mepack_use_tcmalloc(bench_ifc_import)
 add_executable(bench_instance compare/bench_instance.cpp)
 target_compile_options(bench_instance PRIVATE -Wall -Wextra)
 target_link_libraries(bench_instance PRIVATE mepack_lib)

@@ -13,7 +13,7 @@ packages=(
   libdraco-dev draco
   libmeshoptimizer-dev gltfpack
   libeigen3-dev zlib1g-dev libgtest-dev
-  libifcplusplus-dev libboost-dev
+  libifcplusplus-dev libboost-dev libtcmalloc-minimal4
   chromium
   clang libclang-rt-14-dev
 )

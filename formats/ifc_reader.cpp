@@ -2,7 +2,11 @@
 //
 // How it works, step by step:
 //   1. The whole file is read into memory and parsed with ReaderSTEP::loadModelFromString
-//      (loadModelFromFile silently loads nothing in this IFC++ build).
+//      (loadModelFromFile silently loads nothing in this IFC++ build). Files larger than
+//      IfcReadOptions::chunk_above_bytes are cut by formats/ifc_chunk.h into chunks of whole
+//      products, each a valid IFC file, which go through steps 1-4 one after the other (the next
+//      one parsed on a second thread meanwhile); their models are merged in chunk order, with one
+//      mesh per IfcRepresentationMap across chunks, into the model the single pass would give.
 //   2. Lengths: IFC++ converts geometry to metres with the project's length unit; we compute that
 //      factor ourselves (SI prefixes and conversion-based units such as inch and foot) and hand
 //      it to IFC++, so that both agree.
@@ -28,6 +32,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <thread>
 #include <sstream>
 #include <unordered_map>
 
@@ -131,7 +136,6 @@
 #include <carve/triangulator.hpp>
 
 #include "formats/ifc_chunk.h"
-#include "pipeline/parallel.h"
 
 namespace mepack {
 namespace {
@@ -1164,14 +1168,20 @@ struct ChunkScope {
   std::string first_error;
 };
 
-Result<Model> importIfc(std::string bytes, const std::string& name, const IfcReadOptions& options,
-                        ChunkScope* scope = nullptr) {
-  ImportContext ctx;
+// Step 1 of an import: IFC++'s STEP parser. It touches no Carve state, so one chunk can be parsed
+// while the previous one is converted (the chunked import's second thread).
+Status parseInto(ImportContext& ctx, std::string bytes, const std::string& name) {
   Result<shared_ptr<BuildingModel>> parsed = parseIfc(std::move(bytes), name, ctx.log);
   if (!parsed.ok()) return parsed.status();
   ctx.ifc = parsed.take();
   ctx.units = readProjectUnits(ctx.ifc->getIfcProject());
+  return Status();
+}
 
+// Step 2: metadata and geometry of the products. Carve keeps global state (its epsilon, the
+// counter of its `tagable` marks), so this step never runs on two threads at once.
+Result<Model> convertParsed(ImportContext& ctx, const std::string& name, const IfcReadOptions& options,
+                            ChunkScope* scope) {
   Model model;
   MaterialTable materials;
   materials.materials = &model.materials;
@@ -1319,6 +1329,13 @@ Result<Model> importIfc(std::string bytes, const std::string& name, const IfcRea
   return model;
 }
 
+Result<Model> importIfc(std::string bytes, const std::string& name, const IfcReadOptions& options,
+                        ChunkScope* scope = nullptr) {
+  ImportContext ctx;
+  MEPACK_RETURN_IF_ERROR(parseInto(ctx, std::move(bytes), name));
+  return convertParsed(ctx, name, options, scope);
+}
+
 // Appends one chunk's model to the merged one. Chunks come in product id order, and each
 // chunk's materials and meshes are in the order its products first used them, so mapping them
 // through one material table and keeping a map's first mesh gives the single-pass import's model.
@@ -1369,29 +1386,49 @@ Result<Model> importIfcChunked(const std::string& bytes, const std::string& name
   std::map<std::pair<int, int32_t>, int32_t> mesh_of_map;
   size_t errors = 0, warnings = 0;
   std::string first_error;
-  const unsigned threads = std::max(1, std::min(options.threads, 2));
-  // Chunks are imported in rounds of `threads`; each round's results are merged in chunk order.
-  for (size_t round = 0; round < count; round += threads) {
-    size_t in_round = std::min<size_t>(threads, count - round);
-    std::vector<ChunkScope> scopes(in_round);
-    std::vector<std::optional<Result<Model>>> parts(in_round);
-    parallelFor(in_round, threads, [&](size_t k) {
-      size_t i = round + k;
-      scopes[k].first_product_id = chunker.firstProductId(i);
-      scopes[k].last_product_id = chunker.lastProductId(i);
-      scopes[k].first_chunk = i == 0;
-      parts[k].emplace(importIfc(chunker.chunkText(i), name, options, &scopes[k]));
-    });
-    for (size_t k = 0; k < in_round; ++k) {
-      Result<Model>& part = *parts[k];
-      if (!part.ok())
-        return Status::error(part.error() + " (in chunk " + std::to_string(round + k + 1) + " of " +
-                             std::to_string(count) + ")");
-      errors += scopes[k].errors;
-      warnings += scopes[k].warnings;
-      if (first_error.empty()) first_error = scopes[k].first_error;
-      mergeChunk(merged, materials, mesh_of_map, part.take(), scopes[k]);
+  // With two threads, chunk i + 1 is cut out and parsed while chunk i is converted; conversion
+  // and merging stay in chunk order on this thread, so the model is the same for 1 and 2 threads.
+  const bool overlap = options.threads >= 2;
+  struct Parsed {
+    std::unique_ptr<ImportContext> ctx;
+    Status status;
+  };
+  auto parseChunk = [&](size_t i) {
+    Parsed p;
+    p.ctx = std::make_unique<ImportContext>();
+    try {
+      p.status = parseInto(*p.ctx, chunker.chunkText(i), name);
+    } catch (const std::exception& e) {
+      p.status = Status::error(name + ": IFC import failed: " + e.what());
+    } catch (...) {
+      p.status = Status::error(name + ": IFC import failed");
     }
+    return p;
+  };
+  Parsed next = parseChunk(0);
+  for (size_t i = 0; i < count; ++i) {
+    Parsed current = std::move(next);
+    struct Joiner {  // the parser thread is joined on every way out of this iteration
+      std::thread thread;
+      ~Joiner() {
+        if (thread.joinable()) thread.join();
+      }
+    } parser;
+    if (i + 1 < count && overlap) parser.thread = std::thread([&next, &parseChunk, i]() { next = parseChunk(i + 1); });
+    const std::string where = " (in chunk " + std::to_string(i + 1) + " of " + std::to_string(count) + ")";
+    if (!current.status.ok()) return Status::error(current.status.message() + where);
+    ChunkScope scope;
+    scope.first_product_id = chunker.firstProductId(i);
+    scope.last_product_id = chunker.lastProductId(i);
+    scope.first_chunk = i == 0;
+    Result<Model> part = convertParsed(*current.ctx, name, options, &scope);
+    current.ctx.reset();  // this chunk's IFC++ objects go before the next chunk is converted
+    if (!part.ok()) return Status::error(part.error() + where);
+    errors += scope.errors;
+    warnings += scope.warnings;
+    if (first_error.empty()) first_error = scope.first_error;
+    mergeChunk(merged, materials, mesh_of_map, part.take(), scope);
+    if (i + 1 < count && !overlap) next = parseChunk(i + 1);
   }
   if (errors > 0)
     merged.warnings.push_back(name + ": IFC++ reported " + std::to_string(errors) + " errors and " +

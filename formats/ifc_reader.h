@@ -31,9 +31,11 @@ struct IfcReadOptions {
   // Files larger than this are imported in chunks (formats/ifc_chunk.h) of about chunk_bytes of
   // STEP text each, which bounds IFC++'s memory (~15 bytes per byte of text); 0 never chunks.
   // The chunked import gives the same model as the single pass.
-  uint64_t chunk_above_bytes = 96ull << 20;
+  uint64_t chunk_above_bytes = 64ull << 20;
   uint64_t chunk_bytes = 48ull << 20;
-  int threads = 1;                  // chunks imported at once (1 or 2); the model is the same for both
+  // 2: the next chunk is parsed while one is converted (IFC++'s parser on a second thread; the
+  // geometry stays on one, as Carve has global state). The model is the same for 1 and 2.
+  int threads = 2;
 };
 
 // Reads an IFC file. Returns an error (one line, naming the file) when the file is not IFC or
