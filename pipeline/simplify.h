@@ -33,6 +33,10 @@ struct SimplifyOptions {
   // Relative bound: fraction of the mesh's bounding-box diagonal; the smaller bound applies, so a
   // small part (a 3 cm valve handle) is not flattened by the absolute millimetre.
   double max_error_relative = 0.01;
+  // Per mesh (index into model.meshes), replacing max_error when the vector is long enough:
+  // the error budget (pipeline/error_budget.h) gives each mesh what instancing left of the
+  // budget. Metres, world; a mesh whose entry is <= 0 is left alone.
+  std::vector<double> mesh_max_error;
   // Dihedral angle above which an edge is a feature edge (section 4.2.2), degrees.
   double feature_angle_degrees = 30.0;
   // Stop before the similarity to the original (Eq. 3, on surface samples:
@@ -43,12 +47,22 @@ struct SimplifyOptions {
   double similarity_check_fraction = 0.1;
   // Per-surface error budget (step g): a surface takes no more collapses once its accumulated
   // Delta exceeds budget_scale times the volume error of moving the whole surface by the
-  // tolerance, sum over its triangles of (S_p t / 3)^2.
-  double budget_scale = 1.0;
+  // tolerance, sum over its triangles of (S_p t / 3)^2. The paper gives no value; 2 since
+  // session 3 (1 before: the budget, not the error bound, ended smooth parts such as the gate
+  // valve at 70 %; docs/simplification.md).
+  double budget_scale = 2.0;
   // Beyond the paper (docs/simplification.md): order collapses by their deviation from the
   // original surface as measured by the guard, in metres, instead of by the volume error alone;
   // Eq. 7 still places the vertex and the volume error still charges the budgets.
   bool measured_order = false;
+  // Beyond the paper (docs/simplification.md, "Improved mode"), on by default; false runs the
+  // paper's algorithm as written (with the engine's guarantees). With it: an irreducible
+  // position (poignant-angular or boundary corner, not complex) may collapse onto a neighbour
+  // along one of its feature edges (not where a surface boundary meets it); a lagging-reducible
+  // end slides to the other end of its edge (the paper's point in between only as a last resort
+  // when both ends fail the checks); and triangles may turn by up to 90 degrees
+  // (max(max_normal_change_degrees, 90)), the deviation guard bounding the error.
+  bool improved = true;
   // Eq. 8: the historical errors h(v1) + h(v2) are part of the cost.
   bool history_in_cost = true;
   // Collapses that turn a surviving triangle's normal by more than this are rejected, degrees.
