@@ -38,7 +38,11 @@ size_t getSize(const json& obj, const char* key, const char* what) {
   return obj[key].get<size_t>();
 }
 
-Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary, DecodeStats& stats) {
+// Inflates and decodes the property stream and removes the extension; the records are put into
+// the nodes by restoreProperties after compactDocument, which then does not walk (and remap the
+// "bufferView" keys of) hundreds of kilobytes of restored extras.
+Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary, DecodeStats& stats,
+                        std::vector<PropertyRecord>& records, bool& derive_names) {
   json& ext = doc.json["asset"]["extensions"][kMepackProperties];
   std::string id = ext.value("dictionary", ""), hash = ext.value("dictionaryHash", "");
   if (id != dictionary.id || hash != dictionary.hash) {
@@ -51,35 +55,37 @@ Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary,
   std::string preset = ext.value("presetDictionary", false) ? presetDictionaryText(dictionary) : std::string();
   Result<std::vector<uint8_t>> raw = inflateBytes(bytes.value().first, bytes.value().second, length, preset);
   if (!raw.ok()) return Status::error("MEPACK_properties: " + raw.error());
-  Result<std::vector<PropertyRecord>> records = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
-  if (!records.ok()) return Status::error("MEPACK_properties: " + records.error());
+  Result<std::vector<PropertyRecord>> decoded = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
+  if (!decoded.ok()) return Status::error("MEPACK_properties: " + decoded.error());
+  records = decoded.take();
   size_t node_count = doc.json.contains("nodes") ? doc.json["nodes"].size() : 0;
-  // "nodeNames": "classId": a node without a name whose record has mepack.class and mepack.id
-  // was named "<class> <id>" (docs/extensions/MEPACK_properties.md).
-  if (ext.value("nodeNames", std::string()) == "classId") {
-    for (const PropertyRecord& r : records.value()) {
-      if (r.target == 0 || r.target - 1 >= node_count) continue;  // the loop below reports it
-      json& node = doc.json["nodes"][r.target - 1];
-      std::string name;
-      if (!node.contains("name") && derivedNodeName(r.value, name)) node["name"] = name;
-    }
-  } else if (ext.contains("nodeNames")) {
-    return Status::error("MEPACK_properties: unknown nodeNames rule");
-  }
-  for (PropertyRecord& r : records.value()) {
-    if (r.target == 0) {
-      doc.json["asset"]["extras"] = std::move(r.value);
-    } else if (r.target - 1 < node_count) {
-      doc.json["nodes"][r.target - 1]["extras"] = std::move(r.value);
-    } else {
+  for (const PropertyRecord& r : records) {
+    if (r.target > 0 && r.target - 1 >= node_count) {
       return Status::error("MEPACK_properties: record for node " + std::to_string(r.target - 1) + " of " +
                            std::to_string(node_count));
     }
   }
-  stats.property_records = records.value().size();
+  derive_names = ext.value("nodeNames", std::string()) == "classId";
+  if (!derive_names && ext.contains("nodeNames")) return Status::error("MEPACK_properties: unknown nodeNames rule");
+  stats.property_records = records.size();
   doc.json["asset"]["extensions"].erase(kMepackProperties);
   if (doc.json["asset"]["extensions"].empty()) doc.json["asset"].erase("extensions");
   return Status();
+}
+
+void restoreProperties(GltfDocument& doc, std::vector<PropertyRecord>& records, bool derive_names) {
+  // "nodeNames": "classId": a node without a name whose record has mepack.class and mepack.id
+  // was named "<class> <id>" (docs/extensions/MEPACK_properties.md).
+  for (PropertyRecord& r : records) {
+    if (r.target == 0) {
+      doc.json["asset"]["extras"] = std::move(r.value);
+      continue;
+    }
+    json& node = doc.json["nodes"][r.target - 1];
+    std::string name;
+    if (derive_names && !node.contains("name") && derivedNodeName(r.value, name)) node["name"] = name;
+    node["extras"] = std::move(r.value);
+  }
 }
 
 Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks) {
@@ -202,9 +208,11 @@ bool usesMepack(const GltfDocument& doc) {
 Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDictionary& dictionary) {
   DecodeStats stats;
   try {
+    std::vector<PropertyRecord> records;
+    bool derive_names = false;
     if (doc.json.contains("asset") && doc.json["asset"].is_object() && doc.json["asset"].contains("extensions") &&
         doc.json["asset"]["extensions"].contains(kMepackProperties)) {
-      MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats));
+      MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats, records, derive_names));
     }
     std::map<size_t, std::vector<uint8_t>> blocks;
     if (doc.json.contains("meshes")) {
@@ -220,6 +228,7 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
     removeExtensionUsed(doc, kMepackMeshCompression);
     removeExtensionUsed(doc, kMepackProperties);
     compactDocument(doc);
+    restoreProperties(doc, records, derive_names);
   } catch (const std::exception& e) {
     return Status::error(std::string("malformed glTF: ") + e.what());
   }

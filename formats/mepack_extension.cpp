@@ -264,12 +264,23 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       if (!records.empty()) {
         for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
         std::vector<uint8_t> tokens = encodePropertyRecords(records, dictionary);
-        std::string preset = options.preset_dictionary ? presetDictionaryText(dictionary) : std::string();
-        std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size(), options.deflate_level, preset);
+        // The dictionary text as zlib preset dictionary saves 2-6 % on the real models (its
+        // strings are then matches from the first byte on), but not always: use it when it wins
+        // (or always when asked).
+        std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size(), options.deflate_level,
+                                              presetDictionaryText(dictionary));
+        bool preset = true;
+        if (!options.preset_dictionary) {
+          std::vector<uint8_t> plain = deflateBytes(tokens.data(), tokens.size(), options.deflate_level);
+          if (plain.size() <= z.size()) {
+            z = std::move(plain);
+            preset = false;
+          }
+        }
         int view = appendBufferView(doc, z.data(), z.size());
         json ext = {{"bufferView", view}, {"byteLength", tokens.size()}, {"dictionary", dictionary.id},
                     {"dictionaryHash", dictionary.hash}};
-        if (options.preset_dictionary) ext["presetDictionary"] = true;
+        if (preset) ext["presetDictionary"] = true;
         if (stats.derived_node_names) ext["nodeNames"] = "classId";
         doc.json["asset"]["extensions"][kMepackProperties] = ext;
         addExtensionUsed(doc, kMepackProperties, false);

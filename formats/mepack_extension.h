@@ -32,7 +32,9 @@ struct MepackEncodeOptions {
   bool compress_meshes = true;
   bool compress_properties = true;  // node and asset extras -> MEPACK_properties
   bool fallback = false;            // keep plain (decoded) geometry for viewers without the extension
-  bool preset_dictionary = false;   // also give zlib the dictionary text as preset dictionary
+  // The property stream is deflated with and without the dictionary text as zlib preset
+  // dictionary and the smaller kept; true: always with it.
+  bool preset_dictionary = false;
   // Required mode only: node names equal to "<class> <id>" of their record are dropped (the
   // decoder rebuilds them), node transforms and POSITION min/max are written as the shortest
   // text of their float32 values (what a viewer keeps; at most 2^-24 relative change).

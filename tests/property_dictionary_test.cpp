@@ -9,6 +9,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -310,4 +312,20 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
   }
   EXPECT_GE(models, 2u);
   EXPECT_LT(v2_total, v1_total);
+}
+
+TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {
+  // tests/fuzz/corpus/property_stream/ (written by a separate encoder, so this also checks that
+  // the C++ decoder follows docs/extensions/MEPACK_properties.md rather than only its own encoder).
+  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v2_components.bin", std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 5u);
+  EXPECT_EQ(bytes[4], 2);
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().size(), 5u);
+  EXPECT_EQ(back.value()[1].value["mepack"]["id"], "1lZgrXC6jDkASNXvyPr5TP");
+  EXPECT_EQ(back.value()[2].value["mepack"]["properties"], back.value()[1].value["mepack"]["properties"]);
+  EXPECT_EQ(back.value()[3].value["mepack"]["id"], "8baf7d75-8b9b-46d0-b8ce-3ad1c19e6b19");
+  EXPECT_EQ(back.value()[4].value["extra"][2], 0.5);
 }

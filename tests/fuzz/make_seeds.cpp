@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
       {{"set", "Dimensions"}, {"name", "Length"}, {"value", "2.5"}}})}}}, {"n", -3}, {"f", 0.25}, {"b", true}};
   std::vector<uint8_t> tokens = encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary());
   save(dir / "property_stream" / "records.bin", tokens);
+  save(dir / "property_stream" / "records_v1.bin",
+       encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
   std::vector<uint8_t> framed = {uint8_t(tokens.size()), uint8_t(tokens.size() >> 8), uint8_t(tokens.size() >> 16), 0};
   framed.insert(framed.end(), z.begin(), z.end());
