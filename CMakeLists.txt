@@ -247,6 +247,12 @@ add_executable(bench_codecs compare/bench_codecs.cpp)
 target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_codecs PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
 target_link_libraries(bench_codecs PRIVATE mepack_lib)
+# Property stream benchmark (issue 6): build/bench_properties [models...] prints the property
+# tables of docs/codecs.md (bytes per stream version and grouping, decode times).
+add_executable(bench_properties compare/bench_properties.cpp)
+target_compile_options(bench_properties PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_properties PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
+target_link_libraries(bench_properties PRIVATE mepack_lib)
 
 # Fuzz targets of the decoders (issue 6, docs/codecs.md "Fuzzing") and of the glTF/GLB, OBJ and IFC
 # readers (issue 9, docs/hardening.md). With clang:

@@ -263,30 +263,17 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       }
       if (!records.empty()) {
         for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
-        std::vector<uint8_t> tokens = encodePropertyRecords(records, dictionary);
-        // The dictionary text as zlib preset dictionary saves 2-6 % on the real models (its
-        // strings are then matches from the first byte on), but not always: use it when it wins
-        // (or always when asked).
-        std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size(), options.deflate_level,
-                                              presetDictionaryText(dictionary));
-        bool preset = true;
-        if (!options.preset_dictionary) {
-          std::vector<uint8_t> plain = deflateBytes(tokens.data(), tokens.size(), options.deflate_level);
-          if (plain.size() <= z.size()) {
-            z = std::move(plain);
-            preset = false;
-          }
-        }
-        int view = appendBufferView(doc, z.data(), z.size());
-        json ext = {{"bufferView", view}, {"byteLength", tokens.size()}, {"dictionary", dictionary.id},
+        CompressedProperties c = compressPropertyRecords(records, dictionary, options.deflate_level, options.preset_dictionary);
+        int view = appendBufferView(doc, c.deflated.data(), c.deflated.size());
+        json ext = {{"bufferView", view}, {"byteLength", c.raw_size}, {"dictionary", dictionary.id},
                     {"dictionaryHash", dictionary.hash}};
-        if (preset) ext["presetDictionary"] = true;
+        if (c.preset) ext["presetDictionary"] = true;
         if (stats.derived_node_names) ext["nodeNames"] = "classId";
         doc.json["asset"]["extensions"][kMepackProperties] = ext;
         addExtensionUsed(doc, kMepackProperties, false);
         stats.property_records = records.size();
-        stats.property_bytes_raw = tokens.size();
-        stats.property_bytes = z.size();
+        stats.property_bytes_raw = c.raw_size;
+        stats.property_bytes = c.deflated.size();
       }
     }
     // Node transforms as the float32 values a viewer keeps, in their shortest text.

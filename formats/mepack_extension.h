@@ -33,7 +33,7 @@ struct MepackEncodeOptions {
   bool compress_properties = true;  // node and asset extras -> MEPACK_properties
   bool fallback = false;            // keep plain (decoded) geometry for viewers without the extension
   // The property stream is deflated with and without the dictionary text as zlib preset
-  // dictionary and the smaller kept; true: always with it.
+  // dictionary and the smaller kept (compressPropertyRecords); true: always with it.
   bool preset_dictionary = false;
   // Required mode only: node names equal to "<class> <id>" of their record are dropped (the
   // decoder rebuilds them), node transforms and POSITION min/max are written as the shortest

@@ -8,6 +8,7 @@
 
 #include "formats/byte_io.h"
 #include "formats/property_dictionary_columns.h"
+#include "formats/zlib_stream.h"
 
 namespace mepack {
 
@@ -296,12 +297,13 @@ std::string presetDictionaryText(const PropertyDictionary& dictionary) {
 }
 
 std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary, uint8_t version) {
+                                           const PropertyDictionary& dictionary, uint8_t version,
+                                           PropertyGrouping grouping) {
   ByteWriter w;
   w.raw(kMagic, 4);
   if (version == 2) {
     w.u8(2);
-    std::vector<uint8_t> body = encodePropertyColumns(records, dictionary);
+    std::vector<uint8_t> body = encodePropertyColumns(records, dictionary, grouping);
     w.raw(body.data(), body.size());
     return std::move(w.bytes());
   }
@@ -351,6 +353,28 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
   }
   if (r.remaining() != 0) return Status::error("property stream: trailing bytes");
   return records;
+}
+
+CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
+                                             const PropertyDictionary& dictionary, int level, bool always_preset) {
+  constexpr size_t kTryBothGroupingsBelow = size_t(8) << 20;
+  const std::string preset = presetDictionaryText(dictionary);
+  CompressedProperties best;
+  for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+    std::vector<uint8_t> stream = encodePropertyRecords(records, dictionary, 2, grouping);
+    for (bool use_preset : {true, false}) {
+      if (!use_preset && always_preset) continue;
+      std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), level, use_preset ? preset : std::string());
+      if (best.deflated.empty() || z.size() < best.deflated.size()) {
+        best.deflated = std::move(z);
+        best.raw_size = stream.size();
+        best.preset = use_preset;
+        best.grouping = grouping;
+      }
+    }
+    if (stream.size() >= kTryBothGroupingsBelow) break;
+  }
+  return best;
 }
 
 }  // namespace mepack

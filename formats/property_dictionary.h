@@ -46,12 +46,32 @@ struct PropertyRecord {
 
 constexpr uint8_t kPropertyStreamVersion = 2;  // what the encoder writes; the decoder reads 1 and 2
 
+// How version 2 groups a component's property rows (the decoder reads either): runs of equal set
+// name (a repeated property set is then a reference), or the whole list as one group (fewer
+// layouts and group codes when sets rarely repeat whole, as in some Revit exports).
+enum class PropertyGrouping { kSetRuns, kWholeList };
+
 // Property stream of the records (before deflate). Records must be in increasing target order.
 // Version 2 (default): typed columns (formats/property_dictionary_columns.h); version 1: the
 // session-1 token stream in document order (kept for tests and old files).
 std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& records,
                                            const PropertyDictionary& dictionary,
-                                           uint8_t version = kPropertyStreamVersion);
+                                           uint8_t version = kPropertyStreamVersion,
+                                           PropertyGrouping grouping = PropertyGrouping::kSetRuns);
+
+// The deflated version-2 stream as MEPACK_properties sends it: both groupings, each deflated with
+// and without the dictionary text as zlib preset dictionary (only with it when always_preset),
+// the smallest kept. Streams above 8 MiB are only tried with set runs (encode time at station
+// scale).
+struct CompressedProperties {
+  std::vector<uint8_t> deflated;
+  size_t raw_size = 0;  // the stream before deflate (the extension's byteLength)
+  bool preset = false;  // deflated with the preset dictionary
+  PropertyGrouping grouping = PropertyGrouping::kSetRuns;
+};
+CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
+                                             const PropertyDictionary& dictionary, int level = 9,
+                                             bool always_preset = false);
 
 // Decodes a property stream of version 1 or 2. Untrusted input: counts are checked against the
 // bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token

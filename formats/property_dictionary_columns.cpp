@@ -284,9 +284,13 @@ struct Encoder {
 };
 
 // Rows split into runs of the same set: a property set of a component. Runs are what repeats
-// with identical values across components of the same type.
+// with identical values across components of the same type. With kWholeList one run of all rows.
 template <typename F>
-void forEachRun(const json& rows, F&& f) {
+void forEachRun(const json& rows, PropertyGrouping grouping, F&& f) {
+  if (grouping == PropertyGrouping::kWholeList) {
+    if (!rows.empty()) f(size_t(0), rows.size());
+    return;
+  }
   size_t begin = 0;
   while (begin < rows.size()) {
     size_t end = begin + 1;
@@ -520,7 +524,8 @@ struct Decoder {
     rows_left -= layout.size();
     for (size_t i = 0; i < layout.size(); ++i) {
       out.push_back(templates[layout[i]]);
-      out.back()["value"] = std::string(values[i]);
+      json::object_t& row = out.back().get_ref<json::object_t&>();
+      row.emplace_hint(row.end(), "value", std::string(values[i]));  // "value" sorts after every other key
     }
     return true;
   }
@@ -549,14 +554,25 @@ struct Decoder {
     if (mask & kPropertiesBit) {
       uint64_t group_count = s.varint();
       if (s.failed() || group_count > s.remaining() / 2) return fail("group count past the end");
+      // The group codes first (they are all in the structure section), so the row list is
+      // allocated once: growing it row by row was a visible share of the decode time.
+      std::vector<std::pair<uint32_t, uint64_t>> codes(static_cast<size_t>(group_count));
+      size_t row_count = 0;
+      for (auto& [l, repeat] : codes) {
+        uint64_t layout = s.varint();
+        repeat = s.varint();
+        if (s.failed() || layout >= layouts.size()) return fail("group names a layout past the table");
+        l = uint32_t(layout);
+        row_count += layouts[l].size();
+        if (row_count > rows_left) return fail("rows exceed the stream's bound");
+      }
       json& properties = m["properties"];
       properties = json::array();
       json::array_t& rows = properties.get_ref<json::array_t&>();
-      for (uint64_t g = 0; g < group_count; ++g) {
-        uint64_t l = s.varint(), repeat = s.varint();
-        if (s.failed() || l >= layouts.size()) return fail("group names a layout past the table");
-        const std::vector<uint32_t>& layout = layouts[size_t(l)];
-        std::vector<Group>& known = groups[size_t(l)];
+      rows.reserve(row_count);
+      for (const auto& [l, repeat] : codes) {
+        const std::vector<uint32_t>& layout = layouts[l];
+        std::vector<Group>& known = groups[l];
         if (repeat > 0) {
           if (repeat - 1 >= known.size()) return fail("group repeat past the groups of its layout");
           const Group& group = known[size_t(repeat - 1)];
@@ -566,7 +582,7 @@ struct Decoder {
           continue;
         }
         Group group;
-        group.layout = uint32_t(l);
+        group.layout = l;
         group.values.resize(layout.size());
         for (size_t i = 0; i < layout.size(); ++i) {
           if (!string(columns[kFixedSections + layout[i]], group.values[i])) return false;
@@ -656,7 +672,7 @@ std::string formatDecimal(uint32_t scale, bool negative, uint64_t magnitude) {
 }
 
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary) {
+                                           const PropertyDictionary& dictionary, PropertyGrouping grouping) {
   // Pass 1: definitions and layouts in first-seen order (the decoder reads their tables before
   // the records, so their strings come first in the literal table too).
   std::vector<bool> component(records.size());
@@ -670,7 +686,7 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     const json& m = records[i].value["mepack"];
     if (!m.contains("properties")) continue;
     const json& rows = m["properties"];
-    forEachRun(rows, [&](size_t begin, size_t end) {
+    forEachRun(rows, grouping, [&](size_t begin, size_t end) {
       std::vector<uint32_t> layout;
       for (size_t k = begin; k < end; ++k) {
         auto d = definition_index.emplace(definitionKey(rows[k]), uint32_t(definition_rows.size()));
@@ -739,7 +755,7 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     if (!(mask & kPropertiesBit)) continue;
     const json& rows = m["properties"];
     std::vector<std::pair<size_t, size_t>> runs;
-    forEachRun(rows, [&](size_t begin, size_t end) { runs.emplace_back(begin, end); });
+    forEachRun(rows, grouping, [&](size_t begin, size_t end) { runs.emplace_back(begin, end); });
     s.varint(runs.size());
     for (const auto& [begin, end] : runs) {
       std::vector<uint32_t> layout;

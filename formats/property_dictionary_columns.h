@@ -28,7 +28,8 @@ namespace mepack {
 
 // Without magic/version check (done by the caller): `data` starts at the version byte's successor.
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary);
+                                           const PropertyDictionary& dictionary,
+                                           PropertyGrouping grouping = PropertyGrouping::kSetRuns);
 Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, size_t size,
                                                           const PropertyDictionary& dictionary);
 

@@ -158,9 +158,10 @@ std::vector<PropertyRecord> columnRecords() {
   return records;
 }
 
-void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version) {
+void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version,
+                     PropertyGrouping grouping = PropertyGrouping::kSetRuns) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<uint8_t> bytes = encodePropertyRecords(records, d, version);
+  std::vector<uint8_t> bytes = encodePropertyRecords(records, d, version, grouping);
   ASSERT_EQ(bytes[4], version);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), d);
   ASSERT_TRUE(back.ok()) << back.error();
@@ -173,7 +174,30 @@ void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version
 
 }  // namespace
 
-TEST(PropertyColumns, ComponentRecordsAndOtherShapesRoundTripExactly) { expectRoundTrip(columnRecords(), 2); }
+TEST(PropertyColumns, ComponentRecordsAndOtherShapesRoundTripExactly) {
+  expectRoundTrip(columnRecords(), 2, PropertyGrouping::kSetRuns);
+  expectRoundTrip(columnRecords(), 2, PropertyGrouping::kWholeList);
+}
+
+TEST(PropertyColumns, TheSentStreamIsTheSmallestCandidateAndDecodes) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records = columnRecords();
+  CompressedProperties c = compressPropertyRecords(records, d);
+  std::vector<uint8_t> runs = encodePropertyRecords(records, d, 2, PropertyGrouping::kSetRuns);
+  std::vector<uint8_t> whole = encodePropertyRecords(records, d, 2, PropertyGrouping::kWholeList);
+  for (const auto* stream : {&runs, &whole}) {
+    EXPECT_LE(c.deflated.size(), deflateBytes(stream->data(), stream->size(), 9).size());
+    EXPECT_LE(c.deflated.size(), deflateBytes(stream->data(), stream->size(), 9, presetDictionaryText(d)).size());
+  }
+  Result<std::vector<uint8_t>> raw = inflateBytes(c.deflated.data(), c.deflated.size(), c.raw_size,
+                                                  c.preset ? presetDictionaryText(d) : std::string());
+  ASSERT_TRUE(raw.ok()) << raw.error();
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(raw.value().data(), raw.value().size(), d);
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().size(), records.size());
+  for (size_t i = 0; i < records.size(); ++i) EXPECT_EQ(back.value()[i].value, records[i].value);
+  EXPECT_TRUE(compressPropertyRecords(records, d, 9, true).preset);
+}
 
 TEST(PropertyColumns, VersionOneStreamsStillDecode) {
   expectRoundTrip(columnRecords(), 1);
@@ -302,6 +326,10 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
         ASSERT_EQ(back.value()[i].target, records[i].target);
         ASSERT_EQ(back.value()[i].value, records[i].value) << "record " << i;
       }
+      std::vector<uint8_t> whole = encodePropertyRecords(records, d, 2, PropertyGrouping::kWholeList);
+      Result<std::vector<PropertyRecord>> back_whole = decodePropertyRecords(whole.data(), whole.size(), d);
+      ASSERT_TRUE(back_whole.ok()) << back_whole.error();
+      for (size_t i = 0; i < records.size(); ++i) ASSERT_EQ(back_whole.value()[i].value, records[i].value) << "record " << i;
       std::vector<uint8_t> v1 = encodePropertyRecords(records, d, 1);
       size_t z1 = deflateBytes(v1.data(), v1.size(), 9).size(), z2 = deflateBytes(v2.data(), v2.size(), 9).size();
       std::printf("  %-45s records %5zu  v1 %7zu  v2 %7zu bytes after deflate\n", file.path().stem().c_str(), records.size(), z1, z2);

@@ -1,0 +1,137 @@
+// Benchmark of the MEPACK_properties stream (issue 6): per model, the bytes of the node and asset
+// extras as JSON + gzip (what a plain glTF or a Draco file sends), JSON + deflate with the
+// dictionary as preset, stream version 1 and version 2 (both groupings, with and without the
+// preset dictionary) and what the encoder picks; and the time to restore the properties:
+// JSON text parsed by nlohmann (what a decoder of a plain or Draco file pays) against inflate +
+// decode of version 1 and version 2.
+//
+//   build/bench_properties [model files...]   (default: every shared real model)
+//
+// Every model is converted to plain glTF by the writer first (one node per component,
+// properties in extras), as in compare/bench_codecs.cpp. Times are the best of 5 runs, single
+// thread. "held out": not in the training set of the dictionary (assets/dictionary/).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "formats/gltf_writer.h"
+#include "formats/model_io.h"
+#include "formats/property_dictionary.h"
+#include "formats/zlib_stream.h"
+
+using namespace mepack;
+using nlohmann::json;
+
+namespace {
+
+double bestMs(int runs, const std::function<void()>& f) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) {
+    auto t = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+  }
+  return best;
+}
+
+bool inTraining(const std::string& path) {
+  for (const char* t : {"hvac_heating.ifc", "Elektro_080729.ifc", "1.2_BoilerGasRadiatorDomesticHotWater.ifc",
+                        "2.2_HeatPumpFloorHeating.ifc", "AC11-Institute-Var-2-IFC.ifc"}) {
+    if (std::filesystem::path(path).filename() == t) return true;
+  }
+  return false;
+}
+
+size_t deflated(const std::vector<uint8_t>& bytes, const std::string& preset = std::string()) {
+  return deflateBytes(bytes.data(), bytes.size(), 9, preset).size();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
+  if (files.empty()) {
+    for (const auto& sub : std::filesystem::directory_iterator(models_dir)) {
+      if (!sub.is_directory()) continue;
+      for (const auto& f : std::filesystem::directory_iterator(sub.path())) {
+        std::string ext = f.path().extension().string();
+        if (ext == ".ifc" || ext == ".gltf" || ext == ".glb") files.push_back(f.path().string());
+      }
+    }
+    std::sort(files.begin(), files.end());
+  }
+  const PropertyDictionary& dict = builtinPropertyDictionary();
+  const std::string preset = presetDictionaryText(dict);
+  std::printf("# bench_properties: %s\n", argc > 1 ? "given models" : ("every model under " + models_dir).c_str());
+  std::printf("# command: build/bench_properties%s\n", argc > 1 ? " <models>" : "");
+  std::printf("# dictionary %s, %s, %zu entries\n\n", dict.id.c_str(), dict.hash.c_str(), dict.entries.size());
+  std::vector<std::string> size_rows, time_rows;
+  for (const std::string& path : files) {
+    std::string name = std::filesystem::path(path).stem().string();
+    Result<Model> model = readModel(path);
+    if (!model.ok()) {
+      std::fprintf(stderr, "bench_properties: %s\n", model.error().c_str());
+      continue;
+    }
+    Result<GltfDocument> doc = buildGltfDocument(model.value(), WriteOptions{}, GltfWriteHooks{}, "", false);
+    if (!doc.ok()) {
+      std::fprintf(stderr, "bench_properties: %s: %s\n", name.c_str(), doc.error().c_str());
+      continue;
+    }
+    const json& j = doc.value().json;
+    std::vector<PropertyRecord> records;
+    if (j["asset"].contains("extras")) records.push_back({0, j["asset"]["extras"]});
+    for (size_t n = 0; n < j["nodes"].size(); ++n) {
+      if (j["nodes"][n].contains("extras")) records.push_back({uint32_t(n + 1), j["nodes"][n]["extras"]});
+    }
+    json all = json::array();
+    for (const PropertyRecord& r : records) all.push_back(r.value);
+    std::string text_string = all.dump();
+    std::vector<uint8_t> text(text_string.begin(), text_string.end());
+    std::vector<uint8_t> v1 = encodePropertyRecords(records, dict, 1);
+    std::vector<uint8_t> runs = encodePropertyRecords(records, dict, 2, PropertyGrouping::kSetRuns);
+    std::vector<uint8_t> whole = encodePropertyRecords(records, dict, 2, PropertyGrouping::kWholeList);
+    CompressedProperties chosen = compressPropertyRecords(records, dict);
+    size_t json_gz = deflated(text) + 12;  // + gzip header and trailer
+    char row[768];
+    std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu (%s%s) | %.3f |",
+                  name.c_str(), inTraining(path) ? "train" : "held out", records.size(), text.size(), json_gz,
+                  deflated(text, preset), deflated(v1), deflated(v1, preset), deflated(runs), deflated(runs, preset),
+                  deflated(whole, preset), chosen.deflated.size(),
+                  chosen.grouping == PropertyGrouping::kSetRuns ? "set runs" : "whole lists", chosen.preset ? ", preset" : "",
+                  double(chosen.deflated.size()) / double(json_gz));
+    size_rows.push_back(row);
+
+    // Restore times: parse the JSON text / inflate + decode each stream.
+    std::vector<uint8_t> z1 = deflateBytes(v1.data(), v1.size(), 9);
+    double parse_ms = bestMs(5, [&] { json parsed = json::parse(text_string); });
+    auto decodeMs = [&](const std::vector<uint8_t>& z, size_t raw, const std::string& p) {
+      return bestMs(5, [&] {
+        Result<std::vector<uint8_t>> bytes = inflateBytes(z.data(), z.size(), raw, p);
+        Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.value().data(), bytes.value().size(), dict);
+        if (!back.ok()) std::fprintf(stderr, "bench_properties: %s: %s\n", name.c_str(), back.error().c_str());
+      });
+    };
+    double v1_ms = decodeMs(z1, v1.size(), "");
+    double v2_ms = decodeMs(chosen.deflated, chosen.raw_size, chosen.preset ? preset : "");
+    std::snprintf(row, sizeof row, "| %s | %zu | %.2f | %.2f | %.2f |", name.c_str(), text.size(), parse_ms, v1_ms, v2_ms);
+    time_rows.push_back(row);
+    std::fprintf(stderr, "bench_properties: %s done\n", name.c_str());
+  }
+  std::printf("## Property bytes (deflate -9)\n\n");
+  std::printf("| model | dictionary | records | JSON bytes | JSON + gzip | JSON + preset | v1 | v1 + preset | v2 set runs | v2 set runs + preset | v2 whole lists + preset | v2 as sent | sent / JSON+gzip |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& r : size_rows) std::printf("%s\n", r.c_str());
+  std::printf("\n## Property restore time (ms, best of 5)\n\n");
+  std::printf("| model | JSON bytes | parse JSON text (nlohmann) | v1: inflate + decode | v2: inflate + decode |\n");
+  std::printf("|---|---:|---:|---:|---:|\n");
+  for (const std::string& r : time_rows) std::printf("%s\n", r.c_str());
+  return 0;
+}
