@@ -471,6 +471,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   InstanceStats stats;
   unsigned threads = resolveThreadCount(options.threads);
   stats.components = model.components.size();
+  stats.component_deviation.assign(model.components.size(), 0.0);
   stats.unique_meshes_before = uniqueReferencedMeshes(model);
   stats.stored_triangles_before = model.triangleCount();
   stats.stored_vertices_before = model.vertexCount();
@@ -697,6 +698,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
       Component& comp = model.components[c];
       comp.transform = multiply(comp.transform, m.alignment);
       comp.mesh = target_mesh;
+      stats.component_deviation[c] = m.deviation;
     }
     if (target_mesh != units[u].mesh) dropped[size_t(units[u].mesh)] = 1;
   }
