@@ -208,21 +208,23 @@ int main(int argc, char** argv) {
     std::snprintf(row, sizeof row, "| %s | raw glTF | %zu | %zu | - | - | - |", name.c_str(), plain_glb.size(), gz(plain_glb));
     byte_rows.push_back(row);
 
-    // Ours.
-    {
+    // Ours: the default (geometry stream version 3), then version 2 (session 2) for comparison.
+    for (int version : {3, 2}) {
       GltfDocument enc;
       MepackEncodeStats stats;
+      MepackEncodeOptions options;
+      options.mesh.stream_version = version;
       double enc_ms = bestMs(3, [&] {
         enc = plain;
-        encodeMepack(enc, {}, &stats);
+        encodeMepack(enc, options, &stats);
       });
       std::vector<uint8_t> glb = serializeGlb(enc);
       double dec_ms = bestMs(3, [&] {
         GltfDocument d = parseGlb(glb.data(), glb.size()).take();
         decodeMepack(d);
       });
-      std::snprintf(row, sizeof row, "| %s | ours (MEPACK, required) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(), glb.size(),
-                    gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
+      std::snprintf(row, sizeof row, "| %s | ours (MEPACK, required%s) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(),
+                    version == 3 ? "" : ", stream v2", glb.size(), gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
       byte_rows.push_back(row);
     }
     // Draco.

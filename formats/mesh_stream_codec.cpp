@@ -16,6 +16,8 @@ namespace {
 
 constexpr char kMagic[4] = {'M', 'P', 'K', 'M'};
 constexpr uint8_t kHasNormals = 1, kHasUvs = 2, kHasColors = 4, kRegenerateNormals = 8;
+// Version 3: the normal codes are residuals against predictNormalCodes (octahedral codecs only).
+constexpr uint8_t kPredictNormals = 16;
 constexpr int kMaxPositionBits = 24;
 
 uint32_t zigzagWrap(uint32_t value, uint32_t previous, int bits) {
@@ -87,6 +89,8 @@ bool readFloatPlanes(ByteReader& r, size_t count, size_t stride, size_t channel,
   return true;
 }
 
+bool readPlanes(ByteReader& r, size_t count, int bits, std::vector<uint32_t>& codes);
+
 // The position quantization of the header, alike in stream versions 1 and 2: bits per axis, a
 // padding byte, the lower bounds and the steps. The caller checks r.failed() afterwards.
 Status readPositionQuantization(ByteReader& r, int bits[3], float lo[3], float step[3]) {
@@ -103,11 +107,23 @@ Status readPositionQuantization(ByteReader& r, int bits[3], float lo[3], float s
 // The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
 // 1 and 2. `normal_codec` is null when the stream has no normals.
 Status readVertexAttributes(ByteReader& r, size_t vertex_count, const NormalCodec* normal_codec, bool has_uvs,
-                            bool has_colors, Primitive& prim) {
+                            bool has_colors, Primitive& prim, bool predicted_normals = false) {
   if (normal_codec) {
     int nb = normalCodecBits(*normal_codec);
     std::vector<uint32_t> us, vs;
-    if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, vs)) {
+    if (predicted_normals) {
+      // Version 3: residuals against the prediction from the decoded triangles.
+      std::vector<uint32_t> pu, pv;
+      if (r.remaining() < 2 * vertex_count * size_t(planesFor(nb))) return Status::error("mesh stream: truncated normals");
+      predictNormalCodes(prim.positions, prim.indices, nb, pu, pv);
+      if (!readPlanes(r, vertex_count, nb, us) || !readPlanes(r, vertex_count, nb, vs)) {
+        return Status::error("mesh stream: truncated normals");
+      }
+      for (size_t v = 0; v < vertex_count; ++v) {
+        us[v] = unzigzagWrap(us[v], pu[v], nb);
+        vs[v] = unzigzagWrap(vs[v], pv[v], nb);
+      }
+    } else if (!readDeltaPlanes(r, vertex_count, nb, us) || !readDeltaPlanes(r, vertex_count, nb, vs)) {
       return Status::error("mesh stream: truncated normals");
     }
     prim.normals.resize(vertex_count * 3);
@@ -536,8 +552,9 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   ByteWriter w;
   w.raw(kMagic, 4);
   w.u8(v3 ? 3 : 2);
+  const bool predict_normals = v3 && has_normals && options.normal_codec != NormalCodec::Spherical8;
   w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0) |
-               (regenerate ? kRegenerateNormals : 0)));
+               (regenerate ? kRegenerateNormals : 0) | (predict_normals ? kPredictNormals : 0)));
   w.u8(uint8_t(options.normal_codec));
   w.u8(0);
   w.u32(uint32_t(vertex_count));
@@ -592,8 +609,25 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     int nb = normalCodecBits(options.normal_codec);
     std::vector<uint32_t> us(vertex_count), vs(vertex_count);
     for (size_t v = 0; v < vertex_count; ++v) encodeNormal(options.normal_codec, &input.normals[size_t(source[v]) * 3], us[v], vs[v]);
-    writeDeltaPlanes(w, us, nb);
-    writeDeltaPlanes(w, vs, nb);
+    if (predict_normals) {
+      // The decoder predicts each normal from its decoded triangles (the pipeline's normals are
+      // angle-weighted averages of a vertex's triangles): send the difference of the codes.
+      std::vector<float> decoded(vertex_count * 3);
+      for (size_t v = 0; v < vertex_count; ++v) {
+        for (int a = 0; a < 3; ++a) decoded[v * 3 + a] = decodeAxis(sq[a][v], a);
+      }
+      std::vector<uint32_t> pu, pv;
+      predictNormalCodes(decoded, indices, nb, pu, pv);
+      for (size_t v = 0; v < vertex_count; ++v) {
+        us[v] = zigzagWrap(us[v], pu[v], nb);
+        vs[v] = zigzagWrap(vs[v], pv[v], nb);
+      }
+      writePlanes(w, us, nb);
+      writePlanes(w, vs, nb);
+    } else {
+      writeDeltaPlanes(w, us, nb);
+      writeDeltaPlanes(w, vs, nb);
+    }
   }
   if (has_uvs || has_colors) {
     std::vector<float> uvs, colors;
@@ -632,7 +666,12 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint32_t vertex_count = r.u32();
   uint32_t index_count = r.u32();
   if (r.failed()) return Status::error("mesh stream: truncated header");
-  if (flags & ~uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals)) return Status::error("mesh stream: unknown flags");
+  const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | (version == 3 ? kPredictNormals : 0));
+  if (flags & ~known) return Status::error("mesh stream: unknown flags");
+  const bool predicted_normals = flags & kPredictNormals;
+  if (predicted_normals && (!(flags & kHasNormals) || codec == uint8_t(NormalCodec::Spherical8))) {
+    return Status::error("mesh stream: predicted normals need octahedral normals");
+  }
   const bool regenerate = flags & kRegenerateNormals;
   if (regenerate && (flags & (kHasNormals | kHasUvs | kHasColors))) {
     return Status::error("mesh stream: regenerated normals with other attributes");
@@ -728,7 +767,8 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   }
   if (regenerate) return regenerateStreamNormals(prim.positions, indices, crease_cos);
   prim.indices = std::move(indices);
-  if (Status st = readVertexAttributes(r, vertex_count, has_normals ? &normal_codec : nullptr, has_uvs, has_colors, prim);
+  if (Status st = readVertexAttributes(r, vertex_count, has_normals ? &normal_codec : nullptr, has_uvs, has_colors, prim,
+                                       predicted_normals);
       !st.ok()) {
     return st;
   }

@@ -1,5 +1,6 @@
 #include "formats/mesh_stream_codec_normals.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -22,29 +23,13 @@ double angleOf(double y, double x) {
   return x < 0 ? 3.141592653589793 - a : a;
 }
 
-}  // namespace
-
-Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
-                                          float crease_cos) {
-  const size_t vertex_count = positions.size() / 3;
+// Unit face normals (zero for a degenerate triangle) and the angle at every corner, in double
+// precision from the float positions; shared by the regeneration and the normal prediction.
+void facesAndCornerAngles(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
+                          std::vector<double>& unit, std::vector<double>& corner_angle) {
   const size_t triangle_count = indices.size() / 3;
-  // Triangles around every position, in triangle order (CSR).
-  std::vector<uint32_t> start(vertex_count + 1, 0);
-  for (uint32_t v : indices) ++start[v + 1];
-  for (size_t v = 0; v < vertex_count; ++v) {
-    if (start[v + 1] > kMaxRegenerationValence) {
-      return Status::error("mesh stream: a position is used by " + std::to_string(start[v + 1]) +
-                           " corners, more than " + std::to_string(kMaxRegenerationValence) + " for regenerated normals");
-    }
-    start[v + 1] += start[v];
-  }
-  std::vector<uint32_t> fan(indices.size());
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (size_t c = 0; c < indices.size(); ++c) fan[fill[indices[c]]++] = uint32_t(c);
-  }
-  // Unit face normals (zero for a degenerate triangle) and the angle at every corner.
-  std::vector<double> unit(triangle_count * 3), corner_angle(indices.size());
+  unit.assign(triangle_count * 3, 0.0);
+  corner_angle.assign(indices.size(), 0.0);
   for (size_t t = 0; t < triangle_count; ++t) {
     const float* p0 = &positions[size_t(indices[t * 3]) * 3];
     const float* p1 = &positions[size_t(indices[t * 3 + 1]) * 3];
@@ -69,6 +54,30 @@ Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, c
       corner_angle[t * 3 + k] = angleOf(std::sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
     }
   }
+}
+
+}  // namespace
+
+Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
+                                          float crease_cos) {
+  const size_t vertex_count = positions.size() / 3;
+  // Triangles around every position, in triangle order (CSR).
+  std::vector<uint32_t> start(vertex_count + 1, 0);
+  for (uint32_t v : indices) ++start[v + 1];
+  for (size_t v = 0; v < vertex_count; ++v) {
+    if (start[v + 1] > kMaxRegenerationValence) {
+      return Status::error("mesh stream: a position is used by " + std::to_string(start[v + 1]) +
+                           " corners, more than " + std::to_string(kMaxRegenerationValence) + " for regenerated normals");
+    }
+    start[v + 1] += start[v];
+  }
+  std::vector<uint32_t> fan(indices.size());
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t c = 0; c < indices.size(); ++c) fan[fill[indices[c]]++] = uint32_t(c);
+  }
+  std::vector<double> unit, corner_angle;
+  facesAndCornerAngles(positions, indices, unit, corner_angle);
   const double threshold = double(crease_cos);
   Primitive out;
   out.indices.resize(indices.size());
@@ -115,6 +124,39 @@ Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, c
     out.indices[c] = id;
   }
   return out;
+}
+
+void predictNormalCodes(const std::vector<float>& positions, const std::vector<uint32_t>& indices, int bits,
+                        std::vector<uint32_t>& u, std::vector<uint32_t>& v) {
+  const size_t vertex_count = positions.size() / 3;
+  std::vector<double> unit, corner_angle;
+  facesAndCornerAngles(positions, indices, unit, corner_angle);
+  std::vector<double> sum(vertex_count * 3, 0.0);
+  for (size_t c = 0; c < indices.size(); ++c) {
+    const size_t t = c / 3, x = size_t(indices[c]) * 3;
+    const double w = corner_angle[c];
+    sum[x] += w * unit[t * 3];
+    sum[x + 1] += w * unit[t * 3 + 1];
+    sum[x + 2] += w * unit[t * 3 + 2];
+  }
+  const int32_t range = (1 << (bits - 1)) - 1;
+  u.assign(vertex_count, uint32_t(range));
+  v.assign(vertex_count, uint32_t(range));
+  for (size_t i = 0; i < vertex_count; ++i) {
+    const double x = sum[i * 3], y = sum[i * 3 + 1], z = sum[i * 3 + 2];
+    const double l1 = std::fabs(x) + std::fabs(y) + std::fabs(z);
+    if (!(l1 > 0)) continue;  // no triangle: predict +Y
+    double px = x / l1, pz = z / l1;
+    if (y < 0) {
+      const double ox = px, oz = pz;
+      px = (1.0 - std::fabs(oz)) * (ox >= 0 ? 1 : -1);
+      pz = (1.0 - std::fabs(ox)) * (oz >= 0 ? 1 : -1);
+    }
+    const double cu = std::max(-double(range), std::min(double(range), std::floor(px * range + 0.5)));
+    const double cv = std::max(-double(range), std::min(double(range), std::floor(pz * range + 0.5)));
+    u[i] = uint32_t(int32_t(cu) + range);
+    v[i] = uint32_t(int32_t(cv) + range);
+  }
 }
 
 }  // namespace mepack

@@ -32,4 +32,13 @@ constexpr uint32_t kMaxRegenerationValence = 512;
 Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
                                           float crease_cos);
 
+// Normal prediction of stream version 3 (flag "normals predicted"): for every vertex the
+// angle-weighted sum of the unit normals of the triangles that use it (the same face normals and
+// corner angles as regenerateStreamNormals, summed in corner order; no crease, no split), which
+// is what the pipeline's clustered normals are (one vertex per cluster), then its octahedral
+// code on `bits` bits by rounding the projection (+Y for a vertex without triangles). The stream
+// sends the sent code minus this prediction, mostly 0 or +-1.
+void predictNormalCodes(const std::vector<float>& positions, const std::vector<uint32_t>& indices, int bits,
+                        std::vector<uint32_t>& u, std::vector<uint32_t>& v);
+
 }  // namespace mepack

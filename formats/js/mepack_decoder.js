@@ -140,10 +140,33 @@ function readFloatPlanes(r, count, stride, channel, out) {
 
 // The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
 // 1 and 2; codec is -1 when the stream has no normals.
-function readVertexAttributes(r, vertexCount, codec, hasUvs, hasColors, out) {
+function readVertexAttributes(r, vertexCount, codec, hasUvs, hasColors, out, predicted = false) {
   if (codec >= 0) {
     const nb = normalCodecBits(codec);
-    const us = readDeltaPlanes(r, vertexCount, nb), vs = readDeltaPlanes(r, vertexCount, nb);
+    let us, vs;
+    if (predicted) {
+      // Version 3: residuals against the prediction from the decoded triangles.
+      const np = (nb + 7) >> 3;
+      r.need(2 * np * vertexCount, 'truncated normals');
+      const pred = predictNormalCodes(out.positions, out.indices, nb);
+      const readPlanes = () => {
+        const values = new Uint32Array(vertexCount);
+        for (let p = 0; p < np; p++) {
+          const plane = r.take(vertexCount, 'truncated normals');
+          for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
+        }
+        return values;
+      };
+      us = readPlanes();
+      vs = readPlanes();
+      for (let i = 0; i < vertexCount; i++) {
+        us[i] = unzigzagWrap(us[i], pred.u[i], nb);
+        vs[i] = unzigzagWrap(vs[i], pred.v[i], nb);
+      }
+    } else {
+      us = readDeltaPlanes(r, vertexCount, nb);
+      vs = readDeltaPlanes(r, vertexCount, nb);
+    }
     const n = new Float64Array(3);
     out.normals = new Float32Array(vertexCount * 3);
     for (let v = 0; v < vertexCount; v++) {
@@ -223,22 +246,10 @@ function angleOf(y, x) {
   return x < 0 ? 3.141592653589793 - a : a;
 }
 
-export const kMaxRegenerationValence = 512;
-
-// positions: Float32Array of welded positions; indices: Uint32Array. Returns the split geometry.
-export function regenerateStreamNormals(positions, indices, creaseCos) {
-  const vertexCount = positions.length / 3, triangleCount = indices.length / 3;
-  const start = new Uint32Array(vertexCount + 1);
-  for (let c = 0; c < indices.length; c++) start[indices[c] + 1]++;
-  for (let v = 0; v < vertexCount; v++) {
-    if (start[v + 1] > kMaxRegenerationValence) {
-      throw new Error(`mesh stream: a position is used by ${start[v + 1]} corners, more than ${kMaxRegenerationValence} for regenerated normals`);
-    }
-    start[v + 1] += start[v];
-  }
-  const fan = new Uint32Array(indices.length);
-  const fill = start.slice(0, vertexCount);
-  for (let c = 0; c < indices.length; c++) fan[fill[indices[c]]++] = c;
+// Unit face normals (zero for a degenerate triangle) and the angle at every corner
+// (formats/mesh_stream_codec_normals.cpp, facesAndCornerAngles).
+function facesAndCornerAngles(positions, indices) {
+  const triangleCount = indices.length / 3;
   const unit = new Float64Array(triangleCount * 3), cornerAngle = new Float64Array(indices.length);
   const P = positions;
   for (let t = 0; t < triangleCount; t++) {
@@ -261,6 +272,58 @@ export function regenerateStreamNormals(positions, indices, creaseCos) {
       cornerAngle[t * 3 + k] = angleOf(Math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
     }
   }
+  return { unit, cornerAngle };
+}
+
+// Version 3 normal prediction (formats/mesh_stream_codec_normals.cpp, predictNormalCodes).
+export function predictNormalCodes(positions, indices, bits) {
+  const vertexCount = positions.length / 3;
+  const { unit, cornerAngle } = facesAndCornerAngles(positions, indices);
+  const sum = new Float64Array(vertexCount * 3);
+  for (let c = 0; c < indices.length; c++) {
+    const t = (c / 3) | 0, x = indices[c] * 3, w = cornerAngle[c];
+    sum[x] += w * unit[t * 3];
+    sum[x + 1] += w * unit[t * 3 + 1];
+    sum[x + 2] += w * unit[t * 3 + 2];
+  }
+  const range = (1 << (bits - 1)) - 1;
+  const u = new Uint32Array(vertexCount).fill(range), v = new Uint32Array(vertexCount).fill(range);
+  for (let i = 0; i < vertexCount; i++) {
+    const x = sum[i * 3], y = sum[i * 3 + 1], z = sum[i * 3 + 2];
+    const l1 = Math.abs(x) + Math.abs(y) + Math.abs(z);
+    if (!(l1 > 0)) continue;
+    let px = x / l1, pz = z / l1;
+    if (y < 0) {
+      const ox = px, oz = pz;
+      px = (1.0 - Math.abs(oz)) * (ox >= 0 ? 1 : -1);
+      pz = (1.0 - Math.abs(ox)) * (oz >= 0 ? 1 : -1);
+    }
+    const cu = Math.max(-range, Math.min(range, Math.floor(px * range + 0.5)));
+    const cv = Math.max(-range, Math.min(range, Math.floor(pz * range + 0.5)));
+    u[i] = cu + range;
+    v[i] = cv + range;
+  }
+  return { u, v };
+}
+
+export const kMaxRegenerationValence = 512;
+
+// positions: Float32Array of welded positions; indices: Uint32Array. Returns the split geometry.
+export function regenerateStreamNormals(positions, indices, creaseCos) {
+  const vertexCount = positions.length / 3, triangleCount = indices.length / 3;
+  const start = new Uint32Array(vertexCount + 1);
+  for (let c = 0; c < indices.length; c++) start[indices[c] + 1]++;
+  for (let v = 0; v < vertexCount; v++) {
+    if (start[v + 1] > kMaxRegenerationValence) {
+      throw new Error(`mesh stream: a position is used by ${start[v + 1]} corners, more than ${kMaxRegenerationValence} for regenerated normals`);
+    }
+    start[v + 1] += start[v];
+  }
+  const fan = new Uint32Array(indices.length);
+  const fill = start.slice(0, vertexCount);
+  for (let c = 0; c < indices.length; c++) fan[fill[indices[c]]++] = c;
+  const { unit, cornerAngle } = facesAndCornerAngles(positions, indices);
+  const P = positions;
   const threshold = creaseCos;
   const outIndices = new Uint32Array(indices.length);
   const outPositions = [], outNormals = [];
@@ -512,7 +575,7 @@ export function decodeConnectivity(symbols, operands, extras, extraTriangles, ve
   return { indices, kind, pa, pb, pc };
 }
 
-function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos) {
+function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals) {
   const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
   const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
   const connectivity = symbolCount + operandBytes + extraBytes;
@@ -552,7 +615,7 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   }
   if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
   const out = { vertexCount, positions, indices: dc.indices };
-  readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out);
+  readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out, predictedNormals);
   if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');
   return out;
 }
@@ -568,7 +631,9 @@ export function decodeMeshStream(bytes) {
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
-  if (flags & ~15) r.fail('unknown flags');
+  if (flags & ~(version === 3 ? 31 : 15)) r.fail('unknown flags');
+  const predictedNormals = (flags & 16) !== 0;
+  if (predictedNormals && (!(flags & 1) || codec === 0)) r.fail('predicted normals need octahedral normals');
   const regenerate = (flags & 8) !== 0;
   if (regenerate && flags & 7) r.fail('regenerated normals with other attributes');
   if (codec > 2) r.fail('unknown normal codec');
@@ -581,7 +646,7 @@ export function decodeMeshStream(bytes) {
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
   if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
   if (version === 3) {
-    return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos);
+    return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals);
   }
   const indexBytes = r.u32('index block past the end');
   if (indexBytes > r.remaining()) r.fail('index block past the end');
