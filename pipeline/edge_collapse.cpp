@@ -156,6 +156,8 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
 
   // No flips, no new degenerate triangles.
   const double cos_max = std::cos(settings.max_normal_change_degrees * M_PI / 180.0);
+  const double cos_facing = settings.max_facing_change_degrees > 0 ? std::cos(settings.max_facing_change_degrees * M_PI / 180.0) : cos_max;
+
   for (uint32_t t : fan) {
     const Vec3 &p0 = position_[trianglePosition(t, 0)], &p1 = position_[trianglePosition(t, 1)], &p2 = position_[trianglePosition(t, 2)];
     Vec3 before = cross(sub(p1, p0), sub(p2, p0));
@@ -216,7 +218,7 @@ bool CollapseMesh::validate(const CollapseCandidate& c, CollapseCounters& counte
     auto fan_distance = [&](const OwnedPoint& p, const std::vector<FanTriangle>& triangles, uint32_t* nearest = nullptr) {
       double best = 2 * tol + 1;
       for (const FanTriangle& f : triangles) {
-        if (dot(f.normal, p.normal) < cos_max) continue;
+        if (dot(f.normal, p.normal) < cos_facing) continue;
         double d = pointTriangleDistance(p.point, f.q0, f.q1, f.q2);
         if (d < best) {
           best = d;
@@ -524,7 +526,17 @@ CollapseCounters CollapseMesh::simplify(CollapsePolicy& policy, const CollapseSe
         continue;
       }
     } else if (!validate(candidate, counters, settings, false)) {
-      continue;
+      // The policy's next choices for the same edge (counted once, as the first rejection).
+      policy.fallbacks(*this, top.a, top.b, candidate, alternatives);
+      CollapseCounters trial;
+      bool found = false;
+      for (const CollapseCandidate& alt : alternatives)
+        if (validate(alt, trial, settings, false)) {
+          candidate = alt;
+          found = true;
+          break;
+        }
+      if (!found) continue;
     }
     edgeTriangles(candidate.from, candidate.to, edge);
     surfaces.clear();
