@@ -208,12 +208,15 @@ int main(int argc, char** argv) {
     std::snprintf(row, sizeof row, "| %s | raw glTF | %zu | %zu | - | - | - |", name.c_str(), plain_glb.size(), gz(plain_glb));
     byte_rows.push_back(row);
 
-    // Ours: the default (geometry stream version 3), then version 2 (session 2) for comparison.
-    for (int version : {3, 2}) {
+    // Ours: the default (geometry stream version 3), version 2 (session 2) for comparison, and
+    // version 3 with the properties left in the extras (the geometry alone, as Draco's rows).
+    for (int variant : {3, 2, 0}) {
+      const int version = variant == 2 ? 2 : 3;
       GltfDocument enc;
       MepackEncodeStats stats;
       MepackEncodeOptions options;
       options.mesh.stream_version = version;
+      options.compress_properties = variant != 0;
       double enc_ms = bestMs(3, [&] {
         enc = plain;
         encodeMepack(enc, options, &stats);
@@ -224,7 +227,8 @@ int main(int argc, char** argv) {
         decodeMepack(d);
       });
       std::snprintf(row, sizeof row, "| %s | ours (MEPACK, required%s) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(),
-                    version == 3 ? "" : ", stream v2", glb.size(), gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
+                    variant == 3 ? "" : variant == 2 ? ", stream v2" : ", geometry only: properties in extras", glb.size(),
+                    gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
       byte_rows.push_back(row);
     }
     // Draco.
