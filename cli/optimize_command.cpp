@@ -341,8 +341,9 @@ int runOptimize(int argc, char** argv) {
   args.option("--simplify-error-relative", &pipeline.simplify.max_error_relative, "F",
               "maximum deviation as a fraction of the mesh's bounding-box diagonal (smaller bound wins; 0 = off)", 0, 1);
   std::string algorithm = "paper";
-  args.option("--simplify-algorithm", &algorithm, "paper|classic",
-              "paper: the paper's improved QEM; classic: Garland-Heckbert baseline (may open seams)", "paper");
+  args.option("--simplify-algorithm", &algorithm, "paper|paper-as-written|classic",
+              "paper: the paper's improved QEM with our improvements; paper-as-written: without them; classic: "
+              "Garland-Heckbert baseline (may open seams)", "paper");
   args.option("--feature-angle", &pipeline.simplify.feature_angle_degrees, "DEG",
               "dihedral angle above which an edge is a feature edge", 0, 180);
   args.option("--simplify-similarity", &pipeline.simplify.similarity_threshold, "S",
@@ -431,9 +432,12 @@ int runOptimize(int argc, char** argv) {
   pipeline.simplify.enabled = !no_simplify && pipeline.simplify.target_ratio < 1;
   pipeline.simplify.min_triangles = size_t(min_triangles);
   if (algorithm == "paper") pipeline.simplify.algorithm = SimplifyAlgorithm::Paper;
-  else if (algorithm == "classic") pipeline.simplify.algorithm = SimplifyAlgorithm::Classic;
+  else if (algorithm == "paper-as-written") {  // without the improved mode (docs/simplification.md)
+    pipeline.simplify.algorithm = SimplifyAlgorithm::Paper;
+    pipeline.simplify.improved = false;
+  } else if (algorithm == "classic") pipeline.simplify.algorithm = SimplifyAlgorithm::Classic;
   else {
-    printError("optimize: --simplify-algorithm must be paper or classic, not '" + algorithm + "'");
+    printError("optimize: --simplify-algorithm must be paper, paper-as-written or classic, not '" + algorithm + "'");
     return kExitUsage;
   }
   if (int code = requireArg("optimize", common.output, "-o output"); code >= 0) return code;

@@ -5,13 +5,17 @@
 // storage of the default pipeline on the real models with the per-component deviation; and the
 // time and memory of simplifying a station-scale model.
 //
-// Matched counts: ours runs with its defaults (max error 1 mm / 1 % of the diagonal, error
-// limited); every other method is then asked for the triangle count ours reached, with its own
-// error bound lifted. Distances are world-space, symmetric, by dense sampling
+// Matched counts: ours runs with its defaults (improved mode, max error 1 mm / 1 % of the
+// diagonal, error limited); every other method is then asked for the triangle count ours
+// reached, with its own error bound lifted. The paper as written (improved = false) is printed
+// beside it at its own default result. Distances are world-space, symmetric, by dense sampling
 // (compare/surface_distance.h); "new boundary edges" are counted on the position-welded mesh.
 //
 // Usage: bench_simplify [--section table|rates|storage|station|distinct|diag|all] [--models DIR] [--no-js] [--only NAME] [--similarity S]
 //                       [--station-components N] [--station-scale S]
+// Ablations by environment (docs/simplification.md): ABL_IMPROVED=0 (the paper as written),
+// ABL_BUDGET=S (budget_scale), ABL_MEASURED=1, ABL_HISTORY=0, ABL_FLIP=DEG; diag: DIAG_STEPS,
+// DIAG_FROM, DIAG_TO (triangle counts of the curve), DIAG_CLASSIC_TOL=1.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -74,12 +78,13 @@ Outcome measure(const Case& c, const Mesh& simplified, double seconds) {
   return o;
 }
 
-Outcome runOurs(const Case& c, SimplifyAlgorithm algorithm, size_t target, double tolerance) {
+Outcome runOurs(const Case& c, SimplifyAlgorithm algorithm, size_t target, double tolerance, bool improved = true) {
   SimplifyOptions o;
+  o.improved = improved;
   if (const char* e = std::getenv("ABL_MEASURED")) o.measured_order = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_HISTORY")) o.history_in_cost = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_BUDGET")) o.budget_scale = std::atof(e);
-  if (const char* e = std::getenv("ABL_IMPROVED")) o.improved = std::atoi(e) != 0;
+  if (const char* e = std::getenv("ABL_IMPROVED"); e && improved) o.improved = std::atoi(e) != 0;
   if (const char* e = std::getenv("ABL_FLIP"); e && algorithm == SimplifyAlgorithm::Paper) o.max_normal_change_degrees = std::atof(e);
   o.algorithm = algorithm;
   o.verify_topology = false;  // measure the algorithm, not the safety net
@@ -237,7 +242,13 @@ void sectionTable(const std::vector<Case>& cases, bool js, const std::string& tm
     double tol = defaultTolerance(c.mesh);
     Outcome ours = runOurs(c, SimplifyAlgorithm::Paper, 0, tol);
     std::printf("| %s (%zu) | | | | | | |\n", c.name.c_str(), c.mesh.triangleCount());
-    printRow("ours (paper)", ours);
+    printRow("ours (improved, default)", ours);
+    {
+      // The paper as written (SimplifyOptions::improved = false), at its own default error: its
+      // own triangle count, not matched.
+      Outcome paper = runOurs(c, SimplifyAlgorithm::Paper, 0, tol, false);
+      printRow("ours, paper as written (own count)", paper);
+    }
     size_t target = ours.triangles;
     if (target >= c.mesh.triangleCount()) continue;
     printRow("classic QEM", runOurs(c, SimplifyAlgorithm::Classic, target, 0));
@@ -339,6 +350,8 @@ void sectionRates(const std::vector<Case>& cases) {
     SimplifyOptions o;
     o.verify_topology = false;
     o.min_triangles = 0;
+    if (const char* e = std::getenv("ABL_BUDGET")) o.budget_scale = std::atof(e);
+    if (const char* e = std::getenv("ABL_IMPROVED")) o.improved = std::atoi(e) != 0;
     MeshSimplifyResult r = simplifyMesh(c.mesh, o, defaultTolerance(c.mesh));
     Outcome m = measure(c, r.mesh, 0);
     double rate = 1.0 - double(m.triangles) / double(c.mesh.triangleCount());
