@@ -263,19 +263,17 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       }
       if (!records.empty()) {
         for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
-        std::vector<uint8_t> tokens = encodePropertyRecords(records, dictionary);
-        std::string preset = options.preset_dictionary ? presetDictionaryText(dictionary) : std::string();
-        std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size(), options.deflate_level, preset);
-        int view = appendBufferView(doc, z.data(), z.size());
-        json ext = {{"bufferView", view}, {"byteLength", tokens.size()}, {"dictionary", dictionary.id},
+        CompressedProperties c = compressPropertyRecords(records, dictionary, options.deflate_level, options.preset_dictionary);
+        int view = appendBufferView(doc, c.deflated.data(), c.deflated.size());
+        json ext = {{"bufferView", view}, {"byteLength", c.raw_size}, {"dictionary", dictionary.id},
                     {"dictionaryHash", dictionary.hash}};
-        if (options.preset_dictionary) ext["presetDictionary"] = true;
+        if (c.preset) ext["presetDictionary"] = true;
         if (stats.derived_node_names) ext["nodeNames"] = "classId";
         doc.json["asset"]["extensions"][kMepackProperties] = ext;
         addExtensionUsed(doc, kMepackProperties, false);
         stats.property_records = records.size();
-        stats.property_bytes_raw = tokens.size();
-        stats.property_bytes = z.size();
+        stats.property_bytes_raw = c.raw_size;
+        stats.property_bytes = c.deflated.size();
       }
     }
     // Node transforms as the float32 values a viewer keeps, in their shortest text.
