@@ -8,7 +8,7 @@
 # Without ctest args it runs the whole suite except the slow real-model and browser tests, which
 # check rendering and cross-tool agreement rather than memory safety and would triple the run:
 # the browser render test, the web-ifc cross-check, the compare harness (external contenders) and
-# the IFC import of every shared model. The determinism tests on the real models, the bad-input
+# the IFC import of every shared model (single pass and chunked). The determinism tests on the real models, the bad-input
 # corpus and the fuzz regressions do run. `tests/run_sanitizers.sh build-asan -E NONE` runs all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +23,7 @@ export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:detect_stac
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 if [ $# -eq 0 ]; then
-  set -- -E '^(BrowserRender\.|ifc_webifc_crosscheck$|CompareHarness\.|IfcReaderSharedModels\.|IfcWriterSharedModels\.)'
+  set -- -E '^(BrowserRender\.|ifc_webifc_crosscheck$|CompareHarness\.|IfcReaderSharedModels\.|IfcWriterSharedModels\.|IfcChunkerSharedModels\.)'
 fi
 ctest --test-dir "$build" --output-on-failure -j2 "$@"
 end=$(date +%s)
