@@ -97,6 +97,7 @@ JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const 
   if (report.encoder_position_tolerance > 0) {
     write_budgeted.encode.mepack.mesh.position_tolerance = report.encoder_position_tolerance;
     write_budgeted.encode.quantize.position_tolerance = report.encoder_position_tolerance;
+    write_budgeted.encode.mepack.mesh_position_tolerance = report.gltf_mesh_position_tolerance;
   }
 
   auto write_start = std::chrono::steady_clock::now();

@@ -6,15 +6,17 @@
 //     S: "off:Q"          the pipeline without the budget (each stage its own bound, as in
 //                         session 2) and the encoder at position tolerance Q metres;
 //        "budget:E:Q:F"   the budget E metres with quantization share Q and simplification
-//                         floor share F (pipeline/error_budget.h).
+//                         floor share F (pipeline/error_budget.h); each mesh quantized with
+//                         what the other stages left for it (adaptive, the default);
+//        "budget:E:Q:F:fixed"  the same with every mesh quantized at the fixed share.
 //     Default settings: off:0.0005 and budget:0.001:0.1:0.2.
 //
 // Per input and setting one row: unique meshes, stored triangles (and their ratio to the raw
 // model), the simplification stage's triangle ratio, MEPACK_* bytes and gzip bytes, the
 // Hausdorff distance of the decoded output from the raw baseline (as compare/harness.cpp: raw
 // GLB written by mepack, both flattened to world triangles, compare/surface_metrics.h), the
-// largest per-component deviation measured directly (each component's output geometry before
-// quantization against its input, dense sampling, plus the quantization bound the encoder got)
+// largest per-component deviation measured directly (each component of the decoded output
+// against its input, dense sampling; components keep their order through the writer and reader)
 // and the pipeline's own largest per-component bound (report "error_budget").
 #include <unistd.h>
 
@@ -47,6 +49,7 @@ struct Setting {
   bool budget = false;
   double max_error = 1e-3, quantization_share = 0.1, floor_share = 0.2;
   double off_tolerance = 5e-4;
+  bool adaptive = true;  // ":fixed" suffix: quantization at the fixed share only
 };
 
 bool parseSetting(const std::string& text, Setting& s) {
@@ -59,6 +62,7 @@ bool parseSetting(const std::string& text, Setting& s) {
   }
   if (text.rfind("budget:", 0) == 0) {
     s.budget = true;
+    s.adaptive = text.find(":fixed") == std::string::npos;
     return std::sscanf(text.c_str() + 7, "%lf:%lf:%lf", &s.max_error, &s.quantization_share, &s.floor_share) == 3;
   }
   return false;
@@ -189,6 +193,7 @@ int main(int argc, char** argv) {
         options.budget.max_error = setting.max_error;
         options.budget.quantization_share = setting.quantization_share;
         options.budget.simplify_floor_share = setting.floor_share;
+        options.budget.adaptive_quantization = setting.adaptive;
       } else {
         options.budget.max_error = 0;
       }
@@ -196,6 +201,7 @@ int main(int argc, char** argv) {
       MepackEncodeOptions encode;
       encode.mesh.position_tolerance =
           report.encoder_position_tolerance > 0 ? report.encoder_position_tolerance : setting.off_tolerance;
+      encode.mesh_position_tolerance = report.gltf_mesh_position_tolerance;
       const std::string plain = (work / "plain.glb").string(), coded = (work / "coded.glb").string(),
                         decoded = (work / "decoded.glb").string();
       Status status = writeModel(out, plain);
@@ -220,8 +226,12 @@ int main(int argc, char** argv) {
         }
         if (st["name"] == "instance" && st["stats"].contains("tolerance_m")) instance_tolerance = st["stats"]["tolerance_m"];
       }
-      const double component = components ? largestComponentDeviation(model, out, resolveThreadCount(threads)) + encode.mesh.position_tolerance
-                                           : NAN;
+      // Every component of the decoded output against its input (after quantization).
+      double component = NAN;
+      if (components) {
+        Result<Model> back = readModel(coded);
+        if (back.ok()) component = largestComponentDeviation(model, back.value(), resolveThreadCount(threads));
+      }
       const nlohmann::json& budget = report.json["error_budget"];
       const double bound = budget.contains("achieved_m") ? budget["achieved_m"]["largest_component_bound"].get<double>() : NAN;
       std::printf("| %s | %s | %.3f | %.3f | %zu | %zu | %.1f%% | %.1f%% | %zu | %.0f | %.3f | %.3f | %.3f | %.1f |\n",

@@ -40,6 +40,7 @@ struct SharedPipeline {
   std::string plain_path;       // the optimized model as a plain GLB
   std::vector<double> seconds;  // runPipeline + writeModel, per timed run
   nlohmann::json report;        // the pipeline's report of the first run
+  std::vector<double> gltf_mesh_position_tolerance;  // the error budget's, per glTF mesh
 };
 
 // Computes each key once; concurrent callers of the same key wait for the first one.
@@ -107,6 +108,7 @@ class MepackContender : public Contender {
     const nlohmann::json budget = pipeline->report.value("error_budget", nlohmann::json::object());
     if (budget.value("encoder_position_tolerance", 0.0) > 0)
       encode.mesh.position_tolerance = budget["encoder_position_tolerance"].get<double>();
+    encode.mesh_position_tolerance = pipeline->gltf_mesh_position_tolerance;
     double pipeline_seconds = median(pipeline->seconds);
     for (int i = 0; anotherRun(in, r.encode_seconds); ++i) {
       double t = nowSeconds();
@@ -209,6 +211,7 @@ class MepackContender : public Contender {
       if (!s.ok()) { out->status = s; break; }
       if (out->seconds.size() == 1) {
         out->report = report.json;
+        out->gltf_mesh_position_tolerance = report.gltf_mesh_position_tolerance;
         out->report["simplification_by_class"] = trianglesByClass(*in.model, model);
       }
     }

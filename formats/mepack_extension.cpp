@@ -121,8 +121,12 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     std::map<std::string, size_t> encoded_as;  // attributes + indices -> index into encoded
     std::vector<std::pair<json*, size_t>> repeats;
     if (options.compress_meshes && doc.json.contains("meshes")) {
-      for (json& mesh : doc.json["meshes"]) {
+      for (size_t mesh_index = 0; mesh_index < doc.json["meshes"].size(); ++mesh_index) {
+        json& mesh = doc.json["meshes"][mesh_index];
         if (!mesh.contains("primitives")) continue;
+        MeshStreamOptions stream_options = options.mesh;
+        if (mesh_index < options.mesh_position_tolerance.size() && options.mesh_position_tolerance[mesh_index] > 0)
+          stream_options.position_tolerance = options.mesh_position_tolerance[mesh_index];
         for (json& prim : mesh["primitives"]) {
           const std::string key = prim.value("attributes", json()).dump() + "|" + prim.value("indices", json()).dump();
           if (auto it = encoded_as.find(key); it != encoded_as.end() && !prim.contains("extensions")) {
@@ -137,7 +141,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
             continue;
           }
           MeshStreamStats ms;
-          std::vector<uint8_t> stream = encodeMeshStream(p, options.mesh, &ms);
+          std::vector<uint8_t> stream = encodeMeshStream(p, stream_options, &ms);
           stats.max_position_error = std::max(stats.max_position_error, ms.max_position_error);
           if (ms.regenerated_normals) ++stats.regenerated_normal_primitives;
           Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());

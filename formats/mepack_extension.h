@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "formats/gltf_document.h"
 #include "formats/mesh_stream_codec.h"
@@ -29,6 +30,9 @@ constexpr const char* kMepackProperties = "MEPACK_properties";
 
 struct MepackEncodeOptions {
   MeshStreamOptions mesh;           // bits, tolerance, normal codec
+  // Per glTF mesh index: replaces mesh.position_tolerance for that mesh's primitives when > 0
+  // (the error budget's per-mesh quantization share, pipeline/error_budget.h).
+  std::vector<double> mesh_position_tolerance;
   bool compress_meshes = true;
   bool compress_properties = true;  // node and asset extras -> MEPACK_properties
   bool fallback = false;            // keep plain (decoded) geometry for viewers without the extension

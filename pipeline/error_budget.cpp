@@ -187,7 +187,8 @@ SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<
 }
 
 ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
-                              const std::vector<double>& mesh_simplify_deviation, double encoder_position_tolerance) {
+                              const std::vector<double>& mesh_simplify_deviation,
+                              const std::vector<double>& mesh_position_tolerance) {
   ComponentBound b;
   for (size_t i = 0; i < model.components.size(); ++i) {
     const Component& c = model.components[i];
@@ -197,7 +198,9 @@ ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split,
     const double instance = i < component_deviation.size() ? component_deviation[i] : 0.0;
     const double simplify =
         (size_t(c.mesh) < mesh_simplify_deviation.size() ? mesh_simplify_deviation[size_t(c.mesh)] : 0.0) * stretch;
-    const double bound = split.weld + instance + simplify + encoder_position_tolerance * stretch;
+    const double quantization =
+        size_t(c.mesh) < mesh_position_tolerance.size() ? mesh_position_tolerance[size_t(c.mesh)] : 0.0;
+    const double bound = split.weld + instance + simplify + quantization * stretch;
     b.largest = std::max(b.largest, bound);
     b.largest_instance = std::max(b.largest_instance, instance);
     b.largest_simplify = std::max(b.largest_simplify, simplify);
@@ -213,6 +216,67 @@ double encoderPositionTolerance(const Model& model, const ErrorBudgetSplit& spli
     if (c.mesh >= 0) stretch = std::max(stretch, maxStretch(c.transform));
   if (!(stretch > 0) || !std::isfinite(stretch)) stretch = 1.0;
   return split.quantization / stretch;
+}
+
+std::vector<double> meshQuantizationTolerance(const Model& model, const ErrorBudgetSplit& split,
+                                              const std::vector<double>& component_deviation,
+                                              const std::vector<double>& mesh_simplify_deviation, double floor_tolerance) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> tolerance(model.meshes.size(), inf);
+  for (size_t i = 0; i < model.components.size(); ++i) {
+    const Component& c = model.components[i];
+    if (c.mesh < 0 || size_t(c.mesh) >= tolerance.size()) continue;
+    const size_t m = size_t(c.mesh);
+    double stretch = maxStretch(c.transform);
+    if (!(stretch > 0) || !std::isfinite(stretch)) stretch = 1.0;
+    const double instance = i < component_deviation.size() ? component_deviation[i] : 0.0;
+    const double simplify = (m < mesh_simplify_deviation.size() ? mesh_simplify_deviation[m] : 0.0) * stretch;
+    const double left = (split.budget - split.weld - instance - simplify) / stretch;
+    tolerance[m] = std::min(tolerance[m], left);
+  }
+  for (double& t : tolerance)
+    if (!(t >= floor_tolerance)) t = floor_tolerance;  // also the meshes nobody draws (inf stays)
+  for (double& t : tolerance)
+    if (t == inf) t = floor_tolerance;
+  // The encoder stores a primitive shared by several meshes once: they all get its smallest value.
+  std::map<uint64_t, std::vector<std::pair<size_t, size_t>>> by_hash;  // -> (mesh, primitive)
+  for (size_t m = 0; m < model.meshes.size(); ++m)
+    for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) {
+      Mesh one;
+      one.primitives.push_back(model.meshes[m].primitives[p]);
+      by_hash[geometryHash(one)].emplace_back(m, p);
+    }
+  for (int round = 0; round < 2; ++round)  // two rounds: a mesh lowered by one primitive lowers its others
+    for (const auto& [hash, uses] : by_hash) {
+      if (uses.size() < 2) continue;
+      for (const auto& [m, p] : uses) {
+        double smallest = tolerance[m];
+        const Primitive& a = model.meshes[m].primitives[p];
+        for (const auto& [m2, p2] : uses) {
+          const Primitive& b = model.meshes[m2].primitives[p2];
+          if (a.positions == b.positions && a.indices == b.indices) smallest = std::min(smallest, tolerance[m2]);
+        }
+        tolerance[m] = smallest;
+      }
+    }
+  return tolerance;
+}
+
+std::vector<double> gltfMeshValues(const Model& model, const std::vector<double>& per_mesh) {
+  std::vector<char> used(model.meshes.size(), 0);
+  for (const Component& c : model.components) {
+    if (c.mesh >= 0 && size_t(c.mesh) < used.size()) used[size_t(c.mesh)] = 1;
+    for (int32_t lod : c.lod_meshes)
+      if (lod >= 0 && size_t(lod) < used.size()) used[size_t(lod)] = 1;
+  }
+  std::vector<double> out;
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    if (!used[m]) continue;
+    bool written = false;
+    for (const Primitive& p : model.meshes[m].primitives) written = written || (p.vertexCount() > 0 && !p.indices.empty());
+    if (written) out.push_back(m < per_mesh.size() ? per_mesh[m] : 0.0);
+  }
+  return out;
 }
 
 nlohmann::json errorBudgetSplitJson(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options) {

@@ -63,6 +63,10 @@ struct ErrorBudgetOptions {
   double quantization = 0;
   double instance_tolerance = 0;
   double simplify_cap = 0;
+  // Give each mesh's quantization what the other stages left for it (meshQuantizationTolerance)
+  // instead of the fixed share alone. Only MEPACK_* takes per-mesh tolerances; the other codecs
+  // get the fixed share.
+  bool adaptive_quantization = true;
   // Measure every simplified mesh against its input after the stage (dense sampling) and
   // re-simplify or revert the ones over their share. Off: the guard's sampled bound is trusted.
   bool verify_simplification = true;
@@ -132,12 +136,29 @@ struct ComponentBound {
   double largest_instance = 0;
   double largest_simplify = 0;  // world, stretch applied
 };
+// mesh_position_tolerance: the encoder's tolerance per mesh (mesh units).
 ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
-                              const std::vector<double>& mesh_simplify_deviation, double encoder_position_tolerance);
+                              const std::vector<double>& mesh_simplify_deviation,
+                              const std::vector<double>& mesh_position_tolerance);
 
 // The position tolerance to hand the encoder, in mesh units: split.quantization divided by the
 // largest stretch of any component transform (quantization works in each mesh's own frame).
 double encoderPositionTolerance(const Model& model, const ErrorBudgetSplit& split);
+
+// Per mesh, in its own units: the quantization tolerance it can take, i.e. what weld, instancing
+// and simplification left of the budget for the components drawing it,
+//   min over c of (budget - weld - dev_instance(c) - dev_simplify(m) * s_c) / s_c,
+// never less than `floor_tolerance` (the fixed share, encoderPositionTolerance). A mesh nobody
+// draws (LODs) gets the floor. Meshes that share a primitive's geometry get the smallest value
+// among them, since the encoder stores such a primitive once.
+std::vector<double> meshQuantizationTolerance(const Model& model, const ErrorBudgetSplit& split,
+                                              const std::vector<double>& component_deviation,
+                                              const std::vector<double>& mesh_simplify_deviation, double floor_tolerance);
+
+// The per-mesh values re-indexed by glTF mesh, as formats/gltf_writer.cpp numbers the meshes it
+// writes (meshes some component or LOD uses, with at least one non-empty primitive, in order);
+// for MepackEncodeOptions::mesh_position_tolerance.
+std::vector<double> gltfMeshValues(const Model& model, const std::vector<double>& per_mesh);
 
 // The split as the report's "error_budget" object (metres).
 nlohmann::json errorBudgetSplitJson(const ErrorBudgetSplit& split, const ErrorBudgetOptions& options);

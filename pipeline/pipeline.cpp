@@ -190,9 +190,21 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   json budget = errorBudgetSplitJson(split, options.budget);
   if (split.enabled) {
     report.encoder_position_tolerance = encoderPositionTolerance(model, split);
-    ComponentBound bound = componentBound(model, split, component_deviation, mesh_simplify_deviation,
-                                          report.encoder_position_tolerance);
+    std::vector<double> mesh_tolerance(model.meshes.size(), report.encoder_position_tolerance);
+    if (options.budget.adaptive_quantization) {
+      mesh_tolerance = meshQuantizationTolerance(model, split, component_deviation, mesh_simplify_deviation,
+                                                 report.encoder_position_tolerance);
+      report.gltf_mesh_position_tolerance = gltfMeshValues(model, mesh_tolerance);
+    }
+    ComponentBound bound = componentBound(model, split, component_deviation, mesh_simplify_deviation, mesh_tolerance);
     budget["encoder_position_tolerance"] = report.encoder_position_tolerance;
+    budget["adaptive_quantization"] = options.budget.adaptive_quantization;
+    if (!mesh_tolerance.empty()) {
+      std::vector<double> sorted = mesh_tolerance;
+      std::sort(sorted.begin(), sorted.end());
+      budget["mesh_position_tolerance_m"] = {
+          {"min", sorted.front()}, {"median", sorted[sorted.size() / 2]}, {"max", sorted.back()}};
+    }
     budget["simplification_verified"] = options.budget.verify_simplification;
     budget["achieved_m"] = {{"largest_component_bound", bound.largest},
                             {"largest_instance_deviation", bound.largest_instance},

@@ -12,6 +12,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -58,6 +59,10 @@ struct PipelineReport {
   // With the error budget on: the Euclidean position tolerance the encoder must keep, in mesh
   // units (MeshStreamOptions / QuantizeOptions position_tolerance); 0 when the budget is off.
   double encoder_position_tolerance = 0;
+  // With the budget's adaptive quantization: MEPACK_*'s tolerance per glTF mesh of the written
+  // output (MepackEncodeOptions::mesh_position_tolerance; error_budget.h gltfMeshValues), each at
+  // least encoder_position_tolerance. Empty otherwise.
+  std::vector<double> gltf_mesh_position_tolerance;
 };
 
 // Runs every enabled stage on model in order; the model is changed in place.

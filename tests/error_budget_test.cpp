@@ -319,3 +319,66 @@ TEST(ErrorBudget, MeshesOfEqualGeometryGetTheSmallestShareAmongThem) {
   EXPECT_DOUBLE_EQ(share[1], 3e-4);
   EXPECT_DOUBLE_EQ(share[2], 9e-4);  // another geometry keeps its own
 }
+
+TEST(ErrorBudget, QuantizationOfEachMeshGetsWhatTheOtherStagesLeftForItsComponents) {
+  Model model;
+  model.meshes = {flatSquare(1.0), flatSquare(2.0), flatSquare(3.0)};
+  model.components.resize(2);
+  model.components[0].mesh = 0;  // instanced 0.3 mm off
+  model.components[1].mesh = 0;  // exact, but scaled 2x
+  model.components[1].transform = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1};
+  ErrorBudgetOptions o;
+  ErrorBudgetSplit split = splitErrorBudget(o, 0);  // 1 mm, no weld
+  const double floor = 1e-4;
+  std::vector<double> t = meshQuantizationTolerance(model, split, {3e-4, 0.0}, {2e-4, 0.0, 0.0}, floor);
+  ASSERT_EQ(t.size(), 3u);
+  // Component 0: 1 - 0.3 - 0.2 = 0.5 mm; component 1: (1 - 0.2 x 2) / 2 = 0.3 mm in mesh units.
+  EXPECT_NEAR(t[0], 3e-4, 1e-12);
+  EXPECT_DOUBLE_EQ(t[1], floor);  // drawn by nobody
+  EXPECT_DOUBLE_EQ(t[2], floor);
+  // The bound of the composition with these tolerances spends at most the budget.
+  ComponentBound b = componentBound(model, split, {3e-4, 0.0}, {2e-4, 0.0, 0.0}, t);
+  EXPECT_NEAR(b.largest, 1e-3, 1e-12);
+  EXPECT_EQ(b.over_budget, 0u);
+  // A mesh whose stages used more than the budget allows still gets the floor, and the bound
+  // says it is over.
+  t = meshQuantizationTolerance(model, split, {9.9e-4, 0.0}, {2e-4, 0.0, 0.0}, floor);
+  EXPECT_DOUBLE_EQ(t[0], floor);
+  EXPECT_EQ(componentBound(model, split, {9.9e-4, 0.0}, {2e-4, 0.0, 0.0}, t).over_budget, 1u);
+}
+
+TEST(ErrorBudget, MeshesSharingAPrimitiveGetTheSmallestQuantizationAmongThem) {
+  // The encoder stores a primitive that several meshes share once (formats/mepack_extension.h).
+  Model model;
+  model.meshes = {flatSquare(1.0), flatSquare(1.0), flatSquare(2.0)};
+  model.components.resize(3);
+  for (int i = 0; i < 3; ++i) model.components[size_t(i)].mesh = i;
+  ErrorBudgetSplit split = splitErrorBudget({}, 0);
+  std::vector<double> t = meshQuantizationTolerance(model, split, {0.0, 6e-4, 0.0}, {}, 1e-4);
+  EXPECT_NEAR(t[0], 4e-4, 1e-12);
+  EXPECT_NEAR(t[1], 4e-4, 1e-12);
+  EXPECT_NEAR(t[2], 1e-3, 1e-12);
+}
+
+TEST(ErrorBudget, GltfMeshValuesFollowTheWritersMeshNumbering) {
+  Model model;
+  model.meshes = {flatSquare(1.0), flatSquare(2.0), Mesh{}, flatSquare(3.0)};
+  model.meshes[0].name = "zero";
+  model.meshes[1].name = "unused";
+  model.meshes[2].name = "empty";
+  model.meshes[3].name = "three";
+  model.components.resize(3);
+  model.components[0].mesh = 3;
+  model.components[1].mesh = 0;
+  model.components[2].mesh = 2;
+  const std::vector<double> values = gltfMeshValues(model, {10, 11, 12, 13});
+  test::TempDir dir;
+  const std::string path = dir.file("m.gltf");
+  ASSERT_TRUE(writeModel(model, path).ok());
+  std::ifstream f(path);
+  nlohmann::json doc = nlohmann::json::parse(f);
+  ASSERT_EQ(values.size(), doc["meshes"].size());
+  ASSERT_EQ(values, (std::vector<double>{10, 13}));
+  EXPECT_EQ(doc["meshes"][0]["name"], "zero");
+  EXPECT_EQ(doc["meshes"][1]["name"], "three");
+}
