@@ -290,6 +290,8 @@ uint32_t maxValence(const std::vector<uint32_t>& indices, size_t vertex_count) {
   return *std::max_element(count.begin(), count.end());
 }
 
+// Primitives up to this many triangles try every crease angle when those the input allows fail.
+constexpr size_t kTryAllCreasesUpToTriangles = 2048;
 // Crease angles tried, widest first, for regenerated normals (cosines as stored in the stream).
 const float kCreaseCandidates[] = {0.5f /* 60 deg */, 0.70710678f /* 45 */, 0.8660254f /* 30 */,
                                    0.9659258f /* 15 */, 0.99619470f /* 5 */};
@@ -491,8 +493,16 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
         }
         return true;
       };
-      const std::vector<float> candidates =
+      std::vector<float> candidates =
           creaseCandidates(input, welded_indices, welded_source.size(), faces, allowance, tolerance);
+      // The interval is read off the input heuristically: small primitives, where a try is cheap,
+      // also try the other angles afterwards (widest first); large ones, where the tries cost
+      // most of the encode time, do not.
+      if (triangles <= kTryAllCreasesUpToTriangles) {
+        for (float c : kCreaseCandidates) {
+          if (std::find(candidates.begin(), candidates.end(), c) == candidates.end()) candidates.push_back(c);
+        }
+      }
       if (!candidates.empty()) {
         if (v3 && encodeConnectivity(welded_indices, welded_source.size(), conn)) {
           std::vector<float> decoded_positions(conn.vertex_source.size() * 3);
