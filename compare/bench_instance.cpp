@@ -17,7 +17,7 @@
 //     `mepack optimize` does, runs the stage: generation, weld and stage time, peak memory, and
 //     the (design, material) groups left in more than one mesh; --diagnose compares each such
 //     pair with the stage's own comparison and prints why it stayed apart.
-//   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials
+//   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry
 //     --no-verify --vertex-similarity --max-comparisons N
 //   bench_instance orientation [stage options] file...
 //     Face orientation, component by component: runs the stage with its orientation check and

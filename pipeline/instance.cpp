@@ -118,6 +118,15 @@ Transform inverseOf(const Transform& t) {
   return out;
 }
 
+// The bottom row of a composed rigid placement exactly (0, 0, 0, 1): the cofactor inverse of the
+// re-centring leaves 1.0000000000000002 there, which glTF writes as it is and readers (ours:
+// check_model.h transformProblem) reject as not affine, dropping the component.
+Transform affinePart(Transform t) {
+  t[3] = t[7] = t[11] = 0;
+  t[15] = 1;
+  return t;
+}
+
 }  // namespace
 
 double symmetricDeviation(const Mesh& representative, const Transform& alignment, const Mesh& member, double stop_above) {
@@ -760,7 +769,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     stats.max_deviation = std::max(stats.max_deviation, m.deviation);
     for (uint32_t c : units[u].components) {
       Component& comp = model.components[c];
-      comp.transform = multiply(comp.transform, m.alignment);
+      comp.transform = affinePart(multiply(comp.transform, m.alignment));
       comp.mesh = target_mesh;
       stats.component_deviation[c] = m.deviation;
     }
@@ -829,11 +838,19 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
   if (stats.classes.size() > options.report_classes) stats.classes.resize(options.report_classes);
 
   stats.unique_meshes_after = uniqueReferencedMeshes(model);
-  GeometrySharing sharing = measureGeometrySharing(model);
-  stats.unique_geometries_after = sharing.geometries;
-  stats.stored_triangles_after = sharing.triangles;
-  stats.stored_vertices_after = sharing.vertices;
-  stats.bytes_after = sharing.bytes;
+  if (share) {
+    GeometrySharing sharing = measureGeometrySharing(model);
+    stats.unique_geometries_after = sharing.geometries;
+    stats.stored_triangles_after = sharing.triangles;
+    stats.stored_vertices_after = sharing.vertices;
+    stats.bytes_after = sharing.bytes;
+  } else {
+    // Without sharing (and `mepack optimize` then writes without it) each mesh is stored.
+    stats.unique_geometries_after = stats.unique_meshes_after;
+    stats.stored_triangles_after = model.triangleCount();
+    stats.stored_vertices_after = model.vertexCount();
+    stats.bytes_after = geometryBytes(model);
+  }
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }

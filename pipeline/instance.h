@@ -105,13 +105,15 @@ struct InstanceStats {
   size_t unique_meshes_before = 0;      // distinct meshes referenced by components (glTF meshes)
   size_t unique_meshes_after = 0;
   // Distinct geometry sets among those meshes (meshes that differ only in material count once):
-  // what is stored (pipeline/instance_geometry.h).
+  // what is stored (pipeline/instance_geometry.h). Before: measured by content (what sharing
+  // could store); after, without share_geometry: the unique meshes (each is stored).
   size_t unique_geometries_before = 0;
   size_t unique_geometries_after = 0;
   size_t material_variants = 0;         // meshes after the stage that share another mesh's geometry
   // Stored triangles, vertices and raw geometry bytes (pipeline/model.h byteBreakdown without
   // properties). Before: each mesh of the input once, as read. After: each distinct geometry
-  // once, as the writer stores it (pipeline/instance_geometry.h measureGeometrySharing).
+  // once, as the writer stores it (pipeline/instance_geometry.h measureGeometrySharing); each
+  // mesh once without share_geometry.
   size_t stored_triangles_before = 0;
   size_t stored_triangles_after = 0;
   size_t stored_vertices_before = 0;

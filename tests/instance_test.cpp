@@ -11,7 +11,9 @@
 
 #include "formats/gltf_gpu_instancing.h"
 #include "formats/model_io.h"
+#include "assets/generator/mep_generator.h"
 #include "pipeline/check_model.h"
+#include "pipeline/weld.h"
 #include "tests/test_support.h"
 #include "tests/instance_fixtures.h"
 
@@ -447,4 +449,20 @@ TEST(Instance, ElbowWithReversedWindingDoesNotMapOntoTheNormalOne) {
     instanceComponents(unchecked, options);
     EXPECT_EQ(unchecked.components[0].mesh, unchecked.components[1].mesh);
   }
+}
+
+// Re-centred classes compose their transforms through a general 4x4 inverse; every transform the
+// stage writes must still be exactly affine, or readers drop the component (it happened to 4
+// hangers of the checkin preset, written with a bottom-right entry of 1.0000000000000002).
+TEST(Instance, EveryComposedTransformStaysExactlyAffine) {
+  GeneratorOptions g;
+  g.preset = GeneratorPreset::Checkin;
+  Model model = generateMepModel(g);
+  weldVertices(model, WeldOptions{});
+  InstanceStats s = instanceComponents(model);
+  EXPECT_GT(s.rotated_matches, 0u);
+  size_t bad = 0;
+  for (const Component& c : model.components)
+    if (!transformProblem(c.transform).empty()) ++bad;
+  EXPECT_EQ(bad, 0u);
 }
