@@ -128,7 +128,12 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         if (mesh_index < options.mesh_position_tolerance.size() && options.mesh_position_tolerance[mesh_index] > 0)
           stream_options.position_tolerance = options.mesh_position_tolerance[mesh_index];
         for (json& prim : mesh["primitives"]) {
-          const std::string key = prim.value("attributes", json()).dump() + "|" + prim.value("indices", json()).dump();
+          // The mesh's position tolerance is part of the key: a stream is shared only where it
+          // meets every sharing mesh's error budget.
+          char tolerance[32];
+          std::snprintf(tolerance, sizeof tolerance, "%a", stream_options.position_tolerance);
+          const std::string key =
+              prim.value("attributes", json()).dump() + "|" + prim.value("indices", json()).dump() + "|" + tolerance;
           if (auto it = encoded_as.find(key); it != encoded_as.end() && !prim.contains("extensions")) {
             repeats.emplace_back(&prim, it->second);
             continue;
