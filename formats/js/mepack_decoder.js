@@ -4,66 +4,26 @@
 // count is checked against the bytes left before anything proportional to it is allocated;
 // every failure throws an Error whose message starts with the stream's name.
 import { inflateAsync, inflateSync } from './mepack_inflate.js';
+import { Reader } from './mepack_reader.js';
 
 export { inflateAsync, inflateSync };
 
 const kMaxPositionBits = 24;
 
-class Reader {
-  constructor(bytes, what) {
-    this.bytes = bytes;
-    this.view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-    this.pos = 0;
-    this.what = what;
-  }
-  fail(message) {
-    throw new Error(`${this.what}: ${message}`);
-  }
-  remaining() {
-    return this.bytes.length - this.pos;
-  }
-  need(n, message) {
-    if (n > this.bytes.length - this.pos) this.fail(message);
-  }
-  u8(message = 'truncated') {
-    this.need(1, message);
-    return this.bytes[this.pos++];
-  }
-  u32(message = 'truncated') {
-    this.need(4, message);
-    const v = this.view.getUint32(this.pos, true);
-    this.pos += 4;
-    return v;
-  }
-  f32(message = 'truncated') {
-    this.need(4, message);
-    const v = this.view.getFloat32(this.pos, true);
-    this.pos += 4;
-    return v;
-  }
-  f64(message = 'truncated') {
-    this.need(8, message);
-    const v = this.view.getFloat64(this.pos, true);
-    this.pos += 8;
-    return v;
-  }
-  // Unsigned LEB128, at most 10 bytes; values above 2^53 lose precision (never valid here).
-  varint(message = 'truncated') {
-    let v = 0, scale = 1;
-    for (let i = 0; i < 10; i++) {
-      const b = this.u8(message);
-      v += (b & 0x7f) * scale;
-      if (!(b & 0x80)) return v;
-      scale *= 128;
+// The quantized positions of stream versions 2 and 3: per axis, (bits + 7) / 8 byte planes of
+// vertexCount bytes each, low byte first.
+function readPositionPlanes(r, vertexCount, bits) {
+  const q = [];
+  for (let a = 0; a < 3; a++) {
+    const values = new Uint32Array(vertexCount);
+    const np = (bits[a] + 7) >> 3;
+    for (let p = 0; p < np; p++) {
+      const plane = r.take(vertexCount, 'truncated positions');
+      for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
     }
-    this.fail('overlong varint');
+    q.push(values);
   }
-  take(n, message = 'truncated') {
-    this.need(n, message);
-    const p = this.bytes.subarray(this.pos, this.pos + n);
-    this.pos += n;
-    return p;
-  }
+  return q;
 }
 
 // ---- normals (formats/normal_codec.cpp) ----
@@ -589,16 +549,7 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
   const symbols = r.take(symbolCount), operands = r.take(operandBytes), extras = r.take(extraBytes);
   const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
-  const q = [];
-  for (let a = 0; a < 3; a++) {
-    const values = new Uint32Array(vertexCount);
-    const np = (bits[a] + 7) >> 3;
-    for (let p = 0; p < np; p++) {
-      const plane = r.take(vertexCount, 'truncated positions');
-      for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
-    }
-    q.push(values);
-  }
+  const q = readPositionPlanes(r, vertexCount, bits);
   const positions = new Float32Array(vertexCount * 3);
   const { kind, pa, pb, pc } = dc;
   for (let x = 0; x < 3; x++) {
@@ -674,16 +625,7 @@ export function decodeMeshStream(bytes) {
     }
     if (ir.remaining() !== 0) ir.fail('trailing bytes after indices');
   }
-  const q = [];
-  for (let a = 0; a < 3; a++) {
-    const values = new Uint32Array(vertexCount);
-    const np = (bits[a] + 7) >> 3;
-    for (let p = 0; p < np; p++) {
-      const plane = r.take(vertexCount, 'truncated positions');
-      for (let i = 0; i < vertexCount; i++) values[i] |= plane[i] << (8 * p);
-    }
-    q.push(values);
-  }
+  const q = readPositionPlanes(r, vertexCount, bits);
   // Prediction traversal (formats/mesh_stream_codec.cpp, traversePrediction).
   const seen = new Uint8Array(vertexCount);
   const far = new Map();
