@@ -75,7 +75,9 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/rigid_alignment.cpp
   pipeline/shape_signature.cpp
   pipeline/instance.cpp
+  pipeline/instance_breakdown.cpp
   pipeline/instance_geometry.cpp
+  pipeline/instance_stretch.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_chunk.cpp
@@ -221,6 +223,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/instance_stretch_test.cpp
     tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp

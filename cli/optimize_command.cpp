@@ -324,6 +324,8 @@ int runOptimize(int argc, char** argv) {
               "reject a match whose rebuilt geometry deviates more than M metres (used with --max-error 0; "
               "otherwise the budget sets it, and giving it takes that part of the budget)", 0.0, 1e6);
   args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
+  args.flag("--instance-stretch", &pipeline.instance.stretch_segments,
+            "also map straight segments that differ only in length, with a scale along their axis (beyond the paper)");
   bool no_share_geometry = false;
   args.flag("--no-share-geometry", &no_share_geometry,
             "do not share geometry between meshes that differ only in material (default: shared, materials kept)");

@@ -18,7 +18,7 @@
 //     the (design, material) groups left in more than one mesh; --diagnose compares each such
 //     pair with the stage's own comparison and prints why it stayed apart.
 //   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry
-//     --no-verify --vertex-similarity --max-comparisons N
+//     --no-verify --vertex-similarity --max-comparisons N --stretch (InstanceOptions::stretch_segments)
 //   bench_instance orientation [stage options] file...
 //     Face orientation, component by component: runs the stage with its orientation check and
 //     without it (orientation_tolerance 1) and lists every component whose rebuilt faces point
@@ -73,15 +73,17 @@ bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
   if (a == "--no-share-geometry") return options.share_geometry = false, true;
   if (a == "--no-verify") return options.verify = false, true;
   if (a == "--vertex-similarity") return options.surface_similarity = false, true;
+  if (a == "--stretch") return options.stretch_segments = true, true;
   if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
   return false;
 }
 
 std::string describeOptions(const InstanceOptions& o) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s%s", instanceModeName(o.mode),
+  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s%s%s", instanceModeName(o.mode),
                 o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
-                o.share_geometry || o.merge_materials ? "" : " --no-share-geometry", o.verify ? "" : " --no-verify");
+                o.share_geometry || o.merge_materials ? "" : " --no-share-geometry", o.verify ? "" : " --no-verify",
+                o.stretch_segments ? " --stretch" : "");
   return buf;
 }
 
@@ -552,12 +554,15 @@ int generated(int argc, char** argv) {
   size_t mixed = 0;
   for (const auto& [m, designs] : designs_of_mesh) mixed += designs.size() > 1;
   std::printf("\ncomparisons %zu in %zu buckets; rejected by similarity %zu, by the tolerance (no alignment within "
-              "it, or verification) %zu\n",
-              s.comparisons, s.buckets, s.rejected_by_similarity, s.rejected_by_verification);
+              "it, or verification) %zu; stretched matches (--stretch) %zu\n",
+              s.comparisons, s.buckets, s.rejected_by_similarity, s.rejected_by_verification, s.stretched_matches);
   std::printf("ground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
-              "(%zu extra meshes), %zu meshes holding more than one design (wrong maps)\n",
+              "(%zu extra meshes), %zu meshes holding more than one design (%s)\n",
               groups.size(), options.merge_materials ? "part designs" : "(design, material) pairs", s.unique_meshes_after,
-              split, extra, mixed);
+              split, extra, mixed,
+              options.stretch_segments ? "with --stretch, segments of one section and other lengths share a mesh by design; "
+                                         "their deviation is in the measured column"
+                                       : "wrong maps");
   if (!diagnose) return 0;
   // Each split group: its two most used meshes against each other (in the input's frames).
   std::map<int32_t, int32_t> original_mesh;  // output mesh -> an input mesh of a component using it
@@ -596,6 +601,6 @@ int main(int argc, char** argv) {
                "usage: bench_instance figure10 | models [stage options] [--webifc webifc.json] file... | count file... |\n"
                "       generated [--preset checkin|station] [--seed N] [--scale F] [stage options] [--diagnose]\n"
                "stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry --no-verify\n"
-               "               --vertex-similarity --max-comparisons N\n");
+               "               --vertex-similarity --max-comparisons N --stretch\n");
   return 2;
 }

@@ -324,6 +324,42 @@ Result<WorldSoup> flattenToWorld(const GltfAsset& asset, const DecodedGeometry& 
   return out;
 }
 
+size_t storedTriangles(const GltfAsset& asset) {
+  const json& accessors = arrayMember(asset.json, "accessors");
+  const json& meshes = arrayMember(asset.json, "meshes");
+  auto accessorIndex = [&](const json& v) -> long long {
+    return v.is_number_unsigned() && v.get<size_t>() < accessors.size() ? (long long)v.get<size_t>() : -1;
+  };
+  auto count = [&](long long a) -> size_t {
+    if (a < 0 || !accessors[size_t(a)].is_object()) return 0;
+    const json& c = accessors[size_t(a)].value("count", json());
+    return c.is_number_unsigned() ? c.get<size_t>() : 0;
+  };
+  std::set<size_t> used;
+  for (const json& node : arrayMember(asset.json, "nodes"))
+    if (node.is_object() && node.contains("mesh") && node["mesh"].is_number_unsigned() && node["mesh"].get<size_t>() < meshes.size())
+      used.insert(node["mesh"].get<size_t>());
+  std::set<std::pair<long long, long long>> seen;  // (POSITION, indices) accessors
+  size_t triangles = 0;
+  for (size_t m : used) {
+    if (!meshes[m].is_object()) continue;
+    for (const json& prim : arrayMember(meshes[m], "primitives")) {
+      if (!prim.is_object()) continue;
+      const json& attributes = prim.value("attributes", json::object());
+      const long long position = attributes.is_object() ? accessorIndex(attributes.value("POSITION", json())) : -1;
+      const long long indices = accessorIndex(prim.value("indices", json()));
+      if (position < 0) continue;
+      if (!seen.insert({position, indices}).second) continue;
+      const size_t n = indices >= 0 ? count(indices) : count(position);
+      const json& mode_value = prim.value("mode", json(4));
+      const int mode = mode_value.is_number_integer() ? mode_value.get<int>() : 4;
+      if (mode == 4) triangles += n / 3;
+      else if (mode == 5 || mode == 6) triangles += n >= 3 ? n - 2 : 0;
+    }
+  }
+  return triangles;
+}
+
 Status decodeBytesForTiming(const std::vector<uint8_t>& bytes) {
   auto asset = parseGlb(bytes);
   if (!asset.ok()) return asset.status();

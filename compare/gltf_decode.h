@@ -62,6 +62,12 @@ struct WorldSoup {
   bool had_normals = true;  // false when some primitive had no NORMAL (flat normals then)
 };
 
+// Triangles the file stores: the primitives of the meshes nodes reference, each geometry once.
+// Primitives that reference the same POSITION and index accessors (meshes that differ only in
+// material, with mepack's geometry sharing) count once; SceneCounts::stored_triangles counts
+// each mesh. From the accessors' counts, so it also reads files it cannot decode (MEPACK_*).
+size_t storedTriangles(const GltfAsset& asset);
+
 // Step 4.
 Result<WorldSoup> flattenToWorld(const GltfAsset& asset, const DecodedGeometry& geometry);
 

@@ -131,6 +131,9 @@ void measureOutput(const ContenderInput& in, const ContenderRun& run, const Refe
   }
   const SceneCounts& c = soup.value().counts;
   r.stored_triangles = double(c.stored_triangles);
+  // Stored triangles as the sent file stores them: each shared geometry once. Counted on the
+  // output, not on a decoded copy (mepack's decoder writes shared geometry out per mesh again).
+  if (auto sent = readGltfAsset(run.output_path); sent.ok()) r.stored_triangles = double(storedTriangles(sent.value()));
   r.drawn_triangles = double(c.drawn_triangles);
   r.unique_meshes = double(c.unique_meshes);
   r.nodes = double(c.nodes);

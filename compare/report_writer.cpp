@@ -365,7 +365,8 @@ std::string reportToMarkdown(const HarnessReport& report, const std::string& ima
         "signed volume; each model's line below gives their count and share of the area) and an "
         "output's rigid-motion instancing maps them onto a correctly wound twin, that reads as error although it renders "
         "better.\n"
-        "- **stored tris**: triangles of the meshes the scene references, each mesh once; **draw calls**: primitives drawn "
+        "- **stored tris**: triangles the file stores for the meshes nodes reference, each geometry once (meshes that share "
+        "their accessors, as mepack's material variants do, count once); **draw calls**: primitives drawn "
         "(an instanced node counts once); **validator**: Khronos glTF-Validator errors / warnings.\n\n";
   if (!report.surface_metrics)
     md << "**Surface error is not measured in this run**: compare/surface_distance.h was not part of the build.\n\n";

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "pipeline/instance_geometry.h"
+#include "pipeline/instance_stretch.h"
 #include "pipeline/kdtree.h"
 #include "pipeline/parallel.h"
 
@@ -38,6 +39,7 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
                        {"similar", c.similar},
                        {"rotated", c.rotated},
                        {"material_variants", c.material_variants},
+                       {"stretched", c.stretched},
                        {"min_similarity", c.min_similarity},
                        {"max_deviation_m", c.max_deviation}});
   auto ratio = [](size_t after, size_t before) { return before ? double(after) / double(before) : 1.0; };
@@ -58,6 +60,7 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
           {"exact_matches", s.exact_matches},
           {"similar_matches", s.similar_matches},
           {"rotated_matches", s.rotated_matches},
+          {"stretched_matches", s.stretched_matches},
           {"rejected_by_similarity", s.rejected_by_similarity},
           {"rejected_by_verification", s.rejected_by_verification},
           {"rejected_by_orientation", s.rejected_by_orientation},
@@ -110,6 +113,17 @@ bool isRotation(const Transform& t) {
     for (int r = 0; r < 3; ++r)
       if (std::fabs(t[c * 4 + r] - (r == c ? 1.0 : 0.0)) > 1e-9) return true;
   return false;
+}
+
+// The linear part with each column normalized: a rotation times a scale along the columns loses
+// the scale (the stretched matches of stretch_segments).
+Transform withoutScale(Transform t) {
+  for (int c = 0; c < 3; ++c) {
+    double n = std::sqrt(t[c * 4] * t[c * 4] + t[c * 4 + 1] * t[c * 4 + 1] + t[c * 4 + 2] * t[c * 4 + 2]);
+    if (n > 0)
+      for (int r = 0; r < 3; ++r) t[c * 4 + r] /= n;
+  }
+  return t;
 }
 
 Transform inverseOf(const Transform& t) {
@@ -233,6 +247,7 @@ struct Match {
   double deviation = 0;   // metres, world
   double similarity = 1.0;
   bool exact = false;
+  bool stretched = false;  // the alignment scales along a segment axis (InstanceOptions::stretch_segments)
 };
 
 struct Comparison {
@@ -503,6 +518,126 @@ class Instancer {
   std::vector<Match>& matches_;
 };
 
+// Straight segments that differ only in length (InstanceOptions::stretch_segments,
+// pipeline/instance_stretch.h). Runs on the result of the rigid classes: every unit that kept
+// its own mesh (a class representative or a loner) and looks like a prism is a candidate. Within
+// a group (type, primitive layout), in rounds: the longest unassigned segment whose axis is a
+// coordinate axis of its mesh becomes the representative (so its members shrink along the axis,
+// and the glTF node stays translation x rotation x scale); every unassigned segment of a
+// compatible section is compared with it stretched to the member's length (rigid alignment,
+// discovery judgement, Eq. 3, verification, orientation: comparePrepared), and the final
+// transform, rigid x stretch, is measured again against the unstretched representative. A
+// representative that joins another brings its rigid members along only when every one of them
+// verifies through the composed transform, else it stays. Each outcome depends only on the
+// pair, so the result does not depend on the thread count.
+size_t stretchSegments(const Model& model, const InstanceOptions& options, const std::vector<Unit>& units,
+                       std::vector<Match>& final_matches, unsigned threads) {
+  std::vector<uint32_t> heads;
+  for (uint32_t u = 0; u < units.size(); ++u)
+    if (final_matches[u].target < 0) heads.push_back(u);
+  std::vector<SegmentAxis> axis(units.size());
+  parallelFor(heads.size(), threads, [&](size_t i) {
+    axis[heads[i]] = findSegmentAxis(model.meshes[size_t(units[heads[i]].mesh)], options.similarity.weld_epsilon);
+  });
+  std::vector<std::vector<uint32_t>> members_of(units.size());
+  for (uint32_t u = 0; u < units.size(); ++u)
+    if (final_matches[u].target >= 0) members_of[size_t(final_matches[u].target)].push_back(u);
+  std::map<std::string, std::vector<uint32_t>> groups;
+  for (uint32_t u : heads)
+    if (axis[u].found) groups[units[u].group].push_back(u);
+
+  auto mesh = [&](uint32_t u) -> const Mesh& { return model.meshes[size_t(units[u].mesh)]; };
+  size_t stretched = 0;
+  for (auto& [key, items] : groups) {
+    if (items.size() < 2) continue;
+    // Representatives: longest first (members then shrink), then the most used, then the index.
+    std::vector<uint32_t> order = items;
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+      if (axis[a].length() != axis[b].length()) return axis[a].length() > axis[b].length();
+      if (units[a].weight != units[b].weight) return units[a].weight > units[b].weight;
+      return a < b;
+    });
+    std::set<uint32_t> done;
+    std::map<uint32_t, size_t> rejections;
+    for (uint32_t r : order) {
+      if (done.count(r) || axis[r].local_axis < 0) continue;
+      done.insert(r);
+      const SegmentAxis& ra = axis[r];
+      std::vector<uint32_t> candidates;
+      for (uint32_t u : order) {
+        if (done.count(u) || rejections[u] >= options.max_comparisons) continue;
+        // Sections further apart than twice the tolerance (local units) cannot verify.
+        const double slack = 2 * options.tolerance / std::min(units[r].stretch, units[u].stretch);
+        bool compatible = true;
+        for (size_t k = 0; k < 3; ++k) compatible = compatible && std::fabs(ra.section[k] - axis[u].section[k]) <= slack;
+        if (compatible) candidates.push_back(u);
+      }
+      if (candidates.empty()) continue;
+      struct Outcome {
+        bool accepted = false;
+        Match match;
+        std::vector<Match> members;
+      };
+      std::vector<Outcome> outcomes(candidates.size());
+      parallelFor(candidates.size(), threads, [&](size_t i) {
+        const uint32_t u = candidates[i];
+        const double factor = axis[u].length() / ra.length();
+        const Transform stretch = stretchAlongAxis(ra.local_axis, ra.start, factor);
+        const Mesh stretched_rep = transformedMesh(mesh(r), stretch);
+        PairComparison pc = comparePrepared(prepareRepresentative(stretched_rep, options), stretched_rep, mesh(u),
+                                            units[u].stretch, options, false);
+        if (!pc.accepted) return;
+        const double local = options.tolerance / units[u].stretch;
+        Match m;
+        m.target = int32_t(r);
+        m.alignment = multiply(pc.alignment, stretch);
+        m.similarity = pc.similarity;
+        m.stretched = true;
+        m.deviation = options.verify ? symmetricDeviation(mesh(r), m.alignment, mesh(u), local) * units[u].stretch : 0.0;
+        if (options.verify && (!(m.deviation <= options.tolerance) || !orientationAgrees(mesh(r), m.alignment, mesh(u), options, local)))
+          return;
+        // The unit's own rigid members follow through the composed transform.
+        Outcome out;
+        for (uint32_t member : members_of[u]) {
+          Match c = final_matches[member];
+          c.target = int32_t(r);
+          c.alignment = multiply(c.alignment, m.alignment);
+          c.deviation += m.deviation;
+          c.similarity = std::min(c.similarity, m.similarity);
+          c.exact = false;
+          c.stretched = true;
+          if (options.verify && c.deviation > options.tolerance) {
+            const double member_local = options.tolerance / units[member].stretch;
+            c.deviation = symmetricDeviation(mesh(r), c.alignment, mesh(member), member_local) * units[member].stretch;
+            if (!(c.deviation <= options.tolerance) ||
+                !orientationAgrees(mesh(r), c.alignment, mesh(member), options, member_local))
+              return;
+          }
+          out.members.push_back(c);
+        }
+        out.accepted = true;
+        out.match = m;
+        outcomes[i] = std::move(out);
+      });
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        const uint32_t u = candidates[i];
+        if (!outcomes[i].accepted) {
+          ++rejections[u];
+          continue;
+        }
+        done.insert(u);
+        final_matches[u] = outcomes[i].match;
+        ++stretched;
+        for (size_t k = 0; k < members_of[u].size(); ++k) {
+          final_matches[members_of[u][k]] = outcomes[i].members[k];
+          ++stretched;
+        }
+      }
+    }
+  }
+  return stretched;
+}
+
 std::string groupKey(const Model& model, const Mesh& mesh, const std::vector<uint32_t>& components,
                      const InstanceOptions& options) {
   std::string key;
@@ -716,6 +851,7 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
       final_matches[u] = Match{};
       ++stats.rejected_by_verification;
     }
+  if (options.stretch_segments) stats.stretched_matches = stretchSegments(model, options, units, final_matches, threads);
 
   // Map: components keep their node and metadata; they now reference the representative, or
   // (share_geometry) the material variant of it that carries their own materials. The first
@@ -760,8 +896,9 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
       ++cls.similar;
       cls.min_similarity = std::min(cls.min_similarity, m.similarity);
     }
-    bool rotated = isRotation(m.alignment);
+    bool rotated = isRotation(m.stretched ? withoutScale(m.alignment) : m.alignment);
     if (rotated) ++cls.rotated;
+    if (m.stretched) ++cls.stretched;
     cls.max_deviation = std::max(cls.max_deviation, m.deviation);
     cls.triangles_saved += model.meshes[size_t(units[u].mesh)].triangleCount();
     if (!m.exact) ++stats.similar_matches;

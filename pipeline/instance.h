@@ -70,6 +70,11 @@ struct InstanceOptions {
   // Meshes of different materials are matched by geometry and share it (material variants, see
   // step 7 above); each component keeps its materials. Ignored when merge_materials.
   bool share_geometry = true;
+  // Beyond the paper's rigid mapping (pipeline/instance_stretch.h): straight segments (pipes,
+  // ducts, cable trays: prisms in their own frame) that differ only in length map onto the
+  // longest of them through a transform with a scale along the segment axis, each match verified
+  // within the tolerance like every other. Off: rigid motions only, as the paper.
+  bool stretch_segments = false;
   bool verify = true;                  // rebuild and measure every accepted match
   double tolerance = 0.001;            // metres (world): largest accepted deviation of a rebuilt instance
   // Verification of face orientation: the largest fraction of a member's surface area whose
@@ -95,6 +100,7 @@ struct InstanceClass {
   size_t similar = 0;           // members merged by similarity (Eq. 3 >= delta)
   size_t rotated = 0;           // members whose alignment includes a rotation
   size_t material_variants = 0; // meshes of other materials that share the representative's geometry
+  size_t stretched = 0;         // members placed with a scale along the segment axis (stretch_segments)
   double min_similarity = 1.0;  // smallest Eq. 3 value among the similarity matches
   double max_deviation = 0;     // metres, world: largest verified deviation in the class
 };
@@ -124,6 +130,7 @@ struct InstanceStats {
   size_t exact_matches = 0;             // meshes merged by the exact-duplicate hash
   size_t similar_matches = 0;           // meshes merged after the similarity comparison
   size_t rotated_matches = 0;           // ... of which with a rotation
+  size_t stretched_matches = 0;         // ... of which with a scale along a segment axis (stretch_segments)
   size_t rejected_by_similarity = 0;    // comparisons below delta or failing the discovery judgement
   size_t rejected_by_verification = 0;  // candidates (exact or similar) whose rebuilt geometry deviated too much (or faced the other way)
   size_t rejected_by_orientation = 0;   // ... of which similar pairs within the distance tolerance whose faces point the other way

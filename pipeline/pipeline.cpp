@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 
+#include "pipeline/instance_breakdown.h"
 #include "pipeline/instance_geometry.h"
 
 namespace mepack {
@@ -122,6 +123,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       splitErrorBudget(options.budget, options.weld.enabled ? double(options.weld.position_epsilon) : 0.0);
   std::vector<double> component_deviation;     // instance deviation per component (metres, world)
   std::vector<double> mesh_simplify_deviation; // measured simplification deviation per mesh (metres, world)
+  StoredGeometryInputs stored;                 // for the report's stored_geometry breakdown
 
   if (options.weld.enabled)
     runStage(report, model, options, "weld", [&](const ProgressCallback&) {
@@ -145,6 +147,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
     runStage(report, model, options, "simplify", [&](const ProgressCallback&) {
       SimplifyOptions o = options.simplify;
       o.threads = options.threads;
+      for (const Mesh& m : model.meshes) stored.triangles_before_simplify.push_back(m.triangleCount());
       if (!split.enabled) return simplifyStatsJson(simplifyModel(model, o));
       // Each mesh gets what its worst instanced component left of the budget.
       const std::vector<double> instance_deviation = meshInstanceDeviation(model, component_deviation);
@@ -152,6 +155,8 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       for (size_t m = 0; m < share.size(); ++m) share[m] = simplificationShare(split, options.budget, instance_deviation[m]);
       equalizeSharesOfEqualGeometry(model, share);
       o.mesh_max_error = share;
+      stored.instance_deviation = instance_deviation;
+      stored.simplify_share = share;
       std::vector<Mesh> before;
       if (options.budget.verify_simplification) before = model.meshes;
       json j = simplifyStatsJson(simplifyModel(model, o));
@@ -213,6 +218,10 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
                             {"components_over_budget", bound.over_budget}};
   }
   report.json["error_budget"] = std::move(budget);
+  // Where the stored triangles are: per stored geometry and per component type.
+  if (stored.instance_deviation.empty()) stored.instance_deviation = meshInstanceDeviation(model, component_deviation);
+  stored.simplify_deviation = mesh_simplify_deviation;
+  report.json["stored_geometry"] = storedGeometryBreakdown(model, stored);
   report.json["output"] = modelSummary(model);
   report.json["seconds"] = secondsSince(start);
   report.json["cpu_seconds"] = processCpuSeconds() - cpu_start;

@@ -190,6 +190,30 @@ TEST(CompareDecode, MeshoptAndDracoOutputsDecodeToTheBaselineTriangleCount) {
   }
 }
 
+TEST(CompareDecode, StoredTrianglesCountGeometrySharedBetweenMeshesOnce) {
+  // Two meshes of one geometry in two materials, as the instancing stage's material variants.
+  Model model = tinyModel();
+  model.meshes[1] = model.meshes[0];
+  Material red;
+  red.name = "red";
+  model.materials.push_back(red);
+  model.meshes[1].primitives[0].material = 1;
+  test::TempDir dir;
+  for (bool share : {false, true}) {
+    WriteOptions w;
+    w.share_geometry = share;
+    std::string path = dir.file(share ? "shared.glb" : "plain.glb");
+    ASSERT_TRUE(writeModel(model, path, w).ok());
+    auto asset = compare::readGltfAsset(path);
+    ASSERT_TRUE(asset.ok()) << asset.error();
+    auto world = compare::decodeFileToWorld(path);
+    ASSERT_TRUE(world.ok()) << world.error();
+    // Meshes 0 and 1: 96 triangles each, mesh 2 160; per mesh the scene counts 96 + 96 + 160.
+    EXPECT_EQ(world.value().counts.stored_triangles, 96u + 96u + 160u);
+    EXPECT_EQ(compare::storedTriangles(asset.value()), share ? 96u + 160u : 96u + 96u + 160u) << share;
+  }
+}
+
 TEST(CompareHarness, ReportIsTheSameForOneOrTwoJobs) {
   test::TempDir dir;
   std::string input = dir.file("tiny.glb");
