@@ -159,6 +159,8 @@ set(MEPACK_CLI_SOURCES
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
+# `mepack --version` prints the project version (only the CLI's main file needs it).
+set_source_files_properties(cli/mepack.cpp PROPERTIES COMPILE_DEFINITIONS MEPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mepack PRIVATE mepack_lib)
 
 # tcmalloc (Debian libtcmalloc-minimal4) for the CLI and the IFC benchmark: IFC++ builds millions

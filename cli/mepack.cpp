@@ -38,6 +38,7 @@ void printUsage(std::FILE* out) {
   std::fprintf(out, "mepack makes building-services (MEP) models small for storage, transmission and display.\n\n");
   std::fprintf(out, "Commands:\n");
   for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+  std::fprintf(out, "\n  --version  print the version (mepack --version)\n");
   std::fprintf(out, "\nExit codes: 0 ok, 1 bad input or failed write, 2 usage error.\n");
 }
 
@@ -50,6 +51,10 @@ int main(int argc, char** argv) {
   }
   if (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "help") == 0) {
     printUsage(stdout);
+    return mepack::cli::kExitOk;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("mepack %s\n", MEPACK_VERSION);
     return mepack::cli::kExitOk;
   }
   for (const Command& c : kCommands)

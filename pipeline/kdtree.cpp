@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "pipeline/closest_point_on_triangle.h"
+
 namespace mepack {
 
 namespace {
@@ -97,46 +99,9 @@ int64_t PointKdTree::nearest(const Vec3& q, double* distance2) const {
   return best;
 }
 
-namespace {
-
-// pipeline/mesh_geometry.h closestPointOnTriangle, the same operations in the same order (so the
-// same results), here where the search can inline it: the call was a fifth of the
-// instancing stage's time at station scale.
-inline Vec3 closestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
-  double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  Vec3 bp = sub(p, b);
-  double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    double v = d1 / (d1 - d3);
-    return add(a, scale(ab, v));
-  }
-  Vec3 cp = sub(p, c);
-  double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    double w = d2 / (d2 - d6);
-    return add(a, scale(ac, w));
-  }
-  double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return add(b, scale(sub(c, b), w));
-  }
-  double denom = va + vb + vc;
-  if (!(std::fabs(denom) > 0)) return a;  // degenerate triangle: a corner is as good as any
-  double v = vb / denom, w = vc / denom;
-  return add(a, add(scale(ab, v), scale(ac, w)));
-}
-
-}  // namespace
 
 Vec3 TriangleTree::closestPoint(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  return closestOnTriangle(p, a, b, c);
+  return detail::closestPointOnTriangleInline(p, a, b, c);
 }
 
 TriangleTree::TriangleTree(std::vector<Vec3> positions, const std::vector<uint32_t>& indices)
@@ -229,7 +194,7 @@ double TriangleTree::search(const Vec3& q, double stop_below, Vec3* point, uint3
         const Triangle& t = triangles_[order_[k]];
         if (facing && !(dot(cross(sub(positions_[t.b], positions_[t.a]), sub(positions_[t.c], positions_[t.a])), *facing) > 0))
           continue;
-        Vec3 c = closestOnTriangle(q, positions_[t.a], positions_[t.b], positions_[t.c]);
+        Vec3 c = detail::closestPointOnTriangleInline(q, positions_[t.a], positions_[t.b], positions_[t.c]);
         Vec3 d = sub(c, q);
         double dd = dot(d, d);
         if (dd < best2) {

@@ -1,6 +1,7 @@
 // The mepack command line: exit codes, help text, reports and output atomicity.
 #include <cstdio>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -61,6 +62,12 @@ TEST(Cli, ExitCodesSeparateSuccessBadInputAndUsage) {
   EXPECT_EQ(runCli("convert -i " + q(dir.file("absent.glb")) + " -o " + q(dir.file("x.glb"))).exit_code, 1);
   EXPECT_EQ(runCli("convert -i " + q(in) + " -o " + q(dir.file("x.png"))).exit_code, 1);
   EXPECT_EQ(runCli("convert -i " + q(in) + " -o " + q(dir.file("x.glb"))).exit_code, 0);
+}
+
+TEST(Cli, VersionPrintsOneLineWithTheProjectVersion) {
+  CliRun run = runCli("--version", /*with_stderr=*/false);
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_TRUE(std::regex_match(run.output, std::regex("mepack [0-9]+\\.[0-9]+\\.[0-9]+\n"))) << run.output;
 }
 
 TEST(Cli, ErrorsAreOneLineNamingTheFile) {
