@@ -14,22 +14,8 @@ using namespace mepack;
 
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout + stderr
-};
-
-CliRun runCli(const std::string& args, bool with_stderr = true) {
-  std::string command = test::shellQuote(test::cliPath()) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  std::FILE* pipe = popen(command.c_str(), "r");
-  CliRun run{-1, ""};
-  if (!pipe) return run;
-  char buffer[4096];
-  for (size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0;) run.output.append(buffer, n);
-  int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using CliRun = test::CommandOutput;
+using test::runCli;
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -64,21 +64,38 @@ inline std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
+// What a shell command printed on stdout (and stderr when the command redirects it) and its exit
+// status (0..255, or -1 when it could not run or did not exit normally).
+struct CommandOutput {
+  int exit_code = -1;
+  std::string output;
+};
+
+inline CommandOutput runCapturing(const std::string& command) {
+  CommandOutput run;
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return run;
+  char buffer[4096];
+  for (size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0;) run.output.append(buffer, n);
+  int status = pclose(pipe);
+  run.exit_code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+// Runs the mepack command line with `args` (already shell-quoted where needed).
+inline CommandOutput runCli(const std::string& args, bool with_stderr = true) {
+  return runCapturing(shellQuote(cliPath()) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null"));
+}
+
 // Runs the Khronos glTF-Validator (tests/validate_gltf.mjs, npm gltf-validator) on a .gltf/.glb.
 // Returns its numErrors, or -1 when node or the validator is missing or the file could not be
 // validated (tests treat -1 as a failure: setup.sh installs both). *report gets the JSON report
 // (or the error output).
 inline int validateGltf(const std::string& path, std::string* report = nullptr) {
-  std::string command = "node " + shellQuote(sourceDir() + "/tests/validate_gltf.mjs") + " " + shellQuote(path) + " 2>&1";
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return -1;
-  std::string out;
-  char buffer[4096];
-  for (size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0;) out.append(buffer, n);
-  int status = pclose(pipe);
-  if (report) *report = out;
-  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) > 1) return -1;
-  nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  CommandOutput run = runCapturing("node " + shellQuote(sourceDir() + "/tests/validate_gltf.mjs") + " " + shellQuote(path) + " 2>&1");
+  if (report) *report = run.output;
+  if (run.exit_code < 0 || run.exit_code > 1) return -1;
+  nlohmann::json j = nlohmann::json::parse(run.output, nullptr, false);
   if (!j.is_object() || !j.contains("numErrors") || !j["numErrors"].is_number_integer()) return -1;
   return j["numErrors"].get<int>();
 }
