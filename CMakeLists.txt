@@ -77,6 +77,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/instance.cpp
   pipeline/instance_breakdown.cpp
   pipeline/instance_geometry.cpp
+  pipeline/instance_parts.cpp
   pipeline/instance_stretch.cpp
 )
 set(MEPACK_FORMATS_SOURCES
@@ -226,6 +227,7 @@ if(MEPACK_BUILD_TESTS)
     tests/similarity_test.cpp
     tests/instance_test.cpp
     tests/instance_stretch_test.cpp
+    tests/instance_parts_test.cpp
     tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp

@@ -326,6 +326,8 @@ int runOptimize(int argc, char** argv) {
   args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
   args.flag("--instance-stretch", &pipeline.instance.stretch_segments,
             "also map straight segments that differ only in length, with a scale along their axis (beyond the paper)");
+  args.flag("--share-parts", &pipeline.instance.share_parts,
+            "store a part that recurs at the same place in several meshes once, as a shared primitive (beyond the paper)");
   bool no_share_geometry = false;
   args.flag("--no-share-geometry", &no_share_geometry,
             "do not share geometry between meshes that differ only in material (default: shared, materials kept)");

@@ -19,6 +19,7 @@
 //     pair with the stage's own comparison and prints why it stayed apart.
 //   stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry
 //     --no-verify --vertex-similarity --max-comparisons N --stretch (InstanceOptions::stretch_segments)
+//     --share-parts (InstanceOptions::share_parts)
 //   bench_instance orientation [stage options] file...
 //     Face orientation, component by component: runs the stage with its orientation check and
 //     without it (orientation_tolerance 1) and lists every component whose rebuilt faces point
@@ -74,16 +75,17 @@ bool parseStageOption(int argc, char** argv, int& i, InstanceOptions& options) {
   if (a == "--no-verify") return options.verify = false, true;
   if (a == "--vertex-similarity") return options.surface_similarity = false, true;
   if (a == "--stretch") return options.stretch_segments = true, true;
+  if (a == "--share-parts") return options.share_parts = true, true;
   if (a == "--max-comparisons" && i + 1 < argc) return options.max_comparisons = size_t(std::atoi(argv[++i])), true;
   return false;
 }
 
 std::string describeOptions(const InstanceOptions& o) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s%s%s", instanceModeName(o.mode),
+  std::snprintf(buf, sizeof buf, "--mode %s --similarity %g --tolerance %g%s%s%s%s%s", instanceModeName(o.mode),
                 o.similarity_threshold, o.tolerance, o.merge_materials ? " --merge-materials" : "",
                 o.share_geometry || o.merge_materials ? "" : " --no-share-geometry", o.verify ? "" : " --no-verify",
-                o.stretch_segments ? " --stretch" : "");
+                o.stretch_segments ? " --stretch" : "", o.share_parts ? " --share-parts" : "");
   return buf;
 }
 
@@ -220,6 +222,17 @@ struct NodeCheck {
   bool components_kept = true;
   double max_world_deviation = 0;
 };
+Mesh oneSoup(const Mesh& mesh) {
+  Mesh out;
+  out.primitives.emplace_back();
+  for (const Primitive& p : mesh.primitives) {
+    const uint32_t base = uint32_t(out.primitives[0].vertexCount());
+    out.primitives[0].positions.insert(out.primitives[0].positions.end(), p.positions.begin(), p.positions.end());
+    for (uint32_t i : p.indices) out.primitives[0].indices.push_back(base + i);
+  }
+  return out;
+}
+
 NodeCheck checkNodes(const Model& before, const Model& after) {
   NodeCheck out;
   if (before.components.size() != after.components.size()) {
@@ -239,7 +252,10 @@ NodeCheck checkNodes(const Model& before, const Model& after) {
     Transform local = multiply(inverse, a.transform);
     // Unbounded: with a finite bound symmetricDeviation may answer with the largest displacement
     // of corresponding vertices, an upper bound that is far off for a pipe turned by one segment.
-    double d = symmetricDeviation(am, local, bm) * maxStretch(b.transform);
+    // --share-parts regroups a mesh's triangles into other primitives: compare the soups then.
+    double d = (am.primitives.size() == bm.primitives.size() ? symmetricDeviation(am, local, bm)
+                                                             : symmetricDeviation(oneSoup(am), local, oneSoup(bm))) *
+               maxStretch(b.transform);
     out.max_world_deviation = std::max(out.max_world_deviation, d);
   }
   return out;
@@ -543,6 +559,9 @@ int generated(int argc, char** argv) {
     std::vector<int32_t> materials;
     if (!options.merge_materials)
       for (const Primitive& p : model.meshes[size_t(c.mesh)].primitives) materials.push_back(p.material);
+    // A set: --share-parts splits a mesh into several primitives of one material.
+    std::sort(materials.begin(), materials.end());
+    materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
     ++groups[{designOf(c), materials}][c.mesh];
   }
   size_t split = 0, extra = 0;
@@ -554,8 +573,10 @@ int generated(int argc, char** argv) {
   size_t mixed = 0;
   for (const auto& [m, designs] : designs_of_mesh) mixed += designs.size() > 1;
   std::printf("\ncomparisons %zu in %zu buckets; rejected by similarity %zu, by the tolerance (no alignment within "
-              "it, or verification) %zu; stretched matches (--stretch) %zu\n",
-              s.comparisons, s.buckets, s.rejected_by_similarity, s.rejected_by_verification, s.stretched_matches);
+              "it, or verification) %zu; stretched matches (--stretch) %zu; shared parts (--share-parts) %zu in %zu meshes, "
+              "%zu triangles no longer stored\n",
+              s.comparisons, s.buckets, s.rejected_by_similarity, s.rejected_by_verification, s.stretched_matches,
+              s.shared_parts, s.part_meshes_split, s.part_triangles_shared);
   std::printf("ground truth: %zu %s; the stage keeps %zu meshes: %zu groups split into more than one mesh "
               "(%zu extra meshes), %zu meshes holding more than one design (%s)\n",
               groups.size(), options.merge_materials ? "part designs" : "(design, material) pairs", s.unique_meshes_after,
@@ -601,6 +622,6 @@ int main(int argc, char** argv) {
                "usage: bench_instance figure10 | models [stage options] [--webifc webifc.json] file... | count file... |\n"
                "       generated [--preset checkin|station] [--seed N] [--scale F] [stage options] [--diagnose]\n"
                "stage options: --mode paper|full --similarity D --tolerance M --threads N --merge-materials --no-share-geometry --no-verify\n"
-               "               --vertex-similarity --max-comparisons N --stretch\n");
+               "               --vertex-similarity --max-comparisons N --stretch --share-parts\n");
   return 2;
 }

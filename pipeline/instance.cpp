@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "pipeline/instance_geometry.h"
+#include "pipeline/instance_parts.h"
 #include "pipeline/instance_stretch.h"
 #include "pipeline/kdtree.h"
 #include "pipeline/parallel.h"
@@ -61,6 +62,8 @@ nlohmann::json instanceStatsJson(const InstanceStats& s) {
           {"similar_matches", s.similar_matches},
           {"rotated_matches", s.rotated_matches},
           {"stretched_matches", s.stretched_matches},
+          {"shared_parts", {{"meshes_split", s.part_meshes_split}, {"parts", s.shared_parts}, {"copies", s.part_copies},
+                            {"triangles_shared", s.part_triangles_shared}}},
           {"rejected_by_similarity", s.rejected_by_similarity},
           {"rejected_by_verification", s.rejected_by_verification},
           {"rejected_by_orientation", s.rejected_by_orientation},
@@ -973,6 +976,21 @@ InstanceStats instanceComponents(Model& model, const InstanceOptions& options) {
     return a.mesh < b.mesh;
   });
   if (stats.classes.size() > options.report_classes) stats.classes.resize(options.report_classes);
+
+  // Parts recurring at the same place in several meshes (composite products with one part cut
+  // to other lengths): stored once as shared primitives (pipeline/instance_parts.h).
+  if (options.share_parts) {
+    PartSharingOptions po;
+    po.quantum = options.hash_quantum;
+    po.tolerance = options.tolerance;
+    po.threads = options.threads;
+    PartSharingStats ps = shareParts(model, stats.component_deviation, po);
+    stats.part_meshes_split = ps.meshes_split;
+    stats.shared_parts = ps.shared_parts;
+    stats.part_copies = ps.part_copies;
+    stats.part_triangles_shared = ps.triangles_shared;
+    for (double d : stats.component_deviation) stats.max_deviation = std::max(stats.max_deviation, d);
+  }
 
   stats.unique_meshes_after = uniqueReferencedMeshes(model);
   if (share) {

@@ -75,6 +75,11 @@ struct InstanceOptions {
   // longest of them through a transform with a scale along the segment axis, each match verified
   // within the tolerance like every other. Off: rigid motions only, as the paper.
   bool stretch_segments = false;
+  // Beyond the paper (pipeline/instance_parts.h): after the mapping, a part (a connected piece of
+  // a primitive) that recurs at the same place in several meshes, as the clamp ring of hangers
+  // whose rods differ, becomes a primitive of its own with the same vertices in each, which the
+  // glTF writer stores once. Components keep their nodes and meshes.
+  bool share_parts = false;
   bool verify = true;                  // rebuild and measure every accepted match
   double tolerance = 0.001;            // metres (world): largest accepted deviation of a rebuilt instance
   // Verification of face orientation: the largest fraction of a member's surface area whose
@@ -131,6 +136,9 @@ struct InstanceStats {
   size_t similar_matches = 0;           // meshes merged after the similarity comparison
   size_t rotated_matches = 0;           // ... of which with a rotation
   size_t stretched_matches = 0;         // ... of which with a scale along a segment axis (stretch_segments)
+  // share_parts: meshes rebuilt with shared primitives, parts stored once, copies replaced, and
+  // the triangles those copies no longer store.
+  size_t part_meshes_split = 0, shared_parts = 0, part_copies = 0, part_triangles_shared = 0;
   size_t rejected_by_similarity = 0;    // comparisons below delta or failing the discovery judgement
   size_t rejected_by_verification = 0;  // candidates (exact or similar) whose rebuilt geometry deviated too much (or faced the other way)
   size_t rejected_by_orientation = 0;   // ... of which similar pairs within the distance tolerance whose faces point the other way

@@ -1,7 +1,9 @@
 #include "pipeline/instance_breakdown.h"
 
 #include <algorithm>
+#include <array>
 #include <map>
+#include <set>
 #include <string>
 #include <tuple>
 
@@ -15,6 +17,7 @@ struct Row {
   int32_t mesh = -1;  // first mesh of the geometry
   std::string name, ifc_class, type_name;
   size_t meshes = 0, components = 0, triangles = 0;
+  size_t stored = 0;  // triangles of primitives no earlier row stores (primitives shared between meshes count once)
   long long triangles_before = -1;
   double instance_deviation = -1, share = -1, simplify_deviation = -1;
 };
@@ -42,6 +45,7 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
   GeometryIndex primitives;
   int64_t next_id = 0;
   std::map<std::vector<int64_t>, size_t> row_of;
+  std::set<int64_t> claimed;  // primitive geometries stored by a row so far
   std::vector<Row> rows;
   for (size_t m = 0; m < model.meshes.size(); ++m) {
     if (first_component[m] < 0) continue;
@@ -54,6 +58,9 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
     }
     auto [it, fresh] = row_of.emplace(key, rows.size());
     if (fresh) {
+      size_t stored_here = 0;
+      for (size_t k = 0; k < key.size(); ++k)
+        if (claimed.insert(key[k]).second) stored_here += mesh.primitives[k].triangleCount();
       Row r;
       r.mesh = int32_t(m);
       r.name = mesh.name;
@@ -61,6 +68,7 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
       r.ifc_class = c.ifc_class;
       r.type_name = c.type_name;
       r.triangles = mesh.triangleCount();
+      r.stored = stored_here;
       if (has(in.triangles_before_simplify, m)) r.triangles_before = (long long)in.triangles_before_simplify[m];
       rows.push_back(r);
     }
@@ -78,20 +86,44 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
   bool before_known = true;
   std::map<std::pair<std::string, std::string>, std::tuple<size_t, size_t, long long, size_t>> by_type;
   for (const Row& r : rows) {
-    total += r.triangles;
+    total += r.stored;
     before_known = before_known && r.triangles_before >= 0;
     total_before += std::max(0LL, r.triangles_before);
     auto& [geometries, components, before, after] = by_type[{r.ifc_class, r.type_name}];
     ++geometries;
     components += r.components;
     before += std::max(0LL, r.triangles_before);
-    after += r.triangles;
+    after += r.stored;
+  }
+
+  // By the simplification share each geometry got (what instancing left of the budget).
+  const double kShareEdges[] = {0.0, 1e-4, 2e-4, 4e-4, 6e-4, 8e-4};
+  constexpr size_t kBands = sizeof(kShareEdges) / sizeof(kShareEdges[0]);
+  std::array<std::tuple<size_t, long long, size_t>, kBands + 1> bands{};  // geometries, before, stored; last: unknown
+  for (const Row& r : rows) {
+    size_t b = kBands;
+    if (r.share >= 0) {
+      b = 0;
+      while (b + 1 < kBands && r.share >= kShareEdges[b + 1]) ++b;
+    }
+    ++std::get<0>(bands[b]);
+    std::get<1>(bands[b]) += std::max(0LL, r.triangles_before);
+    std::get<2>(bands[b]) += r.stored;
+  }
+  nlohmann::json out_bands = nlohmann::json::array();
+  for (size_t b = 0; b <= kBands; ++b) {
+    if (std::get<0>(bands[b]) == 0) continue;
+    nlohmann::json band = {{"geometries", std::get<0>(bands[b])},
+                           {"triangles_before_simplify", std::get<1>(bands[b])},
+                           {"stored_triangles", std::get<2>(bands[b])}};
+    if (b < kBands) band["share_from_m"] = kShareEdges[b];
+    out_bands.push_back(band);
   }
 
   std::vector<size_t> order(rows.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    if (rows[a].triangles != rows[b].triangles) return rows[a].triangles > rows[b].triangles;
+    if (rows[a].stored != rows[b].stored) return rows[a].stored > rows[b].stored;
     return rows[a].mesh < rows[b].mesh;
   });
   nlohmann::json out_rows = nlohmann::json::array();
@@ -105,6 +137,7 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
                         {"components", r.components},
                         {"triangles_before_simplify", r.triangles_before < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.triangles_before)},
                         {"triangles", r.triangles},
+                        {"stored_triangles", r.stored},
                         {"instance_deviation_m", valueOrNull(r.instance_deviation)},
                         {"simplify_share_m", valueOrNull(r.share)},
                         {"simplify_deviation_m", valueOrNull(r.simplify_deviation)}});
@@ -124,6 +157,7 @@ nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryI
   return {{"geometries", rows.size()},
           {"triangles", total},
           {"triangles_before_simplify", before_known ? nlohmann::json(total_before) : nlohmann::json(nullptr)},
+          {"by_share", std::move(out_bands)},
           {"rows", std::move(out_rows)},
           {"by_type", std::move(out_types)}};
 }

@@ -29,7 +29,11 @@ struct StoredGeometryInputs {
 };
 
 // {"geometries": n, "triangles": stored, "rows": [...the `rows` largest by stored triangles...],
-//  "by_type": [...per (ifc_class, type_name) of the geometry's first component...]}. Deterministic.
+//  "by_type": [...per (ifc_class, type_name) of the geometry's first component...],
+//  "by_share": [...geometries and triangles per band of the simplification share they got...]}. Deterministic.
+// A row's "triangles" are its mesh's; its "stored_triangles" leave out primitives an earlier row
+// (in mesh order) already stores (InstanceOptions::share_parts), and the totals and by_type sum
+// those. "triangles_before_simplify" are per mesh as the simplification stage got it.
 nlohmann::json storedGeometryBreakdown(const Model& model, const StoredGeometryInputs& inputs, size_t rows = 40);
 
 }  // namespace mepack
