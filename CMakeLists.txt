@@ -127,7 +127,7 @@ set(MEPACK_COMPARE_SOURCES
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
-set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v1.txt)
+set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v2.txt)
 file(READ ${MEPACK_DICTIONARY_FILE} MEPACK_DICTIONARY_TEXT)
 configure_file(formats/property_dictionary_data.cpp.in ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEPACK_DICTIONARY_FILE})
@@ -143,6 +143,12 @@ target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eige
   draco::draco meshoptimizer::meshoptimizer)
 # IFC++ headers stay private to formats/ifc_*.cpp; the libraries still reach every executable.
 target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
+# Zopfli (Debian libzopfli-dev): an optimal-parse deflate encoder for the property stream; its
+# output is ordinary zlib data, so no decoder changes (formats/property_dictionary.cpp).
+find_library(MEPACK_ZOPFLI_LIBRARY zopfli REQUIRED)
+find_path(MEPACK_ZOPFLI_INCLUDE zopfli/zopfli.h REQUIRED)
+target_include_directories(mepack_lib PRIVATE ${MEPACK_ZOPFLI_INCLUDE})
+target_link_libraries(mepack_lib PRIVATE ${MEPACK_ZOPFLI_LIBRARY})
 
 # The command-line tool.
 set(MEPACK_CLI_SOURCES

@@ -61,7 +61,7 @@ std::vector<std::string> defaultModels(const std::string& dir) {
   return out;
 }
 
-// Training files of assets/dictionary/mepack-properties-v1.txt (everything else is held out).
+// Training files of assets/dictionary/mepack-properties-v2.txt (everything else is held out).
 bool inTraining(const std::string& path) {
   for (const char* t : {"hvac_heating.ifc", "Elektro_080729.ifc", "1.2_BoilerGasRadiatorDomesticHotWater.ifc",
                         "2.2_HeatPumpFloorHeating.ifc", "AC11-Institute-Var-2-IFC.ifc"}) {

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -51,12 +52,54 @@ size_t deflated(const std::vector<uint8_t>& bytes, const std::string& preset = s
   return deflateBytes(bytes.data(), bytes.size(), 9, preset).size();
 }
 
+uint64_t readVarint(const std::vector<uint8_t>& b, size_t& at) {
+  uint64_t v = 0;
+  for (int shift = 0; at < b.size() && shift < 64; shift += 7) {
+    uint8_t c = b[at++];
+    v |= uint64_t(c & 0x7f) << shift;
+    if (!(c & 0x80)) break;
+  }
+  return v;
+}
+
+// Where the bytes of a version-2/3 column stream go: the sections grouped by kind (layout in
+// docs/extensions/MEPACK_properties.md), each group's concatenation deflated on its own (so the
+// parts add up to a little more than the whole stream deflated).
+std::string breakdown(const std::vector<uint8_t>& stream) {
+  size_t at = 5;  // magic, version
+  const uint8_t version = stream[4];
+  readVarint(stream, at);  // dictionary entries
+  readVarint(stream, at);  // records
+  size_t count = size_t(readVarint(stream, at));
+  std::vector<size_t> lengths(count);
+  for (size_t& l : lengths) l = size_t(readVarint(stream, at));
+  const size_t fixed = version >= 3 ? 16 : 15;
+  const char* kGroups[] = {"structure", "generic", "definitions", "layouts", "fields", "systems", "text", "values"};
+  std::vector<std::vector<uint8_t>> parts(8);
+  for (size_t i = 0; i < count; ++i) {
+    size_t g = i == 0 ? 0 : i == 1 ? 1 : i <= 6 ? 2 : i == 7 ? 3 : i <= 13 ? 4 : i == 14 ? 5 : i < fixed ? 6 : 7;
+    parts[g].insert(parts[g].end(), stream.begin() + long(at), stream.begin() + long(at + lengths[i]));
+    at += lengths[i];
+  }
+  std::string out;
+  for (size_t g = 0; g < parts.size(); ++g) {
+    out += " | " + std::to_string(parts[g].size()) + " -> " + std::to_string(parts[g].empty() ? 0 : deflated(parts[g]));
+    (void)kGroups;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
   std::vector<std::string> files;
-  for (int i = 1; i < argc; ++i) files.push_back(argv[i]);
+  bool want_breakdown = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--breakdown") want_breakdown = true;
+    else files.push_back(argv[i]);
+  }
+  const bool given = !files.empty();
   if (files.empty()) {
     for (const auto& sub : std::filesystem::directory_iterator(models_dir)) {
       if (!sub.is_directory()) continue;
@@ -69,10 +112,12 @@ int main(int argc, char** argv) {
   }
   const PropertyDictionary& dict = builtinPropertyDictionary();
   const std::string preset = presetDictionaryText(dict);
-  std::printf("# bench_properties: %s\n", argc > 1 ? "given models" : ("every model under " + models_dir).c_str());
-  std::printf("# command: build/bench_properties%s\n", argc > 1 ? " <models>" : "");
+  std::string command = "build/bench_properties";
+  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+  std::printf("# bench_properties: %s\n", given ? "given models" : ("every model under " + models_dir).c_str());
+  std::printf("# command: %s\n", command.c_str());
   std::printf("# dictionary %s, %s, %zu entries\n\n", dict.id.c_str(), dict.hash.c_str(), dict.entries.size());
-  std::vector<std::string> size_rows, time_rows;
+  std::vector<std::string> size_rows, time_rows, breakdown_rows;
   for (const std::string& path : files) {
     std::string name = std::filesystem::path(path).stem().string();
     Result<Model> model = readModel(path);
@@ -96,18 +141,29 @@ int main(int argc, char** argv) {
     std::string text_string = all.dump();
     std::vector<uint8_t> text(text_string.begin(), text_string.end());
     std::vector<uint8_t> v1 = encodePropertyRecords(records, dict, 1);
-    std::vector<uint8_t> runs = encodePropertyRecords(records, dict, 2, PropertyGrouping::kSetRuns);
-    std::vector<uint8_t> whole = encodePropertyRecords(records, dict, 2, PropertyGrouping::kWholeList);
+    // Version 2 as session 3 sent it: the smallest of both groupings, with and without preset.
+    size_t v2_best = SIZE_MAX;
+    for (PropertyGrouping g : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+      std::vector<uint8_t> v2 = encodePropertyRecords(records, dict, 2, g);
+      v2_best = std::min({v2_best, deflated(v2), deflated(v2, preset)});
+    }
+    std::vector<uint8_t> runs = encodePropertyRecords(records, dict, kPropertyStreamVersion, PropertyGrouping::kSetRuns);
+    std::vector<uint8_t> whole = encodePropertyRecords(records, dict, kPropertyStreamVersion, PropertyGrouping::kWholeList);
     CompressedProperties chosen = compressPropertyRecords(records, dict);
     size_t json_gz = deflated(text) + 12;  // + gzip header and trailer
     char row[768];
-    std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu (%s%s) | %.3f |",
+    std::snprintf(row, sizeof row, "| %s | %s | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu (%s%s%s) | %.3f |",
                   name.c_str(), inTraining(path) ? "train" : "held out", records.size(), text.size(), json_gz,
-                  deflated(text, preset), deflated(v1), deflated(v1, preset), deflated(runs), deflated(runs, preset),
+                  deflated(text, preset), deflated(v1), deflated(v1, preset), v2_best, deflated(runs), deflated(runs, preset),
                   deflated(whole, preset), chosen.deflated.size(),
-                  chosen.grouping == PropertyGrouping::kSetRuns ? "set runs" : "whole lists", chosen.preset ? ", preset" : "",
+                  chosen.grouping == PropertyGrouping::kSetRuns ? "set runs" : "whole lists", chosen.preset ? ", preset" : "", chosen.zopfli ? ", zopfli" : "",
                   double(chosen.deflated.size()) / double(json_gz));
     size_rows.push_back(row);
+    if (want_breakdown) {
+      std::vector<uint8_t> sent = encodePropertyRecords(records, dict, kPropertyStreamVersion, chosen.grouping);
+      breakdown_rows.push_back("| " + name + " | " + std::to_string(sent.size()) + " -> " + std::to_string(deflated(sent)) +
+                               breakdown(sent) + " |");
+    }
 
     // Restore times: parse the JSON text / inflate + decode each stream.
     std::vector<uint8_t> z1 = deflateBytes(v1.data(), v1.size(), 9);
@@ -126,9 +182,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_properties: %s done\n", name.c_str());
   }
   std::printf("## Property bytes (deflate -9)\n\n");
-  std::printf("| model | dictionary | records | JSON bytes | JSON + gzip | JSON + preset | v1 | v1 + preset | v2 set runs | v2 set runs + preset | v2 whole lists + preset | v2 as sent | sent / JSON+gzip |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| model | dictionary | records | JSON bytes | JSON + gzip | JSON + preset | v1 | v1 + preset | v2 (smallest of 4) | v%d set runs | v%d set runs + preset | v%d whole lists + preset | v%d as sent | sent / JSON+gzip |\n",
+              kPropertyStreamVersion, kPropertyStreamVersion, kPropertyStreamVersion, kPropertyStreamVersion);
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& r : size_rows) std::printf("%s\n", r.c_str());
+  if (want_breakdown) {
+    std::printf("\n## Where the sent stream's bytes go (bytes before -> after deflate, each part deflated alone)\n\n");
+    std::printf("| model | whole stream | structure | generic records | definitions | layouts | component fields | systems | literal text | value columns |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const std::string& r : breakdown_rows) std::printf("%s\n", r.c_str());
+  }
   std::printf("\n## Property restore time (ms, best of 5)\n\n");
   std::printf("| model | JSON bytes | parse JSON text (nlohmann) | v1: inflate + decode | v2: inflate + decode |\n");
   std::printf("|---|---:|---:|---:|---:|\n");

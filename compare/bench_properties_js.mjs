@@ -7,10 +7,10 @@
 // DecompressionStream), timed apart from the stream decode.
 import { decodePropertyRecords, makeDictionary, presetDictionaryBytes } from '../formats/js/mepack_properties.js';
 import { inflateAsync } from '../formats/js/mepack_inflate.js';
-import * as dictionaryV1 from '../formats/js/mepack_dictionary_v1.js';
+import * as dictionaryModule from '../formats/js/mepack_dictionary_v2.js';
 import { readGlb, viewBytes } from '../formats/js/tests/glb.mjs';
 
-const dictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+const dictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
 const args = process.argv.slice(2);
 if (args.length < 2 || args.length % 2) {
   console.error('usage: bench_properties_js.mjs encoded.glb plain.glb [...]');

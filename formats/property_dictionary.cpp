@@ -1,10 +1,14 @@
 #include "formats/property_dictionary.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
 #include <zlib.h>
+extern "C" {
+#include <zopfli/deflate.h>
+}
 
 #include "formats/byte_io.h"
 #include "formats/property_dictionary_columns.h"
@@ -239,6 +243,38 @@ struct Decoder {
   }
 };
 
+// zlib-format data of `data` (RFC 1950) whose deflate part is Zopfli's optimal parse (a few per
+// cent smaller than zlib -9, and any inflater reads it); with a preset dictionary the dictionary
+// is the window Zopfli may refer into (ZopfliDeflatePart over dictionary + data), and the header
+// carries FDICT and the dictionary's Adler-32, as zlib's deflateSetDictionary writes it.
+std::vector<uint8_t> zopfliZlib(const std::vector<uint8_t>& data, const std::string& dictionary, int iterations) {
+  std::vector<unsigned char> in(dictionary.begin(), dictionary.end());
+  in.insert(in.end(), data.begin(), data.end());
+  ZopfliOptions options;
+  ZopfliInitOptions(&options);
+  options.numiterations = iterations;
+  unsigned char* deflated = nullptr;
+  size_t deflated_size = 0;
+  unsigned char bit = 0;
+  ZopfliDeflatePart(&options, 2, 1, in.data(), dictionary.size(), in.size(), &bit, &deflated, &deflated_size);
+  std::vector<uint8_t> out;
+  const uint8_t cmf = 0x78;  // deflate, 32 KiB window
+  uint8_t flg = uint8_t(3u << 6 | (dictionary.empty() ? 0 : 0x20));  // level "maximum", FDICT
+  flg = uint8_t(flg + (31 - (cmf * 256u + flg) % 31) % 31);           // FCHECK
+  out.push_back(cmf);
+  out.push_back(flg);
+  auto be32 = [&](uLong v) {
+    for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
+  };
+  if (!dictionary.empty()) {
+    be32(adler32(adler32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(dictionary.data()), uInt(dictionary.size())));
+  }
+  out.insert(out.end(), deflated, deflated + deflated_size);
+  free(deflated);
+  be32(adler32(adler32(0L, Z_NULL, 0), data.data(), uInt(data.size())));
+  return out;
+}
+
 std::string crc32Hex(const std::string& text) {
   uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(text.data()), uInt(text.size()));
   char buf[16];
@@ -301,9 +337,9 @@ std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& re
                                            PropertyGrouping grouping) {
   ByteWriter w;
   w.raw(kMagic, 4);
-  if (version == 2) {
-    w.u8(2);
-    std::vector<uint8_t> body = encodePropertyColumns(records, dictionary, grouping);
+  if (version == 2 || version == 3) {
+    w.u8(version);
+    std::vector<uint8_t> body = encodePropertyColumns(records, dictionary, grouping, version);
     w.raw(body.data(), body.size());
     return std::move(w.bytes());
   }
@@ -326,7 +362,7 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
   const uint8_t* magic = r.take(4);
   if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("property stream: bad magic (not MPKP)");
   uint8_t version = r.u8();
-  if (!r.failed() && version == 2) return decodePropertyColumns(data + 5, size - 5, dictionary);
+  if (!r.failed() && (version == 2 || version == 3)) return decodePropertyColumns(data + 5, size - 5, dictionary, version);
   if (version != 1) {
     return Status::error("property stream: unsupported version " + std::to_string(version));
   }
@@ -356,12 +392,18 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
 }
 
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
-                                             const PropertyDictionary& dictionary, int level, bool always_preset) {
+                                             const PropertyDictionary& dictionary, int level, bool always_preset,
+                                             int zopfli_iterations) {
   constexpr size_t kTryBothGroupingsBelow = size_t(8) << 20;
+  // Zopfli costs about a second per MiB at 15 iterations on this machine: only for the streams of
+  // real buildings' components (tens of kB), not at station scale.
+  constexpr size_t kZopfliBelow = size_t(1) << 20;
   const std::string preset = presetDictionaryText(dictionary);
   CompressedProperties best;
+  std::vector<uint8_t> best_stream;
   for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-    std::vector<uint8_t> stream = encodePropertyRecords(records, dictionary, 2, grouping);
+    std::vector<uint8_t> stream = encodePropertyRecords(records, dictionary, kPropertyStreamVersion, grouping);
+    bool large = stream.size() >= kTryBothGroupingsBelow;
     for (bool use_preset : {true, false}) {
       if (!use_preset && always_preset) continue;
       std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), level, use_preset ? preset : std::string());
@@ -370,9 +412,18 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
         best.raw_size = stream.size();
         best.preset = use_preset;
         best.grouping = grouping;
+        best_stream = stream;
       }
     }
-    if (stream.size() >= kTryBothGroupingsBelow) break;
+    if (large) break;
+  }
+  // The candidate zlib chose, once more with Zopfli's parse (kept only when smaller).
+  if (zopfli_iterations > 0 && best_stream.size() < kZopfliBelow) {
+    std::vector<uint8_t> z = zopfliZlib(best_stream, best.preset ? preset : std::string(), zopfli_iterations);
+    if (z.size() < best.deflated.size()) {
+      best.deflated = std::move(z);
+      best.zopfli = true;
+    }
   }
   return best;
 }

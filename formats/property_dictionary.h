@@ -22,7 +22,7 @@
 namespace mepack {
 
 struct PropertyDictionary {
-  std::string id;                     // e.g. "mepack-properties-v1"
+  std::string id;                     // e.g. "mepack-properties-v2"
   std::vector<std::string> entries;   // token 1 + i is entries[i]
   std::string hash;                   // "crc32:xxxxxxxx" of the entries joined by '\n'
   std::unordered_map<std::string, uint32_t> index;  // entry -> position
@@ -32,7 +32,7 @@ struct PropertyDictionary {
 // Fails on a missing id, an empty or duplicate entry.
 Result<PropertyDictionary> parsePropertyDictionary(const std::string& text);
 
-// The dictionary compiled into mepack (assets/dictionary/mepack-properties-v1.txt).
+// The dictionary compiled into mepack (assets/dictionary/mepack-properties-v2.txt).
 const PropertyDictionary& builtinPropertyDictionary();
 
 // The dictionary's text used as zlib preset dictionary (last 32 KiB of the entries, most frequent last).
@@ -44,7 +44,7 @@ struct PropertyRecord {
   nlohmann::json value;
 };
 
-constexpr uint8_t kPropertyStreamVersion = 2;  // what the encoder writes; the decoder reads 1 and 2
+constexpr uint8_t kPropertyStreamVersion = 3;  // what the encoder writes; the decoder reads 1, 2 and 3
 
 // How version 2 groups a component's property rows (the decoder reads either): runs of equal set
 // name (a repeated property set is then a reference), or the whole list as one group (fewer
@@ -59,19 +59,21 @@ std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& re
                                            uint8_t version = kPropertyStreamVersion,
                                            PropertyGrouping grouping = PropertyGrouping::kSetRuns);
 
-// The deflated version-2 stream as MEPACK_properties sends it: both groupings, each deflated with
+// The deflated stream as MEPACK_properties sends it: both groupings, each deflated by zlib with
 // and without the dictionary text as zlib preset dictionary (only with it when always_preset),
-// the smallest kept. Streams above 8 MiB are only tried with set runs (encode time at station
-// scale).
+// the smallest kept and then (streams below 1 MiB, zopfli_iterations > 0) deflated once more by
+// Zopfli, kept when smaller (ordinary zlib data either way). Streams above 8 MiB are only tried
+// with set runs (encode time at station scale).
 struct CompressedProperties {
   std::vector<uint8_t> deflated;
   size_t raw_size = 0;  // the stream before deflate (the extension's byteLength)
   bool preset = false;  // deflated with the preset dictionary
+  bool zopfli = false;  // Zopfli's deflate was smaller than zlib's
   PropertyGrouping grouping = PropertyGrouping::kSetRuns;
 };
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
                                              const PropertyDictionary& dictionary, int level = 9,
-                                             bool always_preset = false);
+                                             bool always_preset = false, int zopfli_iterations = 15);
 
 // Decodes a property stream of version 1 or 2. Untrusted input: counts are checked against the
 // bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token

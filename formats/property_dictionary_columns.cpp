@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <string_view>
@@ -31,8 +32,12 @@ enum Section : size_t {
   kLayouts,        // runs of definitions
   kFieldBase,      // the six string fields of the component, one column each
   kSystems = kFieldBase + kFieldCount,
-  kFixedSections,
+  kFixedSectionsV2,  // version 2: the value columns follow
+  kText = kFixedSectionsV2,  // version 3: the bytes of every literal string, in order
+  kFixedSectionsV3,
 };
+
+size_t fixedSections(uint8_t version) { return version >= 3 ? kFixedSectionsV3 : kFixedSectionsV2; }
 
 enum RecordKind : uint8_t { kGenericRecord = 0, kComponentRecord = 1 };
 
@@ -45,8 +50,79 @@ enum StringCode : uint64_t {
   kDecimal = 4,         // varint scale * 2 + negative, varint magnitude
   kUuidUpper = 5,       // 16 bytes: "XXXXXXXX-XXXX-XXXX-XXXX-XXXXXXXXXXXX" in upper-case hex
   kUuidLower = 6,       // the same in lower-case hex
-  kBackReference = 7,   // kBackReference + i: the column's i-th distinct string
+  // Version 2: kBackReference2 + i is the column's i-th distinct string. Version 3 adds two codes
+  // before the back-references, sends GlobalIds and UUIDs as the XOR with the column's previous
+  // one (Revit numbers them consecutively: 15 zero bytes), and literal bytes in the text section.
+  kBackReference2 = 7,
+  kSameRecord = 7,      // version 3: varint d >= 1, the d-th latest string of this component record
+  kNoisyDecimal = 8,    // version 3: varint scale * 2 + negative, varint k, varint q, varint zigzag r:
+                        // magnitude q * 10^(scale - k) + r (a float's text such as "478.499999999994")
+  kGlobalIdV4 = 9,      // version 3: kGlobalIdV4 + t (t < 4), 15 bytes: a version-4 UUID's 122 free bits
+  kBackReference3 = 13,
 };
+
+uint64_t backReferenceBase(uint8_t version) { return version >= 3 ? kBackReference3 : kBackReference2; }
+
+constexpr uint32_t kMaxNoisyStepDigits = 18;  // 10^18 < 2^63
+
+// Nearly every exporter's GlobalId is a random (version 4) UUID: 4 bits of version and 2 of
+// variant are fixed, so 122 bits carry it. `free122` is those bits, most significant first: the
+// top 2 go into the string code, the other 120 are 15 bytes.
+using U128 = unsigned __int128;
+U128 bigEndian128(const uint8_t b[16]) {
+  U128 v = 0;
+  for (int i = 0; i < 16; ++i) v = (v << 8) | b[i];
+  return v;
+}
+bool isVersion4(const uint8_t id[16]) { return (id[6] >> 4) == 4 && (id[8] >> 6) == 2; }
+U128 freeBitsOfVersion4(const uint8_t id[16]) {
+  U128 v = bigEndian128(id);
+  uint64_t hi = uint64_t(v >> 64), lo = uint64_t(v);
+  uint64_t hi_free = ((hi >> 16) << 12) | (hi & 0xFFF);  // 60 bits: without the version nibble
+  uint64_t lo_free = lo & ((uint64_t(1) << 62) - 1);      // 62 bits: without the variant
+  return (U128(hi_free) << 62) | lo_free;
+}
+void version4FromFreeBits(U128 free122, uint8_t id[16]) {
+  uint64_t hi_free = uint64_t(free122 >> 62), lo_free = uint64_t(free122) & ((uint64_t(1) << 62) - 1);
+  uint64_t hi = ((hi_free >> 12) << 16) | (uint64_t(4) << 12) | (hi_free & 0xFFF);
+  uint64_t lo = (uint64_t(2) << 62) | lo_free;
+  for (int i = 0; i < 8; ++i) {
+    id[i] = uint8_t(hi >> (56 - 8 * i));
+    id[8 + i] = uint8_t(lo >> (56 - 8 * i));
+  }
+}
+// Shorter strings are cheaper as what they are: measured on the shared models, references to
+// short repeats ("0", "270", "Center") made the Revit exports 0.5-1 % larger (bench_properties).
+constexpr size_t kMinSameRecordLength = 8;
+
+uint64_t pow10(uint32_t n) {
+  uint64_t p = 1;
+  for (uint32_t i = 0; i < n; ++i) p *= 10;
+  return p;
+}
+
+// A decimal of scale `scale` and magnitude m as q * 10^(scale - k) + r with the fewest digits k
+// after the point whose residual r is at most a thousandth of the step: the text of a float that
+// is a short decimal plus rounding noise ("2309.00000000001": k = 0, q = 2309, r = 1). False when
+// no such k < scale - 3 exists or it would not be shorter.
+bool splitNoisyDecimal(uint32_t scale, uint64_t m, uint32_t* k_out, uint64_t* q_out, int64_t* r_out) {
+  if (scale < 6) return false;
+  for (uint32_t k = 0; k + 3 < scale; ++k) {
+    uint32_t step_digits = scale - k;
+    if (step_digits > kMaxNoisyStepDigits) continue;
+    uint64_t step = pow10(step_digits);
+    uint64_t q = (m + step / 2) / step;
+    int64_t r = int64_t(m) - int64_t(q * step);
+    uint64_t abs_r = r < 0 ? uint64_t(-r) : uint64_t(r);
+    if (abs_r * 1000 <= step) {
+      *k_out = k;
+      *q_out = q;
+      *r_out = r;
+      return true;
+    }
+  }
+  return false;
+}
 
 // The 8-4-4-4-12 hex form of a UUID in one case (ArchiCAD and Revit write them as property
 // values); 36 characters as 16 bytes.
@@ -191,32 +267,104 @@ std::string definitionKey(const json& row) {
 struct EncodeColumn {
   ByteWriter w;
   std::unordered_map<std::string, uint32_t> seen;
+  uint8_t last_id[16] = {};    // version 3: the column's previous GlobalId
+  uint8_t last_uuid[16] = {};  // and UUID
 };
+
+size_t varintSize(uint64_t v) {
+  size_t n = 1;
+  while (v >= 0x80) {
+    v >>= 7;
+    ++n;
+  }
+  return n;
+}
+
+uint64_t zigzag(int64_t v) { return v >= 0 ? uint64_t(v) * 2 : (~uint64_t(v)) * 2 + 1; }
 
 struct Encoder {
   const PropertyDictionary& dictionary;
+  uint8_t version = kPropertyStreamVersion;
   std::unordered_map<std::string, uint32_t> literals;
+  ByteWriter* text = nullptr;  // version 3: the literal bytes
+  // Version 3: the strings of the current component record (fields, systems, values) -> the
+  // position of their latest occurrence, and how many there were.
+  std::unordered_map<std::string, uint32_t> record_strings;
+  uint32_t record_string_count = 0;
 
-  void string(EncodeColumn& c, const std::string& s) {
+  void beginRecord() {
+    record_strings.clear();
+    record_string_count = 0;
+  }
+
+  void noteRecordString(const std::string& s) {
+    if (version < 3) return;
+    record_strings[s] = record_string_count++;
+  }
+
+  void packed(EncodeColumn& c, uint64_t code, const uint8_t id[16], uint8_t last[16]) {
+    uint8_t x[16];
+    int leading_zeros = 0;
+    for (int i = 0; i < 16; ++i) {
+      x[i] = uint8_t(id[i] ^ last[i]);
+      if (x[i] == 0 && leading_zeros == i) ++leading_zeros;
+    }
+    // Version 3: a GlobalId close to the column's previous one (Revit) as the XOR, else a random
+    // version-4 one in 122 bits.
+    if (version >= 3 && code == kGlobalId && leading_zeros < 8 && isVersion4(id)) {
+      U128 bits = freeBitsOfVersion4(id);
+      c.w.varint(kGlobalIdV4 + uint64_t(bits >> 120));
+      for (int i = 14; i >= 0; --i) c.w.u8(uint8_t(bits >> (8 * i)));
+    } else {
+      c.w.varint(code);
+      c.w.raw(x, 16);
+    }
+    if (version >= 3) std::memcpy(last, id, 16);
+  }
+
+  // `in_record`: a string of the component record being coded (kSameRecord may name it).
+  void string(EncodeColumn& c, const std::string& s, bool in_record = false) {
     auto it = c.seen.find(s);
     if (it != c.seen.end()) {
-      c.w.varint(kBackReference + it->second);
+      c.w.varint(backReferenceBase(version) + it->second);
+      finishRecordString(s, in_record);
       return;
+    }
+    if (in_record && version >= 3 && s.size() >= kMinSameRecordLength) {
+      auto r = record_strings.find(s);
+      if (r != record_strings.end()) {
+        c.w.varint(kSameRecord);
+        c.w.varint(record_string_count - r->second);
+        c.seen.emplace(s, uint32_t(c.seen.size()));
+        finishRecordString(s, in_record);
+        return;
+      }
     }
     uint32_t scale = 0;
     bool negative = false;
     uint64_t magnitude = 0;
     uint8_t id[16];
+    uint32_t k = 0;
+    uint64_t q = 0;
+    int64_t residual = 0;
     if (parseDecimal(s, &scale, &negative, &magnitude)) {
-      c.w.varint(kDecimal);
-      c.w.varint(uint64_t(scale) * 2 + (negative ? 1 : 0));
-      c.w.varint(magnitude);
+      uint64_t head = uint64_t(scale) * 2 + (negative ? 1 : 0);
+      if (version >= 3 && splitNoisyDecimal(scale, magnitude, &k, &q, &residual) &&
+          varintSize(k) + varintSize(q) + varintSize(zigzag(residual)) < varintSize(magnitude)) {
+        c.w.varint(kNoisyDecimal);
+        c.w.varint(head);
+        c.w.varint(k);
+        c.w.varint(q);
+        c.w.varint(zigzag(residual));
+      } else {
+        c.w.varint(kDecimal);
+        c.w.varint(head);
+        c.w.varint(magnitude);
+      }
     } else if (packGlobalId(s, id)) {
-      c.w.varint(kGlobalId);
-      c.w.raw(id, 16);
+      packed(c, kGlobalId, id, c.last_id);
     } else if (packUuid(s, true, id) || packUuid(s, false, id)) {
-      c.w.varint(packUuid(s, true, id) ? kUuidUpper : kUuidLower);
-      c.w.raw(id, 16);
+      packed(c, packUuid(s, true, id) ? kUuidUpper : kUuidLower, id, c.last_uuid);
     } else if (auto d = dictionary.index.find(s); d != dictionary.index.end()) {
       c.w.varint(kDictionary);
       c.w.varint(d->second);
@@ -226,10 +374,15 @@ struct Encoder {
     } else {
       c.w.varint(kLiteral);
       c.w.varint(s.size());
-      c.w.raw(s.data(), s.size());
+      (text ? *text : c.w).raw(s.data(), s.size());
       literals.emplace(s, uint32_t(literals.size()));
     }
     c.seen.emplace(s, uint32_t(c.seen.size()));
+    finishRecordString(s, in_record);
+  }
+
+  void finishRecordString(const std::string& s, bool in_record) {
+    if (in_record) noteRecordString(s);
   }
 
   void generic(EncodeColumn& c, const json& v) {
@@ -306,6 +459,8 @@ void forEachRun(const json& rows, PropertyGrouping grouping, F&& f) {
 struct DecodeColumn {
   ByteReader r{nullptr, 0};
   std::vector<std::string_view> seen;
+  uint8_t last_id[16] = {};    // version 3: XOR bases, as in EncodeColumn
+  uint8_t last_uuid[16] = {};
 };
 
 struct Group {
@@ -315,7 +470,9 @@ struct Group {
 
 struct Decoder {
   const PropertyDictionary& dictionary;
+  uint8_t version = kPropertyStreamVersion;
   std::vector<DecodeColumn> columns;
+  std::vector<std::string_view> record_strings;  // version 3: the current component record's strings
   std::vector<std::string_view> literals;
   std::deque<std::string> made;  // GlobalId and decimal texts (stable addresses)
   std::vector<json> templates;   // per definition: the row without its value
@@ -335,14 +492,66 @@ struct Decoder {
     return decoded_bytes <= kMaxDecodedStringBytes || fail("decoded text exceeds 256 MiB");
   }
 
-  bool string(DecodeColumn& c, std::string_view& out) {
+  bool string(DecodeColumn& c, std::string_view& out, bool in_record = false) {
+    if (!stringCode(c, out, in_record)) return false;
+    if (in_record && version >= 3) record_strings.push_back(out);
+    return true;
+  }
+
+  bool stringCode(DecodeColumn& c, std::string_view& out, bool in_record) {
     ByteReader& r = c.r;
     uint64_t code = r.varint();
     if (r.failed()) return fail("truncated string");
+    if (version >= 3 && code == kSameRecord) {
+      uint64_t d = r.varint();
+      if (r.failed() || !in_record || d == 0 || d > record_strings.size()) {
+        return fail("same-record reference past the record");
+      }
+      out = record_strings[record_strings.size() - size_t(d)];
+      c.seen.push_back(out);
+      return count(out.size());
+    }
+    if (version >= 3 && code >= kGlobalIdV4 && code < kGlobalIdV4 + 4) {
+      const uint8_t* b = r.take(15);
+      if (!b) return fail("truncated GlobalId");
+      U128 bits = U128(code - kGlobalIdV4);
+      for (int i = 0; i < 15; ++i) bits = (bits << 8) | b[i];
+      version4FromFreeBits(bits, c.last_id);
+      made.push_back(unpackGlobalId(c.last_id));
+      out = made.back();
+      c.seen.push_back(out);
+      return count(out.size());
+    }
+    if (version >= 3 && code == kNoisyDecimal) {
+      uint64_t head = r.varint(), k = r.varint(), q = r.varint(), z = r.varint();
+      if (r.failed()) return fail("truncated decimal");
+      uint64_t scale = head / 2;
+      if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > kMaxDecimalMagnitude) {
+        return fail("bad decimal");
+      }
+      // magnitude = q * 10^(scale - k) + r, which must stay in [0, 2^53) (1 for a negative).
+      U128 base = (U128)q * pow10(uint32_t(scale - k));
+      uint64_t abs_r = z >> 1;
+      bool negative_r = z & 1;  // zigzag: odd is negative, -(abs_r + 1)
+      U128 m = base;
+      if (negative_r) {
+        U128 sub = (U128)abs_r + 1;
+        if (sub > m) return fail("bad decimal");
+        m -= sub;
+      } else {
+        m += abs_r;
+      }
+      if (m > kMaxDecimalMagnitude || (head % 2 && m == 0)) return fail("bad decimal");
+      made.push_back(formatDecimal(uint32_t(scale), head % 2 != 0, uint64_t(m)));
+      out = made.back();
+      c.seen.push_back(out);
+      return count(out.size());
+    }
     switch (code) {
       case kLiteral: {
         uint64_t length = r.varint();
-        const uint8_t* bytes = r.failed() || length > r.remaining() ? nullptr : r.take(size_t(length));
+        ByteReader& t = version >= 3 ? columns[kText].r : r;
+        const uint8_t* bytes = r.failed() || length > t.remaining() ? nullptr : t.take(size_t(length));
         if (!bytes) return fail("string literal past the end");
         out = std::string_view(reinterpret_cast<const char*>(bytes), size_t(length));
         literals.push_back(out);
@@ -363,8 +572,12 @@ struct Decoder {
       case kGlobalId:
       case kUuidUpper:
       case kUuidLower: {
-        const uint8_t* bytes = r.take(16);
-        if (!bytes) return fail("truncated GlobalId or UUID");
+        const uint8_t* x = r.take(16);
+        if (!x) return fail("truncated GlobalId or UUID");
+        uint8_t* last = code == kGlobalId ? c.last_id : c.last_uuid;
+        uint8_t bytes[16];
+        for (int i = 0; i < 16; ++i) bytes[i] = uint8_t(x[i] ^ last[i]);
+        if (version >= 3) std::memcpy(last, bytes, 16);
         made.push_back(code == kGlobalId ? unpackGlobalId(bytes) : unpackUuid(bytes, code == kUuidUpper));
         out = made.back();
         break;
@@ -380,7 +593,7 @@ struct Decoder {
         break;
       }
       default: {
-        uint64_t i = code - kBackReference;
+        uint64_t i = code - backReferenceBase(version);
         if (i >= c.seen.size()) return fail("back-reference past the column");
         out = c.seen[size_t(i)];
         return count(out.size());
@@ -476,7 +689,7 @@ struct Decoder {
   bool definitions() {
     DecodeColumn& c = columns[kDefinitions];
     uint64_t n = c.r.varint();
-    if (c.r.failed() || n != columns.size() - kFixedSections) {
+    if (c.r.failed() || n != columns.size() - fixedSections(version)) {
       return fail("definition count does not match the value columns");
     }
     templates.reserve(size_t(n));
@@ -535,8 +748,12 @@ struct Decoder {
     uint8_t mask = s.u8();
     if (s.failed()) return fail("truncated record");
     json m = json::object();
+    record_strings.clear();
     for (int f = 0; f < kFieldCount; ++f) {
-      if ((mask & (1u << f)) && !stringValue(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]])) return false;
+      if (!(mask & (1u << f))) continue;
+      std::string_view v;
+      if (!string(columns[kFieldBase + size_t(f)], v, true)) return false;
+      m[kFieldKeys[f]] = std::string(v);
     }
     if (mask & kSystemsBit) {
       uint64_t n = s.varint();
@@ -547,8 +764,9 @@ struct Decoder {
       json::array_t& a = systems.get_ref<json::array_t&>();
       a.reserve(size_t(n));
       for (uint64_t i = 0; i < n; ++i) {
-        a.emplace_back();
-        if (!stringValue(c, a.back())) return false;
+        std::string_view v;
+        if (!string(c, v, true)) return false;
+        a.emplace_back(std::string(v));
       }
     }
     if (mask & kPropertiesBit) {
@@ -579,13 +797,14 @@ struct Decoder {
           size_t bytes = 0;
           for (std::string_view v : group.values) bytes += v.size();
           if (!count(bytes) || !appendRows(layout, group.values, rows)) return false;
+          if (version >= 3) record_strings.insert(record_strings.end(), group.values.begin(), group.values.end());
           continue;
         }
         Group group;
         group.layout = l;
         group.values.resize(layout.size());
         for (size_t i = 0; i < layout.size(); ++i) {
-          if (!string(columns[kFixedSections + layout[i]], group.values[i])) return false;
+          if (!string(columns[fixedSections(version) + layout[i]], group.values[i], true)) return false;
         }
         if (!appendRows(layout, group.values, rows)) return false;
         known.push_back(std::move(group));
@@ -672,7 +891,8 @@ std::string formatDecimal(uint32_t scale, bool negative, uint64_t magnitude) {
 }
 
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
-                                           const PropertyDictionary& dictionary, PropertyGrouping grouping) {
+                                           const PropertyDictionary& dictionary, PropertyGrouping grouping,
+                                           uint8_t version) {
   // Pass 1: definitions and layouts in first-seen order (the decoder reads their tables before
   // the records, so their strings come first in the literal table too).
   std::vector<bool> component(records.size());
@@ -698,8 +918,9 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     });
   }
 
-  Encoder enc{dictionary, {}};
-  std::vector<EncodeColumn> columns(kFixedSections + definition_rows.size());
+  const size_t fixed = fixedSections(version);
+  std::vector<EncodeColumn> columns(fixed + definition_rows.size());
+  Encoder enc{dictionary, version, {}, version >= 3 ? &columns[kText].w : nullptr, {}, 0};
   {
     EncodeColumn& c = columns[kDefinitions];
     c.w.varint(definition_rows.size());
@@ -745,12 +966,15 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     if (m.contains("systems")) mask |= kSystemsBit;
     if (m.contains("properties")) mask |= kPropertiesBit;
     s.u8(mask);
+    enc.beginRecord();
     for (int f = 0; f < kFieldCount; ++f) {
-      if (mask & (1u << f)) enc.string(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]].get_ref<const std::string&>());
+      if (mask & (1u << f)) {
+        enc.string(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]].get_ref<const std::string&>(), true);
+      }
     }
     if (mask & kSystemsBit) {
       s.varint(m["systems"].size());
-      for (const json& name : m["systems"]) enc.string(columns[kSystems], name.get_ref<const std::string&>());
+      for (const json& name : m["systems"]) enc.string(columns[kSystems], name.get_ref<const std::string&>(), true);
     }
     if (!(mask & kPropertiesBit)) continue;
     const json& rows = m["properties"];
@@ -772,12 +996,13 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
       auto known = groups[l].find(content);
       if (known != groups[l].end()) {
         s.varint(1 + uint64_t(known->second));
+        for (size_t k = begin; k < end; ++k) enc.noteRecordString(rows[k]["value"].get_ref<const std::string&>());
         continue;
       }
       s.varint(0);
       groups[l].emplace(std::move(content), uint32_t(groups[l].size()));
       for (size_t k = begin; k < end; ++k) {
-        enc.string(columns[kFixedSections + layout[k - begin]], rows[k]["value"].get_ref<const std::string&>());
+        enc.string(columns[fixed + layout[k - begin]], rows[k]["value"].get_ref<const std::string&>(), true);
       }
     }
   }
@@ -792,7 +1017,7 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
 }
 
 Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, size_t size,
-                                                          const PropertyDictionary& dictionary) {
+                                                          const PropertyDictionary& dictionary, uint8_t version) {
   ByteReader r(data, size);
   uint64_t entries = r.varint();
   if (r.failed()) return Status::error("property stream: truncated header");
@@ -801,10 +1026,10 @@ Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, s
                          " entries, but '" + dictionary.id + "' has " + std::to_string(dictionary.entries.size()));
   }
   uint64_t record_count = r.varint(), section_count = r.varint();
-  if (r.failed() || section_count < kFixedSections || section_count > r.remaining()) {
+  if (r.failed() || section_count < fixedSections(version) || section_count > r.remaining()) {
     return Status::error("property stream: bad section count");
   }
-  Decoder dec{dictionary, {}, {}, {}, {}, {}, {}, 0, 0, {}};
+  Decoder dec{dictionary, version, {}, {}, {}, {}, {}, {}, {}, 0, 0, {}};
   std::vector<uint64_t> lengths(static_cast<size_t>(section_count));
   for (uint64_t& length : lengths) {
     length = r.varint();

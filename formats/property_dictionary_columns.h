@@ -27,11 +27,15 @@
 namespace mepack {
 
 // Without magic/version check (done by the caller): `data` starts at the version byte's successor.
+// `version` 2 or 3 (version 3: same-record references, noisy decimals, GlobalIds and UUIDs as
+// XOR with the column's previous one, literal bytes in their own section).
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
                                            const PropertyDictionary& dictionary,
-                                           PropertyGrouping grouping = PropertyGrouping::kSetRuns);
+                                           PropertyGrouping grouping = PropertyGrouping::kSetRuns,
+                                           uint8_t version = kPropertyStreamVersion);
 Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, size_t size,
-                                                          const PropertyDictionary& dictionary);
+                                                          const PropertyDictionary& dictionary,
+                                                          uint8_t version = kPropertyStreamVersion);
 
 // String forms of version 2 (exposed for tests): the 22-character IFC GlobalId as 16 bytes
 // (false when `s` is not one), and back.

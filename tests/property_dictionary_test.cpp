@@ -8,6 +8,7 @@
 #include "tests/test_support.h"
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -36,7 +37,7 @@ std::vector<PropertyRecord> sampleRecords() {
 
 TEST(PropertyDictionary, BuiltinDictionaryParsesAndNamesItself) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  EXPECT_EQ(d.id, "mepack-properties-v1");
+  EXPECT_EQ(d.id, "mepack-properties-v2");
   EXPECT_GT(d.entries.size(), 100u);
   EXPECT_EQ(d.hash.substr(0, 6), "crc32:");
   EXPECT_TRUE(d.index.count("properties"));
@@ -175,8 +176,114 @@ void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version
 }  // namespace
 
 TEST(PropertyColumns, ComponentRecordsAndOtherShapesRoundTripExactly) {
-  expectRoundTrip(columnRecords(), 2, PropertyGrouping::kSetRuns);
-  expectRoundTrip(columnRecords(), 2, PropertyGrouping::kWholeList);
+  for (uint8_t version : {2, 3}) {
+    SCOPED_TRACE(int(version));
+    expectRoundTrip(columnRecords(), version, PropertyGrouping::kSetRuns);
+    expectRoundTrip(columnRecords(), version, PropertyGrouping::kWholeList);
+  }
+}
+
+// ---- version 3: same-record references, noisy decimals, GlobalIds as XOR ----
+
+namespace {
+
+std::vector<uint8_t> deflated(const std::vector<uint8_t>& bytes) { return deflateBytes(bytes.data(), bytes.size(), 9); }
+
+}  // namespace
+
+TEST(PropertyColumns, AValueRepeatedInsideARecordCostsLessInVersionThree) {
+  // Revit's Family / Family and Type / Type / Type Id, ArchiCAD's Name / element ids: the same
+  // text in several columns of one component, new to each column.
+  using nlohmann::json;
+  std::vector<PropertyRecord> records;
+  for (int k = 0; k < 40; ++k) {
+    std::string type = "Rectangular Duct: Bogen " + std::to_string(k * 7919 % 1000);
+    records.push_back({uint32_t(k + 1),
+                       {{"mepack",
+                         {{"class", "IfcDuctFitting"}, {"objectType", type}, {"typeName", type},
+                          {"properties", json::array({row("Other", "Family", type), row("Other", "Family and Type", type),
+                                                      row("Other", "Type", type), row("Other", "Type Id", type)})}}}}});
+  }
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
+  EXPECT_LT(deflated(v3).size() * 10, deflated(v2).size() * 9) << deflated(v2).size() << " " << deflated(v3).size();
+  expectRoundTrip(records, 3);
+}
+
+TEST(PropertyColumns, FloatNoiseDecimalsAndConsecutiveGlobalIdsCostLessInVersionThree) {
+  using nlohmann::json;
+  std::vector<PropertyRecord> records;
+  const char* noisy[] = {"478.499999999994", "2309.00000000001", "1830.50000000003", "-0.30000000000000004",
+                         "295.154641754054", "0.0999999999999996", "12.000000000000002", "7.1"};
+  uint8_t id[16];
+  ASSERT_TRUE(packGlobalId("1lZgrXC6jDkASNXvyPr5TP", id));
+  for (int k = 0; k < 64; ++k) {
+    uint8_t next[16];
+    std::memcpy(next, id, 16);
+    next[15] = uint8_t(next[15] + k);  // Revit numbers its GlobalIds consecutively
+    json props = json::array();
+    for (int i = 0; i < 8; ++i) props.push_back(row("Constraints", "Offset " + std::to_string(i), noisy[(i + k) % 8], "mm", "real"));
+    records.push_back({uint32_t(k + 1), {{"mepack", {{"id", unpackGlobalId(next)}, {"class", "IfcPipeSegment"}, {"properties", props}}}}});
+  }
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
+  EXPECT_LT(v3.size(), v2.size());
+  EXPECT_LT(deflated(v3).size() * 10, deflated(v2).size() * 8) << deflated(v2).size() << " " << deflated(v3).size();
+  expectRoundTrip(records, 3);
+  expectRoundTrip(records, 3, PropertyGrouping::kWholeList);
+}
+
+TEST(PropertyColumns, HostileVersionThreeCodesFailCleanly) {
+  // One component record with one property; its value column holds `value` (a hand-made code).
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  auto stream = [&](const std::vector<uint64_t>& value) {
+    std::vector<ByteWriter> sections(17);
+    sections[0].varint(1);
+    sections[0].u8(1);
+    sections[0].u8(0x80);  // properties only
+    sections[0].varint(1);
+    sections[0].varint(0);
+    sections[0].varint(0);
+    sections[2].varint(1);
+    sections[2].u8(0);
+    for (int c : {3, 4}) {
+      sections[size_t(c)].varint(0);
+      sections[size_t(c)].varint(1);  // literal of one byte, in the text section
+    }
+    sections[15].raw("xy", 2);
+    sections[7].varint(1);
+    sections[7].varint(1);
+    sections[7].varint(0);
+    for (uint64_t v : value) sections[16].varint(v);
+    ByteWriter w;
+    w.raw("MPKP", 4);
+    w.u8(3);
+    w.varint(d.entries.size());
+    w.varint(1);
+    w.varint(sections.size());
+    for (ByteWriter& section : sections) w.varint(section.size());
+    for (ByteWriter& section : sections) w.raw(section.bytes().data(), section.size());
+    return decodePropertyRecords(w.bytes().data(), w.size(), d);
+  };
+  Result<std::vector<PropertyRecord>> ok = stream({4, 2, 25});  // decimal 2.5
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(ok.value()[0].value["mepack"]["properties"][0]["value"], "2.5");
+  Result<std::vector<PropertyRecord>> noisy = stream({8, 12 * 2, 1, 4785, 11});  // 4785e-1 - 6e-12
+  ASSERT_TRUE(noisy.ok()) << noisy.error();
+  EXPECT_EQ(noisy.value()[0].value["mepack"]["properties"][0]["value"], "478.499999999994");
+  for (const auto& bad : std::vector<std::vector<uint64_t>>{
+           {7, 1},                                    // same-record reference in a record with no strings yet
+           {8, 40 * 2, 0, (uint64_t(1) << 53) - 1, 0},  // q * 10^40: step too large
+           {8, 18 * 2, 0, 1000, 0},                    // 1000 * 10^18 is past 2^53
+           {8, 12 * 2 + 1, 1, 0, 0},                   // negative zero
+           {8, 4 * 2, 0, 0, 1},                        // 0 - 1
+           {8, 4 * 2, 4, 1, 0},                        // k not below the scale
+       }) {
+    Result<std::vector<PropertyRecord>> back = stream(bad);
+    ASSERT_FALSE(back.ok()) << bad[0];
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();
+  }
 }
 
 TEST(PropertyColumns, TheSentStreamIsTheSmallestCandidateAndDecodes) {
@@ -237,22 +344,25 @@ TEST(PropertyColumns, RepeatedPropertySetsCostLessThanTheirFirstOccurrence) {
 
 TEST(PropertyColumns, EveryTruncationAndCorruptionFailsCleanly) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, 2);
-  for (size_t n = 0; n < bytes.size(); ++n) {
-    EXPECT_FALSE(decodePropertyRecords(bytes.data(), n, d).ok()) << n;
-  }
-  std::mt19937 rng(7);
-  size_t failures = 0;
-  for (int trial = 0; trial < 3000; ++trial) {
-    std::vector<uint8_t> bad = bytes;
-    for (int k = 0; k < 2; ++k) bad[rng() % bad.size()] = uint8_t(rng());
-    Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bad.data(), bad.size(), d);
-    failures += !back.ok();
-    if (!back.ok()) {
-      EXPECT_EQ(back.error().find('\n'), std::string::npos) << back.error();
+  for (uint8_t version : {2, 3}) {
+    SCOPED_TRACE(int(version));
+    std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, version);
+    for (size_t n = 0; n < bytes.size(); ++n) {
+      EXPECT_FALSE(decodePropertyRecords(bytes.data(), n, d).ok()) << n;
     }
+    std::mt19937 rng(7);
+    size_t failures = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      std::vector<uint8_t> bad = bytes;
+      for (int k = 0; k < 2; ++k) bad[rng() % bad.size()] = uint8_t(rng());
+      Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bad.data(), bad.size(), d);
+      failures += !back.ok();
+      if (!back.ok()) {
+        EXPECT_EQ(back.error().find('\n'), std::string::npos) << back.error();
+      }
+    }
+    EXPECT_GT(failures, 0u);
   }
-  EXPECT_GT(failures, 0u);
 }
 
 TEST(PropertyColumns, AStreamOfRepeatedGroupsCannotExpandWithoutBound) {
@@ -300,7 +410,7 @@ TEST(PropertyColumns, AStreamOfRepeatedGroupsCannotExpandWithoutBound) {
 TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall) {
   if (test::sharedModel("eneff-bim/4.1_AHUheating_VDI6020.ifc").empty()) GTEST_SKIP() << "shared models not found";
   const PropertyDictionary& d = builtinPropertyDictionary();
-  size_t models = 0, v1_total = 0, v2_total = 0;
+  size_t models = 0, v1_total = 0, v2_total = 0, v3_total = 0;
   for (const auto& dir : std::filesystem::directory_iterator(test::modelsDir())) {
     if (!dir.is_directory()) continue;
     for (const auto& file : std::filesystem::directory_iterator(dir.path())) {
@@ -318,28 +428,33 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
         if (j["nodes"][n].contains("extras")) records.push_back({uint32_t(n + 1), j["nodes"][n]["extras"]});
       }
       ASSERT_FALSE(records.empty());
-      std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2);
-      Result<std::vector<PropertyRecord>> back = decodePropertyRecords(v2.data(), v2.size(), d);
-      ASSERT_TRUE(back.ok()) << back.error();
-      ASSERT_EQ(back.value().size(), records.size());
-      for (size_t i = 0; i < records.size(); ++i) {
-        ASSERT_EQ(back.value()[i].target, records[i].target);
-        ASSERT_EQ(back.value()[i].value, records[i].value) << "record " << i;
+      std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
+      for (uint8_t version : {2, 3}) {
+        for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+          std::vector<uint8_t> stream = encodePropertyRecords(records, d, version, grouping);
+          Result<std::vector<PropertyRecord>> back = decodePropertyRecords(stream.data(), stream.size(), d);
+          ASSERT_TRUE(back.ok()) << back.error();
+          ASSERT_EQ(back.value().size(), records.size());
+          for (size_t i = 0; i < records.size(); ++i) {
+            ASSERT_EQ(back.value()[i].target, records[i].target);
+            ASSERT_EQ(back.value()[i].value, records[i].value) << "version " << int(version) << " record " << i;
+          }
+        }
       }
-      std::vector<uint8_t> whole = encodePropertyRecords(records, d, 2, PropertyGrouping::kWholeList);
-      Result<std::vector<PropertyRecord>> back_whole = decodePropertyRecords(whole.data(), whole.size(), d);
-      ASSERT_TRUE(back_whole.ok()) << back_whole.error();
-      for (size_t i = 0; i < records.size(); ++i) ASSERT_EQ(back_whole.value()[i].value, records[i].value) << "record " << i;
       std::vector<uint8_t> v1 = encodePropertyRecords(records, d, 1);
       size_t z1 = deflateBytes(v1.data(), v1.size(), 9).size(), z2 = deflateBytes(v2.data(), v2.size(), 9).size();
-      std::printf("  %-45s records %5zu  v1 %7zu  v2 %7zu bytes after deflate\n", file.path().stem().c_str(), records.size(), z1, z2);
+      size_t z3 = deflateBytes(v3.data(), v3.size(), 9).size();
+      std::printf("  %-45s records %5zu  v1 %7zu  v2 %7zu  v3 %7zu bytes after deflate\n", file.path().stem().c_str(),
+                  records.size(), z1, z2, z3);
       v1_total += z1;
       v2_total += z2;
+      v3_total += z3;
       ++models;
     }
   }
   EXPECT_GE(models, 2u);
   EXPECT_LT(v2_total, v1_total);
+  EXPECT_LT(v3_total, v2_total);
 }
 
 TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {

@@ -10,11 +10,14 @@
 // type names mepack writes (formats/gltf_metadata.h) and the IFC classes of building services.
 // Strings seen fewer than --min-count times in the corpus or shorter than --min-length
 // characters are dropped (a short literal costs no more than a token); duplicates are dropped;
-// entries are sorted by frequency so that the commonest get one-byte tokens.
+// entries are sorted by frequency so that the commonest get one-byte tokens. --curated FILE adds a
+// hand-made list (one entry a line, '#' comments; assets/dictionary/ifc-standard-names.txt: the
+// IFC specification's set, property, quantity, enumeration and unit names) after the learned
+// entries, each line once, without the count threshold (the length threshold still applies).
 //
 // Usage (the command that built mepack-properties-v1.txt is in its header):
-//   node assets/dictionary/build_dictionary.mjs --id mepack-properties-v1 \
-//     --out assets/dictionary/mepack-properties-v1.txt --js formats/js/mepack_dictionary_v1.js \
+//   node assets/dictionary/build_dictionary.mjs --id mepack-properties-v2 \
+//     --out assets/dictionary/mepack-properties-v2.txt --js formats/js/mepack_dictionary_v2.js \
 //     <training files...>
 import fs from 'node:fs';
 import path from 'node:path';
@@ -22,7 +25,7 @@ import zlib from 'node:zlib';
 
 const args = process.argv.slice(2);
 let id = 'mepack-properties-v1', out = null, jsOut = null, minCount = 2, minLength = 3, maxEntries = 4096;
-const files = [];
+const files = [], curatedFiles = [];
 for (let i = 0; i < args.length; i++) {
   const a = args[i];
   if (a === '--id') id = args[++i];
@@ -31,6 +34,7 @@ for (let i = 0; i < args.length; i++) {
   else if (a === '--min-count') minCount = Number(args[++i]);
   else if (a === '--min-length') minLength = Number(args[++i]);
   else if (a === '--max-entries') maxEntries = Number(args[++i]);
+  else if (a === '--curated') curatedFiles.push(args[++i]);
   else files.push(a);
 }
 if (!out || files.length === 0) {
@@ -140,6 +144,13 @@ const learned = [...counts.entries()]
   .sort((a, b) => b[1] - a[1] || (a[0] < b[0] ? -1 : a[0] > b[0] ? 1 : 0));
 for (const s of kFixed) add(s);
 for (const [s] of learned) if (entries.length < maxEntries - kIfcClasses.length) add(s);
+for (const file of curatedFiles) {
+  for (const line of fs.readFileSync(file, 'utf8').split('\n')) {
+    const s = line.replace(/\r$/, '');
+    if (s.length === 0 || s.startsWith('#') || [...s].length < minLength) continue;
+    if (entries.length < maxEntries - kIfcClasses.length) add(s);
+  }
+}
 for (const s of kIfcClasses) add(s);
 
 const body = entries.join('\n');
@@ -152,6 +163,7 @@ const header = [
   `# entries: ${entries.length}`,
   `# built by: ${command}`,
   `# training files: ${files.map((f) => path.basename(f)).join(', ')}`,
+  ...(curatedFiles.length ? [`# curated lists: ${curatedFiles.map((f) => path.basename(f)).join(', ')}`] : []),
   `# token 1 + i is entry i (the line's position among non-comment lines); the hash is crc32 of the`,
   `# entries joined by newlines` + (crc !== null ? ` (crc32:${(crc >>> 0).toString(16).padStart(8, '0')})` : ''),
 ];

@@ -12,9 +12,9 @@
 // GLTFLoader (materials, instancing, node hierarchy, userData from extras) runs unchanged.
 import { decodeDocumentPrimitives } from './mepack_decoder.js';
 import { decodeDocumentProperties, makeDictionary } from './mepack_properties.js';
-import * as dictionaryV1 from './mepack_dictionary_v1.js';
+import * as dictionaryModule from './mepack_dictionary_v2.js';
 
-export const builtinDictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+export const builtinDictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
 
 function viewBytesOf(parser) {
   return (index) => {

@@ -24,7 +24,7 @@ export function crc32(bytes) {
   return (c ^ 0xffffffff) >>> 0;
 }
 
-// A dictionary object from its id and entries (formats/js/mepack_dictionary_v1.js).
+// A dictionary object from its id and entries (formats/js/mepack_dictionary_v2.js).
 export function makeDictionary(id, entries) {
   const text = new TextEncoder().encode(entries.join('\n'));
   const hash = 'crc32:' + crc32(text).toString(16).padStart(8, '0');
@@ -54,7 +54,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version === 2) return decodePropertyColumns(bytes.subarray(5), dictionary);
+  if (version === 2 || version === 3) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -154,17 +154,25 @@ export function decodePropertyRecords(bytes, dictionary) {
 }
 
 
-// ---- version 2: typed columns (formats/property_dictionary_columns.cpp) ----
+// ---- versions 2 and 3: typed columns (formats/property_dictionary_columns.cpp) ----
 
 const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
 // Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
-// fields, systems; then one value column per definition.
-const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14 };
-const kFixedSections = 15;
+// fields, systems, (version 3) the literal text; then one value column per definition.
+const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15 };
+const fixedSections = (version) => (version >= 3 ? 16 : 15);
+const kMaxNoisyStepDigits = 18;
 const kMaxDecimalScale = 64;
 const kMaxRowsPerByte = 32, kMinRowBudget = 1 << 16;
 const kGlobalIdAlphabet = '0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_$';
 const kHexUpper = '0123456789ABCDEF', kHexLower = '0123456789abcdef';
+
+// 16 bytes at b[o..] XOR `last` (version 3: the column's previous value; zeros in version 2).
+function unxor(b, o, last) {
+  const out = new Uint8Array(16);
+  for (let i = 0; i < 16; i++) out[i] = b[o + i] ^ last[i];
+  return out;
+}
 
 function unpackGlobalId(b, o) {
   let s = kGlobalIdAlphabet[b[o] >> 6];
@@ -232,7 +240,9 @@ function colVarint(c, message) {
 }
 
 // Decodes the stream after magic and version.
-function decodePropertyColumns(bytes, dictionary) {
+function decodePropertyColumns(bytes, dictionary, version) {
+  const kFixedSections = fixedSections(version);
+  const backBase = version >= 3 ? 13 : 7;
   const top = new Reader(bytes, 'property stream');
   const entries = top.varint('truncated header');
   if (entries !== dictionary.entries.length) {
@@ -251,9 +261,16 @@ function decodePropertyColumns(bytes, dictionary) {
   const columns = [];
   let at = top.pos;
   for (const length of lengths) {
-    columns.push(new Column(bytes, at, at + length));
+    const c = new Column(bytes, at, at + length);
+    if (version >= 3) {
+      c.lastId = new Uint8Array(16);
+      c.lastUuid = new Uint8Array(16);
+    }
+    columns.push(c);
     at += length;
   }
+  const text = version >= 3 ? columns[S.text] : null;
+  let recordStrings = null;  // version 3: the current component record's strings
   const structure = columns[S.structure];
   if (recordCount > (structure.end - structure.pos) / 2) fail('record count past the end');
   const dictEntries = dictionary.entries;
@@ -269,15 +286,63 @@ function decodePropertyColumns(bytes, dictionary) {
     if (c.pos >= c.end) fail(message);
     return c.b[c.pos++];
   };
-  const readString = (c) => {
+  const readString = (c, inRecord) => {
+    const s = readStringCode(c, inRecord);
+    if (inRecord && version >= 3) recordStrings.push(s);
+    return s;
+  };
+  const readStringCode = (c, inRecord) => {
     const code = colVarint(c, 'truncated string');
     let s;
+    if (version >= 3 && code === 7) {
+      const d = colVarint(c, 'same-record reference past the record');
+      if (!inRecord || d === 0 || d > recordStrings.length) fail('same-record reference past the record');
+      s = recordStrings[recordStrings.length - d];
+      c.seen.push(s);
+      return counted(s);
+    }
+    if (version >= 3 && code >= 9 && code < 13) {
+      // A version-4 GlobalId: 2 bits in the code, 120 in 15 bytes; the version nibble (4) and the
+      // variant bits (10) put back.
+      if (15 > c.end - c.pos) fail('truncated GlobalId');
+      let bits = BigInt(code - 9);
+      for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(c.b[c.pos + i]);
+      c.pos += 15;
+      const mask62 = (1n << 62n) - 1n;
+      const hiFree = bits >> 62n, loFree = bits & mask62;
+      const hi = ((hiFree >> 12n) << 16n) | (4n << 12n) | (hiFree & 0xfffn);
+      const lo = (2n << 62n) | loFree;
+      const id = new Uint8Array(16);
+      for (let i = 0; i < 8; i++) {
+        id[i] = Number((hi >> BigInt(56 - 8 * i)) & 0xffn);
+        id[8 + i] = Number((lo >> BigInt(56 - 8 * i)) & 0xffn);
+      }
+      c.lastId = id;
+      s = unpackGlobalId(id, 0);
+      c.seen.push(s);
+      return counted(s);
+    }
+    if (version >= 3 && code === 8) {
+      const head = colVarint(c, 'truncated decimal'), k = colVarint(c, 'truncated decimal');
+      const q = colVarint(c, 'truncated decimal'), z = colVarint(c, 'truncated decimal');
+      const scale = Math.floor(head / 2);
+      if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > Number.MAX_SAFE_INTEGER) fail('bad decimal');
+      // magnitude = q * 10^(scale - k) + r (zigzag r), exactly, in [0, 2^53).
+      const zb = BigInt(z);
+      const r = zb % 2n ? -(zb / 2n) - 1n : zb / 2n;
+      const m = BigInt(q) * 10n ** BigInt(scale - k) + r;
+      if (m < 0n || m > BigInt(Number.MAX_SAFE_INTEGER) || (head % 2 && m === 0n)) fail('bad decimal');
+      s = formatDecimal(scale, head % 2 === 1, Number(m));
+      c.seen.push(s);
+      return counted(s);
+    }
     switch (code) {
       case 0: {
         const length = colVarint(c, 'string literal past the end');
-        if (length > c.end - c.pos) fail('string literal past the end');
-        s = decodeText(c.b, c.pos, c.pos + length);
-        c.pos += length;
+        const t = text || c;
+        if (length > t.end - t.pos) fail('string literal past the end');
+        s = decodeText(t.b, t.pos, t.pos + length);
+        t.pos += length;
         literals.push(s);
         break;
       }
@@ -295,7 +360,14 @@ function decodePropertyColumns(bytes, dictionary) {
       }
       case 3: case 5: case 6: {
         if (16 > c.end - c.pos) fail('truncated GlobalId or UUID');
-        s = code === 3 ? unpackGlobalId(c.b, c.pos) : unpackUuid(c.b, c.pos, code === 5 ? kHexUpper : kHexLower);
+        if (version >= 3) {
+          const bytes = unxor(c.b, c.pos, code === 3 ? c.lastId : c.lastUuid);
+          if (code === 3) c.lastId = bytes;
+          else c.lastUuid = bytes;
+          s = code === 3 ? unpackGlobalId(bytes, 0) : unpackUuid(bytes, 0, code === 5 ? kHexUpper : kHexLower);
+        } else {
+          s = code === 3 ? unpackGlobalId(c.b, c.pos) : unpackUuid(c.b, c.pos, code === 5 ? kHexUpper : kHexLower);
+        }
         c.pos += 16;
         break;
       }
@@ -308,7 +380,7 @@ function decodePropertyColumns(bytes, dictionary) {
         break;
       }
       default: {
-        const i = code - 7;
+        const i = code - backBase;
         if (i >= c.seen.length) fail('back-reference past the column');
         return counted(c.seen[i]);
       }
@@ -365,13 +437,14 @@ function decodePropertyColumns(bytes, dictionary) {
   const component = () => {
     const mask = u8(structure, 'truncated record');
     const m = {};
-    for (let f = 0; f < 6; f++) if (mask & (1 << f)) m[kFieldKeys[f]] = readString(columns[S.fields + f]);
+    recordStrings = [];
+    for (let f = 0; f < 6; f++) if (mask & (1 << f)) m[kFieldKeys[f]] = readString(columns[S.fields + f], true);
     if (mask & 64) {
       const sys = columns[S.systems];
       const n = colVarint(structure, 'systems count past the end');
       if (n > sys.end - sys.pos) fail('systems count past the end');
       const a = new Array(n);
-      for (let i = 0; i < n; i++) a[i] = readString(sys);
+      for (let i = 0; i < n; i++) a[i] = readString(sys, true);
       m.systems = a;
     }
     if (mask & 128) {
@@ -387,10 +460,11 @@ function decodePropertyColumns(bytes, dictionary) {
           const values = known[repeat - 1];
           for (const v of values) counted(v);
           appendRows(layout, values, rows);
+          if (version >= 3) for (const v of values) recordStrings.push(v);
           continue;
         }
         const values = new Array(layout.length);
-        for (let i = 0; i < layout.length; i++) values[i] = readString(columns[kFixedSections + layout[i]]);
+        for (let i = 0; i < layout.length; i++) values[i] = readString(columns[kFixedSections + layout[i]], true);
         appendRows(layout, values, rows);
         known.push(values);
       }

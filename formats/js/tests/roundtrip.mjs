@@ -4,12 +4,12 @@
 // those of the C++ decoder's plain output; then checks that corrupted streams throw errors.
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
 import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary } from '../mepack_decoder.js';
-import * as dictionaryV1 from '../mepack_dictionary_v1.js';
+import * as dictionaryModule from '../mepack_dictionary_v2.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
 
 const [encodedPath, plainPath] = process.argv.slice(2);
 const encoded = readGlb(encodedPath), plain = readGlb(plainPath);
-const dictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+const dictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
 const failures = [];
 
 const t0 = performance.now();
