@@ -27,6 +27,7 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(LibLZMA REQUIRED)  # MEPACK_mesh_compression lzma blocks (formats/lzma_stream.h)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(draco REQUIRED)
@@ -93,6 +94,8 @@ set(MEPACK_FORMATS_SOURCES
   formats/zlib_stream.cpp
   formats/mesh_stream_codec.cpp
   formats/mesh_stream_codec_connectivity.cpp
+  formats/mesh_stream_codec_entropy.cpp
+  formats/lzma_stream.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
@@ -139,7 +142,7 @@ target_compile_options(mepack_lib PRIVATE -Wall -Wextra)
 # Debian's tiny_gltf.h includes <stb_image.h>; textures are not our concern, so leave stb out.
 target_compile_definitions(mepack_lib PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
   TINYGLTF_USE_CPP14 TINYGLTF_NO_INCLUDE_JSON)
-target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB Eigen3::Eigen nlohmann_json::nlohmann_json
+target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB LibLZMA::LibLZMA Eigen3::Eigen nlohmann_json::nlohmann_json
   draco::draco meshoptimizer::meshoptimizer)
 # IFC++ headers stay private to formats/ifc_*.cpp; the libraries still reach every executable.
 target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
@@ -211,6 +214,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/mesh_stream_codec_connectivity_test.cpp
+    tests/lzma_stream_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp

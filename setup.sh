@@ -12,7 +12,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev
   libdraco-dev draco
   libmeshoptimizer-dev gltfpack
-  libeigen3-dev zlib1g-dev libgtest-dev
+  libeigen3-dev zlib1g-dev liblzma-dev libgtest-dev
   libifcplusplus-dev libboost-dev libtcmalloc-minimal4
   chromium
   clang libclang-rt-14-dev

@@ -72,7 +72,7 @@ bool inTraining(const std::string& path) {
 
 // `bench_codecs --breakdown <models>`: where the geometry stream's bytes go, per model and stream
 // version: the primitives' streams split into header, connectivity (version 2: varint indices;
-// 3: symbols, operands, extra triangles), positions and other attributes; each part's
+// 3: symbols, operands, extra triangles; 4: not split, one range-coded payload), positions and other attributes; each part's
 // concatenation over the model deflated on its own (level 9), and the whole concatenation.
 int breakdown(const std::vector<std::string>& files) {
   std::printf("| model | version | primitives | regenerated | triangles | vertices | header | connectivity | positions | attributes | all deflated |\n");
@@ -83,7 +83,7 @@ int breakdown(const std::vector<std::string>& files) {
       std::fprintf(stderr, "bench_codecs: %s\n", model.error().c_str());
       continue;
     }
-    for (int version : {2, 3}) {
+    for (int version : {2, 3, 4}) {
       MeshStreamOptions options;
       options.stream_version = version;
       std::vector<uint8_t> parts[4], all;
@@ -97,6 +97,7 @@ int breakdown(const std::vector<std::string>& files) {
           tris += st.triangles;
           verts += st.vertices;
           all.insert(all.end(), b.begin(), b.end());
+          if (st.version == 4) continue;  // one range-coded payload: no parts to split
           ByteReader r(b.data(), b.size());
           r.take(5);
           const uint8_t flags = r.u8();
@@ -208,14 +209,15 @@ int main(int argc, char** argv) {
     std::snprintf(row, sizeof row, "| %s | raw glTF | %zu | %zu | - | - | - |", name.c_str(), plain_glb.size(), gz(plain_glb));
     byte_rows.push_back(row);
 
-    // Ours: the default (geometry stream version 3), version 2 (session 2) for comparison, and
-    // version 3 with the properties left in the extras (the geometry alone, as Draco's rows).
-    for (int variant : {3, 2, 0}) {
-      const int version = variant == 2 ? 2 : 3;
+    // Ours: the default (geometry stream version 3, LZMA blocks), session 3's zlib blocks and
+    // stream version 4 (range-coded streams, zlib blocks) for comparison, and the default with the
+    // properties left in the extras (the geometry alone, as Draco's rows).
+    for (int variant : {1, 2, 4, 0}) {
       GltfDocument enc;
       MepackEncodeStats stats;
       MepackEncodeOptions options;
-      options.mesh.stream_version = version;
+      options.mesh.stream_version = variant == 4 ? 4 : 3;
+      options.lzma_blocks = variant < 2;
       options.compress_properties = variant != 0;
       double enc_ms = bestMs(3, [&] {
         enc = plain;
@@ -227,7 +229,7 @@ int main(int argc, char** argv) {
         decodeMepack(d);
       });
       std::snprintf(row, sizeof row, "| %s | ours (MEPACK, required%s) | %zu | %zu | %zu | %.1f | %.1f |", name.c_str(),
-                    variant == 3 ? "" : variant == 2 ? ", stream v2" : ", geometry only: properties in extras", glb.size(),
+                    variant == 1 ? "" : variant == 2 ? ", zlib blocks" : variant == 4 ? ", stream v4, zlib blocks" : ", geometry only: properties in extras", glb.size(),
                     gz(glb), stats.mesh_bytes, enc_ms, dec_ms);
       byte_rows.push_back(row);
     }

@@ -5,6 +5,7 @@
 
 #include "formats/mepack_extension.h"
 #include "formats/mesh_stream_codec.h"
+#include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -88,7 +89,8 @@ void restoreProperties(GltfDocument& doc, std::vector<PropertyRecord>& records, 
   }
 }
 
-Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks) {
+// lzma: the document's blocks are LZMA (formats/lzma_stream.h), else zlib.
+Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks, bool lzma) {
   const json ext = prim["extensions"][kMepackMeshCompression];
   const char* what = "MEPACK_mesh_compression";
   size_t view = getSize(ext, "bufferView", what);
@@ -98,7 +100,9 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
   if (it == blocks.end()) {
     Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
     if (!bytes.ok()) return Status::error(std::string(what) + ": " + bytes.error());
-    Result<std::vector<uint8_t>> block = inflateBytes(bytes.value().first, bytes.value().second, block_length);
+    Result<std::vector<uint8_t>> block = lzma
+                                             ? unlzmaBytes(bytes.value().first, bytes.value().second, block_length)
+                                             : inflateBytes(bytes.value().first, bytes.value().second, block_length);
     if (!block.ok()) return Status::error(std::string(what) + ": " + block.error());
     it = blocks.emplace(view, block.take()).first;
   }
@@ -215,12 +219,26 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
       MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats, records, derive_names));
     }
     std::map<size_t, std::vector<uint8_t>> blocks;
+    // The root's MEPACK_mesh_compression object names the block compression of the document:
+    // "compression": "lzma", else zlib.
+    bool lzma = false;
+    if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
+        doc.json["extensions"].contains(kMepackMeshCompression)) {
+      const json& root = doc.json["extensions"][kMepackMeshCompression];
+      const json compression = root.is_object() ? root.value("compression", json("zlib")) : json();
+      if (compression != "zlib" && compression != "lzma") {
+        return Status::error("MEPACK_mesh_compression: unknown block compression");
+      }
+      lzma = compression == "lzma";
+      doc.json["extensions"].erase(kMepackMeshCompression);
+      if (doc.json["extensions"].empty()) doc.json.erase("extensions");
+    }
     if (doc.json.contains("meshes")) {
       for (json& mesh : doc.json["meshes"]) {
         if (!mesh.is_object() || !mesh.contains("primitives")) continue;
         for (json& prim : mesh["primitives"]) {
           if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].contains(kMepackMeshCompression)) continue;
-          MEPACK_RETURN_IF_ERROR(decodePrimitive(doc, prim, blocks));
+          MEPACK_RETURN_IF_ERROR(decodePrimitive(doc, prim, blocks, lzma));
           ++stats.primitives;
         }
       }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -120,6 +121,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     // share one stream and its accessors too.
     std::map<std::string, size_t> encoded_as;  // attributes + indices -> index into encoded
     std::vector<std::pair<json*, size_t>> repeats;
+    std::map<std::string, std::pair<size_t, size_t>> stored_at;  // stream bytes -> (block, offset)
     if (options.compress_meshes && doc.json.contains("meshes")) {
       for (size_t mesh_index = 0; mesh_index < doc.json["meshes"].size(); ++mesh_index) {
         json& mesh = doc.json["meshes"][mesh_index];
@@ -151,29 +153,50 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           if (ms.regenerated_normals) ++stats.regenerated_normal_primitives;
           Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
           if (!decoded.ok()) return Status::error("internal: encoded stream does not decode: " + decoded.error());
-          if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {
-            blocks.emplace_back();
-          }
           EncodedPrimitive e;
           e.primitive = &prim;
-          e.block = blocks.size() - 1;
-          e.offset = blocks.back().size();
           e.length = stream.size();
           e.decoded = decoded.take();
           encoded_as.emplace(key, encoded.size());
-          blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
-          stats.mesh_bytes_raw += stream.size();
+          // A stream equal byte for byte to one already in the block (the same geometry in
+          // another mesh with its own accessors) is pointed at instead of stored again.
+          std::string content(stream.begin(), stream.end());
+          if (auto same = stored_at.find(content); same != stored_at.end() && same->second.first + 1 == blocks.size()) {
+            e.block = same->second.first;
+            e.offset = same->second.second;
+          } else {
+            if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {
+              blocks.emplace_back();
+            }
+            e.block = blocks.size() - 1;
+            e.offset = blocks.back().size();
+            stored_at[content] = {e.block, e.offset};
+            blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
+            stats.mesh_bytes_raw += stream.size();
+          }
           encoded.push_back(std::move(e));
         }
       }
     }
-    // Deflate each block into a bufferView.
+    // Deflate each block into a bufferView, or compress every block with LZMA where that is
+    // smaller in all (one codec per document, named in the root's extension object).
     std::vector<int> block_views;
+    std::vector<std::vector<uint8_t>> zlib_blocks, lzma_blocks;
+    size_t zlib_bytes = 0, lzma_bytes = 0;
     for (const std::vector<uint8_t>& block : blocks) {
-      std::vector<uint8_t> z = deflateBytes(block.data(), block.size(), options.deflate_level);
+      zlib_blocks.push_back(deflateBytes(block.data(), block.size(), options.deflate_level));
+      zlib_bytes += zlib_blocks.back().size();
+      if (options.lzma_blocks) {
+        lzma_blocks.push_back(lzmaBytes(block.data(), block.size()));
+        lzma_bytes += lzma_blocks.back().empty() ? size_t(1) << 62 : lzma_blocks.back().size();
+      }
+    }
+    const bool lzma = options.lzma_blocks && !blocks.empty() && lzma_bytes < zlib_bytes;
+    for (const std::vector<uint8_t>& z : lzma ? lzma_blocks : zlib_blocks) {
       stats.mesh_bytes += z.size();
       block_views.push_back(appendBufferView(doc, z.data(), z.size()));
     }
+    if (lzma) doc.json["extensions"][kMepackMeshCompression] = {{"compression", "lzma"}};
     stats.blocks = blocks.size();
     // New accessors: without data (required mode) or with the decoded geometry (fallback).
     for (EncodedPrimitive& e : encoded) {

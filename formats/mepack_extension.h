@@ -45,6 +45,9 @@ struct MepackEncodeOptions {
   bool compact_json = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
+  // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and keep it where it is
+  // smaller (`"compression": "lzma"` in the primitive's extension); false: zlib only.
+  bool lzma_blocks = true;
 };
 
 // The name a node gets from its property record under the "classId" rule: "<class> <id>" of the

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <unordered_map>
 
 #include <meshoptimizer.h>
 
 #include "formats/byte_io.h"
 #include "formats/mesh_stream_codec_connectivity.h"
+#include "formats/mesh_stream_codec_entropy.h"
 #include "formats/mesh_stream_codec_normals.h"
 
 namespace mepack {
@@ -366,6 +368,268 @@ std::vector<float> creaseCandidates(const Primitive& input, const std::vector<ui
   return out;
 }
 
+// ---- version 4: the contents of version 3, entropy-coded (formats/mesh_stream_codec_entropy.h) ----
+
+// Counts in a version-4 header are bounded by the payload they are coded in (a decision costs
+// at least a few millionths of a bit, so without a bound a few bytes could declare a billion
+// vertices): at most this many plus this many per payload byte. The encoder writes version 3
+// for the (never seen) primitives that would exceed it.
+constexpr uint64_t kV4CountSlack = 4096;
+constexpr uint64_t kV4CountPerByte = 64;
+
+struct V4Models {
+  BitTree<4> symbols[11];  // context: the previous symbol (10 before the first)
+  BitTree<8> operands, extras;
+  NumberModel positions[2][5];  // [parallelogram or not][length class of the neighbouring residuals]
+  NumberModel normals[2][5];    // [u or v][length class of the previous u, or of this vertex's u]
+  BitTree<8> floats[4];         // [byte plane]
+};
+
+struct V4Content {
+  uint8_t flags = 0, codec = 0;
+  uint32_t vertex_count = 0, index_count = 0;
+  int bits[3] = {0, 0, 0};
+  float lo[3] = {0, 0, 0}, step[3] = {0, 0, 0};
+  float crease_cos = 0;
+  const ConnectivityStreams* connectivity = nullptr;
+  const std::vector<VertexPredictor>* predictors = nullptr;
+  const std::vector<uint32_t>* residual[3] = {nullptr, nullptr, nullptr};
+  int normal_bits = 0;  // 0: no normals
+  const std::vector<uint32_t>* us = nullptr;
+  const std::vector<uint32_t>* vs = nullptr;
+  const std::vector<float>* uvs = nullptr;
+  const std::vector<float>* colors = nullptr;
+};
+
+// Position residuals of vertex v in the order the decoder reads them: the axes with bits, each
+// under the length class of the largest earlier residual of this vertex (the first: of the
+// previous vertex). `code` reads or writes one residual; returns false to stop.
+template <class Code>
+bool visitPositionResiduals(const std::vector<VertexPredictor>& predictors, uint32_t vertex_count, const int bits[3],
+                            V4Models& m, Code&& code) {
+  int previous = 0;
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    NumberModel* group = m.positions[predictors[v].kind == 2 ? 0 : 1];
+    int largest = 0, context = lengthClass(previous);
+    for (int a = 0; a < 3; ++a) {
+      if (!bits[a]) continue;
+      int n = 0;
+      if (!code(group[context], v, a, n)) return false;
+      largest = std::max(largest, n);
+      context = lengthClass(largest);
+    }
+    previous = largest;
+  }
+  return true;
+}
+
+template <class Code>
+bool visitNormalResiduals(uint32_t vertex_count, V4Models& m, Code&& code) {
+  int previous = 0;
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    int nu = 0, nv = 0;
+    if (!code(m.normals[0][lengthClass(previous)], v, 0, nu)) return false;
+    if (!code(m.normals[1][lengthClass(nu)], v, 1, nv)) return false;
+    previous = nu;
+  }
+  return true;
+}
+
+std::vector<uint8_t> writeV4(const V4Content& c) {
+  auto m = std::make_unique<V4Models>();
+  RangeEncoder rc;
+  const ConnectivityStreams& cs = *c.connectivity;
+  uint32_t previous = 10;
+  for (uint8_t s : cs.symbols) {
+    m->symbols[previous].encode(rc, s);
+    previous = s;
+  }
+  for (uint8_t b : cs.operands) m->operands.encode(rc, b);
+  for (uint8_t b : cs.extras) m->extras.encode(rc, b);
+  visitPositionResiduals(*c.predictors, c.vertex_count, c.bits, *m, [&](NumberModel& model, uint32_t v, int a, int& n) {
+    const uint32_t value = (*c.residual[a])[v];
+    model.encode(rc, value);
+    n = bitLength(value);
+    return true;
+  });
+  if (c.normal_bits) {
+    visitNormalResiduals(c.vertex_count, *m, [&](NumberModel& model, uint32_t v, int k, int& n) {
+      const uint32_t value = (k ? *c.vs : *c.us)[v];
+      model.encode(rc, value);
+      n = bitLength(value);
+      return true;
+    });
+  }
+  for (const std::vector<float>* channel : {c.uvs, c.colors}) {
+    if (!channel) continue;
+    const size_t stride = channel->size() / std::max<size_t>(1, c.vertex_count);
+    for (size_t k = 0; k < stride; ++k) {
+      for (int p = 0; p < 4; ++p) {
+        for (size_t v = 0; v < c.vertex_count; ++v) {
+          uint32_t word;
+          std::memcpy(&word, &(*channel)[v * stride + k], 4);
+          m->floats[p].encode(rc, (word >> (8 * p)) & 0xFF);
+        }
+      }
+    }
+  }
+  std::vector<uint8_t> payload = rc.finish();
+  const uint64_t limit = kV4CountSlack + kV4CountPerByte * payload.size();
+  if (cs.symbols.size() > limit || cs.operands.size() > limit || cs.extras.size() > limit || c.vertex_count > limit) {
+    return {};
+  }
+  ByteWriter w;
+  w.raw(kMagic, 4);
+  w.u8(4);
+  w.u8(c.flags);
+  w.u8(c.codec);
+  w.varint(c.vertex_count);
+  w.varint(c.index_count);
+  for (int a = 0; a < 3; ++a) w.u8(uint8_t(c.bits[a]));
+  for (int a = 0; a < 3; ++a) w.f32(c.lo[a]);
+  for (int a = 0; a < 3; ++a) {
+    if (c.bits[a]) w.f32(c.step[a]);
+  }
+  if (c.flags & kRegenerateNormals) w.f32(c.crease_cos);
+  w.varint(cs.symbols.size());
+  w.varint(cs.operands.size());
+  w.varint(cs.extra_triangles);
+  w.varint(cs.extras.size());
+  w.varint(payload.size());
+  w.raw(payload.data(), payload.size());
+  return std::move(w.bytes());
+}
+
+Result<Primitive> decodeMeshStreamV4(ByteReader& r) {
+  const uint8_t flags = r.u8(), codec = r.u8();
+  const uint64_t vertex_count64 = r.varint(), index_count64 = r.varint();
+  int bits[3];
+  float lo[3], step[3] = {0, 0, 0};
+  for (int a = 0; a < 3; ++a) bits[a] = r.u8();
+  for (int a = 0; a < 3; ++a) lo[a] = r.f32();
+  for (int a = 0; a < 3; ++a) {
+    if (bits[a]) step[a] = r.f32();
+  }
+  const bool regenerate = flags & kRegenerateNormals;
+  const float crease_cos = regenerate ? r.f32() : 0.f;
+  const uint64_t symbol_count = r.varint(), operand_bytes = r.varint(), extra_triangles = r.varint(),
+                 extra_bytes = r.varint(), payload_bytes = r.varint();
+  if (r.failed()) return Status::error("mesh stream: truncated header");
+  if (flags & ~uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kPredictNormals)) {
+    return Status::error("mesh stream: unknown flags");
+  }
+  const bool predicted_normals = flags & kPredictNormals;
+  if (predicted_normals && (!(flags & kHasNormals) || codec == uint8_t(NormalCodec::Spherical8))) {
+    return Status::error("mesh stream: predicted normals need octahedral normals");
+  }
+  if (regenerate && (flags & (kHasNormals | kHasUvs | kHasColors))) {
+    return Status::error("mesh stream: regenerated normals with other attributes");
+  }
+  if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
+  for (int a = 0; a < 3; ++a) {
+    if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
+  }
+  if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
+  if (payload_bytes != r.remaining()) return Status::error("mesh stream: payload length does not match the stream");
+  const uint64_t limit = kV4CountSlack + kV4CountPerByte * payload_bytes;
+  if (vertex_count64 > limit || symbol_count > limit || operand_bytes > limit || extra_bytes > limit ||
+      index_count64 > 0xFFFFFFFFu || extra_triangles > 0xFFFFFFFFu) {
+    return Status::error("mesh stream: counts exceed what the payload can code");
+  }
+  if (vertex_count64 > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+  const uint32_t vertex_count = uint32_t(vertex_count64), index_count = uint32_t(index_count64);
+  if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
+
+  auto m = std::make_unique<V4Models>();
+  RangeDecoder rc(r.take(size_t(payload_bytes)), size_t(payload_bytes));
+  std::vector<uint8_t> symbols(symbol_count), operands(operand_bytes), extras(extra_bytes);
+  uint32_t previous = 10;
+  for (uint8_t& s : symbols) {
+    const uint32_t symbol = m->symbols[previous].decode(rc);
+    if (symbol > kSymbolCCopy) return Status::error("mesh stream: unknown connectivity symbol");
+    s = uint8_t(symbol);
+    previous = symbol;
+  }
+  for (uint8_t& b : operands) b = uint8_t(m->operands.decode(rc));
+  for (uint8_t& b : extras) b = uint8_t(m->extras.decode(rc));
+  DecodedConnectivity dc;
+  if (Status st = decodeConnectivity(symbols.data(), symbols.size(), operands.data(), operands.size(), extras.data(),
+                                     extras.size(), uint32_t(extra_triangles), vertex_count, index_count, dc);
+      !st.ok()) {
+    return st;
+  }
+  std::vector<std::vector<uint32_t>> q(3, std::vector<uint32_t>(vertex_count, 0));
+  const bool fits = visitPositionResiduals(dc.predictors, vertex_count, bits, *m, [&](NumberModel& model, uint32_t v, int a, int& n) {
+    uint32_t value = 0;
+    if (!model.decode(rc, bits[a], value)) return false;
+    q[a][v] = value;
+    n = bitLength(value);
+    return true;
+  });
+  if (!fits) return Status::error("mesh stream: position residual wider than its axis");
+  for (size_t v = 0; v < vertex_count; ++v) {
+    const VertexPredictor& p = dc.predictors[v];
+    for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
+  }
+  Primitive prim;
+  prim.positions.resize(size_t(vertex_count) * 3);
+  for (int a = 0; a < 3; ++a) {
+    for (size_t v = 0; v < vertex_count; ++v) {
+      prim.positions[v * 3 + a] = float(double(lo[a]) + double(q[a][v]) * double(step[a]));
+    }
+  }
+  auto finished = [&]() { return rc.allConsumed(); };
+  if (regenerate) {
+    if (!finished()) return Status::error("mesh stream: payload length does not match its contents");
+    return regenerateStreamNormals(prim.positions, dc.indices, crease_cos);
+  }
+  prim.indices = std::move(dc.indices);
+  if (flags & kHasNormals) {
+    const NormalCodec normal_codec = NormalCodec(codec);
+    const int nb = normalCodecBits(normal_codec);
+    std::vector<uint32_t> us(vertex_count), vs(vertex_count);
+    const bool normals_fit = visitNormalResiduals(vertex_count, *m, [&](NumberModel& model, uint32_t v, int k, int& n) {
+      uint32_t value = 0;
+      if (!model.decode(rc, nb, value)) return false;
+      (k ? vs : us)[v] = value;
+      n = bitLength(value);
+      return true;
+    });
+    if (!normals_fit) return Status::error("mesh stream: normal residual wider than its codec");
+    if (predicted_normals) {
+      std::vector<uint32_t> pu, pv;
+      predictNormalCodes(prim.positions, prim.indices, nb, pu, pv);
+      for (size_t v = 0; v < vertex_count; ++v) {
+        us[v] = unzigzagWrap(us[v], pu[v], nb);
+        vs[v] = unzigzagWrap(vs[v], pv[v], nb);
+      }
+    } else {
+      uint32_t pu = 0, pv = 0;
+      for (size_t v = 0; v < vertex_count; ++v) {
+        pu = us[v] = unzigzagWrap(us[v], pu, nb);
+        pv = vs[v] = unzigzagWrap(vs[v], pv, nb);
+      }
+    }
+    prim.normals.resize(size_t(vertex_count) * 3);
+    for (size_t v = 0; v < vertex_count; ++v) decodeNormal(normal_codec, us[v], vs[v], &prim.normals[v * 3]);
+  }
+  for (int which = 0; which < 2; ++which) {
+    if (!(flags & (which ? kHasColors : kHasUvs))) continue;
+    const size_t stride = which ? 4 : 2;
+    std::vector<float>& out = which ? prim.colors : prim.uvs;
+    std::vector<uint32_t> words(size_t(vertex_count) * stride, 0);
+    for (size_t k = 0; k < stride; ++k) {
+      for (int p = 0; p < 4; ++p) {
+        for (size_t v = 0; v < vertex_count; ++v) words[v * stride + k] |= m->floats[p].decode(rc) << (8 * p);
+      }
+    }
+    out.resize(words.size());
+    std::memcpy(out.data(), words.data(), words.size() * 4);
+  }
+  if (!finished()) return Status::error("mesh stream: payload length does not match its contents");
+  return prim;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
@@ -615,9 +879,12 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   }
   for (int a = 0; a < 3; ++a) writePlanes(w, residual[a], bits[a]);
 
+  std::vector<uint32_t> us, vs;  // normal codes as sent (residuals or zigzag deltas)
+  std::vector<float> uvs, colors;
   if (has_normals) {
     int nb = normalCodecBits(options.normal_codec);
-    std::vector<uint32_t> us(vertex_count), vs(vertex_count);
+    us.resize(vertex_count);
+    vs.resize(vertex_count);
     for (size_t v = 0; v < vertex_count; ++v) encodeNormal(options.normal_codec, &input.normals[size_t(source[v]) * 3], us[v], vs[v]);
     if (predict_normals) {
       // The decoder predicts each normal from its decoded triangles (the pipeline's normals are
@@ -637,16 +904,51 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     } else {
       writeDeltaPlanes(w, us, nb);
       writeDeltaPlanes(w, vs, nb);
+      uint32_t pu = 0, pv = 0;
+      for (size_t v = 0; v < vertex_count; ++v) {
+        const uint32_t u = us[v], x = vs[v];
+        us[v] = zigzagWrap(u, pu, nb);
+        vs[v] = zigzagWrap(x, pv, nb);
+        pu = u;
+        pv = x;
+      }
     }
   }
   if (has_uvs || has_colors) {
-    std::vector<float> uvs, colors;
     for (uint32_t s : source) {
       if (has_uvs) uvs.insert(uvs.end(), input.uvs.begin() + s * 2, input.uvs.begin() + s * 2 + 2);
       if (has_colors) colors.insert(colors.end(), input.colors.begin() + s * 4, input.colors.begin() + s * 4 + 4);
     }
     for (size_t c = 0; has_uvs && c < 2; ++c) writeFloatPlanes(w, uvs.data(), vertex_count, 2, c);
     for (size_t c = 0; has_colors && c < 4; ++c) writeFloatPlanes(w, colors.data(), vertex_count, 4, c);
+  }
+
+  int version = v3 ? 3 : 2;
+  if (v3 && options.stream_version >= 4) {
+    V4Content c;
+    c.flags = w.bytes()[5];
+    c.codec = uint8_t(options.normal_codec);
+    c.vertex_count = uint32_t(vertex_count);
+    c.index_count = uint32_t(indices.size());
+    for (int a = 0; a < 3; ++a) {
+      c.bits[a] = bits[a];
+      c.lo[a] = lo[a];
+      c.step[a] = step[a];
+    }
+    c.crease_cos = crease_cos;
+    c.connectivity = &conn.streams;
+    c.predictors = &conn.decoded.predictors;
+    for (int a = 0; a < 3; ++a) c.residual[a] = &residual[a];
+    c.normal_bits = has_normals ? normalCodecBits(options.normal_codec) : 0;
+    c.us = &us;
+    c.vs = &vs;
+    c.uvs = has_uvs ? &uvs : nullptr;
+    c.colors = has_colors ? &colors : nullptr;
+    std::vector<uint8_t> v4 = writeV4(c);
+    if (!v4.empty()) {
+      w.bytes().swap(v4);
+      version = 4;
+    }
   }
 
   if (stats) {
@@ -656,7 +958,7 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     stats->max_position_error = std::sqrt(max_error2);
     stats->bytes = w.size();
     stats->regenerated_normals = regenerate;
-    stats->version = v3 ? 3 : 2;
+    stats->version = version;
   }
   return std::move(w.bytes());
 }
@@ -667,6 +969,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("mesh stream: bad magic (not MPKM)");
   uint8_t version = r.u8();
   if (version == 1) return decodeMeshStreamV1(r);
+  if (version == 4) return decodeMeshStreamV4(r);
   if (version != 2 && version != 3) {
     return Status::error("mesh stream: unsupported version " + std::to_string(version));
   }

@@ -34,9 +34,14 @@ struct MeshStreamOptions {
   bool regenerate_normals = true;
   double normal_regeneration_tolerance_degrees = 3.0;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
+  // 4: the contents of version 3, entropy-coded by an adaptive range coder
+  // (formats/mesh_stream_codec_entropy.h) instead of byte planes left to the block compressor;
+  // smaller stream by stream, but larger in a block (docs/codecs.md: the block compressor finds
+  // the repeats between primitives that the range coder hides), so not the default;
   // 3: connectivity as a traversal (formats/mesh_stream_codec_connectivity.h), vertices in its
-  // order; 2: varint indices after a vertex-cache reordering. Version 3 falls back to 2 for
-  // primitives its encoder cannot take (work bound) and when `reorder` is false.
+  // order; 2: varint indices after a vertex-cache reordering. Versions 3 and 4 fall back to 2
+  // for primitives the traversal cannot take (work bound) and when `reorder` is false; 4 falls
+  // back to 3 where a count would exceed what its payload may declare.
   int stream_version = 3;
 };
 
@@ -60,6 +65,6 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStre
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
 
 // Current stream version (first byte after the magic).
-constexpr uint8_t kMeshStreamVersion = 3;  // versions 1 and 2 still decode
+constexpr uint8_t kMeshStreamVersion = 3;  // the default; versions 1, 2 and 4 decode too
 
 }  // namespace mepack

@@ -258,7 +258,7 @@ std::string readFile(const std::string& path) {
 
 }  // namespace
 
-TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3Streams) {
+TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3And4Streams) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   // Meshes that exercise every symbol: a torus (merge), soups with borders, flips, repeats,
   // degenerate triangles and parts touching at points (copies); with sent and regenerated
@@ -291,13 +291,20 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3Strea
       if (shape % 4 == 3) p.uvs.insert(p.uvs.end(), {float(v) * 0.01f, 0.5f});
     }
     p.indices = idx;
-    for (bool regenerate : {false, true}) {
-      MeshStreamOptions options;
-      options.regenerate_normals = regenerate;
-      options.normal_codec = shape % 3 == 0 ? NormalCodec::Oct8 : NormalCodec::Oct12;
-      MeshStreamStats stats;
-      streams.push_back(encodeMeshStream(p, options, &stats));
-      EXPECT_EQ(stats.version, 3);
+    for (int version : {3, 4}) {
+      for (bool regenerate : {false, true}) {
+        MeshStreamOptions options;
+        options.stream_version = version;
+        options.regenerate_normals = regenerate;
+        options.normal_codec = shape % 3 == 0 ? NormalCodec::Oct8 : shape % 5 == 1 ? NormalCodec::Spherical8 : NormalCodec::Oct12;
+        if (shape % 4 == 1) {
+          for (uint32_t v = 0; v < vertex_count; ++v) p.colors.insert(p.colors.end(), {0.5f, float(v) / 256, 1.f, 1.f});
+        }
+        MeshStreamStats stats;
+        streams.push_back(encodeMeshStream(p, options, &stats));
+        EXPECT_EQ(stats.version, version);
+        p.colors.clear();
+      }
     }
     // A smooth version whose normals the decoder regenerates (positions on a sphere).
     Primitive s = p;
@@ -308,12 +315,17 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3Strea
     }
     s.uvs.clear();
     streams.push_back(encodeMeshStream(s, {}));
+    MeshStreamOptions v4;
+    v4.stream_version = 4;
+    streams.push_back(encodeMeshStream(s, v4));
   }
   const size_t clean = streams.size();
   for (size_t i = 0; i < clean; ++i) {
     for (int trial = 0; trial < 20; ++trial) {
       std::vector<uint8_t> bad = streams[i];
-      const size_t header = 60;  // past the header: the connectivity and the vertex data
+      // Past the header (version 3: 60 bytes; version 4: at least 36): the connectivity and the
+      // vertex data.
+      const size_t header = std::min<size_t>(bad[4] == 4 ? 36 : 60, bad.size() - 1);
       for (int k = 0; k < 2; ++k) bad[header + rng() % (bad.size() - header)] = uint8_t(rng());
       streams.push_back(bad);
     }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "formats/byte_io.h"
 #include "formats/mesh_stream_codec_normals.h"
 #include "formats/zlib_stream.h"
 #include "primitive_fixtures.h"
@@ -139,7 +140,9 @@ TEST(MeshStreamCodec, RandomCorruptionNeverCrashesOrIndexesOutOfRange) {
 
 TEST(MeshStreamCodec, HugeDeclaredVertexCountIsRejectedBeforeAllocating) {
   Primitive p = test::openTube(0.05f, 3.0f, 12);
-  std::vector<uint8_t> bytes = encodeMeshStream(p, {});
+  MeshStreamOptions options;
+  options.stream_version = 3;  // fixed-width counts at bytes 8..11
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
   bytes[8] = bytes[9] = bytes[10] = bytes[11] = 0xFF;  // vertex count 2^32 - 1
   Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
   ASSERT_FALSE(r.ok());
@@ -322,4 +325,116 @@ TEST(MeshStreamCodec, EveryTruncationOfARegeneratedStreamFailsCleanly) {
   std::vector<uint8_t> bytes = encodeMeshStream(flatBox(0.5f, 0.2f, 0.1f), {});
   ASSERT_TRUE(decodeMeshStream(bytes.data(), bytes.size()).ok());
   for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeMeshStream(bytes.data(), n).ok()) << n;
+}
+
+namespace {
+
+// A version-4 stream by hand: header fields as given, then `payload` zero bytes.
+std::vector<uint8_t> handMadeV4(uint64_t vertices, uint64_t indices, uint64_t symbols, size_t payload) {
+  ByteWriter w;
+  w.raw("MPKM", 4);
+  w.u8(4);
+  w.u8(0);  // flags: positions only
+  w.u8(2);  // codec
+  w.varint(vertices);
+  w.varint(indices);
+  for (int a = 0; a < 3; ++a) w.u8(8);
+  for (int a = 0; a < 6; ++a) w.f32(a < 3 ? 0.f : 0.01f);
+  w.varint(symbols);
+  w.varint(0);  // operand bytes
+  w.varint(0);  // extra triangles
+  w.varint(0);  // extra bytes
+  w.varint(payload);
+  for (size_t i = 0; i < payload; ++i) w.u8(0);
+  return std::move(w.bytes());
+}
+
+}  // namespace
+
+TEST(MeshStreamCodec, Version4StreamIsSmallerThanVersion3Stream) {
+  Primitive p = test::openTube(0.05f, 3.0f, 48);
+  size_t size[2];
+  for (int version : {3, 4}) {
+    MeshStreamOptions options;
+    options.stream_version = version;
+    MeshStreamStats stats;
+    std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
+    EXPECT_EQ(stats.version, version);
+    EXPECT_EQ(bytes[4], version);
+    size[version - 3] = bytes.size();
+  }
+  EXPECT_LT(size[1], size[0]);
+}
+
+TEST(MeshStreamCodec, Version4DecodesToExactlyWhatVersion3Decodes) {
+  // Version 4 codes the same contents as version 3: the decoded primitives must be equal bit for
+  // bit, with sent normals of every codec (predicted and delta-coded), regenerated normals, uvs
+  // and colours.
+  std::vector<Primitive> shapes;
+  shapes.push_back(test::openTube(0.05f, 3.0f, 24));
+  shapes.push_back(flatBox(1.f, 0.5f, 0.25f));
+  Primitive uv = test::openTube(0.2f, 1.0f, 16);
+  for (size_t v = 0; v < uv.vertexCount(); ++v) uv.uvs.insert(uv.uvs.end(), {float(v) * 0.01f, 0.25f});
+  shapes.push_back(uv);
+  Primitive colored = test::openTube(0.1f, 2.0f, 10);
+  for (size_t v = 0; v < colored.vertexCount(); ++v) colored.colors.insert(colored.colors.end(), {1.f, 0.5f, float(v) / 64, 1.f});
+  shapes.push_back(colored);
+  size_t compared = 0;
+  for (const Primitive& p : shapes) {
+    for (NormalCodec codec : {NormalCodec::Spherical8, NormalCodec::Oct8, NormalCodec::Oct12}) {
+      for (bool regenerate : {false, true}) {
+        Primitive d[2];
+        for (int version : {3, 4}) {
+          MeshStreamOptions options;
+          options.stream_version = version;
+          options.normal_codec = codec;
+          options.regenerate_normals = regenerate;
+          MeshStreamStats stats;
+          std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
+          ASSERT_EQ(stats.version, version);
+          Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
+          ASSERT_TRUE(r.ok()) << r.error();
+          d[version - 3] = r.take();
+        }
+        EXPECT_EQ(d[0].positions, d[1].positions);
+        EXPECT_EQ(d[0].normals, d[1].normals);
+        EXPECT_EQ(d[0].uvs, d[1].uvs);
+        EXPECT_EQ(d[0].colors, d[1].colors);
+        EXPECT_EQ(d[0].indices, d[1].indices);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 24u);
+}
+
+TEST(MeshStreamCodec, Version4CountsBeyondWhatThePayloadCanCodeAreRejected) {
+  // A range-coded decision can cost far less than a bit, so the byte count alone does not bound
+  // a declared count: 2^26 vertices in a payload of 8 bytes must be refused before allocating.
+  std::vector<uint8_t> many_vertices = handMadeV4(uint64_t(1) << 26, 3, 1, 8);
+  Result<Primitive> r = decodeMeshStream(many_vertices.data(), many_vertices.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("exceed"), std::string::npos) << r.error();
+  std::vector<uint8_t> many_symbols = handMadeV4(3, 3, 1u << 20, 8);
+  r = decodeMeshStream(many_symbols.data(), many_symbols.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("exceed"), std::string::npos) << r.error();
+  // Within the bound, zero bytes decode to something or fail, but never crash.
+  std::vector<uint8_t> zeros = handMadeV4(3, 3, 1, 8);
+  r = decodeMeshStream(zeros.data(), zeros.size());
+  if (r.ok()) {
+    for (uint32_t i : r.value().indices) EXPECT_LT(i, r.value().vertexCount());
+  }
+}
+
+TEST(MeshStreamCodec, Version4PayloadLengthMustMatchTheStream) {
+  Primitive p = test::openTube(0.05f, 3.0f, 12);
+  MeshStreamOptions options;
+  options.stream_version = 4;
+  std::vector<uint8_t> bytes = encodeMeshStream(p, options);
+  ASSERT_EQ(bytes[4], 4);
+  bytes.push_back(0);
+  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("payload length"), std::string::npos) << r.error();
 }

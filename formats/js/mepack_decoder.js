@@ -5,8 +5,10 @@
 // every failure throws an Error whose message starts with the stream's name.
 import { inflateAsync, inflateSync } from './mepack_inflate.js';
 import { Reader } from './mepack_reader.js';
+import { RangeDecoder, V4, bitLength, lengthClass } from './mepack_range.js';
+import { unlzma } from './mepack_lzma.js';
 
-export { inflateAsync, inflateSync };
+export { inflateAsync, inflateSync, unlzma };
 
 const kMaxPositionBits = 24;
 
@@ -571,6 +573,136 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   return out;
 }
 
+// ---- stream version 4: version 3's contents, range-coded (formats/mesh_stream_codec.cpp) ----
+
+const kV4CountSlack = 4096, kV4CountPerByte = 64;
+
+function decodeMeshStreamV4(r) {
+  const flags = r.u8('truncated header'), codec = r.u8('truncated header');
+  const vertexCount = r.varint('truncated header'), indexCount = r.varint('truncated header');
+  const bits = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
+  const lo = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
+  const step = bits.map((b) => (b ? r.f32('truncated header') : 0));
+  const regenerate = (flags & 8) !== 0;
+  const creaseCos = regenerate ? r.f32('truncated header') : 0;
+  const symbolCount = r.varint('truncated header'), operandBytes = r.varint('truncated header');
+  const extraTriangles = r.varint('truncated header'), extraBytes = r.varint('truncated header');
+  const payloadBytes = r.varint('truncated header');
+  if (flags & ~31) r.fail('unknown flags');
+  const hasNormals = (flags & 1) !== 0, hasUvs = (flags & 2) !== 0, hasColors = (flags & 4) !== 0;
+  const predictedNormals = (flags & 16) !== 0;
+  if (predictedNormals && (!hasNormals || codec === 0)) r.fail('predicted normals need octahedral normals');
+  if (regenerate && flags & 7) r.fail('regenerated normals with other attributes');
+  if (codec > 2) r.fail('unknown normal codec');
+  if (bits.some((b) => b > kMaxPositionBits)) r.fail('position bits above 24');
+  if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
+  if (payloadBytes !== r.remaining()) r.fail('payload length does not match the stream');
+  const limit = kV4CountSlack + kV4CountPerByte * payloadBytes;
+  if (vertexCount > limit || symbolCount > limit || operandBytes > limit || extraBytes > limit ||
+      indexCount > 0xffffffff || extraTriangles > 0xffffffff) {
+    r.fail('counts exceed what the payload can code');
+  }
+  if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+  if (indexCount % 3) r.fail('index count is not a multiple of 3');
+
+  const rc = new RangeDecoder(r.take(payloadBytes), V4.size);
+  const symbols = new Uint8Array(symbolCount), operands = new Uint8Array(operandBytes), extras = new Uint8Array(extraBytes);
+  let previous = 10;
+  for (let i = 0; i < symbolCount; i++) {
+    const s = rc.tree(V4.symbols + previous * 16, 4);
+    if (s > kSymbolCCopy) r.fail('unknown connectivity symbol');
+    symbols[i] = s;
+    previous = s;
+  }
+  for (let i = 0; i < operandBytes; i++) operands[i] = rc.tree(V4.operands, 8);
+  for (let i = 0; i < extraBytes; i++) extras[i] = rc.tree(V4.extras, 8);
+  const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
+  const { kind, pa, pb, pc } = dc;
+  const q = [new Uint32Array(vertexCount), new Uint32Array(vertexCount), new Uint32Array(vertexCount)];
+  let prevLargest = 0;
+  for (let v = 0; v < vertexCount; v++) {
+    const group = V4.positions + (kind[v] === 2 ? 0 : 5) * 64;
+    let largest = 0, context = lengthClass(prevLargest);
+    for (let a = 0; a < 3; a++) {
+      if (!bits[a]) continue;
+      const value = rc.number(group + context * 64, bits[a]);
+      if (value < 0) r.fail('position residual wider than its axis');
+      q[a][v] = value;
+      const n = bitLength(value);
+      if (n > largest) largest = n;
+      context = lengthClass(largest);
+    }
+    prevLargest = largest;
+  }
+  const positions = new Float32Array(vertexCount * 3);
+  for (let x = 0; x < 3; x++) {
+    const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
+    for (let v = 0; v < vertexCount; v++) {
+      const k = kind[v];
+      let pred = 0;
+      if (k === 1) pred = qx[pa[v]];
+      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+      const value = unzigzagWrap(qx[v], pred, bx);
+      qx[v] = value;
+      positions[v * 3 + x] = lx + value * sx;
+    }
+  }
+  const finished = () => rc.allConsumed();
+  if (regenerate) {
+    if (!finished()) r.fail('payload length does not match its contents');
+    return regenerateStreamNormals(positions, dc.indices, creaseCos);
+  }
+  const out = { vertexCount, positions, indices: dc.indices };
+  if (hasNormals) {
+    const nb = normalCodecBits(codec);
+    const us = new Uint32Array(vertexCount), vs = new Uint32Array(vertexCount);
+    let prevU = 0;
+    for (let v = 0; v < vertexCount; v++) {
+      const u = rc.number(V4.normals + lengthClass(prevU) * 64, nb);
+      if (u < 0) r.fail('normal residual wider than its codec');
+      const nu = bitLength(u);
+      const w = rc.number(V4.normals + (5 + lengthClass(nu)) * 64, nb);
+      if (w < 0) r.fail('normal residual wider than its codec');
+      us[v] = u;
+      vs[v] = w;
+      prevU = nu;
+    }
+      if (predictedNormals) {
+      const pred = predictNormalCodes(positions, dc.indices, nb);
+      for (let v = 0; v < vertexCount; v++) {
+        us[v] = unzigzagWrap(us[v], pred.u[v], nb);
+        vs[v] = unzigzagWrap(vs[v], pred.v[v], nb);
+      }
+    } else {
+      let pu = 0, pv = 0;
+      for (let v = 0; v < vertexCount; v++) {
+        pu = us[v] = unzigzagWrap(us[v], pu, nb);
+        pv = vs[v] = unzigzagWrap(vs[v], pv, nb);
+      }
+    }
+    const n = new Float64Array(3);
+    out.normals = new Float32Array(vertexCount * 3);
+    for (let v = 0; v < vertexCount; v++) {
+      decodeNormal(codec, us[v], vs[v], n, 0);
+      out.normals[v * 3] = n[0];
+      out.normals[v * 3 + 1] = n[1];
+      out.normals[v * 3 + 2] = n[2];
+    }
+  }
+  for (const [present, stride, name] of [[hasUvs, 2, 'uvs'], [hasColors, 4, 'colors']]) {
+    if (!present) continue;
+    const words = new Uint32Array(vertexCount * stride);
+    for (let k = 0; k < stride; k++) {
+      for (let p = 0; p < 4; p++) {
+        for (let v = 0; v < vertexCount; v++) words[v * stride + k] |= rc.tree(V4.floats + p * 256, 8) << (8 * p);
+      }
+        }
+    out[name] = new Float32Array(words.buffer);
+  }
+  if (!finished()) r.fail('payload length does not match its contents');
+  return out;
+}
+
 // Decodes one stream: {vertexCount, positions, normals?, uvs?, colors?, indices} as typed arrays.
 export function decodeMeshStream(bytes) {
   const r = new Reader(bytes, 'mesh stream');
@@ -578,6 +710,7 @@ export function decodeMeshStream(bytes) {
   if (String.fromCharCode(...magic) !== 'MPKM') r.fail('bad magic (not MPKM)');
   const version = r.u8();
   if (version === 1) return decodeMeshStreamV1(r);
+  if (version === 4) return decodeMeshStreamV4(r);
   if (version !== 2 && version !== 3) r.fail(`unsupported version ${version}`);
   const flags = r.u8(), codec = r.u8();
   r.u8();
@@ -690,6 +823,10 @@ export { crc32, makeDictionary, presetDictionaryBytes, decodePropertyRecords, de
 // the primitive's accessors describe it. Blocks shared by several primitives are inflated once.
 export async function decodeDocumentPrimitives(json, viewBytes) {
   const blocks = new Map();
+  // The root's MEPACK_mesh_compression object names the block compression: "lzma", else zlib.
+  const root = json.extensions && json.extensions.MEPACK_mesh_compression;
+  const compression = root && root.compression !== undefined ? root.compression : 'zlib';
+  if (compression !== 'zlib' && compression !== 'lzma') throw new Error('MEPACK_mesh_compression: unknown block compression');
   const results = [];
   for (const mesh of json.meshes || []) {
     for (const primitive of mesh.primitives || []) {
@@ -700,7 +837,8 @@ export async function decodeDocumentPrimitives(json, viewBytes) {
       }
       let block = blocks.get(ext.bufferView);
       if (!block) {
-        block = inflateAsync(await viewBytes(ext.bufferView), ext.blockLength);
+        const compressed = await viewBytes(ext.bufferView);
+        block = compression === 'lzma' ? Promise.resolve(unlzma(compressed, ext.blockLength)) : inflateAsync(compressed, ext.blockLength);
         blocks.set(ext.bufferView, block);
       }
       const bytes = await block;

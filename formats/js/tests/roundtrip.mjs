@@ -3,7 +3,7 @@
 // checks that every primitive's positions, normals and indices and every node's extras equal
 // those of the C++ decoder's plain output; then checks that corrupted streams throw errors.
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
-import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary } from '../mepack_decoder.js';
+import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary, unlzma } from '../mepack_decoder.js';
 import * as dictionaryV1 from '../mepack_dictionary_v1.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
 
@@ -51,17 +51,20 @@ let thrown = 0, trials = 0;
 if (firstPrim) {
   const ext = firstPrim.extensions.MEPACK_mesh_compression;
   const z = viewBytes(fresh, ext.bufferView);
-  const block = inflateSync(z, ext.blockLength);
+  // The block codec the document names (root MEPACK_mesh_compression "compression").
+  const root = fresh.json.extensions && fresh.json.extensions.MEPACK_mesh_compression;
+  const unblock = root && root.compression === 'lzma' ? unlzma : inflateSync;
+  const block = unblock(z, ext.blockLength);
   const stream = block.subarray(ext.byteOffset, ext.byteOffset + ext.byteLength);
   let seed = 1;
   const rand = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0);
   for (let t = 0; t < 60; t++, trials++) {
     try {
-      if (t % 3 === 0) inflateSync(z.subarray(0, rand() % z.length), ext.blockLength);
+      if (t % 3 === 0) unblock(z.subarray(0, rand() % z.length), ext.blockLength);
       else if (t % 3 === 1) {
         const bad = z.slice();
         bad[rand() % bad.length] ^= 1 << (rand() % 8);
-        inflateSync(bad, ext.blockLength);
+        unblock(bad, ext.blockLength);
       } else {
         const bad = stream.slice(0, rand() % stream.length);
         decodeMeshStream(bad);
@@ -72,7 +75,7 @@ if (firstPrim) {
     }
   }
   try {
-    inflateSync(z, Math.max(0, ext.blockLength - 1));
+    unblock(z, Math.max(0, ext.blockLength - 1));
     failures.push('inflating past the declared size did not throw');
   } catch (e) { /* expected */ }
 }

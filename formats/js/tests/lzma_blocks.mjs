@@ -1,0 +1,19 @@
+// Decodes every <name>.lzma block in a folder (its declared size in <name>.size) with the
+// JavaScript LZMA decoder and writes <name>.lzma.js.out: the decoded bytes, or "error: <message>".
+// tests/lzma_stream_test.cpp compares the files with liblzma's decoding.
+//   node formats/js/tests/lzma_blocks.mjs <folder>
+import { readFileSync, readdirSync, writeFileSync } from 'node:fs';
+import { unlzma } from '../mepack_lzma.js';
+
+const dir = process.argv[2];
+for (const name of readdirSync(dir).filter((n) => n.endsWith('.lzma'))) {
+  const bytes = new Uint8Array(readFileSync(`${dir}/${name}`));
+  const size = Number(readFileSync(`${dir}/${name.slice(0, -5)}.size`, 'utf8'));
+  let out;
+  try {
+    out = Buffer.from(unlzma(bytes, size));
+  } catch (e) {
+    out = Buffer.from(`error: ${e.message}`);
+  }
+  writeFileSync(`${dir}/${name}.js.out`, out);
+}

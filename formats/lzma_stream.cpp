@@ -1,0 +1,97 @@
+#include "formats/lzma_stream.h"
+
+#include <algorithm>
+#include <string>
+
+#include <lzma.h>
+
+#include "formats/zlib_stream.h"
+
+namespace mepack {
+namespace {
+
+constexpr uint32_t kLiteralContextBits = 2, kLiteralPositionBits = 0, kPositionBits = 0;
+
+lzma_options_lzma blockOptions(uint32_t lc, uint32_t lp, uint32_t pb, size_t size) {
+  lzma_options_lzma opt;
+  lzma_lzma_preset(&opt, 9 | LZMA_PRESET_EXTREME);
+  opt.lc = lc;
+  opt.lp = lp;
+  opt.pb = pb;
+  // The whole block fits the dictionary, so every earlier byte may be matched.
+  opt.dict_size = uint32_t(std::max<size_t>(LZMA_DICT_SIZE_MIN, std::min<size_t>(size, kMaxInflatedBytes)));
+  return opt;
+}
+
+}  // namespace
+
+std::vector<uint8_t> lzmaBytes(const uint8_t* data, size_t size) {
+  lzma_options_lzma opt = blockOptions(kLiteralContextBits, kLiteralPositionBits, kPositionBits, size);
+  lzma_filter filters[2] = {{LZMA_FILTER_LZMA1, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+  lzma_stream strm = LZMA_STREAM_INIT;
+  std::vector<uint8_t> out;
+  if (lzma_raw_encoder(&strm, filters) != LZMA_OK) return out;
+  out.resize(1 + size + size / 4 + 4096);
+  out[0] = uint8_t(kLiteralContextBits + 9 * kLiteralPositionBits + 45 * kPositionBits);
+  strm.next_in = data;
+  strm.avail_in = size;
+  strm.next_out = out.data() + 1;
+  strm.avail_out = out.size() - 1;
+  lzma_ret ret;
+  while ((ret = lzma_code(&strm, LZMA_FINISH)) == LZMA_OK) {
+    if (strm.avail_out == 0) {  // incompressible input: grow
+      const size_t used = out.size();
+      out.resize(used * 2);
+      strm.next_out = out.data() + used;
+      strm.avail_out = out.size() - used;
+    }
+  }
+  const size_t produced = 1 + size_t(strm.total_out);
+  lzma_end(&strm);
+  if (ret != LZMA_STREAM_END) return {};
+  out.resize(produced);
+  return out;
+}
+
+Result<std::vector<uint8_t>> unlzmaBytes(const uint8_t* data, size_t size, size_t expected_size) {
+  if (expected_size > kMaxInflatedBytes) {
+    return Status::error("compressed block declares " + std::to_string(expected_size) +
+                         " bytes, more than the 1 GiB limit");
+  }
+  if (size < 1) return Status::error("lzma block is empty");
+  const uint32_t props = data[0];
+  const uint32_t lc = props % 9, lp = props / 9 % 5, pb = props / 45;
+  if (props >= 9 * 5 * 5 || lc + lp > 4) return Status::error("lzma block has bad properties");
+  lzma_options_lzma opt = blockOptions(lc, lp, pb, expected_size);
+  lzma_filter filters[2] = {{LZMA_FILTER_LZMA1, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+  lzma_stream strm = LZMA_STREAM_INIT;
+  if (lzma_raw_decoder(&strm, filters) != LZMA_OK) return Status::error("lzma: cannot initialise the decoder");
+  // One byte more than declared: a block that decodes to more than its size fills it.
+  std::vector<uint8_t> out(expected_size + 1);
+  strm.next_in = data + 1;
+  strm.avail_in = size - 1;
+  strm.next_out = out.data();
+  strm.avail_out = out.size();
+  lzma_ret ret;
+  do {
+    ret = lzma_code(&strm, LZMA_FINISH);
+  } while (ret == LZMA_OK && strm.avail_out > 0);  // liblzma answers LZMA_BUF_ERROR once stuck
+  const size_t produced = size_t(strm.total_out);
+  const size_t left = strm.avail_in;
+  lzma_end(&strm);
+  if (produced > expected_size) {
+    return Status::error("compressed block decodes to more than its declared " + std::to_string(expected_size) + " bytes");
+  }
+  if (ret != LZMA_STREAM_END) {
+    return Status::error("lzma block is corrupt or truncated (liblzma error " + std::to_string(int(ret)) + ")");
+  }
+  if (produced != expected_size) {
+    return Status::error("compressed block decodes to " + std::to_string(produced) + " bytes, not the declared " +
+                         std::to_string(expected_size));
+  }
+  if (left != 0) return Status::error("lzma block has trailing bytes after its end marker");
+  out.resize(expected_size);
+  return out;
+}
+
+}  // namespace mepack
