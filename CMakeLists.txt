@@ -76,7 +76,9 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/rigid_alignment.cpp
   pipeline/shape_signature.cpp
   pipeline/instance.cpp
+  pipeline/instance_breakdown.cpp
   pipeline/instance_geometry.cpp
+  pipeline/instance_stretch.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_chunk.cpp
@@ -130,7 +132,7 @@ set(MEPACK_COMPARE_SOURCES
 )
 
 # The property dictionary of MEPACK_properties, compiled in (formats/property_dictionary.h).
-set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v1.txt)
+set(MEPACK_DICTIONARY_FILE ${CMAKE_SOURCE_DIR}/assets/dictionary/mepack-properties-v2.txt)
 file(READ ${MEPACK_DICTIONARY_FILE} MEPACK_DICTIONARY_TEXT)
 configure_file(formats/property_dictionary_data.cpp.in ${CMAKE_BINARY_DIR}/generated/property_dictionary_data.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MEPACK_DICTIONARY_FILE})
@@ -146,6 +148,12 @@ target_link_libraries(mepack_lib PUBLIC Threads::Threads ZLIB::ZLIB LibLZMA::Lib
   draco::draco meshoptimizer::meshoptimizer)
 # IFC++ headers stay private to formats/ifc_*.cpp; the libraries still reach every executable.
 target_link_libraries(mepack_lib PRIVATE mepack_ifcpp)
+# Zopfli (Debian libzopfli-dev): an optimal-parse deflate encoder for the property stream; its
+# output is ordinary zlib data, so no decoder changes (formats/property_dictionary.cpp).
+find_library(MEPACK_ZOPFLI_LIBRARY zopfli REQUIRED)
+find_path(MEPACK_ZOPFLI_INCLUDE zopfli/zopfli.h REQUIRED)
+target_include_directories(mepack_lib PRIVATE ${MEPACK_ZOPFLI_INCLUDE})
+target_link_libraries(mepack_lib PRIVATE ${MEPACK_ZOPFLI_LIBRARY})
 
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
@@ -162,6 +170,8 @@ set(MEPACK_CLI_SOURCES
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
+# `mepack --version` prints the project version (only the CLI's main file needs it).
+set_source_files_properties(cli/mepack.cpp PROPERTIES COMPILE_DEFINITIONS MEPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mepack PRIVATE mepack_lib)
 
 # tcmalloc (Debian libtcmalloc-minimal4) for the CLI and the IFC benchmark: IFC++ builds millions
@@ -225,6 +235,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/instance_stretch_test.cpp
     tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp
