@@ -73,18 +73,17 @@ std::string breakdown(const std::vector<uint8_t>& stream) {
   size_t count = size_t(readVarint(stream, at));
   std::vector<size_t> lengths(count);
   for (size_t& l : lengths) l = size_t(readVarint(stream, at));
-  const size_t fixed = version >= 3 ? 16 : 15;
-  const char* kGroups[] = {"structure", "generic", "definitions", "layouts", "fields", "systems", "text", "values"};
-  std::vector<std::vector<uint8_t>> parts(8);
+  const size_t fixed = version >= 3 ? 18 : 15;
+  // structure, generic, definitions, layouts, fields, systems, text, numbers, ids, values
+  std::vector<std::vector<uint8_t>> parts(10);
   for (size_t i = 0; i < count; ++i) {
-    size_t g = i == 0 ? 0 : i == 1 ? 1 : i <= 6 ? 2 : i == 7 ? 3 : i <= 13 ? 4 : i == 14 ? 5 : i < fixed ? 6 : 7;
+    size_t g = i == 0 ? 0 : i == 1 ? 1 : i <= 6 ? 2 : i == 7 ? 3 : i <= 13 ? 4 : i == 14 ? 5 : i < fixed ? i - 9 : 9;
     parts[g].insert(parts[g].end(), stream.begin() + long(at), stream.begin() + long(at + lengths[i]));
     at += lengths[i];
   }
   std::string out;
   for (size_t g = 0; g < parts.size(); ++g) {
     out += " | " + std::to_string(parts[g].size()) + " -> " + std::to_string(parts[g].empty() ? 0 : deflated(parts[g]));
-    (void)kGroups;
   }
   return out;
 }
@@ -188,12 +187,12 @@ int main(int argc, char** argv) {
   for (const std::string& r : size_rows) std::printf("%s\n", r.c_str());
   if (want_breakdown) {
     std::printf("\n## Where the sent stream's bytes go (bytes before -> after deflate, each part deflated alone)\n\n");
-    std::printf("| model | whole stream | structure | generic records | definitions | layouts | component fields | systems | literal text | value columns |\n");
-    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf("| model | whole stream | structure | generic records | definitions | layouts | component fields | systems | literal text | decimals | ids | value columns |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const std::string& r : breakdown_rows) std::printf("%s\n", r.c_str());
   }
   std::printf("\n## Property restore time (ms, best of 5)\n\n");
-  std::printf("| model | JSON bytes | parse JSON text (nlohmann) | v1: inflate + decode | v2: inflate + decode |\n");
+  std::printf("| model | JSON bytes | parse JSON text (nlohmann) | v1: inflate + decode | sent stream (v%d): inflate + decode |\n", kPropertyStreamVersion);
   std::printf("|---|---:|---:|---:|---:|\n");
   for (const std::string& r : time_rows) std::printf("%s\n", r.c_str());
   return 0;

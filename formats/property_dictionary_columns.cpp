@@ -34,6 +34,8 @@ enum Section : size_t {
   kSystems = kFieldBase + kFieldCount,
   kFixedSectionsV2,  // version 2: the value columns follow
   kText = kFixedSectionsV2,  // version 3: the bytes of every literal string, in order
+  kNumbers,                  // version 3: the varints of decimals (codes 4 and 8)
+  kIds,                      // version 3: the bytes of GlobalIds and UUIDs (codes 3, 5, 6, 9-12)
   kFixedSectionsV3,
 };
 
@@ -286,7 +288,12 @@ struct Encoder {
   const PropertyDictionary& dictionary;
   uint8_t version = kPropertyStreamVersion;
   std::unordered_map<std::string, uint32_t> literals;
-  ByteWriter* text = nullptr;  // version 3: the literal bytes
+  // Version 3: literal bytes, decimal varints and id bytes go to their own sections (kText,
+  // kNumbers, kIds), so the code bytes of a column stay among their kind for deflate's Huffman
+  // codes (measured 2-4 % smaller streams than inline, bench_properties).
+  ByteWriter* text = nullptr;
+  ByteWriter* numbers = nullptr;
+  ByteWriter* ids = nullptr;
   // Version 3: the strings of the current component record (fields, systems, values) -> the
   // position of their latest occurrence, and how many there were.
   std::unordered_map<std::string, uint32_t> record_strings;
@@ -314,10 +321,10 @@ struct Encoder {
     if (version >= 3 && code == kGlobalId && leading_zeros < 8 && isVersion4(id)) {
       U128 bits = freeBitsOfVersion4(id);
       c.w.varint(kGlobalIdV4 + uint64_t(bits >> 120));
-      for (int i = 14; i >= 0; --i) c.w.u8(uint8_t(bits >> (8 * i)));
+      for (int i = 14; i >= 0; --i) (ids ? *ids : c.w).u8(uint8_t(bits >> (8 * i)));
     } else {
       c.w.varint(code);
-      c.w.raw(x, 16);
+      (ids ? *ids : c.w).raw(x, 16);
     }
     if (version >= 3) std::memcpy(last, id, 16);
   }
@@ -352,14 +359,16 @@ struct Encoder {
       if (version >= 3 && splitNoisyDecimal(scale, magnitude, &k, &q, &residual) &&
           varintSize(k) + varintSize(q) + varintSize(zigzag(residual)) < varintSize(magnitude)) {
         c.w.varint(kNoisyDecimal);
-        c.w.varint(head);
-        c.w.varint(k);
-        c.w.varint(q);
-        c.w.varint(zigzag(residual));
+        ByteWriter& n = numbers ? *numbers : c.w;
+        n.varint(head);
+        n.varint(k);
+        n.varint(q);
+        n.varint(zigzag(residual));
       } else {
         c.w.varint(kDecimal);
-        c.w.varint(head);
-        c.w.varint(magnitude);
+        ByteWriter& n = numbers ? *numbers : c.w;
+        n.varint(head);
+        n.varint(magnitude);
       }
     } else if (packGlobalId(s, id)) {
       packed(c, kGlobalId, id, c.last_id);
@@ -511,8 +520,10 @@ struct Decoder {
       c.seen.push_back(out);
       return count(out.size());
     }
+    ByteReader& numbers = version >= 3 ? columns[kNumbers].r : r;
+    ByteReader& ids = version >= 3 ? columns[kIds].r : r;
     if (version >= 3 && code >= kGlobalIdV4 && code < kGlobalIdV4 + 4) {
-      const uint8_t* b = r.take(15);
+      const uint8_t* b = ids.take(15);
       if (!b) return fail("truncated GlobalId");
       U128 bits = U128(code - kGlobalIdV4);
       for (int i = 0; i < 15; ++i) bits = (bits << 8) | b[i];
@@ -523,8 +534,8 @@ struct Decoder {
       return count(out.size());
     }
     if (version >= 3 && code == kNoisyDecimal) {
-      uint64_t head = r.varint(), k = r.varint(), q = r.varint(), z = r.varint();
-      if (r.failed()) return fail("truncated decimal");
+      uint64_t head = numbers.varint(), k = numbers.varint(), q = numbers.varint(), z = numbers.varint();
+      if (numbers.failed()) return fail("truncated decimal");
       uint64_t scale = head / 2;
       if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > kMaxDecimalMagnitude) {
         return fail("bad decimal");
@@ -572,7 +583,7 @@ struct Decoder {
       case kGlobalId:
       case kUuidUpper:
       case kUuidLower: {
-        const uint8_t* x = r.take(16);
+        const uint8_t* x = ids.take(16);
         if (!x) return fail("truncated GlobalId or UUID");
         uint8_t* last = code == kGlobalId ? c.last_id : c.last_uuid;
         uint8_t bytes[16];
@@ -583,8 +594,8 @@ struct Decoder {
         break;
       }
       case kDecimal: {
-        uint64_t scale = r.varint(), magnitude = r.varint();
-        if (r.failed()) return fail("truncated decimal");
+        uint64_t scale = numbers.varint(), magnitude = numbers.varint();
+        if (numbers.failed()) return fail("truncated decimal");
         if (scale / 2 > kMaxDecimalScale || magnitude > kMaxDecimalMagnitude || (scale % 2 && magnitude == 0)) {
           return fail("bad decimal");
         }
@@ -920,7 +931,12 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
 
   const size_t fixed = fixedSections(version);
   std::vector<EncodeColumn> columns(fixed + definition_rows.size());
-  Encoder enc{dictionary, version, {}, version >= 3 ? &columns[kText].w : nullptr, {}, 0};
+  Encoder enc{dictionary, version, {}, nullptr, nullptr, nullptr, {}, 0};
+  if (version >= 3) {
+    enc.text = &columns[kText].w;
+    enc.numbers = &columns[kNumbers].w;
+    enc.ids = &columns[kIds].w;
+  }
   {
     EncodeColumn& c = columns[kDefinitions];
     c.w.varint(definition_rows.size());

@@ -234,10 +234,11 @@ TEST(PropertyColumns, FloatNoiseDecimalsAndConsecutiveGlobalIdsCostLessInVersion
 }
 
 TEST(PropertyColumns, HostileVersionThreeCodesFailCleanly) {
-  // One component record with one property; its value column holds `value` (a hand-made code).
+  // One component record with one property; its value column holds the code value[0] (and for
+  // code 7 its distance), the numbers section the rest (a hand-made decimal).
   const PropertyDictionary& d = builtinPropertyDictionary();
   auto stream = [&](const std::vector<uint64_t>& value) {
-    std::vector<ByteWriter> sections(17);
+    std::vector<ByteWriter> sections(19);  // 18 fixed sections (15 text, 16 numbers, 17 ids), 1 value column
     sections[0].varint(1);
     sections[0].u8(1);
     sections[0].u8(0x80);  // properties only
@@ -254,7 +255,7 @@ TEST(PropertyColumns, HostileVersionThreeCodesFailCleanly) {
     sections[7].varint(1);
     sections[7].varint(1);
     sections[7].varint(0);
-    for (uint64_t v : value) sections[16].varint(v);
+    for (size_t i = 0; i < value.size(); ++i) sections[i == 0 || value[0] == 7 ? 18 : 16].varint(value[i]);
     ByteWriter w;
     w.raw("MPKP", 4);
     w.u8(3);

@@ -158,9 +158,10 @@ export function decodePropertyRecords(bytes, dictionary) {
 
 const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
 // Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
-// fields, systems, (version 3) the literal text; then one value column per definition.
-const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15 };
-const fixedSections = (version) => (version >= 3 ? 16 : 15);
+// fields, systems, (version 3) the literal text, the decimals' varints, the ids' bytes; then one
+// value column per definition.
+const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15, numbers: 16, ids: 17 };
+const fixedSections = (version) => (version >= 3 ? 18 : 15);
 const kMaxNoisyStepDigits = 18;
 const kMaxDecimalScale = 64;
 const kMaxRowsPerByte = 32, kMinRowBudget = 1 << 16;
@@ -270,6 +271,8 @@ function decodePropertyColumns(bytes, dictionary, version) {
     at += length;
   }
   const text = version >= 3 ? columns[S.text] : null;
+  const numbersOf = (c) => (version >= 3 ? columns[S.numbers] : c);
+  const idsOf = (c) => (version >= 3 ? columns[S.ids] : c);
   let recordStrings = null;  // version 3: the current component record's strings
   const structure = columns[S.structure];
   if (recordCount > (structure.end - structure.pos) / 2) fail('record count past the end');
@@ -304,10 +307,11 @@ function decodePropertyColumns(bytes, dictionary, version) {
     if (version >= 3 && code >= 9 && code < 13) {
       // A version-4 GlobalId: 2 bits in the code, 120 in 15 bytes; the version nibble (4) and the
       // variant bits (10) put back.
-      if (15 > c.end - c.pos) fail('truncated GlobalId');
+      const ids = idsOf(c);
+      if (15 > ids.end - ids.pos) fail('truncated GlobalId');
       let bits = BigInt(code - 9);
-      for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(c.b[c.pos + i]);
-      c.pos += 15;
+      for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(ids.b[ids.pos + i]);
+      ids.pos += 15;
       const mask62 = (1n << 62n) - 1n;
       const hiFree = bits >> 62n, loFree = bits & mask62;
       const hi = ((hiFree >> 12n) << 16n) | (4n << 12n) | (hiFree & 0xfffn);
@@ -323,8 +327,9 @@ function decodePropertyColumns(bytes, dictionary, version) {
       return counted(s);
     }
     if (version >= 3 && code === 8) {
-      const head = colVarint(c, 'truncated decimal'), k = colVarint(c, 'truncated decimal');
-      const q = colVarint(c, 'truncated decimal'), z = colVarint(c, 'truncated decimal');
+      const n = numbersOf(c);
+      const head = colVarint(n, 'truncated decimal'), k = colVarint(n, 'truncated decimal');
+      const q = colVarint(n, 'truncated decimal'), z = colVarint(n, 'truncated decimal');
       const scale = Math.floor(head / 2);
       if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > Number.MAX_SAFE_INTEGER) fail('bad decimal');
       // magnitude = q * 10^(scale - k) + r (zigzag r), exactly, in [0, 2^53).
@@ -359,20 +364,22 @@ function decodePropertyColumns(bytes, dictionary, version) {
         break;
       }
       case 3: case 5: case 6: {
-        if (16 > c.end - c.pos) fail('truncated GlobalId or UUID');
+        const ids = idsOf(c);
+        if (16 > ids.end - ids.pos) fail('truncated GlobalId or UUID');
         if (version >= 3) {
-          const bytes = unxor(c.b, c.pos, code === 3 ? c.lastId : c.lastUuid);
+          const bytes = unxor(ids.b, ids.pos, code === 3 ? c.lastId : c.lastUuid);
           if (code === 3) c.lastId = bytes;
           else c.lastUuid = bytes;
           s = code === 3 ? unpackGlobalId(bytes, 0) : unpackUuid(bytes, 0, code === 5 ? kHexUpper : kHexLower);
         } else {
-          s = code === 3 ? unpackGlobalId(c.b, c.pos) : unpackUuid(c.b, c.pos, code === 5 ? kHexUpper : kHexLower);
+          s = code === 3 ? unpackGlobalId(ids.b, ids.pos) : unpackUuid(ids.b, ids.pos, code === 5 ? kHexUpper : kHexLower);
         }
-        c.pos += 16;
+        ids.pos += 16;
         break;
       }
       case 4: {
-        const scale = colVarint(c, 'truncated decimal'), magnitude = colVarint(c, 'truncated decimal');
+        const n = numbersOf(c);
+        const scale = colVarint(n, 'truncated decimal'), magnitude = colVarint(n, 'truncated decimal');
         if (Math.floor(scale / 2) > kMaxDecimalScale || magnitude > Number.MAX_SAFE_INTEGER || (scale % 2 && magnitude === 0)) {
           fail('bad decimal');
         }
