@@ -6,8 +6,10 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "pipeline/instance.h"
+#include "pipeline/instance_geometry.h"
 #include "pipeline/parallel.h"
 
 namespace mepack {
@@ -174,9 +176,29 @@ PartSharingStats shareParts(Model& model, std::vector<double>& component_deviati
           if (occurrences.empty() || occurrences.back().mesh != m) occurrences.push_back({m, k, j});
         }
   // Per mesh: its shared parts (primitive, part) -> group id, ids in order of the group's stored copy.
+  // Only parts in meshes of two or more geometries save anything: meshes of one geometry in
+  // other materials (the stage's material variants) already share whole primitives.
+  std::vector<int64_t> geometry_of(model.meshes.size(), -1);
+  {
+    GeometryIndex primitives;
+    int64_t next = 0;
+    std::map<std::vector<int64_t>, int64_t> ids;
+    for (uint32_t m : meshes) {
+      std::vector<int64_t> key;
+      for (const Primitive& p : model.meshes[m].primitives) {
+        int64_t id = primitives.find(p);
+        if (id < 0) primitives.add(p, id = next++);
+        key.push_back(id);
+      }
+      geometry_of[m] = ids.emplace(key, int64_t(ids.size())).first->second;
+    }
+  }
   std::vector<const std::vector<PartOccurrence>*> shared;
-  for (const auto& [form, occurrences] : groups)
-    if (occurrences.size() >= 2) shared.push_back(&occurrences);
+  for (const auto& [form, occurrences] : groups) {
+    std::set<int64_t> geometries;
+    for (const PartOccurrence& o : occurrences) geometries.insert(geometry_of[o.mesh]);
+    if (geometries.size() >= 2) shared.push_back(&occurrences);
+  }
   std::sort(shared.begin(), shared.end(), [](const auto* a, const auto* b) {
     const PartOccurrence &x = a->front(), &y = b->front();
     return std::tie(x.mesh, x.primitive, x.part) < std::tie(y.mesh, y.primitive, y.part);
@@ -184,6 +206,15 @@ PartSharingStats shareParts(Model& model, std::vector<double>& component_deviati
   std::vector<std::map<std::pair<uint32_t, uint32_t>, size_t>> shared_in(model.meshes.size());
   for (size_t g = 0; g < shared.size(); ++g)
     for (const PartOccurrence& o : *shared[g]) shared_in[o.mesh][{o.primitive, o.part}] = g;
+  // A primitive per shared part costs a draw call: a mesh keeps only its largest shared parts.
+  for (uint32_t m : meshes) {
+    auto& in = shared_in[m];
+    if (in.size() <= options.max_parts_per_mesh) continue;
+    std::vector<std::pair<size_t, std::pair<uint32_t, uint32_t>>> by_size;  // (triangles, where)
+    for (const auto& [where, g] : in) by_size.push_back({parts[m][where.first][where.second].size(), where});
+    std::stable_sort(by_size.begin(), by_size.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t i = options.max_parts_per_mesh; i < by_size.size(); ++i) in.erase(by_size[i].second);
+  }
   std::vector<Primitive> stored(shared.size());
   for (size_t g = 0; g < shared.size(); ++g) {
     const PartOccurrence& o = shared[g]->front();
@@ -259,12 +290,17 @@ PartSharingStats shareParts(Model& model, std::vector<double>& component_deviati
   // Parts now stored once: a group counts for the meshes that took it.
   for (const auto* occurrences : shared) {
     size_t taken = 0;
-    for (const PartOccurrence& o : *occurrences) taken += accepted[o.mesh] ? 1 : 0;
-    if (taken < 2) continue;
+    std::set<int64_t> geometries;  // of the meshes that took it: copies in material variants saved nothing new
+    for (const PartOccurrence& o : *occurrences)
+      if (accepted[o.mesh] && shared_in[o.mesh].count({o.primitive, o.part})) {
+        ++taken;
+        geometries.insert(geometry_of[o.mesh]);
+      }
+    if (taken < 2 || geometries.size() < 2) continue;
     ++stats.shared_parts;
     stats.part_copies += taken - 1;
     const PartOccurrence& o = occurrences->front();
-    stats.triangles_shared += (taken - 1) * parts[o.mesh][o.primitive][o.part].size();
+    stats.triangles_shared += (geometries.size() - 1) * parts[o.mesh][o.primitive][o.part].size();
   }
   return stats;
 }

@@ -27,6 +27,7 @@ namespace mepack {
 struct PartSharingOptions {
   double quantum = 1e-5;         // metres (mesh units): grid of the canonical form
   size_t min_part_triangles = 24;  // smaller parts are not worth a primitive of their own
+  size_t max_parts_per_mesh = 8;   // shared parts a mesh takes at most (the largest): each is a primitive, a draw call
   double tolerance = 0.001;      // metres, world: largest deviation of a component after the pass
   int threads = 0;
 };
@@ -35,7 +36,7 @@ struct PartSharingStats {
   size_t meshes_split = 0;       // meshes rebuilt with shared parts
   size_t shared_parts = 0;       // distinct parts stored once for several meshes
   size_t part_copies = 0;        // copies replaced by the stored one
-  size_t triangles_shared = 0;   // triangles no longer stored (sum over copies)
+  size_t triangles_shared = 0;   // triangles no longer stored (over the copies in meshes of other geometries)
   size_t rejected = 0;           // meshes left as they were (deviation over what was left)
   double max_deviation = 0;      // metres, world: largest deviation a substitution added
 };

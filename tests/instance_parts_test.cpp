@@ -182,3 +182,28 @@ TEST(InstanceParts, ResultDoesNotDependOnThreadCount) {
       EXPECT_TRUE(sameGeometry(one.meshes[m].primitives[k], two.meshes[m].primitives[k]));
   }
 }
+
+TEST(InstanceParts, AMeshTakesAtMostItsLargestSharedPartsAsPrimitives) {
+  // Ten boxes of growing size shared by two meshes, and one box that differs.
+  auto boxes = [](double odd_size) {
+    Mesh m;
+    m.primitives.emplace_back();
+    for (int i = 0; i < 10; ++i)
+      appendPrimitive(m.primitives[0], makeBox({0.1 + 0.01 * i, 0.1, 0.1}), translation(0.5 * i, 0, 0));
+    appendPrimitive(m.primitives[0], makeBox({odd_size, 0.1, 0.1}), translation(0, 2, 0));
+    return m;
+  };
+  Model model = hangerModel({boxes(0.2), boxes(0.4)});
+  Model before = model;
+  PartSharingOptions o;
+  o.min_part_triangles = 1;
+  o.max_parts_per_mesh = 8;
+  std::vector<double> used;
+  PartSharingStats stats = shareParts(model, used, o);
+  EXPECT_EQ(stats.shared_parts, 8u);
+  EXPECT_EQ(stats.part_copies, 8u);
+  for (const Mesh& m : model.meshes) EXPECT_EQ(m.primitives.size(), 9u);  // 8 shared parts and the rest
+  // All boxes have 12 triangles: the tie keeps the parts' order, so the first eight are shared.
+  EXPECT_TRUE(sameGeometry(model.meshes[0].primitives[0], model.meshes[1].primitives[0]));
+  EXPECT_LE(worldDeviation(before, model), 1e-9);
+}
