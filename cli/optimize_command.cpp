@@ -324,8 +324,10 @@ int runOptimize(int argc, char** argv) {
               "reject a match whose rebuilt geometry deviates more than M metres (used with --max-error 0; "
               "otherwise the budget sets it, and giving it takes that part of the budget)", 0.0, 1e6);
   args.flag("--merge-materials", &pipeline.instance.merge_materials, "let meshes of different materials map");
-  args.flag("--instance-stretch", &pipeline.instance.stretch_segments,
-            "also map straight segments that differ only in length, with a scale along their axis (beyond the paper)");
+  bool no_instance_stretch = false;
+  args.flag("--no-instance-stretch", &no_instance_stretch,
+            "do not map straight segments that differ only in length through a scale along their axis "
+            "(default: mapped, beyond the paper)");
   args.flag("--share-parts", &pipeline.instance.share_parts,
             "store a part that recurs at the same place in several meshes once, as a shared primitive (beyond the paper)");
   bool no_share_geometry = false;
@@ -420,6 +422,7 @@ int runOptimize(int argc, char** argv) {
   pipeline.instance.enabled = !no_instance;
   pipeline.instance.compare_types = !no_type_check;
   if (no_share_geometry) pipeline.instance.share_geometry = false;
+  if (no_instance_stretch) pipeline.instance.stretch_segments = false;
   write.share_geometry = pipeline.instance.enabled && pipeline.instance.share_geometry;
   if (!parseInstanceMode(instance_mode, &pipeline.instance.mode)) {
     std::fprintf(stderr, "mepack optimize: --instance-mode must be paper or full, not '%s'\n", instance_mode.c_str());

@@ -37,7 +37,15 @@ struct PipelineOptions {
   // bound and the encoder's position tolerance (PipelineReport::encoder_position_tolerance).
   ErrorBudgetOptions budget;
   WeldOptions weld;          // pipeline/weld.h
-  InstanceOptions instance;  // similarity mapping / instancing (issue 4): --similarity, --instance-*
+  // Similarity mapping / instancing (issue 4): --similarity, --instance-*. The pipeline also maps
+  // straight segments that differ only in length (beyond the paper's rigid mapping, verified like
+  // every match; pipeline/instance_stretch.h): on the checkin preset it takes stored triangles
+  // from 0.287 to 0.234 of the input and bytes down 12 % (docs/similarity.md).
+  InstanceOptions instance = [] {
+    InstanceOptions o;
+    o.stretch_segments = true;
+    return o;
+  }();
   SimplifyOptions simplify;  // pipeline/simplify.h
   NormalOptions normals;  // display normals, after simplification (paper section 4.3.2)
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores

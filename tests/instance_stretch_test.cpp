@@ -209,7 +209,7 @@ TEST(InstanceStretch, OptimizeWritesAValidFileWhoseSegmentsStayInPlace) {
   ASSERT_TRUE(writeModel(model, dir.file("in.glb")).ok());
   for (const char* extra : {"", " -mi --mi-min 2"}) {
     std::string command = cliPath() + " optimize -i " + dir.file("in.glb") + " -o " + dir.file("out.glb") + " -r " +
-                          dir.file("report.json") + " --instance-stretch --codec none" + extra;
+                          dir.file("report.json") + " --codec none" + extra;  // stretch is the default
     ASSERT_EQ(runCommand(command), 0) << command;
     std::string report;
     EXPECT_EQ(validateGltf(dir.file("out.glb"), &report), 0) << report;
@@ -221,4 +221,13 @@ TEST(InstanceStretch, OptimizeWritesAValidFileWhoseSegmentsStayInPlace) {
     EXPECT_EQ(meshes.size(), 1u) << extra;
     EXPECT_LE(worldDeviation(model, out.value()), 0.001) << extra;
   }
+  // --no-instance-stretch keeps the paper's rigid mapping: three lengths, three meshes.
+  std::string command = cliPath() + " optimize -i " + dir.file("in.glb") + " -o " + dir.file("rigid.glb") +
+                        " --no-instance-stretch --codec none";
+  ASSERT_EQ(runCommand(command), 0) << command;
+  Result<Model> rigid = readModel(dir.file("rigid.glb"));
+  ASSERT_TRUE(rigid.ok()) << rigid.error();
+  std::set<int32_t> meshes;
+  for (const Component& c : rigid.value().components) meshes.insert(c.mesh);
+  EXPECT_EQ(meshes.size(), 3u);
 }
