@@ -7,7 +7,7 @@
 //
 // Every model is converted to plain glTF by the writer first (one node per component, properties
 // in extras, no instancing), and each codec then rewrites that same document. Times are the
-// best of 3 runs, single thread.
+// best of 3 runs (encode) or 9 runs (decode), single thread.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -45,6 +45,10 @@ double bestMs(int runs, const std::function<void()>& f) {
   }
   return best;
 }
+
+// Decode times are the best of this many runs (the machine is shared: a few runs are often all
+// slowed down by another job).
+constexpr int kDecodeRuns = 9;
 
 size_t gz(const std::vector<uint8_t>& bytes) { return deflateBytes(bytes.data(), bytes.size(), 9).size() + 12; }
 
@@ -224,7 +228,7 @@ int main(int argc, char** argv) {
         encodeMepack(enc, options, &stats);
       });
       std::vector<uint8_t> glb = serializeGlb(enc);
-      double dec_ms = bestMs(3, [&] {
+      double dec_ms = bestMs(kDecodeRuns, [&] {
         GltfDocument d = parseGlb(glb.data(), glb.size()).take();
         decodeMepack(d);
       });
@@ -244,7 +248,7 @@ int main(int argc, char** argv) {
         encodeDraco(enc, options, &stats);
       });
       std::vector<uint8_t> glb = serializeGlb(enc);
-      double dec_ms = bestMs(3, [&] {
+      double dec_ms = bestMs(kDecodeRuns, [&] {
         GltfDocument d = parseGlb(glb.data(), glb.size()).take();
         decodeDraco(d);
       });
@@ -265,7 +269,7 @@ int main(int argc, char** argv) {
       std::vector<uint8_t> glb = serializeGlb(enc);
       double dec_ms = 0;
       if (meshopt) {
-        dec_ms = bestMs(3, [&] {
+        dec_ms = bestMs(kDecodeRuns, [&] {
           GltfDocument d = parseGlb(glb.data(), glb.size()).take();
           decodeMeshopt(d);
         });
@@ -311,7 +315,7 @@ int main(int argc, char** argv) {
       double enc_ms = bestMs(3, encode);
       std::vector<uint8_t> all;
       for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
-      double dec_ms = bestMs(3, [&] {
+      double dec_ms = bestMs(kDecodeRuns, [&] {
         size_t k = 0;
         for (const Mesh& m : model.value().meshes) {
           for (const Primitive& p : m.primitives) {

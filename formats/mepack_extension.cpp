@@ -186,12 +186,13 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     for (const std::vector<uint8_t>& block : blocks) {
       zlib_blocks.push_back(deflateBytes(block.data(), block.size(), options.deflate_level));
       zlib_bytes += zlib_blocks.back().size();
-      if (options.lzma_blocks) {
+      if (options.lzma_blocks && stats.mesh_bytes_raw <= options.lzma_max_bytes) {
         lzma_blocks.push_back(lzmaBytes(block.data(), block.size()));
         lzma_bytes += lzma_blocks.back().empty() ? size_t(1) << 62 : lzma_blocks.back().size();
       }
     }
-    const bool lzma = options.lzma_blocks && !blocks.empty() && lzma_bytes < zlib_bytes;
+    const bool lzma = options.lzma_blocks && stats.mesh_bytes_raw <= options.lzma_max_bytes && !blocks.empty() &&
+                      lzma_bytes < zlib_bytes;
     for (const std::vector<uint8_t>& z : lzma ? lzma_blocks : zlib_blocks) {
       stats.mesh_bytes += z.size();
       block_views.push_back(appendBufferView(doc, z.data(), z.size()));

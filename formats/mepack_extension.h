@@ -45,9 +45,13 @@ struct MepackEncodeOptions {
   bool compact_json = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
-  // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and keep it where it is
-  // smaller (`"compression": "lzma"` in the primitive's extension); false: zlib only.
+  // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and use it for the
+  // document where it is smaller in all (`"compression": "lzma"` on the root); false: zlib only.
   bool lzma_blocks = true;
+  // ... but only while the document's geometry streams total at most this many bytes: LZMA
+  // decodes at tens of MB/s against inflate's hundreds (2CylinderEngine's 490 kB: about 30 ms
+  // more, which took our decode to Draco's), so large documents keep zlib (docs/codecs.md).
+  size_t lzma_max_bytes = size_t(256) << 10;
 };
 
 // The name a node gets from its property record under the "classId" rule: "<class> <id>" of the
