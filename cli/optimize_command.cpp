@@ -381,7 +381,8 @@ int runOptimize(int argc, char** argv) {
   args.option("-vn", &normal_bits, "N", "normal bits (mepack: 8 -> oct8, 12 -> oct12; draco: default 10)", 0, 16);
   args.option("--normal-codec", &normal_codec_name, "spherical|oct8|oct12", "mepack normal mapping (spherical is the paper's)");
   args.flag("--fallback", &write.encode.mepack.fallback, "mepack: keep plain geometry for viewers without the extension");
-  args.flag("--preset-dictionary", &write.encode.mepack.preset_dictionary, "mepack: also use the dictionary as zlib preset");
+  args.flag("--preset-dictionary", &write.encode.mepack.preset_dictionary,
+            "mepack: always deflate the properties with the dictionary as zlib preset (off: used only when smaller)");
   args.option("--draco-level", &write.encode.draco.level, "N", "Draco compression level", 0, 10);
   args.group("Output");
   args.flag("--pretty", &write.pretty_json, "indent the JSON of a .gltf");

@@ -1,6 +1,7 @@
 #include "formats/gltf_decode.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "formats/mepack_extension.h"
@@ -88,6 +89,140 @@ void restoreProperties(GltfDocument& doc, std::vector<PropertyRecord>& records, 
   }
 }
 
+// MEPACK_nodes (docs/extensions/MEPACK_nodes.md): the node table back into nodes and the scene.
+Status expandNodeTable(json& doc) {
+  const char* what = "MEPACK_nodes";
+  json table = doc["extensions"][kMepackNodes];
+  doc["extensions"].erase(kMepackNodes);
+  if (doc["extensions"].empty()) doc.erase("extensions");
+  auto fail = [&](const std::string& message) { return Status::error(std::string(what) + ": " + message); };
+  if (!table.is_object()) return fail("not an object");
+  if (doc.contains("nodes") || doc.contains("scenes")) return fail("the document has nodes or scenes as well");
+  const size_t n = getSize(table, "count", what);
+  const size_t mesh_count = doc.contains("meshes") && doc["meshes"].is_array() ? doc["meshes"].size() : 0;
+  auto column = [&](const json& owner, const char* key, size_t size) -> const json* {
+    if (!owner.contains(key) || !owner[key].is_array() || owner[key].size() != size) return nullptr;
+    return &owner[key];
+  };
+  const json* mesh = column(table, "mesh", n);
+  const json* basis_index = column(table, "basisIndex", n);
+  const json* translation = column(table, "translation", 3);
+  if (!mesh || !basis_index || !translation) return fail("\"mesh\", \"basisIndex\" or \"translation\" missing or not " + std::to_string(n) + " long");
+  for (const json& axis : *translation) {
+    if (!axis.is_array() || axis.size() != n) return fail("\"translation\" is not 3 arrays of " + std::to_string(n));
+  }
+  const json* name = table.contains("name") ? column(table, "name", n) : nullptr;
+  if (table.contains("name") && !name) return fail("\"name\" is not " + std::to_string(n) + " long");
+  if (!table.contains("basis") || !table["basis"].is_array()) return fail("\"basis\" missing");
+  const json& basis = table["basis"];
+  auto finite = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
+  for (const json& b : basis) {
+    if (!b.is_array() || b.size() != 9 || !std::all_of(b.begin(), b.end(), finite)) return fail("a basis is not 9 numbers");
+  }
+  const json identity = json::array({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  json nodes = json::array(), roots = json::array();
+  for (size_t i = 0; i < n; ++i) {
+    json node = json::object();
+    const json& m = (*mesh)[i];
+    if (!m.is_number_integer() || m.get<int64_t>() < -1 || m.get<int64_t>() >= int64_t(mesh_count)) {
+      return fail("node " + std::to_string(i) + ": mesh out of range");
+    }
+    if (m.get<int64_t>() >= 0) node["mesh"] = m;
+    if (name && !(*name)[i].is_null()) {
+      if (!(*name)[i].is_string()) return fail("node " + std::to_string(i) + ": name is not a string");
+      node["name"] = (*name)[i];
+    }
+    const json& bi = (*basis_index)[i];
+    if (!isIndex(bi) || bi.get<size_t>() >= basis.size()) return fail("node " + std::to_string(i) + ": basisIndex out of range");
+    const json& b = basis[bi.get<size_t>()];
+    bool moved = false;
+    for (size_t a = 0; a < 3; ++a) {
+      if (!finite((*translation)[a][i])) return fail("node " + std::to_string(i) + ": translation is not a number");
+      moved = moved || (*translation)[a][i].get<double>() != 0;
+    }
+    if (moved || b != identity) {
+      json matrix = json::array();
+      for (size_t c = 0; c < 3; ++c) {
+        for (size_t r = 0; r < 3; ++r) matrix.push_back(b[c * 3 + r]);
+        matrix.push_back(0);
+      }
+      for (size_t a = 0; a < 3; ++a) matrix.push_back((*translation)[a][i]);
+      matrix.push_back(1);
+      node["matrix"] = std::move(matrix);
+    }
+    nodes.push_back(std::move(node));
+    roots.push_back(i);
+  }
+  doc["nodes"] = std::move(nodes);
+  doc["scenes"] = n ? json::array({{{"nodes", std::move(roots)}}}) : json::array({json::object()});
+  doc["scene"] = 0;
+  return Status();
+}
+
+// The stream table of MEPACK_mesh_compression (root extensions object): every primitive's
+// extension object gets its location (bufferView, blockLength, byteOffset, byteLength) back.
+Status expandStreamTable(json& doc) {
+  const char* what = "MEPACK_mesh_compression";
+  const json* table = nullptr;
+  json root_table;
+  if (doc.contains("extensions") && doc["extensions"].is_object() && doc["extensions"].contains(kMepackMeshCompression)) {
+    root_table = doc["extensions"][kMepackMeshCompression];
+    doc["extensions"].erase(kMepackMeshCompression);
+    if (doc["extensions"].empty()) doc.erase("extensions");
+    table = &root_table;
+  }
+  struct Location {
+    size_t view, block_length, offset, length;
+  };
+  std::vector<Location> streams;
+  if (table) {
+    if (!table->is_object() || !table->contains("blocks") || !(*table)["blocks"].is_array() ||
+        !table->contains("streams") || !(*table)["streams"].is_array()) {
+      return Status::error(std::string(what) + ": stream table without \"blocks\" and \"streams\"");
+    }
+    const json& lengths = (*table)["streams"];
+    size_t next = 0;
+    for (const json& block : (*table)["blocks"]) {
+      if (!block.is_object()) return Status::error(std::string(what) + ": a block is not an object");
+      size_t view = getSize(block, "bufferView", what), count = getSize(block, "streams", what);
+      if (count > lengths.size() - next) return Status::error(std::string(what) + ": blocks hold more streams than the table");
+      size_t total = 0;
+      for (size_t k = next; k < next + count; ++k) {
+        if (!isIndex(lengths[k]) || lengths[k].get<size_t>() > kMaxInflatedBytes - total) {
+          return Status::error(std::string(what) + ": stream length bad or block above 1 GiB");
+        }
+        total += lengths[k].get<size_t>();
+      }
+      for (size_t k = next, offset = 0; k < next + count; ++k) {
+        streams.push_back({view, total, offset, lengths[k].get<size_t>()});
+        offset += lengths[k].get<size_t>();
+      }
+      next += count;
+    }
+    if (next != lengths.size()) return Status::error(std::string(what) + ": streams outside every block");
+  }
+  size_t implicit = 0;
+  if (!doc.contains("meshes")) return Status();
+  for (json& mesh : doc["meshes"]) {
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    for (json& prim : mesh["primitives"]) {
+      if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object() ||
+          !prim["extensions"].contains(kMepackMeshCompression)) {
+        continue;
+      }
+      json& ext = prim["extensions"][kMepackMeshCompression];
+      if (!ext.is_object()) return Status::error(std::string(what) + ": extension is not an object");
+      if (ext.contains("bufferView")) continue;  // the location is in the primitive (older files, fallback mode)
+      if (!table) return Status::error(std::string(what) + ": primitive without a stream and no stream table");
+      size_t k = ext.contains("stream") ? getSize(ext, "stream", what) : implicit++;
+      if (k >= streams.size()) return Status::error(std::string(what) + ": stream " + std::to_string(k) + " not in the table");
+      const Location& l = streams[k];
+      ext = {{"bufferView", l.view}, {"blockLength", l.block_length}, {"byteOffset", l.offset}, {"byteLength", l.length}};
+    }
+  }
+  return Status();
+}
+
 Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks) {
   const json ext = prim["extensions"][kMepackMeshCompression];
   const char* what = "MEPACK_mesh_compression";
@@ -118,6 +253,8 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
     if (!present) {
       return attributes.contains(name) ? Status::error(std::string(what) + ": " + name + " not in the stream") : Status();
     }
+    // Required mode leaves out the NORMAL accessor of a stream with normals: the decoder adds it.
+    if (std::string(name) == "NORMAL" && !attributes.contains(name)) return Status();
     if (!attributes.contains(name) || !isIndex(attributes[name])) {
       return Status::error(std::string(what) + ": stream has " + name + " but the primitive does not");
     }
@@ -200,7 +337,7 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
 bool usesMepack(const GltfDocument& doc) {
   const json used = doc.json.value("extensionsUsed", json::array());
   for (const json& name : used) {
-    if (name == kMepackMeshCompression || name == kMepackProperties) return true;
+    if (name == kMepackMeshCompression || name == kMepackProperties || name == kMepackNodes) return true;
   }
   return false;
 }
@@ -208,6 +345,12 @@ bool usesMepack(const GltfDocument& doc) {
 Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDictionary& dictionary) {
   DecodeStats stats;
   try {
+    // The document-level tables first: property records refer to the nodes.
+    if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
+        doc.json["extensions"].contains(kMepackNodes)) {
+      MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
+    }
+    MEPACK_RETURN_IF_ERROR(expandStreamTable(doc.json));
     std::vector<PropertyRecord> records;
     bool derive_names = false;
     if (doc.json.contains("asset") && doc.json["asset"].is_object() && doc.json["asset"].contains("extensions") &&
@@ -227,6 +370,7 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
     }
     removeExtensionUsed(doc, kMepackMeshCompression);
     removeExtensionUsed(doc, kMepackProperties);
+    removeExtensionUsed(doc, kMepackNodes);
     compactDocument(doc);
     restoreProperties(doc, records, derive_names);
   } catch (const std::exception& e) {

@@ -344,7 +344,7 @@ void compactDocument(GltfDocument& doc) {
         if (node.is_object()) {
           for (auto& [k, v] : node.items()) {
             if (k == "bufferView") fn(v);
-            else walkExtensionViews(v, fn);
+            else if (k != "extras") walkExtensionViews(v, fn);  // extras are application data, never references
           }
         } else if (node.is_array()) {
           for (json& e : node) walkExtensionViews(e, fn);

@@ -51,7 +51,7 @@ int appendAccessor(GltfDocument& doc, nlohmann::json accessor);
 // Removes accessors and bufferViews nothing refers to any more and repacks buffer 0 (only when
 // buffer 0 is the sole buffer). References are looked for in meshes (attributes, indices,
 // targets), skins, animations, images, EXT_mesh_gpu_instancing, and every "bufferView" key in
-// extensions.
+// extensions; "extras" (application data, whatever keys it uses) are never read or changed.
 void compactDocument(GltfDocument& doc);
 
 // extensionsUsed / extensionsRequired maintenance.

@@ -82,6 +82,104 @@ json floatAccessor(size_t count, const char* type) {
   return {{"componentType", kFloat}, {"count", count}, {"type", type}};
 }
 
+// The JSON number of a compact value: integral values as integers ("1", not "1.0").
+json compactNumber(double x) {
+  if (std::isfinite(x) && x == std::floor(x) && std::fabs(x) < 9007199254740992.0) return json(int64_t(x));
+  return json(x);
+}
+
+double snapUnit(double x) {
+  for (double target : {0.0, 1.0, -1.0}) {
+    if (std::fabs(x - target) <= kTransformSnap) return target;
+  }
+  return x;
+}
+
+// A node transform member in compact form: float32 values in their shortest text, entries near
+// 0 or +-1 snapped (translations only towards 0).
+void compactTransform(json& node, const char* key) {
+  if (!node.is_object() || !node.contains(key) || !node[key].is_array()) return;
+  json& values = node[key];
+  const bool matrix = std::string(key) == "matrix", translation = std::string(key) == "translation";
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!values[i].is_number()) continue;
+    double x = shortFloat(values[i].get<double>());
+    const bool offset = translation || (matrix && i >= 12 && i < 15);
+    x = offset ? (std::fabs(x) <= kTransformSnap ? 0.0 : x) : snapUnit(x);
+    values[i] = compactNumber(x);
+  }
+}
+
+// The node table (docs/extensions/MEPACK_nodes.md): possible when every node is an object with
+// only a string name, a mesh index and a 16-number matrix whose last row is 0 0 0 1, the single
+// scene lists exactly the nodes 0..N-1 in order, and nothing else refers to nodes.
+bool writeNodeTable(json& doc) {
+  if (!doc.contains("nodes") || !doc["nodes"].is_array() || doc["nodes"].empty()) return false;
+  for (const char* key : {"skins", "animations", "cameras"}) {
+    if (doc.contains(key)) return false;
+  }
+  if (doc.contains("extensions") && doc["extensions"].contains(kMepackNodes)) return false;
+  const json& nodes = doc["nodes"];
+  const size_t n = nodes.size();
+  if (!doc.contains("scenes") || !doc["scenes"].is_array() || doc["scenes"].size() != 1) return false;
+  const json& scene = doc["scenes"][0];
+  if (!scene.is_object() || scene.size() != 1 || !scene.contains("nodes") || !scene["nodes"].is_array() ||
+      scene["nodes"].size() != n) {
+    return false;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!scene["nodes"][i].is_number_integer() || scene["nodes"][i].get<int64_t>() != int64_t(i)) return false;
+  }
+  if (doc.contains("scene") && !(doc["scene"].is_number_integer() && doc["scene"].get<int64_t>() == 0)) return false;
+  for (const json& node : nodes) {
+    if (!node.is_object()) return false;
+    for (const auto& item : node.items()) {
+      const std::string& k = item.key();
+      const json& v = item.value();
+      if (k == "name" && v.is_string()) continue;
+      if (k == "mesh" && isIndex(v)) continue;
+      if (k == "matrix" && v.is_array() && v.size() == 16) {
+        for (const json& x : v)
+          if (!x.is_number() || !std::isfinite(x.get<double>())) return false;
+        if (v[3].get<double>() != 0 || v[7].get<double>() != 0 || v[11].get<double>() != 0 || v[15].get<double>() != 1)
+          return false;
+        continue;
+      }
+      return false;
+    }
+  }
+  json mesh = json::array(), name = json::array(), basis = json::array(), basis_index = json::array();
+  json translation = json::array({json::array(), json::array(), json::array()});
+  std::map<std::string, size_t> basis_of;  // the basis' JSON text -> index (first-use order)
+  bool any_name = false;
+  for (const json& node : nodes) {
+    mesh.push_back(node.contains("mesh") ? json(node["mesh"]) : json(-1));
+    name.push_back(node.contains("name") ? json(node["name"]) : json(nullptr));
+    any_name = any_name || node.contains("name");
+    json b = json::array({1, 0, 0, 0, 1, 0, 0, 0, 1});
+    json t = json::array({0, 0, 0});
+    if (node.contains("matrix")) {
+      const json& m = node["matrix"];
+      for (size_t c = 0; c < 3; ++c) {
+        for (size_t r = 0; r < 3; ++r) b[c * 3 + r] = m[c * 4 + r];
+        t[c] = m[12 + c];
+      }
+    }
+    auto [it, added] = basis_of.emplace(b.dump(), basis.size());
+    if (added) basis.push_back(std::move(b));
+    basis_index.push_back(it->second);
+    for (size_t a = 0; a < 3; ++a) translation[a].push_back(t[a]);
+  }
+  json table = {{"count", n}, {"mesh", std::move(mesh)}, {"basis", std::move(basis)},
+                {"basisIndex", std::move(basis_index)}, {"translation", std::move(translation)}};
+  if (any_name) table["name"] = std::move(name);
+  doc["extensions"][kMepackNodes] = std::move(table);
+  doc.erase("nodes");
+  doc.erase("scenes");
+  doc.erase("scene");
+  return true;
+}
+
 }  // namespace
 
 bool derivedNodeName(const json& record, std::string& name) {
@@ -108,7 +206,8 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
                     const PropertyDictionary& dictionary) {
   MepackEncodeStats stats;
   try {
-    for (const char* name : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", kMepackMeshCompression}) {
+    for (const char* name : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", kMepackMeshCompression,
+                             kMepackProperties, kMepackNodes}) {
       const json used = doc.json.value("extensionsUsed", json::array());
       if (std::find(used.begin(), used.end(), name) != used.end()) {
         return Status::error(std::string("input already uses ") + name + "; decode it first");
@@ -175,12 +274,25 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       block_views.push_back(appendBufferView(doc, z.data(), z.size()));
     }
     stats.blocks = blocks.size();
+    // Required mode, compact JSON: the document-level stream table instead of one location
+    // object per primitive, equal accessors shared, no NORMAL accessors (the decoder adds them).
+    const bool compact = options.compact_json && !options.fallback;
+    std::map<std::string, int> accessor_of;  // accessor JSON text -> index (compact mode)
     // New accessors: without data (required mode) or with the decoded geometry (fallback).
     for (EncodedPrimitive& e : encoded) {
       json& prim = *e.primitive;
       const Primitive& d = e.decoded;
       auto dataAccessor = [&](json accessor, const void* data, size_t size, int target) {
         if (options.fallback) accessor["bufferView"] = appendBufferView(doc, data, size, target);
+        if (compact) {
+          auto [it, added] = accessor_of.emplace(accessor.dump(), 0);
+          if (!added) {
+            ++stats.shared_accessors;
+            return it->second;
+          }
+          it->second = appendAccessor(doc, std::move(accessor));
+          return it->second;
+        }
         return appendAccessor(doc, std::move(accessor));
       };
       json attributes = json::object();
@@ -193,16 +305,20 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           if (v == 0 || x > hi[a]) hi[a] = x;
         }
       }
-      if (options.compact_json && !options.fallback) {
+      if (compact) {
+        json lo_json = json::array(), hi_json = json::array();
         for (int a = 0; a < 3; ++a) {  // decoded floats: their shortest text is exact
-          lo[size_t(a)] = shortFloat(lo[size_t(a)]);
-          hi[size_t(a)] = shortFloat(hi[size_t(a)]);
+          lo_json.push_back(compactNumber(shortFloat(lo[size_t(a)])));
+          hi_json.push_back(compactNumber(shortFloat(hi[size_t(a)])));
         }
+        position["min"] = std::move(lo_json);
+        position["max"] = std::move(hi_json);
+      } else {
+        position["min"] = lo;
+        position["max"] = hi;
       }
-      position["min"] = lo;
-      position["max"] = hi;
       attributes["POSITION"] = dataAccessor(position, d.positions.data(), d.positions.size() * 4, 34962);
-      if (!d.normals.empty()) {
+      if (!d.normals.empty() && !compact) {
         attributes["NORMAL"] = dataAccessor(floatAccessor(d.vertexCount(), "VEC3"), d.normals.data(), d.normals.size() * 4, 34962);
       }
       if (!d.uvs.empty()) {
@@ -221,17 +337,38 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         prim["indices"] = dataAccessor(indices, d.indices.data(), d.indices.size() * 4, 34963);
       }
       prim["attributes"] = attributes;
-      prim["extensions"][kMepackMeshCompression] = {
-          {"bufferView", block_views[e.block]}, {"blockLength", blocks[e.block].size()},
-          {"byteOffset", e.offset}, {"byteLength", e.length}};
+      if (compact) {
+        // Stream k of the table is the k-th primitive (in document order) whose extension
+        // object has no "stream"; repeats name theirs.
+        prim["extensions"][kMepackMeshCompression] = json::object();
+        if (prim.value("mode", 4) == 4) prim.erase("mode");
+      } else {
+        prim["extensions"][kMepackMeshCompression] = {
+            {"bufferView", block_views[e.block]}, {"blockLength", blocks[e.block].size()},
+            {"byteOffset", e.offset}, {"byteLength", e.length}};
+      }
       ++stats.primitives;
     }
     for (auto& [prim, source] : repeats) {
       const json& coded = *encoded[source].primitive;
       (*prim)["attributes"] = coded["attributes"];
       (*prim)["indices"] = coded["indices"];
-      (*prim)["extensions"][kMepackMeshCompression] = coded["extensions"][kMepackMeshCompression];
+      if (compact) {
+        (*prim)["extensions"][kMepackMeshCompression] = {{"stream", source}};
+        if (prim->value("mode", 4) == 4) prim->erase("mode");
+      } else {
+        (*prim)["extensions"][kMepackMeshCompression] = coded["extensions"][kMepackMeshCompression];
+      }
       ++stats.primitives;
+    }
+    if (compact && !encoded.empty()) {
+      json table_blocks = json::array(), lengths = json::array();
+      for (size_t b = 0; b < blocks.size(); ++b) table_blocks.push_back({{"bufferView", block_views[b]}, {"streams", 0}});
+      for (const EncodedPrimitive& e : encoded) {
+        lengths.push_back(e.length);
+        table_blocks[e.block]["streams"] = table_blocks[e.block]["streams"].get<size_t>() + 1;
+      }
+      doc.json["extensions"][kMepackMeshCompression] = {{"blocks", std::move(table_blocks)}, {"streams", std::move(lengths)}};
     }
     if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);
 
@@ -285,15 +422,39 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         stats.property_bytes = c.deflated.size();
       }
     }
-    // Node transforms as the float32 values a viewer keeps, in their shortest text.
+    // Material factors: float32 values in their shortest text (the model holds float32), glTF
+    // defaults left out.
+    if (options.compact_json && !options.fallback && doc.json.contains("materials") && doc.json["materials"].is_array()) {
+      for (json& material : doc.json["materials"]) {
+        if (!material.is_object() || !material.contains("pbrMetallicRoughness")) continue;
+        json& pbr = material["pbrMetallicRoughness"];
+        if (!pbr.is_object()) continue;
+        if (pbr.contains("baseColorFactor") && pbr["baseColorFactor"].is_array()) {
+          for (json& v : pbr["baseColorFactor"]) {
+            if (v.is_number()) v = compactNumber(shortFloat(v.get<double>()));
+          }
+          if (pbr["baseColorFactor"] == json::array({1, 1, 1, 1})) pbr.erase("baseColorFactor");
+        }
+        for (const char* key : {"metallicFactor", "roughnessFactor"}) {
+          if (!pbr.contains(key) || !pbr[key].is_number()) continue;
+          pbr[key] = compactNumber(shortFloat(pbr[key].get<double>()));
+          if (pbr[key] == 1) pbr.erase(key);
+        }
+      }
+    }
+    // Node transforms as the float32 values a viewer keeps, in their shortest text, snapped.
     if (options.compact_json && !options.fallback && doc.json.contains("nodes")) {
       for (json& node : doc.json["nodes"]) {
-        for (const char* key : {"matrix", "translation", "rotation", "scale"}) {
-          if (!node.is_object() || !node.contains(key) || !node[key].is_array()) continue;
-          for (json& v : node[key]) {
-            if (v.is_number_float()) v = shortFloat(v.get<double>());
-          }
+        for (const char* key : {"matrix", "translation", "rotation", "scale"}) compactTransform(node, key);
+        // A matrix that became the identity is the default.
+        if (node.is_object() && node.contains("matrix") &&
+            node["matrix"] == json::array({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})) {
+          node.erase("matrix");
         }
+      }
+      if (options.node_table && writeNodeTable(doc.json)) {
+        stats.table_nodes = doc.json["extensions"][kMepackNodes]["count"].get<size_t>();
+        addExtensionUsed(doc, kMepackNodes, true);
       }
     }
     compactDocument(doc);

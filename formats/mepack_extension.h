@@ -27,6 +27,9 @@ namespace mepack {
 
 constexpr const char* kMepackMeshCompression = "MEPACK_mesh_compression";
 constexpr const char* kMepackProperties = "MEPACK_properties";
+// The document-level tables of required mode (docs/extensions/MEPACK_nodes.md): the nodes as
+// columns in the root extensions.MEPACK_nodes object.
+constexpr const char* kMepackNodes = "MEPACK_nodes";
 
 struct MepackEncodeOptions {
   MeshStreamOptions mesh;           // bits, tolerance, normal codec
@@ -42,7 +45,17 @@ struct MepackEncodeOptions {
   // Required mode only: node names equal to "<class> <id>" of their record are dropped (the
   // decoder rebuilds them), node transforms and POSITION min/max are written as the shortest
   // text of their float32 values (what a viewer keeps; at most 2^-24 relative change).
+  // Also (required mode, compact_json): transform entries within kTransformSnap of 0 or +-1
+  // (translations within kTransformSnap metres of 0) become exactly that, integral numbers are
+  // written without ".0", primitives drop "mode": 4 and their NORMAL accessor (the decoder adds
+  // it from the stream), accessors without data that are equal are shared, and the stream
+  // locations move from each primitive into one table in the root
+  // extensions.MEPACK_mesh_compression object.
   bool compact_json = true;
+  // Required mode, compact_json: when every node is a plain scene root (only name, mesh,
+  // matrix), the nodes and the scene become one column table, MEPACK_nodes, that the decoder
+  // turns back into the same nodes (docs/extensions/MEPACK_nodes.md).
+  bool node_table = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
 };
@@ -50,6 +63,10 @@ struct MepackEncodeOptions {
 // The name a node gets from its property record under the "classId" rule: "<class> <id>" of the
 // record's "mepack" object; false when the record has no string class and id.
 bool derivedNodeName(const nlohmann::json& record, std::string& name);
+
+// Snapping bound of compact transforms: well below a float32 step at 1 (1.19e-7), so a viewer
+// that keeps float32 could not tell; a point 100 m from its node's origin moves by at most 10 um.
+constexpr double kTransformSnap = 1e-7;
 
 // Rounds to the float32 nearest x and returns the double whose shortest decimal form is that
 // float's shortest form (what a viewer keeps of a JSON number; the JSON text gets short).
@@ -68,6 +85,8 @@ struct MepackEncodeStats {
   size_t property_bytes = 0;       // after deflate
   double max_position_error = 0;   // metres, over all encoded primitives
   size_t derived_node_names = 0;   // names left to the decoder (compact_json)
+  size_t table_nodes = 0;          // nodes written as the MEPACK_nodes table (0: nodes stay JSON)
+  size_t shared_accessors = 0;     // accessor objects reused by another primitive (compact_json)
 };
 
 // Encodes `doc` in place. Fails (leaving doc unusable) on a broken document.

@@ -49,6 +49,8 @@ Status encodeDocument(GltfDocument& doc, const EncodeOptions& options, nlohmann:
       s["property_token_bytes"] = m.property_bytes_raw;
       s["property_deflated_bytes"] = m.property_bytes;
       s["max_position_error_m"] = m.max_position_error;
+      s["table_nodes"] = m.table_nodes;
+      s["shared_accessors"] = m.shared_accessors;
       s["normal_codec"] = normalCodecName(options.mepack.mesh.normal_codec);
       s["fallback"] = options.mepack.fallback;
       break;
@@ -114,7 +116,7 @@ bool readIfCompressed(const std::string& path, GltfDocument* doc) {
   const nlohmann::json used = parsed.value().json.value("extensionsUsed", nlohmann::json::array());
   bool compressed = false;
   for (const nlohmann::json& name : used) {
-    if (name == kMepackMeshCompression || name == kMepackProperties || name == "KHR_draco_mesh_compression" ||
+    if (name == kMepackMeshCompression || name == kMepackProperties || name == kMepackNodes || name == "KHR_draco_mesh_compression" ||
         name == kExtMeshoptCompression) {
       compressed = true;
     }

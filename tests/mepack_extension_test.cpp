@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -98,8 +99,11 @@ TEST(MepackExtension, RequiredModeIsValidSmallerAndHasNoGeometryOutsideTheExtens
   EXPECT_EQ(stats.property_records, 4u);
   EXPECT_LE(stats.max_position_error, 0.0005);
   for (const json& a : doc.json["accessors"]) EXPECT_FALSE(a.contains("bufferView"));
-  EXPECT_EQ(doc.json["extensionsRequired"], json::array({kMepackMeshCompression}));
-  for (const json& n : doc.json["nodes"]) EXPECT_FALSE(n.contains("extras"));
+  EXPECT_EQ(doc.json["extensionsRequired"], json::array({kMepackMeshCompression, kMepackNodes}));
+  // The nodes are one table (no extras any more); the primitives' stream locations another.
+  EXPECT_FALSE(doc.json.contains("nodes"));
+  EXPECT_EQ(doc.json["extensions"][kMepackNodes]["count"], 3);
+  EXPECT_EQ(doc.json["extensions"][kMepackMeshCompression]["streams"].size(), 2u);
   EXPECT_LT(serializeGlb(doc).size(), plain_size);
   ASSERT_TRUE(writeGltfDocument(doc, dir.file("required.glb")).ok());
   std::string report;
@@ -533,7 +537,8 @@ TEST(MepackExtension, NodeNamesMadeOfClassAndIdAreRebuiltByTheDecoderAndOthersKe
   MepackEncodeStats stats;
   ASSERT_TRUE(encodeMepack(doc, {}, &stats).ok());
   EXPECT_EQ(stats.derived_node_names, 1u);
-  EXPECT_FALSE(doc.json["nodes"][0].contains("name"));
+  EXPECT_TRUE(doc.json["extensions"][kMepackNodes]["name"][0].is_null());
+  EXPECT_EQ(doc.json["extensions"][kMepackNodes]["name"][1], "Riser 2");
   EXPECT_EQ(doc.json["asset"]["extensions"][kMepackProperties]["nodeNames"], "classId");
   ASSERT_TRUE(decodeMepack(doc).ok());
   for (size_t n = 0; n < 3; ++n) EXPECT_EQ(doc.json["nodes"][n]["name"], original.json["nodes"][n]["name"]) << n;
@@ -549,13 +554,223 @@ TEST(MepackExtension, NodeNamesMadeOfClassAndIdAreRebuiltByTheDecoderAndOthersKe
   EXPECT_EQ(encoded.json["nodes"], unnamed.json["nodes"]);
 }
 
-TEST(MepackExtension, CompactTransformsKeepTheirFloat32Values) {
+TEST(MepackExtension, CompactTransformsKeepTheirFloat32ValuesAndSnapOnlyTheNoise) {
   GltfDocument doc = plainDocument();
-  const std::vector<double> matrix = {6.123233995736766e-17, 0.0, -1.0, 0.0, -1.0, 0.0, -6.123233995736766e-17, 0.0,
-                                      0.0, 1.0, 0.0, 0.0, 1.932699680328369, -0.299999975118606, -5.358900547027588, 1.0};
+  const std::vector<double> matrix = {6.123233995736766e-17, 0.0, -1.0, 0.0, -0.99999994, 0.0, -6.123233995736766e-17, 0.0,
+                                      0.0, 1.0, 0.0, 0.0, 1.932699680328369, 2.4492127e-16, -5.358900547027588, 1.0};
   doc.json["nodes"][0]["matrix"] = matrix;
-  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  MepackEncodeOptions options;
+  options.node_table = false;
+  ASSERT_TRUE(encodeMepack(doc, options).ok());
   const json& m = doc.json["nodes"][0]["matrix"];
-  for (size_t i = 0; i < 16; ++i) EXPECT_EQ(float(m[i].get<double>()), float(matrix[i])) << i;
-  EXPECT_LT(m.dump().size() * 4, json(matrix).dump().size() * 3);
+  for (size_t i = 0; i < 16; ++i) {
+    const double x = matrix[i];
+    const bool noise = std::fabs(x) <= kTransformSnap || std::fabs(std::fabs(x) - 1) <= kTransformSnap;
+    if (noise) {
+      EXPECT_EQ(m[i].get<double>(), std::round(x)) << i;
+      EXPECT_TRUE(m[i].is_number_integer()) << i;  // "0", "-1", not "0.0", "-1.0"
+    } else {
+      EXPECT_EQ(float(m[i].get<double>()), float(x)) << i;
+    }
+  }
+  EXPECT_EQ(m[4], -1);
+  EXPECT_EQ(m[13], 0);
+  EXPECT_LT(m.dump().size() * 2, json(matrix).dump().size());
+  // A rotation angle of 1e-6 rad is not noise: kept.
+  GltfDocument small = plainDocument();
+  small.json["nodes"][0]["matrix"] = {1.0, 1e-6, 0.0, 0.0, -1e-6, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0};
+  ASSERT_TRUE(encodeMepack(small, options).ok());
+  EXPECT_EQ(float(small.json["nodes"][0]["matrix"][1].get<double>()), 1e-6f);
+}
+
+namespace {
+
+// Every node of plainDocument() gets a transform (noise included), so the table has something to carry.
+GltfDocument placedPlainDocument() {
+  GltfDocument doc = plainDocument();
+  doc.json["nodes"][0]["matrix"] = {6.123233995736766e-17, 0.0, -1.0, 0.0, -1.0, 0.0, -6.123233995736766e-17, 0.0,
+                                    0.0, 1.0, 0.0, 0.0, 1.932699680328369, -0.3, -5.358900547027588, 1.0};
+  doc.json["nodes"][1]["matrix"] = {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 2.75, -2.1, -13.885, 1.0};
+  doc.json["nodes"][2]["name"] = "IfcPipeSegment guid-2";  // derived from its record: no name in the table
+  return doc;
+}
+
+}  // namespace
+
+TEST(MepackExtension, NodeAndStreamTablesDecodeToTheSameDocumentAsTheJsonLayout) {
+  test::TempDir dir;
+  GltfDocument tables = placedPlainDocument();
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(tables, {}, &stats).ok());
+  EXPECT_EQ(stats.table_nodes, 3u);
+  // Required mode's JSON: no nodes, no scene, no NORMAL accessors, no "mode", empty stream objects.
+  EXPECT_FALSE(tables.json.contains("nodes"));
+  EXPECT_FALSE(tables.json.contains("scenes"));
+  for (const json& mesh : tables.json["meshes"]) {
+    for (const json& prim : mesh["primitives"]) {
+      EXPECT_FALSE(prim["attributes"].contains("NORMAL"));
+      EXPECT_FALSE(prim.contains("mode"));
+      EXPECT_EQ(prim["extensions"][kMepackMeshCompression], json::object());
+    }
+  }
+  const json& table = tables.json["extensions"][kMepackNodes];
+  EXPECT_EQ(table["basis"].size(), 3u);  // two rotations and node 2's identity
+  EXPECT_EQ(table["basis"][0], json({0, 0, -1, -1, 0, 0, 0, 1, 0}));  // the noise snapped
+  ASSERT_TRUE(writeGltfDocument(tables, dir.file("tables.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("tables.glb"), &report), 0) << report;
+
+  GltfDocument json_layout = placedPlainDocument();
+  MepackEncodeOptions options;
+  options.node_table = false;
+  ASSERT_TRUE(encodeMepack(json_layout, options).ok());
+  ASSERT_TRUE(json_layout.json.contains("nodes"));
+
+  GltfDocument a = readGltfDocument(dir.file("tables.glb")).take();
+  ASSERT_TRUE(decodeMepack(a).ok());
+  GltfDocument b = json_layout;
+  ASSERT_TRUE(decodeMepack(b).ok());
+  EXPECT_EQ(a.json["nodes"], b.json["nodes"]);
+  EXPECT_EQ(a.json["scenes"], b.json["scenes"]);
+  EXPECT_EQ(a.json["scene"], 0);
+  EXPECT_EQ(a.json["nodes"][2]["name"], "IfcPipeSegment guid-2");
+  EXPECT_FALSE(a.json["nodes"][2].contains("matrix"));  // identity: left out, as the writer does
+  EXPECT_EQ(a.json["nodes"][1]["matrix"], json({1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 2.75, -2.1, -13.885, 1}));
+  for (size_t m = 0; m < 2; ++m) {
+    const json& pa = a.json["meshes"][m]["primitives"][0];
+    const json& pb = b.json["meshes"][m]["primitives"][0];
+    ASSERT_TRUE(pa["attributes"].contains("NORMAL"));  // added back by the decoder
+    for (const char* name : {"POSITION", "NORMAL"}) {
+      EXPECT_EQ(accessorFloats(a, pa["attributes"][name]), accessorFloats(b, pb["attributes"][name])) << name;
+    }
+    EXPECT_EQ(readAccessor(a, pa["indices"]).take().values, readAccessor(b, pb["indices"]).take().values);
+  }
+  EXPECT_FALSE(usesMepack(a));
+  ASSERT_TRUE(writeGltfDocument(a, dir.file("plain.glb")).ok());
+  EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
+}
+
+TEST(MepackExtension, NodesThatAreNotPlainSceneRootsStayInTheJson) {
+  GltfDocument with_children = plainDocument();
+  with_children.json["nodes"][0]["children"] = {2};
+  with_children.json["scenes"][0]["nodes"] = {0, 1};
+  GltfDocument with_extension = plainDocument();
+  with_extension.json["nodes"][1]["extensions"]["MSFT_lod"] = {{"ids", {2}}};
+  GltfDocument reordered = plainDocument();
+  reordered.json["scenes"][0]["nodes"] = {1, 0, 2};
+  for (GltfDocument* doc : {&with_children, &with_extension, &reordered}) {
+    const json nodes_before = doc->json["nodes"];
+    MepackEncodeStats stats;
+    ASSERT_TRUE(encodeMepack(*doc, {}, &stats).ok());
+    EXPECT_EQ(stats.table_nodes, 0u);
+    ASSERT_TRUE(doc->json.contains("nodes"));
+    EXPECT_FALSE(doc->json.contains("extensions") && doc->json["extensions"].contains(kMepackNodes));
+    const json used = doc->json["extensionsUsed"];
+    EXPECT_EQ(std::find(used.begin(), used.end(), kMepackNodes), used.end());
+    ASSERT_TRUE(decodeMepack(*doc).ok());
+    EXPECT_EQ(doc->json["nodes"].size(), nodes_before.size());
+  }
+}
+
+TEST(MepackExtension, HostileNodeAndStreamTablesFailWithOneLineErrors) {
+  GltfDocument good = placedPlainDocument();
+  ASSERT_TRUE(encodeMepack(good, {}).ok());
+  auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
+  auto streams = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackMeshCompression]; };
+  std::vector<std::pair<std::string, std::function<void(GltfDocument&)>>> cases = {
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["mesh"][0] = 99; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["mesh"][0] = -2; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["basisIndex"][1] = 5; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["count"] = 1000000000000; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["count"] = -1; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["translation"][2].erase(0); }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["translation"][0][0] = "x"; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["basis"][0] = {1, 2, 3}; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d)["name"][1] = 7; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { nodes(d) = "nodes"; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { d.json["nodes"] = json::array({json::object()}); }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["streams"].push_back(10); }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["blocks"][0]["streams"] = 3; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["streams"][0] = size_t(1) << 31; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["streams"][1] = -5; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d).erase("blocks"); }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { d.json["extensions"].erase(kMepackMeshCompression); }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) {
+         d.json["meshes"][1]["primitives"][0]["extensions"][kMepackMeshCompression]["stream"] = 2;
+       }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["streams"][0] = 3; }},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    GltfDocument bad = good;
+    cases[i].second(bad);
+    Status s = decodeMepack(bad);
+    ASSERT_FALSE(s.ok()) << "case " << i;
+    EXPECT_NE(s.message().find(cases[i].first), std::string::npos) << "case " << i << ": " << s.message();
+    EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+  }
+}
+
+TEST(MepackExtension, OlderFilesWithLocationsInEveryPrimitiveStillDecode) {
+  // The layout written before the tables (compact_json off writes it, as fallback mode does).
+  GltfDocument original = placedPlainDocument();
+  GltfDocument doc = original;
+  MepackEncodeOptions options;
+  options.compact_json = false;
+  ASSERT_TRUE(encodeMepack(doc, options).ok());
+  const json& ext = doc.json["meshes"][0]["primitives"][0]["extensions"][kMepackMeshCompression];
+  for (const char* key : {"bufferView", "blockLength", "byteOffset", "byteLength"}) EXPECT_TRUE(ext.contains(key)) << key;
+  EXPECT_TRUE(doc.json["meshes"][0]["primitives"][0]["attributes"].contains("NORMAL"));
+  ASSERT_TRUE(decodeMepack(doc).ok());
+  EXPECT_EQ(doc.json["nodes"].size(), 3u);
+  EXPECT_EQ(doc.json["nodes"][1]["extras"], original.json["nodes"][1]["extras"]);
+}
+
+// compactDocument renumbers "bufferView" keys inside extensions; extras are application data and
+// must come out of the Draco and meshopt paths unchanged, whatever keys they use.
+TEST(StandardCompression, ExtrasThatUseTheKeyBufferViewSurviveDracoAndMeshoptUnchanged) {
+  const json extras = {{"bufferView", 1}, {"nested", json::array({{{"bufferView", 0}}, {{"bufferView", 7}}})}};
+  {
+    GltfDocument doc = plainDocument();
+    doc.json["nodes"][1]["extras"] = extras;
+    doc.json["asset"]["extras"] = extras;
+    ASSERT_TRUE(encodeDraco(doc, {}).ok());
+    EXPECT_EQ(doc.json["nodes"][1]["extras"], extras);
+    ASSERT_TRUE(decodeDraco(doc).ok());
+    EXPECT_EQ(doc.json["nodes"][1]["extras"], extras);
+    EXPECT_EQ(doc.json["asset"]["extras"], extras);
+  }
+  {
+    GltfDocument doc = plainDocument();
+    doc.json["nodes"][1]["extras"] = extras;
+    doc.json["meshes"][0]["extras"] = extras;
+    ASSERT_TRUE(quantizeMeshes(doc, {}).ok());
+    ASSERT_TRUE(compressMeshopt(doc).ok());
+    ASSERT_TRUE(decodeMeshopt(doc).ok());
+    EXPECT_EQ(doc.json["nodes"][1]["extras"], extras);
+    EXPECT_EQ(doc.json["meshes"][0]["extras"], extras);
+  }
+}
+
+// Required mode of a real IFC model has the node table (every component a plain node): three.js
+// with our plugins must build the same nodes (extras, meshes) and geometry as the C++ decoder.
+TEST(MepackExtension, ThreeJsLoadsTheNodeTableOfAnIfcModelAsTheCppDecoderDecodesIt) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "eneff-bim/4.1_AHUheating_VDI6020.ifc");
+  if (test::runCommand("test -x /usr/bin/chromium") != 0) GTEST_SKIP() << "/usr/bin/chromium not installed";
+  test::TempDir dir;
+  Result<Model> model = readModel(path);
+  ASSERT_TRUE(model.ok()) << model.error();
+  Result<GltfDocument> doc = buildGltfDocument(model.value(), WriteOptions{}, GltfWriteHooks{}, "", false);
+  ASSERT_TRUE(doc.ok()) << doc.error();
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(doc.value(), {}, &stats).ok());
+  EXPECT_EQ(stats.table_nodes, model.value().components.size());
+  ASSERT_TRUE(writeGltfDocument(doc.value(), dir.file("encoded.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("encoded.glb"), &report), 0) << report;
+  ASSERT_TRUE(decodeFile(dir.file("encoded.glb"), dir.file("plain.glb")).ok());
+  GltfDocument plain = readGltfDocument(dir.file("plain.glb")).take();
+  EXPECT_EQ(plain.json["nodes"].size(), model.value().components.size());
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/browser_test.mjs' '" + dir.file("encoded.glb") +
+                        "' '" + dir.file("plain.glb") + "'";
+  EXPECT_EQ(test::runCommand(command), 0) << command;
 }

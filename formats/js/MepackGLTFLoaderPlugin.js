@@ -1,16 +1,17 @@
-// three.js GLTFLoader plugins for MEPACK_mesh_compression and MEPACK_properties
+// three.js GLTFLoader plugins for MEPACK_mesh_compression, MEPACK_properties and MEPACK_nodes
 // (docs/extensions/). ES modules, no build step:
 //
 //   import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 //   import { registerMepack } from './formats/js/MepackGLTFLoaderPlugin.js';
 //   const loader = new GLTFLoader();
-//   registerMepack(loader);             // both extensions, with the built-in dictionary v1
+//   registerMepack(loader);             // all three extensions, with the built-in dictionary v1
 //
 // or one by one: loader.register((parser) => new MepackMeshCompressionExtension(parser)).
 // Both work in beforeRoot(): they decode the streams and rewrite the parsed glTF JSON into plain
 // glTF (new accessors whose bufferViews are served from the parser's cache), so the rest of
 // GLTFLoader (materials, instancing, node hierarchy, userData from extras) runs unchanged.
 import { decodeDocumentPrimitives } from './mepack_decoder.js';
+import { expandDocumentLayout } from './mepack_layout.js';
 import { decodeDocumentProperties, makeDictionary } from './mepack_properties.js';
 import * as dictionaryV1 from './mepack_dictionary_v1.js';
 
@@ -37,6 +38,37 @@ function addCachedView(parser, typedArray) {
   return index;
 }
 
+// The document-level tables (MEPACK_nodes, the stream table of MEPACK_mesh_compression) back into
+// plain JSON, once per parser, before any decoder reads nodes or primitives. The nodes it makes
+// were not there when GLTFLoader counted mesh references (_markDefs runs before beforeRoot), so
+// they are counted here: a mesh used by several nodes is then cloned as usual.
+function expandLayout(parser) {
+  if (parser.mepackLayoutExpanded) return;
+  parser.mepackLayoutExpanded = true;
+  const meshes = expandDocumentLayout(parser.json);
+  if (meshes && typeof parser._addNodeRef === 'function') {
+    for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
+  }
+}
+
+export class MepackNodesExtension {
+  constructor(parser) {
+    this.parser = parser;
+    this.name = 'MEPACK_nodes';
+  }
+
+  // Synchronous (no await before the work), so the nodes exist before the next plugin's
+  // beforeRoot starts; errors become a rejection like the other plugins'.
+  beforeRoot() {
+    try {
+      expandLayout(this.parser);
+      return Promise.resolve();
+    } catch (e) {
+      return Promise.reject(e);
+    }
+  }
+}
+
 export class MepackMeshCompressionExtension {
   constructor(parser) {
     this.parser = parser;
@@ -46,6 +78,7 @@ export class MepackMeshCompressionExtension {
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
+    expandLayout(parser);
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser));
     for (const { primitive, geometry } of decoded) {
       const accessor = (data, type, count, componentType, extra = {}) => {
@@ -82,12 +115,14 @@ export class MepackPropertiesExtension {
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
+    expandLayout(this.parser);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
   }
 }
 
-// Registers both plugins on a GLTFLoader.
+// Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
 export function registerMepack(loader, dictionary = builtinDictionary) {
+  loader.register((parser) => new MepackNodesExtension(parser));
   loader.register((parser) => new MepackMeshCompressionExtension(parser));
   loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
   return loader;

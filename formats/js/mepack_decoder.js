@@ -716,6 +716,7 @@ export async function decodeDocumentPrimitives(json, viewBytes) {
           if (index !== undefined) throw new Error(`MEPACK_mesh_compression: ${name} not in the stream`);
           return;
         }
+        if (name === 'NORMAL' && index === undefined) return;  // required mode: the decoder adds NORMAL
         const acc = accessors[index];
         if (!acc || acc.count !== geometry.vertexCount || acc.type !== type || acc.componentType !== 5126) {
           throw new Error(`MEPACK_mesh_compression: accessor of ${name} does not match the stream`);

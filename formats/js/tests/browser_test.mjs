@@ -60,7 +60,7 @@ window.result = (async () => {
   // Every node object, scene or not, in index order (GLTFLoader caches them).
   const nodes = await gltf.parser.getDependencies('node');
   nodes.forEach((o, i) => { if (Object.keys(o.userData).length) extras[i] = o.userData; });
-  return { ms, prims, extras };
+  return { ms, prims, extras, nodeCount: nodes.length, sceneRoots: gltf.scene.children.length };
 })().catch((e) => ({ error: String(e && e.stack || e) }));
 </script></body></html>`;
 
@@ -115,6 +115,11 @@ try {
       if (want[k] !== p[k]) failures.push(`mesh ${p.mesh} primitive ${p.primitive} ${k}: ${p[k]} vs ${want[k]}`);
     }
   }
+  // Every node is there (MEPACK_nodes builds them from its table), the scene's roots too.
+  const plainNodes = (plain.json.nodes || []).length;
+  if (result.nodeCount !== plainNodes) failures.push(`nodes: ${result.nodeCount} vs ${plainNodes}`);
+  const plainRoots = plain.json.scenes && plain.json.scenes[plain.json.scene || 0].nodes ? plain.json.scenes[plain.json.scene || 0].nodes.length : 0;
+  if (result.sceneRoots !== plainRoots) failures.push(`scene roots: ${result.sceneRoots} vs ${plainRoots}`);
   let nodesWithExtras = 0;
   for (let n = 0; n < (plain.json.nodes || []).length; n++) {
     const want = plain.json.nodes[n].extras;

@@ -5,6 +5,7 @@
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
 import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary } from '../mepack_decoder.js';
 import * as dictionaryV1 from '../mepack_dictionary_v1.js';
+import { expandDocumentLayout } from '../mepack_layout.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
 
 const [encodedPath, plainPath] = process.argv.slice(2);
@@ -13,6 +14,7 @@ const dictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
 const failures = [];
 
 const t0 = performance.now();
+expandDocumentLayout(encoded.json);  // the node and stream tables first (the records refer to nodes)
 const records = await decodeDocumentProperties(encoded.json, (i) => viewBytes(encoded, i), dictionary);
 const decoded = await decodeDocumentPrimitives(encoded.json, (i) => viewBytes(encoded, i));
 const ms = performance.now() - t0;
@@ -41,11 +43,44 @@ for (let m = 0; m < plain.json.meshes.length; m++) {
 for (let n = 0; n < (plain.json.nodes || []).length; n++) {
   if (!jsonEqual(encoded.json.nodes[n].extras, plain.json.nodes[n].extras)) failures.push(`node ${n}: extras differ`);
   if (encoded.json.nodes[n].name !== plain.json.nodes[n].name) failures.push(`node ${n}: name ${encoded.json.nodes[n].name} vs ${plain.json.nodes[n].name}`);
+  if (encoded.json.nodes[n].mesh !== plain.json.nodes[n].mesh) failures.push(`node ${n}: mesh differs`);
+  if (!jsonEqual(encoded.json.nodes[n].matrix, plain.json.nodes[n].matrix)) failures.push(`node ${n}: matrix differs`);
+}
+if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes differ');
+
+// Hostile node and stream tables (MEPACK_nodes, the stream table of MEPACK_mesh_compression) throw.
+{
+  const raw = readGlb(encodedPath).json;
+  const cases = [];
+  if (raw.extensions && raw.extensions.MEPACK_nodes) {
+    cases.push((j) => { j.extensions.MEPACK_nodes.mesh[0] = 1e9; });
+    cases.push((j) => { j.extensions.MEPACK_nodes.basisIndex.pop(); });
+    cases.push((j) => { j.extensions.MEPACK_nodes.translation[1][0] = 'x'; });
+    cases.push((j) => { j.extensions.MEPACK_nodes.count = -1; });
+    cases.push((j) => { j.nodes = [{}]; });
+  }
+  if (raw.extensions && raw.extensions.MEPACK_mesh_compression) {
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams.push(1); });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].streams += 1; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams[0] = 2 ** 31; });
+    cases.push((j) => { delete j.extensions.MEPACK_mesh_compression; });
+  }
+  for (const [i, change] of cases.entries()) {
+    const j = JSON.parse(JSON.stringify(raw));
+    change(j);
+    try {
+      expandDocumentLayout(j);
+      failures.push(`hostile table ${i} did not throw`);
+    } catch (e) {
+      if (!(e instanceof Error) || !/^MEPACK_(nodes|mesh_compression): /.test(e.message)) failures.push(`hostile table ${i}: ${e}`);
+    }
+  }
 }
 if (!jsonEqual(encoded.json.asset.extras, plain.json.asset.extras)) failures.push('asset extras differ');
 
 // Hostile input: truncated and corrupted streams must throw, never hang or crash.
 const fresh = readGlb(encodedPath);
+expandDocumentLayout(fresh.json);
 const firstPrim = fresh.json.meshes.flatMap((m) => m.primitives).find((q) => q.extensions && q.extensions.MEPACK_mesh_compression);
 let thrown = 0, trials = 0;
 if (firstPrim) {
