@@ -334,6 +334,19 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
 
 }  // namespace
 
+Status expandMepackTables(GltfDocument& doc) {
+  try {
+    if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
+        doc.json["extensions"].contains(kMepackNodes)) {
+      MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
+      removeExtensionUsed(doc, kMepackNodes);
+    }
+    return expandStreamTable(doc.json);
+  } catch (const std::exception& e) {
+    return Status::error(std::string("malformed glTF: ") + e.what());
+  }
+}
+
 bool usesMepack(const GltfDocument& doc) {
   const json used = doc.json.value("extensionsUsed", json::array());
   for (const json& name : used) {
@@ -346,11 +359,7 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
   DecodeStats stats;
   try {
     // The document-level tables first: property records refer to the nodes.
-    if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
-        doc.json["extensions"].contains(kMepackNodes)) {
-      MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
-    }
-    MEPACK_RETURN_IF_ERROR(expandStreamTable(doc.json));
+    MEPACK_RETURN_IF_ERROR(expandMepackTables(doc));
     std::vector<PropertyRecord> records;
     bool derive_names = false;
     if (doc.json.contains("asset") && doc.json["asset"].is_object() && doc.json["asset"].contains("extensions") &&

@@ -20,6 +20,12 @@ struct DecodeStats {
 Status decodeMepack(GltfDocument& doc, DecodeStats* stats = nullptr,
                     const PropertyDictionary& dictionary = builtinPropertyDictionary());
 
+// Only the document-level tables of required mode: MEPACK_nodes back into nodes and the scene,
+// the stream table of MEPACK_mesh_compression back into a location in every primitive (the
+// layout of older files and of fallback mode). decodeMepack does this first; tools that inspect
+// an encoded file's primitives or nodes can call it alone.
+Status expandMepackTables(GltfDocument& doc);
+
 // True when the document uses any MEPACK_* extension.
 bool usesMepack(const GltfDocument& doc);
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "formats/model_io.h"
 #include "pipeline/check_model.h"
@@ -143,6 +144,8 @@ TEST(GeometrySharing, EveryOutputEncodingStoresTheGeometryOnceAndValidates) {
     ASSERT_TRUE(writeModel(model, path, options).ok());
     Result<GltfDocument> doc = readGltfDocument(path);
     ASSERT_TRUE(doc.ok()) << doc.error();
+    // Required mode lists stream locations in one table: resolve them into the primitives.
+    ASSERT_TRUE(expandMepackTables(doc.value()).ok());
     const json& meshes = doc.value().json["meshes"];
     ASSERT_EQ(meshes.size(), 2u);
     const json& a = meshes[0]["primitives"][0];
@@ -185,6 +188,8 @@ TEST(GeometrySharing, WritersShareOnlyWhenAsked) {
     ASSERT_TRUE(writeModel(model, path, options).ok());
     Result<GltfDocument> doc = readGltfDocument(path);
     ASSERT_TRUE(doc.ok()) << doc.error();
+    // Required mode lists stream locations in one table: resolve them into the primitives.
+    ASSERT_TRUE(expandMepackTables(doc.value()).ok());
     const json& meshes = doc.value().json["meshes"];
     ASSERT_EQ(meshes.size(), 2u);
     EXPECT_EQ(meshes[0]["primitives"][0]["attributes"] == meshes[1]["primitives"][0]["attributes"], share);
