@@ -75,7 +75,9 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/rigid_alignment.cpp
   pipeline/shape_signature.cpp
   pipeline/instance.cpp
+  pipeline/instance_breakdown.cpp
   pipeline/instance_geometry.cpp
+  pipeline/instance_stretch.cpp
 )
 set(MEPACK_FORMATS_SOURCES
   formats/ifc_chunk.cpp
@@ -159,6 +161,8 @@ set(MEPACK_CLI_SOURCES
 )
 add_executable(mepack ${MEPACK_CLI_SOURCES})
 target_compile_options(mepack PRIVATE -Wall -Wextra)
+# `mepack --version` prints the project version (only the CLI's main file needs it).
+set_source_files_properties(cli/mepack.cpp PROPERTIES COMPILE_DEFINITIONS MEPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mepack PRIVATE mepack_lib)
 
 # tcmalloc (Debian libtcmalloc-minimal4) for the CLI and the IFC benchmark: IFC++ builds millions
@@ -221,6 +225,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
+    tests/instance_stretch_test.cpp
     tests/geometry_sharing_test.cpp
     tests/compare_test.cpp
     tests/determinism_test.cpp
