@@ -339,6 +339,12 @@ size_t storedTriangles(const GltfAsset& asset) {
   for (const json& node : arrayMember(asset.json, "nodes"))
     if (node.is_object() && node.contains("mesh") && node["mesh"].is_number_unsigned() && node["mesh"].get<size_t>() < meshes.size())
       used.insert(node["mesh"].get<size_t>());
+  // mepack's required mode sends its nodes as the MEPACK_nodes table: the meshes of its "mesh" column.
+  if (asset.json.contains("extensions") && asset.json["extensions"].is_object() &&
+      asset.json["extensions"].contains("MEPACK_nodes") && asset.json["extensions"]["MEPACK_nodes"].is_object()) {
+    for (const json& m : asset.json["extensions"]["MEPACK_nodes"].value("mesh", json::array()))
+      if (m.is_number_unsigned() && m.get<size_t>() < meshes.size()) used.insert(m.get<size_t>());
+  }
   std::set<std::pair<long long, long long>> seen;  // (POSITION, indices) accessors
   size_t triangles = 0;
   for (size_t m : used) {
