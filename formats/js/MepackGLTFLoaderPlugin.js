@@ -13,9 +13,9 @@
 import { decodeDocumentPrimitives } from './mepack_decoder.js';
 import { expandDocumentLayout } from './mepack_layout.js';
 import { decodeDocumentProperties, makeDictionary } from './mepack_properties.js';
-import * as dictionaryV1 from './mepack_dictionary_v1.js';
+import * as dictionaryModule from './mepack_dictionary_v2.js';
 
-export const builtinDictionary = makeDictionary(dictionaryV1.id, dictionaryV1.entries);
+export const builtinDictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
 
 function viewBytesOf(parser) {
   return (index) => {
