@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -21,6 +22,7 @@ struct EncodedPrimitive {
   size_t block = 0;
   size_t offset = 0;
   size_t length = 0;
+  size_t stored = 0;  // index of its stream among the streams stored in the blocks (stream table)
   Primitive decoded;
 };
 
@@ -219,6 +221,9 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     // share one stream and its accessors too.
     std::map<std::string, size_t> encoded_as;  // attributes + indices -> index into encoded
     std::vector<std::pair<json*, size_t>> repeats;
+    std::map<std::string, std::pair<size_t, size_t>> stored_at;  // stream bytes -> (block, offset)
+    std::map<std::string, size_t> stored_index;  // stream bytes -> index among the stored streams
+    std::vector<std::pair<size_t, size_t>> stored;  // the stored streams in order: (block, length)
     if (options.compress_meshes && doc.json.contains("meshes")) {
       for (size_t mesh_index = 0; mesh_index < doc.json["meshes"].size(); ++mesh_index) {
         json& mesh = doc.json["meshes"][mesh_index];
@@ -250,35 +255,60 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           if (ms.regenerated_normals) ++stats.regenerated_normal_primitives;
           Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
           if (!decoded.ok()) return Status::error("internal: encoded stream does not decode: " + decoded.error());
-          if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {
-            blocks.emplace_back();
-          }
           EncodedPrimitive e;
           e.primitive = &prim;
-          e.block = blocks.size() - 1;
-          e.offset = blocks.back().size();
           e.length = stream.size();
           e.decoded = decoded.take();
           encoded_as.emplace(key, encoded.size());
-          blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
-          stats.mesh_bytes_raw += stream.size();
+          // A stream equal byte for byte to one already in the block (the same geometry in
+          // another mesh with its own accessors) is pointed at instead of stored again.
+          std::string content(stream.begin(), stream.end());
+          if (auto same = stored_at.find(content); same != stored_at.end() && same->second.first + 1 == blocks.size()) {
+            e.block = same->second.first;
+            e.offset = same->second.second;
+            e.stored = stored_index[content];
+          } else {
+            if (blocks.empty() || (!blocks.back().empty() && blocks.back().size() + stream.size() > options.block_bytes)) {
+              blocks.emplace_back();
+            }
+            e.block = blocks.size() - 1;
+            e.offset = blocks.back().size();
+            stored_at[content] = {e.block, e.offset};
+            e.stored = stored_index[content] = stored.size();
+            stored.emplace_back(e.block, stream.size());
+            blocks.back().insert(blocks.back().end(), stream.begin(), stream.end());
+            stats.mesh_bytes_raw += stream.size();
+          }
           encoded.push_back(std::move(e));
         }
       }
     }
-    // Deflate each block into a bufferView.
+    // Deflate each block into a bufferView, or compress every block with LZMA where that is
+    // smaller in all (one codec per document, named in the root's extension object).
     std::vector<int> block_views;
+    std::vector<std::vector<uint8_t>> zlib_blocks, lzma_blocks;
+    size_t zlib_bytes = 0, lzma_bytes = 0;
     for (const std::vector<uint8_t>& block : blocks) {
-      std::vector<uint8_t> z = deflateBytes(block.data(), block.size(), options.deflate_level);
+      zlib_blocks.push_back(deflateBytes(block.data(), block.size(), options.deflate_level));
+      zlib_bytes += zlib_blocks.back().size();
+      if (options.lzma_blocks) {
+        lzma_blocks.push_back(lzmaBytes(block.data(), block.size()));
+        lzma_bytes += lzma_blocks.back().empty() ? size_t(1) << 62 : lzma_blocks.back().size();
+      }
+    }
+    const bool lzma = options.lzma_blocks && !blocks.empty() && lzma_bytes < zlib_bytes;
+    for (const std::vector<uint8_t>& z : lzma ? lzma_blocks : zlib_blocks) {
       stats.mesh_bytes += z.size();
       block_views.push_back(appendBufferView(doc, z.data(), z.size()));
     }
+    if (lzma) doc.json["extensions"][kMepackMeshCompression]["compression"] = "lzma";
     stats.blocks = blocks.size();
     // Required mode, compact JSON: the document-level stream table instead of one location
     // object per primitive, equal accessors shared, no NORMAL accessors (the decoder adds them).
     const bool compact = options.compact_json && !options.fallback;
     std::map<std::string, int> accessor_of;  // accessor JSON text -> index (compact mode)
     // New accessors: without data (required mode) or with the decoded geometry (fallback).
+    size_t implicit_streams = 0;  // stream table: streams taken by primitives without "stream"
     for (EncodedPrimitive& e : encoded) {
       json& prim = *e.primitive;
       const Primitive& d = e.decoded;
@@ -338,9 +368,15 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       }
       prim["attributes"] = attributes;
       if (compact) {
-        // Stream k of the table is the k-th primitive (in document order) whose extension
-        // object has no "stream"; repeats name theirs.
-        prim["extensions"][kMepackMeshCompression] = json::object();
+        // Stream k of the table is taken by the k-th primitive (in document order) whose
+        // extension object has no "stream": the first user of each stored stream; a primitive
+        // whose stream was stored before (the same bytes) names it.
+        if (e.stored == implicit_streams) {
+          prim["extensions"][kMepackMeshCompression] = json::object();
+          ++implicit_streams;
+        } else {
+          prim["extensions"][kMepackMeshCompression] = {{"stream", e.stored}};
+        }
         if (prim.value("mode", 4) == 4) prim.erase("mode");
       } else {
         prim["extensions"][kMepackMeshCompression] = {
@@ -354,7 +390,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       (*prim)["attributes"] = coded["attributes"];
       (*prim)["indices"] = coded["indices"];
       if (compact) {
-        (*prim)["extensions"][kMepackMeshCompression] = {{"stream", source}};
+        (*prim)["extensions"][kMepackMeshCompression] = {{"stream", encoded[source].stored}};
         if (prim->value("mode", 4) == 4) prim->erase("mode");
       } else {
         (*prim)["extensions"][kMepackMeshCompression] = coded["extensions"][kMepackMeshCompression];
@@ -362,13 +398,17 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       ++stats.primitives;
     }
     if (compact && !encoded.empty()) {
+      // The stored streams lie back to back in their blocks, in order (offsets follow).
       json table_blocks = json::array(), lengths = json::array();
-      for (size_t b = 0; b < blocks.size(); ++b) table_blocks.push_back({{"bufferView", block_views[b]}, {"streams", 0}});
-      for (const EncodedPrimitive& e : encoded) {
-        lengths.push_back(e.length);
-        table_blocks[e.block]["streams"] = table_blocks[e.block]["streams"].get<size_t>() + 1;
+      std::vector<size_t> per_block(blocks.size(), 0);
+      for (const auto& [block, length] : stored) {
+        lengths.push_back(length);
+        ++per_block[block];
       }
-      doc.json["extensions"][kMepackMeshCompression] = {{"blocks", std::move(table_blocks)}, {"streams", std::move(lengths)}};
+      for (size_t b = 0; b < blocks.size(); ++b) table_blocks.push_back({{"bufferView", block_views[b]}, {"streams", per_block[b]}});
+      json& root = doc.json["extensions"][kMepackMeshCompression];
+      root["blocks"] = std::move(table_blocks);
+      root["streams"] = std::move(lengths);
     }
     if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);
 

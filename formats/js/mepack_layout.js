@@ -77,8 +77,22 @@ export function expandNodeTable(json) {
   return meshes;
 }
 
+// The table's members ("blocks", "streams") are taken out of the root object; its other members
+// (the block "compression") stay for the mesh decoder.
+function takeStreamTable(json) {
+  const root = json.extensions && typeof json.extensions === 'object' ? json.extensions.MEPACK_mesh_compression : undefined;
+  if (root === undefined) return undefined;
+  if (!root || typeof root !== 'object' || Array.isArray(root)) throw new Error('MEPACK_mesh_compression: root object is not an object');
+  if (!('blocks' in root) && !('streams' in root)) return undefined;
+  const table = { blocks: root.blocks, streams: root.streams };
+  delete root.blocks;
+  delete root.streams;
+  if (Object.keys(root).length === 0) takeRootExtension(json, 'MEPACK_mesh_compression');
+  return table;
+}
+
 export function expandStreamTable(json) {
-  const table = takeRootExtension(json, 'MEPACK_mesh_compression');
+  const table = takeStreamTable(json);
   const streams = [];
   if (table !== undefined) {
     if (!table || !Array.isArray(table.blocks) || !Array.isArray(table.streams)) {
