@@ -774,3 +774,32 @@ TEST(MepackExtension, ThreeJsLoadsTheNodeTableOfAnIfcModelAsTheCppDecoderDecodes
                         "' '" + dir.file("plain.glb") + "'";
   EXPECT_EQ(test::runCommand(command), 0) << command;
 }
+
+// Two meshes with the same geometry in accessors of their own: the stream is stored once, and in
+// the stream table the second primitive names it; both decode to the same geometry.
+TEST(MepackExtension, AStreamStoredOnceIsNamedByTheSecondPrimitiveInTheStreamTable) {
+  GltfDocument doc = plainDocument();
+  const Primitive p = test::openTube(0.05f, 3.0f, 16);
+  json attributes = json::object();
+  addFloats(doc, attributes, "POSITION", p.positions, "VEC3", p.vertexCount(), true);
+  addFloats(doc, attributes, "NORMAL", p.normals, "VEC3", p.vertexCount(), false);
+  std::vector<uint16_t> idx(p.indices.begin(), p.indices.end());
+  int view = appendBufferView(doc, idx.data(), idx.size() * 2, 34963);
+  int ia = appendAccessor(doc, {{"bufferView", view}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
+  doc.json["meshes"].push_back({{"primitives", json::array({{{"attributes", attributes}, {"indices", ia}}})}});
+  doc.json["nodes"][2]["mesh"] = 2;
+  GltfDocument original = doc;
+  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  const json& root = doc.json["extensions"][kMepackMeshCompression];
+  EXPECT_EQ(root["streams"].size(), 2u);  // three primitives, two stored streams
+  EXPECT_EQ(doc.json["meshes"][0]["primitives"][0]["extensions"][kMepackMeshCompression], json::object());
+  EXPECT_EQ(doc.json["meshes"][1]["primitives"][0]["extensions"][kMepackMeshCompression], json::object());
+  EXPECT_EQ(doc.json["meshes"][2]["primitives"][0]["extensions"][kMepackMeshCompression], json({{"stream", 0}}));
+  ASSERT_TRUE(decodeMepack(doc).ok());
+  const json& a = doc.json["meshes"][0]["primitives"][0];
+  const json& c = doc.json["meshes"][2]["primitives"][0];
+  EXPECT_EQ(accessorFloats(doc, a["attributes"]["POSITION"]), accessorFloats(doc, c["attributes"]["POSITION"]));
+  EXPECT_EQ(readAccessor(doc, a["indices"]).take().values, readAccessor(doc, c["indices"]).take().values);
+  EXPECT_NE(accessorFloats(doc, doc.json["meshes"][1]["primitives"][0]["attributes"]["POSITION"]),
+            accessorFloats(doc, a["attributes"]["POSITION"]));
+}
