@@ -537,6 +537,12 @@ Result<Primitive> decodeMeshStreamV4(ByteReader& r) {
     return Status::error("mesh stream: counts exceed what the payload can code");
   }
   if (vertex_count64 > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+  // The payload-relative bound allows 64 bytes of symbols per payload byte; also cap them
+  // absolutely (4 x the vertex cap), so a bomb-sized block cannot ask for tens of GiB.
+  if (symbol_count > 4 * uint64_t(kMaxV2Vertices) || operand_bytes > 4 * uint64_t(kMaxV2Vertices) ||
+      extra_bytes > 4 * uint64_t(kMaxV2Vertices)) {
+    return Status::error("mesh stream: more than 2^28 symbols or operand bytes");
+  }
   const uint32_t vertex_count = uint32_t(vertex_count64), index_count = uint32_t(index_count64);
   if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
 

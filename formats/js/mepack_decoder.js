@@ -603,6 +603,9 @@ function decodeMeshStreamV4(r) {
     r.fail('counts exceed what the payload can code');
   }
   if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+  if (symbolCount > 4 * kMaxV2Vertices || operandBytes > 4 * kMaxV2Vertices || extraBytes > 4 * kMaxV2Vertices) {
+    r.fail('more than 2^28 symbols or operand bytes');
+  }
   if (indexCount % 3) r.fail('index count is not a multiple of 3');
 
   const rc = new RangeDecoder(r.take(payloadBytes), V4.size);
