@@ -458,6 +458,28 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
   EXPECT_LT(v3_total, v2_total);
 }
 
+TEST(PropertyColumns, TheCheckedInVersionThreeSeedDecodesToTheRecordsOfARealModel) {
+  // tests/fuzz/corpus/property_stream/v3_part02.bin: the stream `mepack optimize` sent for
+  // PART02_Wilfer (session 4): the asset record and one component with 95 properties.
+  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v3_part02.bin", std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 5u);
+  EXPECT_EQ(bytes[4], 3);
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().size(), 2u);
+  EXPECT_EQ(back.value()[0].target, 0u);
+  const nlohmann::json& m = back.value()[1].value["mepack"];
+  uint8_t id[16];
+  EXPECT_TRUE(packGlobalId(m["id"].get<std::string>(), id));
+  EXPECT_EQ(m["properties"].size(), 95u);
+  // The same records encode to a stream that decodes to them again.
+  std::vector<uint8_t> again = encodePropertyRecords(back.value(), builtinPropertyDictionary(), 3);
+  Result<std::vector<PropertyRecord>> twice = decodePropertyRecords(again.data(), again.size(), builtinPropertyDictionary());
+  ASSERT_TRUE(twice.ok()) << twice.error();
+  EXPECT_EQ(twice.value()[1].value, back.value()[1].value);
+}
+
 TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {
   // tests/fuzz/corpus/property_stream/ (written by a separate encoder, so this also checks that
   // the C++ decoder follows docs/extensions/MEPACK_properties.md rather than only its own encoder).
