@@ -395,8 +395,8 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
                                              const PropertyDictionary& dictionary, int level, bool always_preset,
                                              int zopfli_iterations) {
   constexpr size_t kTryBothGroupingsBelow = size_t(8) << 20;
-  // Zopfli costs about a second per MiB at 15 iterations on this machine: only for the streams of
-  // real buildings' components (tens of kB), not at station scale.
+  // Zopfli at 15 iterations costs roughly 1.5 s per MiB on this machine (estimated from bench runs,
+  // docs/codecs.md): only for the streams of real buildings' components (tens of kB), not at station scale.
   constexpr size_t kZopfliBelow = size_t(1) << 20;
   const std::string preset = presetDictionaryText(dictionary);
   CompressedProperties best;
