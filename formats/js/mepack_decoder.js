@@ -603,6 +603,9 @@ function decodeMeshStreamV4(r) {
     r.fail('counts exceed what the payload can code');
   }
   if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+  if (symbolCount > 4 * kMaxV2Vertices || operandBytes > 4 * kMaxV2Vertices || extraBytes > 4 * kMaxV2Vertices) {
+    r.fail('more than 2^28 symbols or operand bytes');
+  }
   if (indexCount % 3) r.fail('index count is not a multiple of 3');
 
   const rc = new RangeDecoder(r.take(payloadBytes), V4.size);
@@ -854,6 +857,7 @@ export async function decodeDocumentPrimitives(json, viewBytes) {
           if (index !== undefined) throw new Error(`MEPACK_mesh_compression: ${name} not in the stream`);
           return;
         }
+        if (name === 'NORMAL' && index === undefined) return;  // required mode: the decoder adds NORMAL
         const acc = accessors[index];
         if (!acc || acc.count !== geometry.vertexCount || acc.type !== type || acc.componentType !== 5126) {
           throw new Error(`MEPACK_mesh_compression: accessor of ${name} does not match the stream`);
