@@ -537,6 +537,26 @@ export function decodeConnectivity(symbols, operands, extras, extraTriangles, ve
   return { indices, kind, pa, pb, pc };
 }
 
+// Stream versions 3 and 4: undoes the prediction in traversal order (kind 1: the previous vertex,
+// kind 2: the parallelogram a + b - c, clamped to the axis range), in place in q, and dequantizes.
+function predictedPositions(q, dc, vertexCount, bits, lo, step) {
+  const { kind, pa, pb, pc } = dc;
+  const positions = new Float32Array(vertexCount * 3);
+  for (let x = 0; x < 3; x++) {
+    const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
+    for (let v = 0; v < vertexCount; v++) {
+      const k = kind[v];
+      let pred = 0;
+      if (k === 1) pred = qx[pa[v]];
+      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+      const value = unzigzagWrap(qx[v], pred, bx);
+      qx[v] = value;
+      positions[v * 3 + x] = lx + value * sx;
+    }
+  }
+  return positions;
+}
+
 function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals) {
   const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
   const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
@@ -552,20 +572,7 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   const symbols = r.take(symbolCount), operands = r.take(operandBytes), extras = r.take(extraBytes);
   const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
   const q = readPositionPlanes(r, vertexCount, bits);
-  const positions = new Float32Array(vertexCount * 3);
-  const { kind, pa, pb, pc } = dc;
-  for (let x = 0; x < 3; x++) {
-    const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
-    for (let v = 0; v < vertexCount; v++) {
-      const k = kind[v];
-      let pred = 0;
-      if (k === 1) pred = qx[pa[v]];
-      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
-      const value = unzigzagWrap(qx[v], pred, bx);
-      qx[v] = value;
-      positions[v * 3 + x] = lx + value * sx;
-    }
-  }
+  const positions = predictedPositions(q, dc, vertexCount, bits, lo, step);
   if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
   const out = { vertexCount, positions, indices: dc.indices };
   readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out, predictedNormals);
@@ -620,7 +627,7 @@ function decodeMeshStreamV4(r) {
   for (let i = 0; i < operandBytes; i++) operands[i] = rc.tree(V4.operands, 8);
   for (let i = 0; i < extraBytes; i++) extras[i] = rc.tree(V4.extras, 8);
   const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
-  const { kind, pa, pb, pc } = dc;
+  const { kind } = dc;
   const q = [new Uint32Array(vertexCount), new Uint32Array(vertexCount), new Uint32Array(vertexCount)];
   let prevLargest = 0;
   for (let v = 0; v < vertexCount; v++) {
@@ -637,19 +644,7 @@ function decodeMeshStreamV4(r) {
     }
     prevLargest = largest;
   }
-  const positions = new Float32Array(vertexCount * 3);
-  for (let x = 0; x < 3; x++) {
-    const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
-    for (let v = 0; v < vertexCount; v++) {
-      const k = kind[v];
-      let pred = 0;
-      if (k === 1) pred = qx[pa[v]];
-      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
-      const value = unzigzagWrap(qx[v], pred, bx);
-      qx[v] = value;
-      positions[v * 3 + x] = lx + value * sx;
-    }
-  }
+  const positions = predictedPositions(q, dc, vertexCount, bits, lo, step);
   const finished = () => rc.allConsumed();
   if (regenerate) {
     if (!finished()) r.fail('payload length does not match its contents');
