@@ -102,6 +102,19 @@ function readFloatPlanes(r, count, stride, channel, out) {
 
 // The attributes after the positions (normals, uvs, colours), laid out alike in stream versions
 // 1 and 2; codec is -1 when the stream has no normals.
+// Unit normals from their two codes per vertex (decodeNormal), as a flat xyz array.
+function normalsFromCodes(codec, us, vs, vertexCount) {
+  const n = new Float64Array(3);
+  const normals = new Float32Array(vertexCount * 3);
+  for (let v = 0; v < vertexCount; v++) {
+    decodeNormal(codec, us[v], vs[v], n, 0);
+    normals[v * 3] = n[0];
+    normals[v * 3 + 1] = n[1];
+    normals[v * 3 + 2] = n[2];
+  }
+  return normals;
+}
+
 function readVertexAttributes(r, vertexCount, codec, hasUvs, hasColors, out, predicted = false) {
   if (codec >= 0) {
     const nb = normalCodecBits(codec);
@@ -129,14 +142,7 @@ function readVertexAttributes(r, vertexCount, codec, hasUvs, hasColors, out, pre
       us = readDeltaPlanes(r, vertexCount, nb);
       vs = readDeltaPlanes(r, vertexCount, nb);
     }
-    const n = new Float64Array(3);
-    out.normals = new Float32Array(vertexCount * 3);
-    for (let v = 0; v < vertexCount; v++) {
-      decodeNormal(codec, us[v], vs[v], n, 0);
-      out.normals[v * 3] = n[0];
-      out.normals[v * 3 + 1] = n[1];
-      out.normals[v * 3 + 2] = n[2];
-    }
+    out.normals = normalsFromCodes(codec, us, vs, vertexCount);
   }
   if (hasUvs) {
     out.uvs = new Float32Array(vertexCount * 2);
@@ -678,14 +684,7 @@ function decodeMeshStreamV4(r) {
         pv = vs[v] = unzigzagWrap(vs[v], pv, nb);
       }
     }
-    const n = new Float64Array(3);
-    out.normals = new Float32Array(vertexCount * 3);
-    for (let v = 0; v < vertexCount; v++) {
-      decodeNormal(codec, us[v], vs[v], n, 0);
-      out.normals[v * 3] = n[0];
-      out.normals[v * 3 + 1] = n[1];
-      out.normals[v * 3 + 2] = n[2];
-    }
+    out.normals = normalsFromCodes(codec, us, vs, vertexCount);
   }
   for (const [present, stride, name] of [[hasUvs, 2, 'uvs'], [hasColors, 4, 'colors']]) {
     if (!present) continue;
