@@ -29,22 +29,13 @@
 #include "formats/model_io.h"
 #include "formats/normal_codec.h"
 #include "formats/zlib_stream.h"
+#include "compare/io_util.h"
 #include "pipeline/mesh_geometry.h"
 
 using namespace mepack;
 using nlohmann::json;
 
 namespace {
-
-double bestMs(int runs, const std::function<void()>& f) {
-  double best = 1e300;
-  for (int i = 0; i < runs; ++i) {
-    auto t = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
-  }
-  return best;
-}
 
 // Decode times are the best of this many runs (the machine is shared: a few runs are often all
 // slowed down by another job).
@@ -223,12 +214,12 @@ int main(int argc, char** argv) {
       options.mesh.stream_version = variant == 4 ? 4 : 3;
       options.lzma_blocks = variant < 2;
       options.compress_properties = variant != 0;
-      double enc_ms = bestMs(3, [&] {
+      double enc_ms = compare::bestMilliseconds(3, [&] {
         enc = plain;
         encodeMepack(enc, options, &stats);
       });
       std::vector<uint8_t> glb = serializeGlb(enc);
-      double dec_ms = bestMs(kDecodeRuns, [&] {
+      double dec_ms = compare::bestMilliseconds(kDecodeRuns, [&] {
         GltfDocument d = parseGlb(glb.data(), glb.size()).take();
         decodeMepack(d);
       });
@@ -243,12 +234,12 @@ int main(int argc, char** argv) {
       DracoOptions options;
       options.level = level;
       DracoStats stats;
-      double enc_ms = bestMs(3, [&] {
+      double enc_ms = compare::bestMilliseconds(3, [&] {
         enc = plain;
         encodeDraco(enc, options, &stats);
       });
       std::vector<uint8_t> glb = serializeGlb(enc);
-      double dec_ms = bestMs(kDecodeRuns, [&] {
+      double dec_ms = compare::bestMilliseconds(kDecodeRuns, [&] {
         GltfDocument d = parseGlb(glb.data(), glb.size()).take();
         decodeDraco(d);
       });
@@ -261,7 +252,7 @@ int main(int argc, char** argv) {
       GltfDocument enc;
       QuantizeStats qs;
       MeshoptStats ms;
-      double enc_ms = bestMs(3, [&] {
+      double enc_ms = compare::bestMilliseconds(3, [&] {
         enc = plain;
         quantizeMeshes(enc, {}, &qs);
         if (meshopt) compressMeshopt(enc, &ms);
@@ -269,7 +260,7 @@ int main(int argc, char** argv) {
       std::vector<uint8_t> glb = serializeGlb(enc);
       double dec_ms = 0;
       if (meshopt) {
-        dec_ms = bestMs(kDecodeRuns, [&] {
+        dec_ms = compare::bestMilliseconds(kDecodeRuns, [&] {
           GltfDocument d = parseGlb(glb.data(), glb.size()).take();
           decodeMeshopt(d);
         });
@@ -312,10 +303,10 @@ int main(int argc, char** argv) {
           }
         }
       };
-      double enc_ms = bestMs(3, encode);
+      double enc_ms = compare::bestMilliseconds(3, encode);
       std::vector<uint8_t> all;
       for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
-      double dec_ms = bestMs(kDecodeRuns, [&] {
+      double dec_ms = compare::bestMilliseconds(kDecodeRuns, [&] {
         size_t k = 0;
         for (const Mesh& m : model.value().meshes) {
           for (const Primitive& p : m.primitives) {

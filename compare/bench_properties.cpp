@@ -24,21 +24,12 @@
 #include "formats/model_io.h"
 #include "formats/property_dictionary.h"
 #include "formats/zlib_stream.h"
+#include "compare/io_util.h"
 
 using namespace mepack;
 using nlohmann::json;
 
 namespace {
-
-double bestMs(int runs, const std::function<void()>& f) {
-  double best = 1e300;
-  for (int i = 0; i < runs; ++i) {
-    auto t = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
-  }
-  return best;
-}
 
 bool inTraining(const std::string& path) {
   for (const char* t : {"hvac_heating.ifc", "Elektro_080729.ifc", "1.2_BoilerGasRadiatorDomesticHotWater.ifc",
@@ -166,9 +157,9 @@ int main(int argc, char** argv) {
 
     // Restore times: parse the JSON text / inflate + decode each stream.
     std::vector<uint8_t> z1 = deflateBytes(v1.data(), v1.size(), 9);
-    double parse_ms = bestMs(5, [&] { json parsed = json::parse(text_string); });
+    double parse_ms = compare::bestMilliseconds(5, [&] { json parsed = json::parse(text_string); });
     auto decodeMs = [&](const std::vector<uint8_t>& z, size_t raw, const std::string& p) {
-      return bestMs(5, [&] {
+      return compare::bestMilliseconds(5, [&] {
         Result<std::vector<uint8_t>> bytes = inflateBytes(z.data(), z.size(), raw, p);
         Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.value().data(), bytes.value().size(), dict);
         if (!back.ok()) std::fprintf(stderr, "bench_properties: %s: %s\n", name.c_str(), back.error().c_str());

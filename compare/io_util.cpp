@@ -75,6 +75,16 @@ Result<std::vector<uint8_t>> gunzipBytes(const std::vector<uint8_t>& data, size_
   return out;
 }
 
+double bestMilliseconds(int runs, const std::function<void()>& f) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) {
+    const double start = nowSeconds();
+    f();
+    best = std::min(best, (nowSeconds() - start) * 1000.0);
+  }
+  return best;
+}
+
 double median(std::vector<double> values) {
   if (values.empty()) return std::nan("");
   std::sort(values.begin(), values.end());

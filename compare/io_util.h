@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ inline double nowSeconds() {
 }
 
 double median(std::vector<double> values);  // NaN when empty
+
+// Smallest wall time of `runs` calls of f, in milliseconds: the least disturbed run on a shared
+// machine (benchmarks report it as "best of N").
+double bestMilliseconds(int runs, const std::function<void()>& f);
 
 struct CommandResult {
   int exit_code = -1;     // -1 when it could not run or was killed; 124 when timed out
