@@ -17,12 +17,7 @@ namespace {
 using CliRun = test::CommandOutput;
 using test::runCli;
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::readText;
 
 // A small valid input: two triangles in two groups.
 std::string writeObj(const test::TempDir& dir) {

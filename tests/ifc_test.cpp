@@ -24,12 +24,7 @@ namespace {
 
 std::string fixture(const std::string& name) { return test::sourceDir() + "/assets/fixtures/" + name; }
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::readText;
 
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

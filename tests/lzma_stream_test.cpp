@@ -26,16 +26,7 @@ std::vector<uint8_t> tubeBlock() {
   return block;
 }
 
-std::string readFile(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return "(missing)";
-  std::string s;
-  char buf[65536];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-  std::fclose(f);
-  return s;
-}
+std::string readFile(const std::string& path) { return test::readText(path, "(missing)"); }
 
 void writeFile(const std::string& path, const void* data, size_t size) {
   std::FILE* f = std::fopen(path.c_str(), "wb");

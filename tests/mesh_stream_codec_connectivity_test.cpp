@@ -245,16 +245,7 @@ std::string cppDecoded(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
-std::string readFile(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return "(missing)";
-  std::string s;
-  char buf[65536];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-  std::fclose(f);
-  return s;
-}
+std::string readFile(const std::string& path) { return test::readText(path, "(missing)"); }
 
 }  // namespace
 

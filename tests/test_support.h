@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -62,6 +64,15 @@ inline std::string shellQuote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
+}
+
+// A whole file as bytes; `if_missing` when it cannot be opened.
+inline std::string readText(const std::string& path, const std::string& if_missing = "") {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return if_missing;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 // What a shell command printed on stdout (and stderr when the command redirects it) and its exit
