@@ -94,6 +94,9 @@ JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const 
   if (progress) bar.clear();
   // The error budget's quantization share (pipeline/error_budget.h) reaches the encoder here.
   WriteOptions write_budgeted = write;
+  // Normals the pipeline made are left to the decoder, which makes them again by the same method
+  // (MeshStreamOptions::made_normals).
+  if (pipeline.normals.method != NormalMethod::Keep) write_budgeted.encode.mepack.mesh.made_normals = pipeline.normals;
   if (report.encoder_position_tolerance > 0) {
     write_budgeted.encode.mepack.mesh.position_tolerance = report.encoder_position_tolerance;
     write_budgeted.encode.quantize.position_tolerance = report.encoder_position_tolerance;

@@ -17,6 +17,7 @@
 #include "formats/normal_codec.h"
 #include "formats/result.h"
 #include "pipeline/model.h"
+#include "pipeline/regenerate_normals.h"
 
 namespace mepack {
 
@@ -33,6 +34,16 @@ struct MeshStreamOptions {
   // always send their normals.
   bool regenerate_normals = true;
   double normal_regeneration_tolerance_degrees = 3.0;
+  // Normals made by the pipeline (pipeline/regenerate_normals.h) with these options: when
+  // made_normals.method is not Keep, a primitive whose normals that method, or Flat (what the
+  // pipeline's skip step gives a mesh without normals), reproduces on its own positions within
+  // made_normals_match_degrees is sent without normals and flagged "clustered normals": the
+  // decoder runs the same method on the decoded positions
+  // (formats/mesh_stream_codec_clustered_normals.h), and the decoded primitive, which the writer
+  // puts into fallback accessors, carries exactly those normals. Author normals (a glTF input's,
+  // kept by the pipeline's skip step) do not match and keep the crease check below.
+  NormalOptions made_normals = NormalOptions{NormalMethod::Keep};
+  double made_normals_match_degrees = 1.0;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
   // 4: the contents of version 3, entropy-coded by an adaptive range coder
   // (formats/mesh_stream_codec_entropy.h) instead of byte planes left to the block compressor;
@@ -51,7 +62,9 @@ struct MeshStreamStats {
   int position_bits[3] = {0, 0, 0};
   double max_position_error = 0;  // metres, measured on the encoded data
   size_t bytes = 0;               // stream bytes before deflate
-  bool regenerated_normals = false;  // normals left to the decoder
+  bool regenerated_normals = false;  // normals left to the decoder (crease or clustered)
+  bool clustered_normals = false;    // by the pipeline's method (flag bit 5)
+  uint64_t clustered_normal_work = 0;  // the decoder's clustering work (FanClusterStats::work)
   int version = 0;                   // stream version written
 };
 

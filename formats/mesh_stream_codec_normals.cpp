@@ -58,6 +58,11 @@ void facesAndCornerAngles(const std::vector<float>& positions, const std::vector
 
 }  // namespace
 
+void streamFacesAndCornerAngles(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
+                                std::vector<double>& unit, std::vector<double>& corner_angle) {
+  facesAndCornerAngles(positions, indices, unit, corner_angle);
+}
+
 Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
                                           float crease_cos) {
   const size_t vertex_count = positions.size() / 3;

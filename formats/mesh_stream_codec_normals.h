@@ -32,6 +32,12 @@ constexpr uint32_t kMaxRegenerationValence = 512;
 Result<Primitive> regenerateStreamNormals(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
                                           float crease_cos);
 
+// Unit face normal of every triangle (three doubles, zero for a degenerate triangle) and the
+// angle at every corner (fixed polynomial atan), in double precision from the float positions;
+// shared by the regenerations and the normal prediction.
+void streamFacesAndCornerAngles(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
+                                std::vector<double>& unit, std::vector<double>& corner_angle);
+
 // Normal prediction of stream version 3 (flag "normals predicted"): for every vertex the
 // angle-weighted sum of the unit normals of the triangles that use it (the same face normals and
 // corner angles as regenerateStreamNormals, summed in corner order; no crease, no split), which

@@ -5,8 +5,11 @@
 // group when their normals differ by less than the crease angle beta; groups are the connected
 // components of that relation. Unlike the clustering methods it uses the mesh's connectivity,
 // so two planes that touch only at the vertex stay apart, but a slow bend of many small steps
-// chains into one group however far it turns (single linkage).
+// chains into one group however far it turns (single linkage). "Differ by less than beta" is
+// tested as dot > cos(beta), as in clusterFanKMeansCos. Union-find joins the larger root under the
+// smaller, so the result does not depend on the path compression's order.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "pipeline/regenerate_normals.h"
@@ -21,7 +24,7 @@ uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t i) {
 
 }  // namespace
 
-int clusterFanCrease(const Fan& fan, double beta, std::vector<int>& labels) {
+int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
   const size_t n = fan.normals.size();
   labels.assign(n, 0);
   if (n == 0) return 0;
@@ -34,13 +37,15 @@ int clusterFanCrease(const Fan& fan, double beta, std::vector<int>& labels) {
   for (size_t i = 0; i < n; ++i)
     for (uint32_t o : fan.others[i]) spokes.push_back({o, uint32_t(i)});
   std::sort(spokes.begin(), spokes.end());
+  stats.work += spokes.size();
   for (size_t a = 0; a < spokes.size();) {
     size_t b = a + 1;
     while (b < spokes.size() && spokes[b].first == spokes[a].first) ++b;
+    stats.work += (b - a) * (b - a);
     for (size_t x = a; x < b; ++x)
       for (size_t y = x + 1; y < b; ++y) {
         uint32_t i = spokes[x].second, j = spokes[y].second;
-        if (i != j && angleBetween(fan.normals[i], fan.normals[j]) < beta) {
+        if (i != j && dot(fan.normals[i], fan.normals[j]) > cos_beta) {
           uint32_t ri = findRoot(parent, i), rj = findRoot(parent, j);
           if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
         }
@@ -56,6 +61,11 @@ int clusterFanCrease(const Fan& fan, double beta, std::vector<int>& labels) {
     labels[i] = r;
   }
   return count;
+}
+
+int clusterFanCrease(const Fan& fan, double beta, std::vector<int>& labels) {
+  FanClusterStats stats;
+  return clusterFanCreaseCos(fan, std::cos(beta), labels, stats);
 }
 
 }  // namespace mepack

@@ -10,6 +10,12 @@
 //   without the random draw; on fans it finds the surfaces' directions directly.
 // - Lloyd iterations on the unit sphere: assign to the nearest centre (largest dot product), the
 //   centre is the normalised weighted mean of its members (spherical k-means).
+// - "alpha_max < beta" is tested as "every pair in a cluster has dot > cos(beta)", and every other
+//   step uses only +, -, *, / and sqrt in a fixed order: the stream decoder
+//   (formats/mesh_stream_codec_clustered_normals.h) and its JavaScript port run this same code and
+//   must get the same labels bit for bit.
+// - Fans with more than kMaxKMeansDirections distinct directions (cone apexes) use the leader
+//   clustering of normals_onepass.cpp: the search over k would cost O(n^3 * iterations).
 #include <algorithm>
 #include <cmath>
 
@@ -18,19 +24,17 @@
 namespace mepack {
 namespace {
 
-// Normals closer than this (radians) are one point: float noise between coplanar triangles.
-constexpr double kSameDirection = 1e-5;
-
 // Distinct directions of a fan with their summed weights; point_of[i] says which point fan
 // normal i became.
 void distinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vector<double>& weights,
-                        std::vector<int>& point_of) {
+                        std::vector<int>& point_of, FanClusterStats& stats) {
   points.clear();
   weights.clear();
   point_of.assign(fan.normals.size(), -1);
   for (size_t i = 0; i < fan.normals.size(); ++i) {
     for (size_t j = 0; j < points.size(); ++j) {
-      if (angleBetween(points[j], fan.normals[i]) < kSameDirection) {
+      ++stats.work;
+      if (dot(points[j], fan.normals[i]) > kSameDirectionCos) {
         point_of[i] = int(j);
         weights[j] += fan.weights[i];
         break;
@@ -46,19 +50,25 @@ void distinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vector<d
 
 // One k-means run with k clusters; returns the label of each point.
 std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<double>& weights, int k,
-                        int max_iterations) {
+                        int max_iterations, FanClusterStats& stats) {
   const size_t n = points.size();
-  // Farthest-point seeding.
+  // Farthest-point seeding: the heaviest point (first of equal weights), then the point farthest
+  // from the seeds so far (first of equal distances).
+  size_t heaviest = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (weights[i] > weights[heaviest]) heaviest = i;
   std::vector<Vec3> centres;
-  centres.push_back(points[size_t(std::max_element(weights.begin(), weights.end()) - weights.begin())]);
+  centres.push_back(points[heaviest]);
   std::vector<double> nearest(n, 2.0);  // 1 - cos to the nearest seed
   while (int(centres.size()) < k) {
     size_t far = 0;
     double far_distance = -1;
     for (size_t i = 0; i < n; ++i) {
-      nearest[i] = std::min(nearest[i], 1.0 - dot(points[i], centres.back()));
+      const double d = 1.0 - dot(points[i], centres.back());
+      if (d < nearest[i]) nearest[i] = d;
       if (nearest[i] > far_distance) far_distance = nearest[i], far = i;
     }
+    stats.work += n;
     centres.push_back(points[far]);
   }
   std::vector<int> labels(n, -1);
@@ -73,6 +83,7 @@ std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<doubl
       }
       if (labels[i] != best) labels[i] = best, changed = true;
     }
+    stats.work += n * size_t(k);
     if (!changed) break;
     std::vector<Vec3> sums(size_t(k), Vec3{0, 0, 0});
     for (size_t i = 0; i < n; ++i) sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(points[i], weights[i]));
@@ -84,24 +95,36 @@ std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<doubl
   return labels;
 }
 
+// Every two points with one label less than beta apart (dot > cos_beta)?
+bool clustersNarrowerThan(const std::vector<Vec3>& points, const std::vector<int>& labels, double cos_beta,
+                          FanClusterStats& stats) {
+  const size_t n = points.size();
+  stats.work += n * n / 2;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      if (labels[i] == labels[j] && !(dot(points[i], points[j]) > cos_beta)) return false;
+  return true;
+}
+
 }  // namespace
 
-int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vector<int>& labels,
-                     FanClusterStats& stats) {
+int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
+                        FanClusterStats& stats) {
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
   std::vector<Vec3> points;
   std::vector<double> weights;
   std::vector<int> point_of;
-  distinctDirections(fan, points, weights, point_of);
+  distinctDirections(fan, points, weights, point_of, stats);
+  if (points.size() > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cos_beta, labels, stats);
 
   // k = 1 .. n; at k = n every cluster holds one direction, so the loop always ends.
   std::vector<int> point_labels(points.size(), 0);
   const int n = int(points.size());
   for (int k = 1; k <= n; ++k) {
     ++stats.kmeans_rounds;
-    point_labels = k == 1 ? std::vector<int>(points.size(), 0) : kMeans(points, weights, k, max_iterations);
-    if (largestClusterAngle(points, point_labels) < beta) break;
+    point_labels = k == 1 ? std::vector<int>(points.size(), 0) : kMeans(points, weights, k, max_iterations, stats);
+    if (clustersNarrowerThan(points, point_labels, cos_beta, stats)) break;
     if (k == n) {
       for (int i = 0; i < n; ++i) point_labels[size_t(i)] = i;
     }
@@ -116,6 +139,11 @@ int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vecto
     labels[i] = r;
   }
   return count;
+}
+
+int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vector<int>& labels,
+                     FanClusterStats& stats) {
+  return clusterFanKMeansCos(fan, std::cos(beta), max_iterations, labels, stats);
 }
 
 }  // namespace mepack

@@ -9,9 +9,12 @@
 // chain a slow bend around a corner into one cluster.
 //
 // Cost is O(n^3) in the number n of distinct directions, which is small on real fans (a cylinder
-// rim has 3). Fans with more than kLargeFan directions (cone apexes of very fine cones) use a greedy
+// rim has 3). Fans with more than kMaxCompleteLinkageDirections directions (cone apexes of very fine cones) use a greedy
 // one-pass leader clustering instead: each normal joins the first cluster it is within beta of
 // every member of, else opens a new one.
+//
+// Angles are compared as dot products against cos(beta) (see clusterFanKMeansCos): the stream
+// decoder and its JavaScript port run this same code.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,78 +24,27 @@
 namespace mepack {
 namespace {
 
-constexpr double kSameDirection = 1e-5;
-constexpr size_t kLargeFan = 256;
-
-}  // namespace
-
-int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels) {
-  labels.assign(fan.normals.size(), 0);
-  if (fan.normals.empty()) return 0;
-
-  // Distinct directions.
-  std::vector<Vec3> points;
-  std::vector<int> point_of(fan.normals.size(), -1);
+// Distinct directions (dot > kSameDirectionCos); point_of[i] says which point fan normal i became.
+void distinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vector<int>& point_of, FanClusterStats& stats) {
+  points.clear();
+  point_of.assign(fan.normals.size(), -1);
   for (size_t i = 0; i < fan.normals.size(); ++i) {
-    for (size_t j = 0; j < points.size(); ++j)
-      if (angleBetween(points[j], fan.normals[i]) < kSameDirection) {
+    for (size_t j = 0; j < points.size(); ++j) {
+      ++stats.work;
+      if (dot(points[j], fan.normals[i]) > kSameDirectionCos) {
         point_of[i] = int(j);
         break;
       }
+    }
     if (point_of[i] < 0) point_of[i] = int(points.size()), points.push_back(fan.normals[i]);
   }
-  const size_t n = points.size();
-  std::vector<int> cluster_of(n);
+}
 
-  if (n > kLargeFan) {
-    // Greedy leader clustering with the complete-linkage condition.
-    std::vector<std::vector<size_t>> members;
-    for (size_t i = 0; i < n; ++i) {
-      int chosen = -1;
-      for (size_t c = 0; c < members.size() && chosen < 0; ++c) {
-        bool fits = true;
-        for (size_t m : members[c])
-          if (angleBetween(points[i], points[m]) >= beta) {
-            fits = false;
-            break;
-          }
-        if (fits) chosen = int(c);
-      }
-      if (chosen < 0) chosen = int(members.size()), members.emplace_back();
-      members[size_t(chosen)].push_back(i);
-      cluster_of[i] = chosen;
-    }
-  } else {
-    // Distance matrix; d[i][j] is the diameter of the union of clusters i and j (Lance-Williams
-    // update for complete linkage: the larger of the two old distances).
-    std::vector<double> d(n * n, 0.0);
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = i + 1; j < n; ++j) d[i * n + j] = d[j * n + i] = angleBetween(points[i], points[j]);
-    std::vector<char> alive(n, 1);
-    for (size_t i = 0; i < n; ++i) cluster_of[i] = int(i);
-    for (;;) {
-      double best = std::numeric_limits<double>::infinity();
-      size_t bi = 0, bj = 0;
-      for (size_t i = 0; i < n; ++i) {
-        if (!alive[i]) continue;
-        for (size_t j = i + 1; j < n; ++j)
-          if (alive[j] && d[i * n + j] < best) best = d[i * n + j], bi = i, bj = j;
-      }
-      if (!(best < beta)) break;
-      // Merge bj into bi.
-      alive[bj] = 0;
-      for (size_t k = 0; k < n; ++k) {
-        if (!alive[k] || k == bi) continue;
-        double m = std::max(d[bi * n + k], d[bj * n + k]);
-        d[bi * n + k] = d[k * n + bi] = m;
-      }
-      for (size_t i = 0; i < n; ++i)
-        if (cluster_of[i] == int(bj)) cluster_of[i] = int(bi);
-    }
-  }
-
-  // Number clusters in order of first appearance in the fan.
-  std::vector<int> renumber(n, -1);
+// Labels of the fan's triangles from the cluster of each point, numbered in order of first
+// appearance in the fan.
+int renumberFan(const Fan& fan, const std::vector<int>& point_of, const std::vector<int>& cluster_of, size_t clusters,
+                std::vector<int>& labels) {
+  std::vector<int> renumber(clusters, -1);
   int count = 0;
   for (size_t i = 0; i < fan.normals.size(); ++i) {
     int& r = renumber[size_t(cluster_of[size_t(point_of[i])])];
@@ -100,6 +52,95 @@ int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels) {
     labels[i] = r;
   }
   return count;
+}
+
+// Greedy leader clustering of the points with the complete-linkage condition.
+void leaderClusters(const std::vector<Vec3>& points, double cos_beta, std::vector<int>& cluster_of,
+                    FanClusterStats& stats) {
+  const size_t n = points.size();
+  std::vector<std::vector<size_t>> members;
+  cluster_of.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    int chosen = -1;
+    for (size_t c = 0; c < members.size() && chosen < 0; ++c) {
+      bool fits = true;
+      for (size_t m : members[c]) {
+        ++stats.work;
+        if (!(dot(points[i], points[m]) > cos_beta)) {
+          fits = false;
+          break;
+        }
+      }
+      if (fits) chosen = int(c);
+    }
+    if (chosen < 0) chosen = int(members.size()), members.emplace_back();
+    members[size_t(chosen)].push_back(i);
+    cluster_of[i] = chosen;
+  }
+}
+
+}  // namespace
+
+int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
+  labels.assign(fan.normals.size(), 0);
+  if (fan.normals.empty()) return 0;
+  std::vector<Vec3> points;
+  std::vector<int> point_of, cluster_of;
+  distinctDirections(fan, points, point_of, stats);
+  leaderClusters(points, cos_beta, cluster_of, stats);
+  return renumberFan(fan, point_of, cluster_of, points.size(), labels);
+}
+
+int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
+  labels.assign(fan.normals.size(), 0);
+  if (fan.normals.empty()) return 0;
+  std::vector<Vec3> points;
+  std::vector<int> point_of, cluster_of;
+  distinctDirections(fan, points, point_of, stats);
+  const size_t n = points.size();
+
+  if (n > kMaxCompleteLinkageDirections) {
+    leaderClusters(points, cos_beta, cluster_of, stats);
+  } else {
+    // Similarity matrix; s[i][j] is the smallest dot product between the members of clusters i
+    // and j, i.e. the cosine of their union's diameter (Lance-Williams update for complete
+    // linkage: the smaller of the two old similarities).
+    std::vector<double> s(n * n, 0.0);
+    for (size_t i = 0; i < n; ++i)
+      for (size_t j = i + 1; j < n; ++j) s[i * n + j] = s[j * n + i] = dot(points[i], points[j]);
+    stats.work += n * n / 2;
+    std::vector<char> alive(n, 1);
+    cluster_of.resize(n);
+    for (size_t i = 0; i < n; ++i) cluster_of[i] = int(i);
+    for (;;) {
+      double best = -std::numeric_limits<double>::infinity();
+      size_t bi = 0, bj = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (!alive[i]) continue;
+        for (size_t j = i + 1; j < n; ++j)
+          if (alive[j] && s[i * n + j] > best) best = s[i * n + j], bi = i, bj = j;
+      }
+      stats.work += n * n / 2;
+      if (!(best > cos_beta)) break;
+      // Merge bj into bi.
+      alive[bj] = 0;
+      for (size_t k = 0; k < n; ++k) {
+        if (!alive[k] || k == bi) continue;
+        const double a = s[bi * n + k], b = s[bj * n + k];
+        const double m = b < a ? b : a;
+        s[bi * n + k] = s[k * n + bi] = m;
+      }
+      for (size_t i = 0; i < n; ++i)
+        if (cluster_of[i] == int(bj)) cluster_of[i] = int(bi);
+      stats.work += 2 * n;
+    }
+  }
+  return renumberFan(fan, point_of, cluster_of, n, labels);
+}
+
+int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels) {
+  FanClusterStats stats;
+  return clusterFanOnePassCos(fan, std::cos(beta), labels, stats);
 }
 
 }  // namespace mepack

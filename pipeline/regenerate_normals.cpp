@@ -135,7 +135,7 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options, Shap
   }
 
   // Cluster every fan; each cluster becomes one normal.
-  const double beta = options.angle_degrees * kDegrees;
+  const double cos_beta = method == NormalMethod::Flat ? flatClusterCos() : std::cos(options.angle_degrees * kDegrees);
   std::vector<Vec3> cluster_normals;
   std::vector<uint32_t> corner_cluster(p.indices.size(), UINT32_MAX);
   std::vector<uint32_t> position_main_cluster(position_count, UINT32_MAX);
@@ -157,34 +157,11 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options, Shap
       fan.weights.push_back(std::max(cornerAngle(p, t, k), 1e-12));
       fan.others.push_back({pos_id[p.indices[t * 3 + (k + 1) % 3]], pos_id[p.indices[t * 3 + (k + 2) % 3]]});
     }
-    int count = 1;
-    switch (method) {
-      case NormalMethod::KMeans:
-        count = clusterFanKMeans(fan, beta, options.max_kmeans_iterations, labels, fan_stats);
-        break;
-      case NormalMethod::OnePass: count = clusterFanOnePass(fan, beta, labels); break;
-      case NormalMethod::Crease: count = clusterFanCrease(fan, beta, labels); break;
-      default: count = clusterFanOnePass(fan, kFlatAngle, labels); break;
-    }
+    const int count = clusterFanCos(method, fan, cos_beta, options.max_kmeans_iterations, labels, fan_stats);
     // Angle-weighted average normal per cluster.
     const uint32_t base = uint32_t(cluster_normals.size());
-    std::vector<Vec3> sums(size_t(count), Vec3{0, 0, 0});
-    std::vector<double> weight(size_t(count), 0.0);
-    for (size_t i = 0; i < fan.normals.size(); ++i) {
-      sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(fan.normals[i], fan.weights[i]));
-      weight[size_t(labels[i])] += fan.weights[i];
-    }
-    for (int c = 0; c < count; ++c) {
-      Vec3 n = normalized(sums[size_t(c)]);
-      if (length(n) == 0) {
-        // Opposite normals cancelled: take the heaviest member's own normal.
-        double best = -1;
-        for (size_t i = 0; i < fan.normals.size(); ++i)
-          if (labels[i] == c && fan.weights[i] > best) best = fan.weights[i], n = fan.normals[i];
-      }
-      cluster_normals.push_back(n);
-    }
-    position_main_cluster[v] = base + uint32_t(std::max_element(weight.begin(), weight.end()) - weight.begin());
+    const int heaviest = fanClusterNormals(fan, labels, count, cluster_normals);
+    position_main_cluster[v] = base + uint32_t(heaviest);
     for (uint32_t c = begin; c < end; ++c) corner_cluster[fan_corners[c]] = base + uint32_t(labels[c - begin]);
     stats.positions += 1;
     stats.clusters += size_t(count);
@@ -313,6 +290,60 @@ bool parseNormalMethod(const std::string& name, NormalMethod& method) {
     }
   }
   return false;
+}
+
+int clusterFanCos(NormalMethod method, const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
+                  FanClusterStats& stats) {
+  switch (method) {
+    case NormalMethod::KMeans: return clusterFanKMeansCos(fan, cos_beta, max_iterations, labels, stats);
+    case NormalMethod::Crease: return clusterFanCreaseCos(fan, cos_beta, labels, stats);
+    default: return clusterFanOnePassCos(fan, cos_beta, labels, stats);
+  }
+}
+
+int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals) {
+  std::vector<Vec3> sums(size_t(count), Vec3{0, 0, 0});
+  std::vector<double> weight(size_t(count), 0.0);
+  for (size_t i = 0; i < fan.normals.size(); ++i) {
+    sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(fan.normals[i], fan.weights[i]));
+    weight[size_t(labels[i])] += fan.weights[i];
+  }
+  int heaviest = 0;
+  for (int c = 0; c < count; ++c) {
+    Vec3 n = normalized(sums[size_t(c)]);
+    if (length(n) == 0) {
+      // Opposite normals cancelled: take the heaviest member's own normal.
+      double best = -1;
+      for (size_t i = 0; i < fan.normals.size(); ++i)
+        if (labels[i] == c && fan.weights[i] > best) best = fan.weights[i], n = fan.normals[i];
+    }
+    normals.push_back(n);
+    if (weight[size_t(c)] > weight[size_t(heaviest)]) heaviest = c;
+  }
+  return heaviest;
+}
+
+double flatClusterCos() { return std::cos(kFlatAngle); }
+
+bool normalsMadeBy(const Primitive& p, NormalMethod method, const NormalOptions& options, double max_degrees) {
+  if (p.normals.size() != p.positions.size() || p.indices.empty()) return false;
+  NormalOptions o = options;
+  o.method = method;
+  o.skip_accurate_meshes = false;
+  Primitive made = p;
+  regeneratePrimitive(made, o, ShapeHint::Unknown);
+  if (made.indices.size() != p.indices.size()) return false;
+  const double limit = std::cos(max_degrees * kDegrees);
+  std::vector<Vec3> face_normals = faceNormals(p);
+  for (size_t c = 0; c < p.indices.size(); ++c) {
+    const Vec3& f = face_normals[c / 3];
+    if (f[0] == 0 && f[1] == 0 && f[2] == 0) continue;
+    const float* a = &p.normals[size_t(p.indices[c]) * 3];
+    const float* b = &made.normals[size_t(made.indices[c]) * 3];
+    const Vec3 x = normalized({a[0], a[1], a[2]}), y = normalized({b[0], b[1], b[2]});
+    if (!(dot(x, y) >= limit)) return false;
+  }
+  return true;
 }
 
 double angleBetween(const Vec3& a, const Vec3& b) {

@@ -94,14 +94,56 @@ struct Fan {
 
 struct FanClusterStats {
   size_t kmeans_rounds = 0;
+  // Operations done (dot products and comparisons, counted the same in C++ and JavaScript); the
+  // stream decoder (formats/mesh_stream_codec_clustered_normals.h) bounds its total.
+  uint64_t work = 0;
 };
 
 // Each labels fan triangle i with a cluster labels[i] in [0, count) and returns count (>= 1 for a
 // non-empty fan). Labels are numbered in order of first appearance. beta in radians.
+// These wrap the cosine forms below with cos_beta = std::cos(beta).
 int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vector<int>& labels,
                      FanClusterStats& stats);
 int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels);
 int clusterFanCrease(const Fan& fan, double beta, std::vector<int>& labels);
+
+// The same clusterings with every angle test written as a dot product against cos_beta ("less
+// than beta apart" is dot > cos_beta): only +, -, *, / and sqrt, in a fixed order, so that the
+// JavaScript decoder (formats/js/mepack_decoder.js) gives the same labels bit for bit. The
+// pipeline and the stream decoder (formats/mesh_stream_codec_clustered_normals.h) both call these.
+// K-means fans with more than kMaxKMeansDirections distinct directions, and one-pass fans with more
+// than kMaxCompleteLinkageDirections, use the greedy leader clustering (clusterFanLeaderCos), which
+// keeps the work per fan bounded (quadratic instead of cubic or worse).
+constexpr size_t kMaxKMeansDirections = 64;
+constexpr size_t kMaxCompleteLinkageDirections = 256;
+// Two fan normals with a dot product above this are one direction (1e-5 rad: float noise between
+// coplanar triangles); cos(1e-5) = 1 - 5e-11.
+constexpr double kSameDirectionCos = 0.99999999995;
+int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
+                        FanClusterStats& stats);
+int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
+int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
+// Greedy leader clustering of the distinct directions: each joins the first cluster whose every
+// member it is within beta of (dot > cos_beta), else opens a new cluster.
+int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
+// Dispatch: KMeans, OnePass, Crease; Flat is OnePass (the caller passes the flat cosine).
+int clusterFanCos(NormalMethod method, const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
+                  FanClusterStats& stats);
+
+// The normal of each cluster (appended to `normals`, count of them): the normalised sum of
+// weight * normal over its members in fan order (multiplied by 1 / length), or, where opposite
+// normals cancel, the heaviest member's normal (first of equal weights). Returns the cluster with
+// the largest summed weight (first of equal ones), which takes the position's degenerate corners.
+int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals);
+
+// The cosine the Flat method clusters with (0.1 degrees: coplanar triangles still share a vertex).
+double flatClusterCos();
+
+// Does `method` with `options` (angle, iterations, weld), applied to p's positions and triangles
+// without the skip step, give p's normals within max_degrees at every corner of a non-degenerate
+// triangle? The encoder asks this to learn whether a primitive's normals are the pipeline's
+// (formats/mesh_stream_codec.h, MeshStreamOptions::made_normals).
+bool normalsMadeBy(const Primitive& p, NormalMethod method, const NormalOptions& options, double max_degrees);
 
 // Largest angle (radians) between two normals that share a label; 0 when no two do.
 double largestClusterAngle(const std::vector<Vec3>& normals, const std::vector<int>& labels);

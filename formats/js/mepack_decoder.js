@@ -338,6 +338,420 @@ export function regenerateStreamNormals(positions, indices, creaseCos) {
   return { vertexCount: n, positions: new Float32Array(outPositions), normals: new Float32Array(outNormals), indices: outIndices };
 }
 
+// ---- clustered normals (flag bit 5): the pipeline's fan clustering, ported operation for
+// operation from pipeline/normals_kmeans.cpp, normals_onepass.cpp, normals_crease.cpp,
+// regenerate_normals.cpp (clusterFanCos, fanClusterNormals) and
+// formats/mesh_stream_codec_clustered_normals.cpp. Every decision compares dot products; the
+// work counter counts what the C++ counts, so both stop a hostile stream at the same point. ----
+
+export const kMaxKMeansDirections = 64;
+export const kMaxCompleteLinkageDirections = 256;
+export const kSameDirectionCos = 0.99999999995;
+export const kMaxStreamKMeansIterations = 64;
+export const kClusterWorkPerCorner = 1024;
+export const kClusterWorkBase = 1 << 20;
+
+function dot3(a, b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+// pipeline/mesh_geometry.cpp normalized(): scaled by 1 / length; (0, 0, 0) for a zero vector.
+function normalized3(a) {
+  const l = Math.sqrt(dot3(a, a));
+  if (!(l > 0)) return [0, 0, 0];
+  const s = 1.0 / l;
+  return [a[0] * s, a[1] * s, a[2] * s];
+}
+
+// fan: {normals: [[x,y,z]...], weights: [...], others: [[a,b]...]}; stats: {work, kmeansRounds}.
+function distinctDirectionsWeighted(fan, stats) {
+  const points = [], weights = [], pointOf = new Array(fan.normals.length).fill(-1);
+  for (let i = 0; i < fan.normals.length; i++) {
+    for (let j = 0; j < points.length; j++) {
+      stats.work++;
+      if (dot3(points[j], fan.normals[i]) > kSameDirectionCos) {
+        pointOf[i] = j;
+        weights[j] += fan.weights[i];
+        break;
+      }
+    }
+    if (pointOf[i] < 0) {
+      pointOf[i] = points.length;
+      points.push(fan.normals[i]);
+      weights.push(fan.weights[i]);
+    }
+  }
+  return { points, weights, pointOf };
+}
+
+function kMeans(points, weights, k, maxIterations, stats) {
+  const n = points.length;
+  let heaviest = 0;
+  for (let i = 1; i < n; i++) if (weights[i] > weights[heaviest]) heaviest = i;
+  const centres = [points[heaviest]];
+  const nearest = new Array(n).fill(2.0);
+  while (centres.length < k) {
+    let far = 0, farDistance = -1;
+    const last = centres[centres.length - 1];
+    for (let i = 0; i < n; i++) {
+      const d = 1.0 - dot3(points[i], last);
+      if (d < nearest[i]) nearest[i] = d;
+      if (nearest[i] > farDistance) {
+        farDistance = nearest[i];
+        far = i;
+      }
+    }
+    stats.work += n;
+    centres.push(points[far]);
+  }
+  const labels = new Array(n).fill(-1);
+  const iterations = Math.max(1, maxIterations);
+  for (let iteration = 0; iteration < iterations; iteration++) {
+    let changed = false;
+    for (let i = 0; i < n; i++) {
+      let best = 0, bestDot = -2;
+      for (let c = 0; c < k; c++) {
+        const d = dot3(points[i], centres[c]);
+        if (d > bestDot) {
+          bestDot = d;
+          best = c;
+        }
+      }
+      if (labels[i] !== best) {
+        labels[i] = best;
+        changed = true;
+      }
+    }
+    stats.work += n * k;
+    if (!changed) break;
+    const sums = [];
+    for (let c = 0; c < k; c++) sums.push([0, 0, 0]);
+    for (let i = 0; i < n; i++) {
+      const s = sums[labels[i]], p = points[i], w = weights[i];
+      s[0] = s[0] + p[0] * w;
+      s[1] = s[1] + p[1] * w;
+      s[2] = s[2] + p[2] * w;
+    }
+    for (let c = 0; c < k; c++) {
+      const m = normalized3(sums[c]);
+      if (Math.sqrt(dot3(m, m)) > 0) centres[c] = m;
+    }
+  }
+  return labels;
+}
+
+function clustersNarrowerThan(points, labels, cosBeta, stats) {
+  const n = points.length;
+  stats.work += Math.floor((n * n) / 2);
+  for (let i = 0; i < n; i++) {
+    for (let j = i + 1; j < n; j++) {
+      if (labels[i] === labels[j] && !(dot3(points[i], points[j]) > cosBeta)) return false;
+    }
+  }
+  return true;
+}
+
+function renumberFan(fan, pointOf, clusterOf, clusters, labels) {
+  const renumber = new Array(clusters).fill(-1);
+  let count = 0;
+  for (let i = 0; i < fan.normals.length; i++) {
+    const c = clusterOf[pointOf[i]];
+    if (renumber[c] < 0) renumber[c] = count++;
+    labels[i] = renumber[c];
+  }
+  return count;
+}
+
+function distinctDirections(fan, stats) {
+  const points = [], pointOf = new Array(fan.normals.length).fill(-1);
+  for (let i = 0; i < fan.normals.length; i++) {
+    for (let j = 0; j < points.length; j++) {
+      stats.work++;
+      if (dot3(points[j], fan.normals[i]) > kSameDirectionCos) {
+        pointOf[i] = j;
+        break;
+      }
+    }
+    if (pointOf[i] < 0) {
+      pointOf[i] = points.length;
+      points.push(fan.normals[i]);
+    }
+  }
+  return { points, pointOf };
+}
+
+function leaderClusters(points, cosBeta, stats) {
+  const n = points.length, members = [], clusterOf = new Array(n).fill(0);
+  for (let i = 0; i < n; i++) {
+    let chosen = -1;
+    for (let c = 0; c < members.length && chosen < 0; c++) {
+      let fits = true;
+      for (const m of members[c]) {
+        stats.work++;
+        if (!(dot3(points[i], points[m]) > cosBeta)) {
+          fits = false;
+          break;
+        }
+      }
+      if (fits) chosen = c;
+    }
+    if (chosen < 0) {
+      chosen = members.length;
+      members.push([]);
+    }
+    members[chosen].push(i);
+    clusterOf[i] = chosen;
+  }
+  return clusterOf;
+}
+
+function clusterFanLeaderCos(fan, cosBeta, labels, stats) {
+  labels.length = fan.normals.length;
+  labels.fill(0);
+  if (fan.normals.length === 0) return 0;
+  const { points, pointOf } = distinctDirections(fan, stats);
+  const clusterOf = leaderClusters(points, cosBeta, stats);
+  return renumberFan(fan, pointOf, clusterOf, points.length, labels);
+}
+
+function clusterFanKMeansCos(fan, cosBeta, maxIterations, labels, stats) {
+  labels.length = fan.normals.length;
+  labels.fill(0);
+  if (fan.normals.length === 0) return 0;
+  const { points, weights, pointOf } = distinctDirectionsWeighted(fan, stats);
+  if (points.length > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cosBeta, labels, stats);
+  const n = points.length;
+  let pointLabels = new Array(n).fill(0);
+  for (let k = 1; k <= n; k++) {
+    stats.kmeansRounds++;
+    pointLabels = k === 1 ? new Array(n).fill(0) : kMeans(points, weights, k, maxIterations, stats);
+    if (clustersNarrowerThan(points, pointLabels, cosBeta, stats)) break;
+    if (k === n) for (let i = 0; i < n; i++) pointLabels[i] = i;
+  }
+  return renumberFan(fan, pointOf, pointLabels, n, labels);
+}
+
+function clusterFanOnePassCos(fan, cosBeta, labels, stats) {
+  labels.length = fan.normals.length;
+  labels.fill(0);
+  if (fan.normals.length === 0) return 0;
+  const { points, pointOf } = distinctDirections(fan, stats);
+  const n = points.length;
+  let clusterOf;
+  if (n > kMaxCompleteLinkageDirections) {
+    clusterOf = leaderClusters(points, cosBeta, stats);
+  } else {
+    const s = new Float64Array(n * n);
+    for (let i = 0; i < n; i++) {
+      for (let j = i + 1; j < n; j++) s[i * n + j] = s[j * n + i] = dot3(points[i], points[j]);
+    }
+    stats.work += Math.floor((n * n) / 2);
+    const alive = new Uint8Array(n).fill(1);
+    clusterOf = new Array(n);
+    for (let i = 0; i < n; i++) clusterOf[i] = i;
+    for (;;) {
+      let best = -Infinity, bi = 0, bj = 0;
+      for (let i = 0; i < n; i++) {
+        if (!alive[i]) continue;
+        for (let j = i + 1; j < n; j++) {
+          if (alive[j] && s[i * n + j] > best) {
+            best = s[i * n + j];
+            bi = i;
+            bj = j;
+          }
+        }
+      }
+      stats.work += Math.floor((n * n) / 2);
+      if (!(best > cosBeta)) break;
+      alive[bj] = 0;
+      for (let k = 0; k < n; k++) {
+        if (!alive[k] || k === bi) continue;
+        const a = s[bi * n + k], b = s[bj * n + k];
+        s[bi * n + k] = s[k * n + bi] = b < a ? b : a;
+      }
+      for (let i = 0; i < n; i++) if (clusterOf[i] === bj) clusterOf[i] = bi;
+      stats.work += 2 * n;
+    }
+  }
+  return renumberFan(fan, pointOf, clusterOf, n, labels);
+}
+
+function findRoot(parent, i) {
+  while (parent[i] !== i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+function clusterFanCreaseCos(fan, cosBeta, labels, stats) {
+  const n = fan.normals.length;
+  labels.length = n;
+  labels.fill(0);
+  if (n === 0) return 0;
+  const parent = new Uint32Array(n);
+  for (let i = 0; i < n; i++) parent[i] = i;
+  const spokes = [];
+  for (let i = 0; i < n; i++) for (const o of fan.others[i]) spokes.push([o, i]);
+  spokes.sort((x, y) => (x[0] !== y[0] ? x[0] - y[0] : x[1] - y[1]));
+  stats.work += spokes.length;
+  for (let a = 0; a < spokes.length;) {
+    let b = a + 1;
+    while (b < spokes.length && spokes[b][0] === spokes[a][0]) b++;
+    stats.work += (b - a) * (b - a);
+    for (let x = a; x < b; x++) {
+      for (let y = x + 1; y < b; y++) {
+        const i = spokes[x][1], j = spokes[y][1];
+        if (i !== j && dot3(fan.normals[i], fan.normals[j]) > cosBeta) {
+          const ri = findRoot(parent, i), rj = findRoot(parent, j);
+          if (ri !== rj) parent[Math.max(ri, rj)] = Math.min(ri, rj);
+        }
+      }
+    }
+    a = b;
+  }
+  const renumber = new Array(n).fill(-1);
+  let count = 0;
+  for (let i = 0; i < n; i++) {
+    const r = findRoot(parent, i);
+    if (renumber[r] < 0) renumber[r] = count++;
+    labels[i] = renumber[r];
+  }
+  return count;
+}
+
+// Method codes of the stream: 0 kmeans, 1 onepass, 2 crease.
+function clusterFanCos(method, fan, cosBeta, maxIterations, labels, stats) {
+  if (method === 0) return clusterFanKMeansCos(fan, cosBeta, maxIterations, labels, stats);
+  if (method === 2) return clusterFanCreaseCos(fan, cosBeta, labels, stats);
+  return clusterFanOnePassCos(fan, cosBeta, labels, stats);
+}
+
+// Appends one normal per cluster; returns the heaviest cluster.
+function fanClusterNormals(fan, labels, count, normals) {
+  const sums = [], weight = new Array(count).fill(0);
+  for (let c = 0; c < count; c++) sums.push([0, 0, 0]);
+  for (let i = 0; i < fan.normals.length; i++) {
+    const s = sums[labels[i]], p = fan.normals[i], w = fan.weights[i];
+    s[0] = s[0] + p[0] * w;
+    s[1] = s[1] + p[1] * w;
+    s[2] = s[2] + p[2] * w;
+    weight[labels[i]] += w;
+  }
+  let heaviest = 0;
+  for (let c = 0; c < count; c++) {
+    let n = normalized3(sums[c]);
+    if (Math.sqrt(dot3(n, n)) === 0) {
+      let best = -1;
+      for (let i = 0; i < fan.normals.length; i++) {
+        if (labels[i] === c && fan.weights[i] > best) {
+          best = fan.weights[i];
+          n = fan.normals[i];
+        }
+      }
+    }
+    normals.push(n);
+    if (weight[c] > weight[heaviest]) heaviest = c;
+  }
+  return heaviest;
+}
+
+// params: {method, maxIterations, cosBeta}. Returns the split geometry as regenerateStreamNormals.
+export function regenerateClusteredNormals(positions, indices, params) {
+  const vertexCount = positions.length / 3, triangleCount = indices.length / 3;
+  const valence = new Uint32Array(vertexCount);
+  for (let c = 0; c < indices.length; c++) {
+    if (++valence[indices[c]] > kMaxRegenerationValence) {
+      throw new Error(`mesh stream: a position is used by more than ${kMaxRegenerationValence} corners, too many for regenerated normals`);
+    }
+  }
+  const { unit, cornerAngle } = facesAndCornerAngles(positions, indices);
+  const degenerate = (t) => unit[t * 3] === 0 && unit[t * 3 + 1] === 0 && unit[t * 3 + 2] === 0;
+  const start = new Uint32Array(vertexCount + 1);
+  for (let t = 0; t < triangleCount; t++) {
+    if (degenerate(t)) continue;
+    for (let k = 0; k < 3; k++) start[indices[t * 3 + k] + 1]++;
+  }
+  for (let v = 0; v < vertexCount; v++) start[v + 1] += start[v];
+  const fanCorners = new Uint32Array(start[vertexCount]);
+  const fill = start.slice(0, vertexCount);
+  for (let t = 0; t < triangleCount; t++) {
+    if (degenerate(t)) continue;
+    for (let k = 0; k < 3; k++) fanCorners[fill[indices[t * 3 + k]]++] = t * 3 + k;
+  }
+  const workLimit = kClusterWorkBase + kClusterWorkPerCorner * indices.length;
+  const clusterNormals = [];
+  const cornerCluster = new Int32Array(indices.length).fill(-1);
+  const mainCluster = new Int32Array(vertexCount).fill(-1);
+  const stats = { work: 0, kmeansRounds: 0 };
+  const labels = [];
+  for (let v = 0; v < vertexCount; v++) {
+    const begin = start[v], end = start[v + 1];
+    if (begin === end) continue;
+    const fan = { normals: [], weights: [], others: [] };
+    for (let i = begin; i < end; i++) {
+      const corner = fanCorners[i], t = (corner / 3) | 0, k = corner % 3;
+      fan.normals.push([unit[t * 3], unit[t * 3 + 1], unit[t * 3 + 2]]);
+      const w = cornerAngle[corner];
+      fan.weights.push(w > 1e-12 ? w : 1e-12);
+      fan.others.push([indices[t * 3 + ((k + 1) % 3)], indices[t * 3 + ((k + 2) % 3)]]);
+    }
+    const count = clusterFanCos(params.method, fan, params.cosBeta, params.maxIterations, labels, stats);
+    if (stats.work > workLimit) {
+      throw new Error(`mesh stream: regenerating its normals would take more than ${workLimit} steps`);
+    }
+    const base = clusterNormals.length;
+    mainCluster[v] = base + fanClusterNormals(fan, labels, count, clusterNormals);
+    for (let i = begin; i < end; i++) cornerCluster[fanCorners[i]] = base + labels[i - begin];
+  }
+  let fallback = -1;
+  for (let c = 0; c < indices.length; c++) {
+    if (cornerCluster[c] >= 0) continue;
+    const v = indices[c];
+    if (mainCluster[v] < 0) {
+      if (fallback < 0) {
+        fallback = clusterNormals.length;
+        clusterNormals.push([0, 0, 1]);
+      }
+      mainCluster[v] = fallback;
+    }
+    cornerCluster[c] = mainCluster[v];
+  }
+  const outIndices = new Uint32Array(indices.length);
+  const outPositions = [], outNormals = [];
+  const created = new Array(vertexCount);
+  const P = positions;
+  for (let c = 0; c < indices.length; c++) {
+    const v = indices[c], cluster = cornerCluster[c];
+    let list = created[v];
+    if (!list) list = created[v] = [];
+    let id = -1;
+    for (const [k, o] of list) {
+      if (k === cluster) {
+        id = o;
+        break;
+      }
+    }
+    if (id < 0) {
+      id = outPositions.length / 3;
+      list.push([cluster, id]);
+      const n = clusterNormals[cluster];
+      outPositions.push(P[v * 3], P[v * 3 + 1], P[v * 3 + 2]);
+      outNormals.push(n[0], n[1], n[2]);
+    }
+    outIndices[c] = id;
+  }
+  const n = outPositions.length / 3;
+  return { vertexCount: n, positions: new Float32Array(outPositions), normals: new Float32Array(outNormals), indices: outIndices };
+}
+
+// The clustered-normals parameters after the crease cosine's place: method u8, iterations u8,
+// cos beta f64 (formats/mesh_stream_codec.cpp readClusteredParams).
+function readClusteredParams(r) {
+  const method = r.u8('truncated header'), maxIterations = r.u8('truncated header'), cosBeta = r.f64('truncated header');
+  if (method > 2) r.fail('unknown normal regeneration method');
+  if (maxIterations > kMaxStreamKMeansIterations) r.fail('more than 64 k-means iterations');
+  if (!(cosBeta >= -1.0 && cosBeta <= 1.0)) r.fail('cos beta outside [-1, 1]');
+  return { method, maxIterations, cosBeta };
+}
+
 const kMaxV2Vertices = 1 << 26;
 
 function unzigzagWrap(code, previous, bits) {
@@ -563,7 +977,7 @@ function predictedPositions(q, dc, vertexCount, bits, lo, step) {
   return positions;
 }
 
-function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals) {
+function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals, clusteredParams) {
   const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
   const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
   const connectivity = symbolCount + operandBytes + extraBytes;
@@ -580,6 +994,7 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   const q = readPositionPlanes(r, vertexCount, bits);
   const positions = predictedPositions(q, dc, vertexCount, bits, lo, step);
   if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
+  if (clusteredParams) return regenerateClusteredNormals(positions, dc.indices, clusteredParams);
   const out = { vertexCount, positions, indices: dc.indices };
   readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out, predictedNormals);
   if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');
@@ -598,10 +1013,12 @@ function decodeMeshStreamV4(r) {
   const step = bits.map((b) => (b ? r.f32('truncated header') : 0));
   const regenerate = (flags & 8) !== 0;
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
+  const clusteredParams = flags & 32 ? readClusteredParams(r) : null;
   const symbolCount = r.varint('truncated header'), operandBytes = r.varint('truncated header');
   const extraTriangles = r.varint('truncated header'), extraBytes = r.varint('truncated header');
   const payloadBytes = r.varint('truncated header');
-  if (flags & ~31) r.fail('unknown flags');
+  if (flags & ~63) r.fail('unknown flags');
+  if (flags & 32 && flags & 31) r.fail('clustered normals with other attributes');
   const hasNormals = (flags & 1) !== 0, hasUvs = (flags & 2) !== 0, hasColors = (flags & 4) !== 0;
   const predictedNormals = (flags & 16) !== 0;
   if (predictedNormals && (!hasNormals || codec === 0)) r.fail('predicted normals need octahedral normals');
@@ -655,6 +1072,10 @@ function decodeMeshStreamV4(r) {
   if (regenerate) {
     if (!finished()) r.fail('payload length does not match its contents');
     return regenerateStreamNormals(positions, dc.indices, creaseCos);
+  }
+  if (clusteredParams) {
+    if (!finished()) r.fail('payload length does not match its contents');
+    return regenerateClusteredNormals(positions, dc.indices, clusteredParams);
   }
   const out = { vertexCount, positions, indices: dc.indices };
   if (hasNormals) {
@@ -712,7 +1133,8 @@ export function decodeMeshStream(bytes) {
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
-  if (flags & ~(version === 3 ? 31 : 15)) r.fail('unknown flags');
+  if (flags & ~(version === 3 ? 63 : 47)) r.fail('unknown flags');
+  if (flags & 32 && flags & 31) r.fail('clustered normals with other attributes');
   const predictedNormals = (flags & 16) !== 0;
   if (predictedNormals && (!(flags & 1) || codec === 0)) r.fail('predicted normals need octahedral normals');
   const regenerate = (flags & 8) !== 0;
@@ -726,8 +1148,10 @@ export function decodeMeshStream(bytes) {
   const step = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
   if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
+  const clusteredParams = flags & 32 ? readClusteredParams(r) : null;
   if (version === 3) {
-    return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals);
+    return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals,
+                              clusteredParams);
   }
   const indexBytes = r.u32('index block past the end');
   if (indexBytes > r.remaining()) r.fail('index block past the end');
@@ -803,6 +1227,7 @@ export function decodeMeshStream(bytes) {
     for (let v = 0; v < vertexCount; v++) positions[v * 3 + a] = lo[a] + q[a][v] * step[a];
   }
   if (regenerate) return regenerateStreamNormals(positions, indices, creaseCos);
+  if (clusteredParams) return regenerateClusteredNormals(positions, indices, clusteredParams);
   const out = { vertexCount, positions, indices };
   readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out);
   if (r.remaining() !== 0) r.fail('trailing bytes after the vertices');

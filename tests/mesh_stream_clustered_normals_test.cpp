@@ -1,0 +1,336 @@
+// Stream flag bit 5, "clustered normals": the decoder makes the pipeline's normals again from the
+// decoded positions (formats/mesh_stream_codec_clustered_normals.h).
+#include "formats/mesh_stream_codec_clustered_normals.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "formats/mesh_stream_codec.h"
+#include "pipeline/mesh_geometry.h"
+#include "pipeline/regenerate_normals.h"
+#include "tests/test_support.h"
+
+namespace mepack {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// A closed cylinder along +X, `segments` around: smooth sides, sharp rims (what IFC pipes are).
+Primitive cappedCylinder(float r, float len, int segments, float wobble = 0.f) {
+  Primitive p;
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int s = 0; s < segments; ++s) {
+      const float a = float(2 * M_PI * s / segments);
+      const float rr = r * (1.f + wobble * float((s * 7 + ring * 3) % 5) / 5.f);
+      p.positions.insert(p.positions.end(), {ring * len, rr * std::cos(a), rr * std::sin(a)});
+    }
+  }
+  p.positions.insert(p.positions.end(), {0.f, 0.f, 0.f, len, 0.f, 0.f});
+  const uint32_t c0 = uint32_t(2 * segments), c1 = c0 + 1;
+  for (int s = 0; s < segments; ++s) {
+    const uint32_t a = uint32_t(s), b = uint32_t((s + 1) % segments), c = a + uint32_t(segments), d = b + uint32_t(segments);
+    p.indices.insert(p.indices.end(), {a, b, d, a, d, c, c0, b, a, c1, c, d});
+  }
+  return p;
+}
+
+// A UV sphere (smooth everywhere, poles of high valence).
+Primitive sphere(float r, int rings, int segments) {
+  Primitive p;
+  for (int i = 0; i <= rings; ++i) {
+    const double t = M_PI * i / rings;
+    for (int s = 0; s < segments; ++s) {
+      const double a = 2 * M_PI * s / segments;
+      p.positions.insert(p.positions.end(), {float(r * std::sin(t) * std::cos(a)), float(r * std::cos(t)),
+                                             float(r * std::sin(t) * std::sin(a))});
+    }
+  }
+  for (int i = 0; i < rings; ++i) {
+    for (int s = 0; s < segments; ++s) {
+      const uint32_t a = uint32_t(i * segments + s), b = uint32_t(i * segments + (s + 1) % segments);
+      const uint32_t c = a + uint32_t(segments), d = b + uint32_t(segments);
+      p.indices.insert(p.indices.end(), {a, c, d, a, d, b});  // pole rows give degenerate triangles
+    }
+  }
+  return p;
+}
+
+// A box of 12 triangles (the pipeline's skip step leaves it faceted: method Flat).
+Primitive box(float x, float y, float z) {
+  Primitive p;
+  for (int i = 0; i < 8; ++i) p.positions.insert(p.positions.end(), {i & 1 ? x : 0.f, i & 2 ? y : 0.f, i & 4 ? z : 0.f});
+  p.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  return p;
+}
+
+// The primitive after the pipeline's normal stage (input without normals).
+Primitive pipelineNormals(const Primitive& input, const NormalOptions& options) {
+  Model model;
+  Mesh mesh;
+  mesh.primitives.push_back(input);
+  model.meshes.push_back(mesh);
+  Component c;
+  c.mesh = 0;
+  model.components.push_back(c);
+  regenerateNormals(model, options);
+  return model.meshes[0].primitives[0];
+}
+
+MeshStreamOptions madeBy(const NormalOptions& options, int version) {
+  MeshStreamOptions o;
+  o.made_normals = options;
+  o.stream_version = version;
+  o.reorder = version >= 3;
+  return o;
+}
+
+NormalOptions method(NormalMethod m, double degrees = 60.0) {
+  NormalOptions o;
+  o.method = m;
+  o.angle_degrees = degrees;
+  return o;
+}
+
+// Corner c's normal of p.
+Vec3 cornerNormal(const Primitive& p, size_t c) {
+  const float* n = &p.normals[size_t(p.indices[c]) * 3];
+  return {n[0], n[1], n[2]};
+}
+
+std::string cppDecoded(const std::vector<uint8_t>& bytes) {
+  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
+  if (!r.ok()) return "error: " + r.error();
+  const Primitive& p = r.value();
+  std::string out;
+  auto add = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
+  add(p.positions.data(), p.positions.size() * 4);
+  add(p.normals.data(), p.normals.size() * 4);
+  add(p.uvs.data(), p.uvs.size() * 4);
+  add(p.colors.data(), p.colors.size() * 4);
+  add(p.indices.data(), p.indices.size() * 4);
+  return out;
+}
+
+// Offset of the clustered-normals parameters in a version 2 or 3 stream without the crease flag.
+constexpr size_t kClusteredParamsOffset = 44;
+
+}  // namespace
+
+TEST(ClusteredNormals, PipelineNormalsAreNotSentAndTheDecoderMakesThemAgainOnTheDecodedPositions) {
+  for (NormalMethod m : {NormalMethod::KMeans, NormalMethod::OnePass, NormalMethod::Crease}) {
+    const NormalOptions options = method(m);
+    const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 24), options);
+    ASSERT_FALSE(made.normals.empty());
+    MeshStreamStats stats;
+    const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, 3), &stats);
+    EXPECT_TRUE(stats.clustered_normals) << normalMethodName(m);
+    Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
+    ASSERT_TRUE(decoded.ok()) << decoded.error();
+    const Primitive& d = decoded.value();
+    // The pipeline's own stage on the decoded positions (welded, without normals) gives the same
+    // normals at every corner: the same clustering; only the corner weights differ (atan2 there,
+    // the fixed polynomial here, 1e-5 rad apart).
+    Primitive bare;
+    bare.positions = d.positions;
+    bare.indices = d.indices;
+    NormalOptions again = options;
+    again.skip_accurate_meshes = false;
+    const Primitive expected = pipelineNormals(bare, again);
+    ASSERT_EQ(expected.indices.size(), d.indices.size());
+    EXPECT_EQ(expected.vertexCount(), d.vertexCount()) << normalMethodName(m);
+    for (size_t c = 0; c < d.indices.size(); ++c) {
+      EXPECT_LT(angleBetween(cornerNormal(expected, c), cornerNormal(d, c)), 1e-4) << normalMethodName(m) << " corner " << c;
+    }
+    // Sides smooth (one normal per side position), rims sharp: 24 * 2 side + 2 * 24 cap + 2 centre.
+    EXPECT_EQ(d.vertexCount(), size_t(24 * 4 + 2)) << normalMethodName(m);
+  }
+}
+
+TEST(ClusteredNormals, AFacetedBoxIsRecognisedAsFlatAndKeepsItsFaceNormals) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  const Primitive made = pipelineNormals(box(1, 2, 3), options);
+  MeshStreamStats stats;
+  const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, 3), &stats);
+  ASSERT_TRUE(stats.clustered_normals);
+  Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
+  ASSERT_TRUE(decoded.ok());
+  const Primitive& d = decoded.value();
+  EXPECT_EQ(d.vertexCount(), 24u);  // 6 faces x 4 corners
+  // Every corner shows its triangle's face (the stream reorders triangles: compare with the
+  // decoded faces).
+  const std::vector<Vec3> faces = faceNormals(d);
+  for (size_t c = 0; c < d.indices.size(); ++c) {
+    EXPECT_LT(angleBetween(faces[c / 3], cornerNormal(d, c)), 1e-6) << "corner " << c;
+  }
+}
+
+TEST(ClusteredNormals, AuthorNormalsThatNoMethodMakesAreSent) {
+  Primitive p = cappedCylinder(0.05f, 1.f, 24);
+  // Normals tilted 20 degrees off every face: neither the pipeline's method nor Flat makes them.
+  p.normals.clear();
+  for (size_t v = 0; v < p.vertexCount(); ++v) p.normals.insert(p.normals.end(), {0.342f, 0.f, 0.940f});
+  MeshStreamStats stats;
+  const std::vector<uint8_t> stream = encodeMeshStream(p, madeBy(method(NormalMethod::KMeans), 3), &stats);
+  EXPECT_FALSE(stats.clustered_normals);
+  Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
+  ASSERT_TRUE(decoded.ok());
+  EXPECT_NEAR(decoded.value().normals[2], 0.940f, 0.01f);
+}
+
+TEST(ClusteredNormals, WithoutTheOptionTheStreamIsAsBefore) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 24), options);
+  MeshStreamStats stats;
+  encodeMeshStream(made, MeshStreamOptions{}, &stats);
+  EXPECT_FALSE(stats.clustered_normals);
+}
+
+TEST(ClusteredNormals, StreamsAreSmallerThanWithSentNormals) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 48, 0.02f), options);
+  MeshStreamOptions plain;
+  plain.regenerate_normals = false;
+  const size_t sent = encodeMeshStream(made, plain).size();
+  const size_t clustered = encodeMeshStream(made, madeBy(options, 3)).size();
+  EXPECT_LT(clustered * 2, sent) << clustered << " vs " << sent;
+}
+
+TEST(ClusteredNormals, EveryTruncationFailsCleanly) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 12), options);
+  for (int version : {2, 3, 4}) {
+    MeshStreamStats stats;
+    const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, version), &stats);
+    ASSERT_TRUE(stats.clustered_normals);
+    ASSERT_EQ(stats.version, version);
+    for (size_t n = 0; n < stream.size(); ++n) {
+      EXPECT_FALSE(decodeMeshStream(stream.data(), n).ok()) << "version " << version << " length " << n;
+    }
+  }
+}
+
+TEST(ClusteredNormals, HostileParametersAreRejectedWithAMessage) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 12), options);
+  const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, 3));
+  ASSERT_EQ(stream[4], 3);
+  ASSERT_EQ(stream[5], 32);
+  auto decodeWith = [&](size_t offset, std::vector<uint8_t> bytes) {
+    std::vector<uint8_t> bad = stream;
+    std::copy(bytes.begin(), bytes.end(), bad.begin() + long(offset));
+    Result<Primitive> r = decodeMeshStream(bad.data(), bad.size());
+    return r.ok() ? std::string("ok") : r.error();
+  };
+  EXPECT_EQ(decodeWith(kClusteredParamsOffset, {3}), "mesh stream: unknown normal regeneration method");
+  EXPECT_EQ(decodeWith(kClusteredParamsOffset + 1, {65}), "mesh stream: more than 64 k-means iterations");
+  EXPECT_EQ(decodeWith(kClusteredParamsOffset + 2, {0, 0, 0, 0, 0, 0, 0xF8, 0x7F}), "mesh stream: cos beta outside [-1, 1]");
+  EXPECT_EQ(decodeWith(kClusteredParamsOffset + 2, {0, 0, 0, 0, 0, 0, 0x00, 0x40}), "mesh stream: cos beta outside [-1, 1]");
+  // With sent normals or the crease flag besides.
+  EXPECT_EQ(decodeWith(5, {32 | 1}), "mesh stream: clustered normals with other attributes");
+  EXPECT_EQ(decodeWith(5, {32 | 8}), "mesh stream: clustered normals with other attributes");
+  EXPECT_EQ(decodeWith(kClusteredParamsOffset, {0}), "ok");
+}
+
+TEST(ClusteredNormals, FansTooCostlyToClusterEndInAnErrorAndTheEncoderSendsTheirNormals) {
+  // Cones of 64 facets whose apex fans k-means must split into 64 clusters (beta = 0): far more
+  // work per corner than the decoder allows.
+  Primitive cones;
+  for (int k = 0; k < 16; ++k) {
+    const uint32_t base = uint32_t(cones.vertexCount());
+    cones.positions.insert(cones.positions.end(), {0.2f, float(k), 0.f});  // apex
+    for (int s = 0; s < 64; ++s) {
+      const float a = float(2 * M_PI * s / 64);
+      cones.positions.insert(cones.positions.end(), {0.f, float(k) + 0.05f * std::cos(a), 0.05f * std::sin(a)});
+    }
+    for (uint32_t s = 0; s < 64; ++s) cones.indices.insert(cones.indices.end(), {base + 1 + s, base + 1 + (s + 1) % 64, base});
+  }
+  NormalOptions wide = method(NormalMethod::KMeans, 60.0);
+  const Primitive made = pipelineNormals(cones, wide);
+  const std::vector<uint8_t> cheap = encodeMeshStream(made, madeBy(wide, 3));
+  ASSERT_EQ(cheap[5], 32);
+  ASSERT_TRUE(decodeMeshStream(cheap.data(), cheap.size()).ok());
+  // The same stream asking for beta = 0 (cos 1): the decoder refuses.
+  std::vector<uint8_t> costly = cheap;
+  const double one = 1.0;
+  std::memcpy(&costly[kClusteredParamsOffset + 2], &one, 8);
+  Result<Primitive> r = decodeMeshStream(costly.data(), costly.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("regenerating its normals would take more than"), std::string::npos) << r.error();
+  // An encoder asked for such normals sends them instead.
+  NormalOptions narrow = method(NormalMethod::KMeans, 0.0);
+  const Primitive made_narrow = pipelineNormals(cones, narrow);
+  MeshStreamStats stats;
+  const std::vector<uint8_t> sent = encodeMeshStream(made_narrow, madeBy(narrow, 3), &stats);
+  EXPECT_FALSE(stats.clustered_normals);
+  EXPECT_TRUE(decodeMeshStream(sent.data(), sent.size()).ok());
+}
+
+TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {
+  if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
+  std::mt19937 rng(11);
+  std::vector<std::vector<uint8_t>> streams;
+  std::vector<Primitive> shapes = {cappedCylinder(0.05f, 1.f, 24), cappedCylinder(0.1f, 0.5f, 40, 0.05f),
+                                   sphere(0.3f, 12, 20), box(1, 2, 3)};
+  // A soup with random triangles, repeated and degenerate ones.
+  Primitive soup;
+  for (int v = 0; v < 60; ++v) {
+    soup.positions.insert(soup.positions.end(), {float(rng() % 100) / 50.f, float(rng() % 100) / 50.f, float(rng() % 7) / 5.f});
+  }
+  for (int t = 0; t < 150; ++t) {
+    uint32_t a = rng() % 60, b = rng() % 60, c = rng() % 60;
+    if (t % 17 == 0) c = a;
+    soup.indices.insert(soup.indices.end(), {a, b, c});
+  }
+  shapes.push_back(soup);
+  size_t clustered = 0;
+  for (const Primitive& shape : shapes) {
+    for (NormalMethod m : {NormalMethod::KMeans, NormalMethod::OnePass, NormalMethod::Crease}) {
+      for (double degrees : {20.0, 60.0}) {
+        NormalOptions options = method(m, degrees);
+        const Primitive made = pipelineNormals(shape, options);
+        for (int version : {2, 3, 4}) {
+          MeshStreamStats stats;
+          streams.push_back(encodeMeshStream(made, madeBy(options, version), &stats));
+          if (stats.clustered_normals) ++clustered;
+        }
+      }
+    }
+  }
+  EXPECT_GE(clustered, streams.size() * 3 / 4);
+  const size_t clean = streams.size();
+  for (size_t i = 0; i < clean; ++i) {
+    for (int trial = 0; trial < 8; ++trial) {
+      std::vector<uint8_t> bad = streams[i];
+      const size_t header = std::min<size_t>(36, bad.size() - 1);
+      for (int k = 0; k < 2; ++k) bad[header + rng() % (bad.size() - header)] = uint8_t(rng());
+      streams.push_back(bad);
+    }
+  }
+  test::TempDir dir;
+  for (size_t i = 0; i < streams.size(); ++i) {
+    std::FILE* f = std::fopen(dir.file("s" + std::to_string(i) + ".bin").c_str(), "wb");
+    ASSERT_TRUE(f);
+    std::fwrite(streams[i].data(), 1, streams[i].size(), f);
+    std::fclose(f);
+  }
+  const std::string command = "node '" + test::sourceDir() + "/formats/js/tests/mesh_streams.mjs' '" + dir.path() + "'";
+  ASSERT_EQ(test::runCommand(command), 0) << command;
+  size_t decoded = 0;
+  for (size_t i = 0; i < streams.size(); ++i) {
+    const std::string cpp = cppDecoded(streams[i]);
+    const std::string js = test::readText(dir.file("s" + std::to_string(i) + ".bin.js.out"), "(missing)");
+    const bool cpp_error = cpp.rfind("error: ", 0) == 0, js_error = js.rfind("error: ", 0) == 0;
+    ASSERT_EQ(cpp_error, js_error) << "stream " << i << ": C++ " << cpp.substr(0, 120) << " / JS " << js.substr(0, 120);
+    if (!cpp_error) {
+      ++decoded;
+      ASSERT_TRUE(cpp == js) << "stream " << i << " decodes differently";
+    }
+  }
+  EXPECT_GE(decoded, clean);
+}
+
+}  // namespace mepack
