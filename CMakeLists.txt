@@ -215,6 +215,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
+    tests/browser_default_output_test.cpp
     tests/ifc_chunk_test.cpp
     tests/model_test.cpp
     tests/gltf_io_test.cpp
