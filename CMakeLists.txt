@@ -159,6 +159,7 @@ target_link_libraries(mepack_lib PRIVATE ${MEPACK_ZOPFLI_LIBRARY})
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/stable_addresses.cpp
   cli/decode_command.cpp
   cli/cli_args.cpp
   cli/commands.cpp

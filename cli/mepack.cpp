@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/cli_args.h"
+#include "cli/stable_addresses.h"
 
 namespace mepack::cli {
 // Subcommands (each in cli/<name>_command.cpp). To add one: declare it here and add a row below.
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   }
   for (const Command& c : kCommands)
     if (std::strcmp(argv[1], c.name) == 0) {
+      mepack::cli::reexecWithStableAddressesForIfc(argc, argv);
       try {
         return c.run(argc, argv);
       } catch (const std::bad_alloc&) {

@@ -64,3 +64,19 @@ TEST(Determinism, RepeatedRunsGiveTheSameBytes) {
   ASSERT_FALSE(first.empty());
   EXPECT_TRUE(first == second) << "two runs with the same options differ";
 }
+
+// IFC++'s booleans order some objects by address: before the CLI turned address randomisation
+// off for IFC input (cli/stable_addresses.h), every run of this file gave other bytes.
+TEST(Determinism, RepeatedRunsOfAnIfcModelWithBooleanCutsGiveTheSameBytes) {
+  MEPACK_REQUIRE_SHARED_MODEL(path, "bimserver-testfiles/AC11-Institute-Var-2-IFC.ifc");
+  test::TempDir dir;
+  std::string runs[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string output = dir.file("convert-" + std::to_string(i) + ".glb");
+    const std::string command = "'" + test::cliPath() + "' convert -i '" + path + "' -o '" + output + "' 2>/dev/null";
+    ASSERT_EQ(test::runCommand(command), 0) << command;
+    runs[i] = readBytes(output);
+  }
+  ASSERT_FALSE(runs[0].empty());
+  EXPECT_TRUE(runs[0] == runs[1]) << "two conversions of the same IFC file differ";
+}
