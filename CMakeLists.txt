@@ -160,6 +160,7 @@ target_link_libraries(mepack_lib PRIVATE ${MEPACK_ZOPFLI_LIBRARY})
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/stable_addresses.cpp
   cli/decode_command.cpp
   cli/cli_args.cpp
   cli/commands.cpp
@@ -216,6 +217,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
+    tests/browser_default_output_test.cpp
     tests/ifc_chunk_test.cpp
     tests/model_test.cpp
     tests/gltf_io_test.cpp
