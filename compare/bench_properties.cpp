@@ -85,8 +85,10 @@ int main(int argc, char** argv) {
   std::string models_dir = std::getenv("MEPACK_MODELS") ? std::getenv("MEPACK_MODELS") : MEPACK_DEFAULT_MODELS_DIR;
   std::vector<std::string> files;
   bool want_breakdown = false;
+  std::string dump_dir;  // --dump DIR: writes <model>.mpkp, the sent stream before deflate
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--breakdown") want_breakdown = true;
+    else if (std::string(argv[i]) == "--dump" && i + 1 < argc) dump_dir = argv[++i];
     else files.push_back(argv[i]);
   }
   const bool given = !files.empty();
@@ -149,6 +151,14 @@ int main(int argc, char** argv) {
                   chosen.grouping == PropertyGrouping::kSetRuns ? "set runs" : "whole lists", chosen.preset ? ", preset" : "", chosen.zopfli ? ", zopfli" : "",
                   double(chosen.deflated.size()) / double(json_gz));
     size_rows.push_back(row);
+    if (!dump_dir.empty()) {
+      std::vector<uint8_t> sent = encodePropertyRecords(records, dict, kPropertyStreamVersion, chosen.grouping);
+      std::string out_path = (std::filesystem::path(dump_dir) / (name + ".mpkp")).string();
+      if (FILE* f = std::fopen(out_path.c_str(), "wb")) {
+        std::fwrite(sent.data(), 1, sent.size(), f);
+        std::fclose(f);
+      }
+    }
     if (want_breakdown) {
       std::vector<uint8_t> sent = encodePropertyRecords(records, dict, kPropertyStreamVersion, chosen.grouping);
       breakdown_rows.push_back("| " + name + " | " + std::to_string(sent.size()) + " -> " + std::to_string(deflated(sent)) +

@@ -54,8 +54,12 @@ Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary,
   size_t length = getSize(ext, "byteLength", "MEPACK_properties");
   Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
   if (!bytes.ok()) return Status::error("MEPACK_properties: " + bytes.error());
-  std::string preset = ext.value("presetDictionary", false) ? presetDictionaryText(dictionary) : std::string();
-  Result<std::vector<uint8_t>> raw = inflateBytes(bytes.value().first, bytes.value().second, length, preset);
+  if (ext.contains("compression") && !ext["compression"].is_string()) {
+    return Status::error("MEPACK_properties: \"compression\" is not a string");
+  }
+  Result<std::vector<uint8_t>> raw =
+      unpackPropertyBytes(bytes.value().first, bytes.value().second, length, ext.value("compression", "deflate"),
+                          ext.value("presetDictionary", false), dictionary);
   if (!raw.ok()) return Status::error("MEPACK_properties: " + raw.error());
   Result<std::vector<PropertyRecord>> decoded = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
   if (!decoded.ok()) return Status::error("MEPACK_properties: " + decoded.error());

@@ -95,3 +95,90 @@ Result<std::vector<uint8_t>> unlzmaBytes(const uint8_t* data, size_t size, size_
 }
 
 }  // namespace mepack
+
+// ---- with a preset dictionary (MEPACK_properties "compression": "lzma") ----
+// Added by props without touching the block functions above; the same encode and decode loops
+// with liblzma's preset_dict, and lp = pb = 0 (formats/lzma_stream.h).
+namespace mepack {
+
+std::vector<uint8_t> lzmaBytesWithPreset(const uint8_t* data, size_t size, const std::string& preset,
+                                         uint32_t literal_context_bits) {
+  const uint32_t lc = std::min<uint32_t>(literal_context_bits, 4);
+  // The window holds the preset and the whole stream, so every earlier byte may be matched.
+  lzma_options_lzma opt = blockOptions(lc, 0, 0, size + preset.size());
+  if (!preset.empty()) {
+    opt.preset_dict = reinterpret_cast<const uint8_t*>(preset.data());
+    opt.preset_dict_size = uint32_t(preset.size());
+  }
+  lzma_filter filters[2] = {{LZMA_FILTER_LZMA1, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+  lzma_stream strm = LZMA_STREAM_INIT;
+  std::vector<uint8_t> out;
+  if (lzma_raw_encoder(&strm, filters) != LZMA_OK) return out;
+  out.resize(1 + size + size / 4 + 4096);
+  out[0] = uint8_t(lc);
+  strm.next_in = data;
+  strm.avail_in = size;
+  strm.next_out = out.data() + 1;
+  strm.avail_out = out.size() - 1;
+  lzma_ret ret;
+  while ((ret = lzma_code(&strm, LZMA_FINISH)) == LZMA_OK) {
+    if (strm.avail_out == 0) {  // incompressible input: grow
+      const size_t used = out.size();
+      out.resize(used * 2);
+      strm.next_out = out.data() + used;
+      strm.avail_out = out.size() - used;
+    }
+  }
+  const size_t produced = 1 + size_t(strm.total_out);
+  lzma_end(&strm);
+  if (ret != LZMA_STREAM_END) return {};
+  out.resize(produced);
+  return out;
+}
+
+Result<std::vector<uint8_t>> unlzmaBytesWithPreset(const uint8_t* data, size_t size, size_t expected_size,
+                                                   const std::string& preset) {
+  if (expected_size > kMaxInflatedBytes) {
+    return Status::error("lzma stream declares " + std::to_string(expected_size) + " bytes, more than the 1 GiB limit");
+  }
+  if (preset.size() > kMaxInflatedBytes) return Status::error("lzma preset dictionary too large");
+  if (size < 1) return Status::error("lzma stream is empty");
+  const uint32_t props = data[0];
+  if (props > 4) return Status::error("lzma stream with a preset dictionary has bad properties (lc > 4, lp or pb not 0)");
+  lzma_options_lzma opt = blockOptions(props, 0, 0, expected_size + preset.size());
+  if (!preset.empty()) {
+    opt.preset_dict = reinterpret_cast<const uint8_t*>(preset.data());
+    opt.preset_dict_size = uint32_t(preset.size());
+  }
+  lzma_filter filters[2] = {{LZMA_FILTER_LZMA1, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+  lzma_stream strm = LZMA_STREAM_INIT;
+  if (lzma_raw_decoder(&strm, filters) != LZMA_OK) return Status::error("lzma: cannot initialise the decoder");
+  // One byte more than declared: a stream that decodes to more than its size fills it.
+  std::vector<uint8_t> out(expected_size + 1);
+  strm.next_in = data + 1;
+  strm.avail_in = size - 1;
+  strm.next_out = out.data();
+  strm.avail_out = out.size();
+  lzma_ret ret;
+  do {
+    ret = lzma_code(&strm, LZMA_FINISH);
+  } while (ret == LZMA_OK && strm.avail_out > 0);  // liblzma answers LZMA_BUF_ERROR once stuck
+  const size_t produced = size_t(strm.total_out);
+  const size_t left = strm.avail_in;
+  lzma_end(&strm);
+  if (produced > expected_size) {
+    return Status::error("lzma stream decodes to more than its declared " + std::to_string(expected_size) + " bytes");
+  }
+  if (ret != LZMA_STREAM_END) {
+    return Status::error("lzma stream is corrupt or truncated (liblzma error " + std::to_string(int(ret)) + ")");
+  }
+  if (produced != expected_size) {
+    return Status::error("lzma stream decodes to " + std::to_string(produced) + " bytes, not the declared " +
+                         std::to_string(expected_size));
+  }
+  if (left != 0) return Status::error("lzma stream has trailing bytes after its end marker");
+  out.resize(expected_size);
+  return out;
+}
+
+}  // namespace mepack

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "formats/result.h"
@@ -29,5 +30,14 @@ std::vector<uint8_t> lzmaBytes(const uint8_t* data, size_t size);
 // Decodes a block made by lzmaBytes that must decode to exactly `expected_size` bytes
 // (<= kMaxInflatedBytes of formats/zlib_stream.h).
 Result<std::vector<uint8_t>> unlzmaBytes(const uint8_t* data, size_t size, size_t expected_size);
+
+// With a preset dictionary (MEPACK_properties "compression": "lzma", added by props): the window
+// starts holding `preset`, so the stream's first bytes may already match it, as with zlib's preset
+// dictionary. The properties byte is lc alone (0-4): lp = pb = 0, so no position depends on how a
+// decoder counts the preset's bytes. Decoding is bounded as for blocks.
+std::vector<uint8_t> lzmaBytesWithPreset(const uint8_t* data, size_t size, const std::string& preset,
+                                         uint32_t literal_context_bits);
+Result<std::vector<uint8_t>> unlzmaBytesWithPreset(const uint8_t* data, size_t size, size_t expected_size,
+                                                   const std::string& preset);
 
 }  // namespace mepack

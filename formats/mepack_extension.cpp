@@ -450,11 +450,13 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       }
       if (!records.empty()) {
         for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
-        CompressedProperties c = compressPropertyRecords(records, dictionary, options.deflate_level, options.preset_dictionary);
+        CompressedProperties c = compressPropertyRecords(records, dictionary, options.deflate_level, options.preset_dictionary,
+                                                         15, options.lzma_properties);
         int view = appendBufferView(doc, c.deflated.data(), c.deflated.size());
         json ext = {{"bufferView", view}, {"byteLength", c.raw_size}, {"dictionary", dictionary.id},
                     {"dictionaryHash", dictionary.hash}};
         if (c.preset) ext["presetDictionary"] = true;
+        if (c.lzma) ext["compression"] = "lzma";
         if (stats.derived_node_names) ext["nodeNames"] = "classId";
         doc.json["asset"]["extensions"][kMepackProperties] = ext;
         addExtensionUsed(doc, kMepackProperties, false);

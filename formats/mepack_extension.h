@@ -42,6 +42,9 @@ struct MepackEncodeOptions {
   // The property stream is deflated with and without the dictionary text as zlib preset
   // dictionary and the smaller kept (compressPropertyRecords); true: always with it.
   bool preset_dictionary = false;
+  // The property stream is also compressed by LZMA with the dictionary as preset window and that
+  // is sent when smaller (`"compression": "lzma"` in MEPACK_properties); false: deflate only.
+  bool lzma_properties = true;
   // Required mode only: node names equal to "<class> <id>" of their record are dropped (the
   // decoder rebuilds them), node transforms and POSITION min/max are written as the shortest
   // text of their float32 values (what a viewer keeps; at most 2^-24 relative change).

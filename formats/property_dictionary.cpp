@@ -11,6 +11,7 @@ extern "C" {
 }
 
 #include "formats/byte_io.h"
+#include "formats/lzma_stream.h"
 #include "formats/property_dictionary_columns.h"
 #include "formats/zlib_stream.h"
 
@@ -393,7 +394,7 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
 
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
                                              const PropertyDictionary& dictionary, int level, bool always_preset,
-                                             int zopfli_iterations) {
+                                             int zopfli_iterations, bool lzma) {
   constexpr size_t kTryBothGroupingsBelow = size_t(8) << 20;
   // Zopfli at 15 iterations costs roughly 1.5 s per MiB on this machine (estimated from bench runs,
   // docs/codecs.md): only for the streams of real buildings' components (tens of kB), not at station scale.
@@ -401,9 +402,24 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
   const std::string preset = presetDictionaryText(dictionary);
   CompressedProperties best;
   std::vector<uint8_t> best_stream;
+  CompressedProperties best_lzma;
   for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
     std::vector<uint8_t> stream = encodePropertyRecords(records, dictionary, kPropertyStreamVersion, grouping);
     bool large = stream.size() >= kTryBothGroupingsBelow;
+    // LZMA 9e costs about as much as Zopfli: the same size limit. Literal context 0-3 bits (the
+    // properties byte names it): 1 is best on most real models, 0 or 2-3 on a few.
+    if (lzma && stream.size() < kZopfliBelow) {
+      for (uint32_t lc = 0; lc <= 3; ++lc) {
+        std::vector<uint8_t> z = lzmaBytesWithPreset(stream.data(), stream.size(), preset, lc);
+        if (!z.empty() && (best_lzma.deflated.empty() || z.size() < best_lzma.deflated.size())) {
+          best_lzma.deflated = std::move(z);
+          best_lzma.raw_size = stream.size();
+          best_lzma.preset = true;
+          best_lzma.lzma = true;
+          best_lzma.grouping = grouping;
+        }
+      }
+    }
     for (bool use_preset : {true, false}) {
       if (!use_preset && always_preset) continue;
       std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), level, use_preset ? preset : std::string());
@@ -425,7 +441,17 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
       best.zopfli = true;
     }
   }
+  if (!best_lzma.deflated.empty() && best_lzma.deflated.size() < best.deflated.size()) return best_lzma;
   return best;
+}
+
+Result<std::vector<uint8_t>> unpackPropertyBytes(const uint8_t* data, size_t size, size_t length,
+                                                 const std::string& compression, bool preset,
+                                                 const PropertyDictionary& dictionary) {
+  const std::string preset_text = preset ? presetDictionaryText(dictionary) : std::string();
+  if (compression == "deflate") return inflateBytes(data, size, length, preset_text);
+  if (compression == "lzma") return unlzmaBytesWithPreset(data, size, length, preset_text);
+  return Status::error("unknown compression '" + compression + "'");
 }
 
 }  // namespace mepack

@@ -59,21 +59,35 @@ std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& re
                                            uint8_t version = kPropertyStreamVersion,
                                            PropertyGrouping grouping = PropertyGrouping::kSetRuns);
 
-// The deflated stream as MEPACK_properties sends it: both groupings, each deflated by zlib with
+// The compressed stream as MEPACK_properties sends it: both groupings, each deflated by zlib with
 // and without the dictionary text as zlib preset dictionary (only with it when always_preset),
 // the smallest kept and then (streams below 1 MiB, zopfli_iterations > 0) deflated once more by
 // Zopfli, kept when smaller (ordinary zlib data either way). Streams above 8 MiB are only tried
-// with set runs (encode time at station scale).
+// with set runs (encode time at station scale). With `lzma` (streams below 1 MiB) both groupings
+// are also compressed by LZMA with the dictionary text as preset window, literal context bits
+// 0-3, and the smallest of everything is sent (`"compression": "lzma"`): LZMA codes each
+// literal under the previous byte and keeps the last four match distances, which suits the
+// stream's many short repeats at recurring distances (measured 2-8 % smaller than Zopfli's
+// deflate on the real models, docs/codecs.md).
 struct CompressedProperties {
-  std::vector<uint8_t> deflated;
-  size_t raw_size = 0;  // the stream before deflate (the extension's byteLength)
-  bool preset = false;  // deflated with the preset dictionary
+  std::vector<uint8_t> deflated;  // the bytes sent (deflate or, with `lzma`, LZMA)
+  size_t raw_size = 0;  // the stream before compression (the extension's byteLength)
+  bool preset = false;  // compressed with the preset dictionary
   bool zopfli = false;  // Zopfli's deflate was smaller than zlib's
+  bool lzma = false;    // LZMA was the smallest ("compression": "lzma")
   PropertyGrouping grouping = PropertyGrouping::kSetRuns;
 };
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
                                              const PropertyDictionary& dictionary, int level = 9,
-                                             bool always_preset = false, int zopfli_iterations = 15);
+                                             bool always_preset = false, int zopfli_iterations = 15,
+                                             bool lzma = true);
+
+// The stream before compression from the bytes MEPACK_properties sends: `compression` is the
+// extension's "compression" ("deflate" when absent, or "lzma"; anything else is an error),
+// `preset` its "presetDictionary". Exactly `length` bytes (<= 1 GiB) or an error.
+Result<std::vector<uint8_t>> unpackPropertyBytes(const uint8_t* data, size_t size, size_t length,
+                                                 const std::string& compression, bool preset,
+                                                 const PropertyDictionary& dictionary);
 
 // Decodes a property stream of version 1 or 2. Untrusted input: counts are checked against the
 // bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token

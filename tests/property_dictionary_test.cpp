@@ -2,6 +2,7 @@
 
 #include "formats/byte_io.h"
 #include "formats/gltf_writer.h"
+#include "formats/lzma_stream.h"
 #include "formats/model_io.h"
 #include "formats/property_dictionary_columns.h"
 #include "formats/zlib_stream.h"
@@ -297,8 +298,8 @@ TEST(PropertyColumns, TheSentStreamIsTheSmallestCandidateAndDecodes) {
     EXPECT_LE(c.deflated.size(), deflateBytes(stream->data(), stream->size(), 9).size());
     EXPECT_LE(c.deflated.size(), deflateBytes(stream->data(), stream->size(), 9, presetDictionaryText(d)).size());
   }
-  Result<std::vector<uint8_t>> raw = inflateBytes(c.deflated.data(), c.deflated.size(), c.raw_size,
-                                                  c.preset ? presetDictionaryText(d) : std::string());
+  Result<std::vector<uint8_t>> raw = unpackPropertyBytes(c.deflated.data(), c.deflated.size(), c.raw_size,
+                                                         c.lzma ? "lzma" : "deflate", c.preset, d);
   ASSERT_TRUE(raw.ok()) << raw.error();
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(raw.value().data(), raw.value().size(), d);
   ASSERT_TRUE(back.ok()) << back.error();
@@ -494,4 +495,114 @@ TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {
   EXPECT_EQ(back.value()[2].value["mepack"]["properties"], back.value()[1].value["mepack"]["properties"]);
   EXPECT_EQ(back.value()[3].value["mepack"]["id"], "8baf7d75-8b9b-46d0-b8ce-3ad1c19e6b19");
   EXPECT_EQ(back.value()[4].value["extra"][2], 0.5);
+}
+
+// ---- "compression": "lzma": LZMA with the dictionary text as preset window ----
+
+TEST(PropertyLzma, TheSentStreamIsLzmaWhenThatIsSmallerAndDecodesExactly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records = columnRecords();
+  CompressedProperties deflate_only = compressPropertyRecords(records, d, 9, false, 15, false);
+  EXPECT_FALSE(deflate_only.lzma);
+  CompressedProperties c = compressPropertyRecords(records, d);
+  EXPECT_LE(c.deflated.size(), deflate_only.deflated.size());
+  std::vector<uint8_t> stream = encodePropertyRecords(records, d, kPropertyStreamVersion, c.grouping);
+  if (c.lzma) {
+    EXPECT_TRUE(c.preset);
+    EXPECT_LT(c.deflated.size(), deflate_only.deflated.size());
+    for (uint32_t lc = 0; lc <= 3; ++lc) {
+      EXPECT_LE(c.deflated.size(), lzmaBytesWithPreset(stream.data(), stream.size(), presetDictionaryText(d), lc).size());
+    }
+  }
+  for (const CompressedProperties* sent : {&c, &deflate_only}) {
+    Result<std::vector<uint8_t>> raw = unpackPropertyBytes(sent->deflated.data(), sent->deflated.size(), sent->raw_size,
+                                                           sent->lzma ? "lzma" : "deflate", sent->preset, d);
+    ASSERT_TRUE(raw.ok()) << raw.error();
+    Result<std::vector<PropertyRecord>> back = decodePropertyRecords(raw.value().data(), raw.value().size(), d);
+    ASSERT_TRUE(back.ok()) << back.error();
+    ASSERT_EQ(back.value().size(), records.size());
+    for (size_t i = 0; i < records.size(); ++i) EXPECT_EQ(back.value()[i].value, records[i].value);
+  }
+}
+
+TEST(PropertyLzma, ThePresetWindowMakesDictionaryTextCheapAndIsNeededToDecode) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  const std::string preset = presetDictionaryText(d);
+  // Dictionary entries as raw text: with the window they are matches into it.
+  std::string text;
+  for (size_t i = 0; i < d.entries.size(); i += 7) text += d.entries[i] + "\n";
+  const auto* bytes = reinterpret_cast<const uint8_t*>(text.data());
+  std::vector<uint8_t> with = lzmaBytesWithPreset(bytes, text.size(), preset, 1);
+  std::vector<uint8_t> without = lzmaBytesWithPreset(bytes, text.size(), std::string(), 1);
+  ASSERT_FALSE(with.empty());
+  EXPECT_LT(with.size() * 2, without.size());
+  Result<std::vector<uint8_t>> back = unpackPropertyBytes(with.data(), with.size(), text.size(), "lzma", true, d);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(std::string(back.value().begin(), back.value().end()), text);
+  Result<std::vector<uint8_t>> no_window = unpackPropertyBytes(with.data(), with.size(), text.size(), "lzma", false, d);
+  EXPECT_TRUE(!no_window.ok() || std::string(no_window.value().begin(), no_window.value().end()) != text);
+  Result<std::vector<uint8_t>> unknown = unpackPropertyBytes(with.data(), with.size(), text.size(), "brotli", true, d);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().find('\n'), std::string::npos);
+  EXPECT_NE(unknown.error().find("brotli"), std::string::npos);
+  // Position bits are not allowed with a preset (the properties byte is lc alone).
+  std::vector<uint8_t> bad = with;
+  bad[0] = uint8_t(1 + 45 * 2);
+  EXPECT_FALSE(unpackPropertyBytes(bad.data(), bad.size(), text.size(), "lzma", true, d).ok());
+  EXPECT_FALSE(unpackPropertyBytes(with.data(), with.size(), text.size() + 1, "lzma", true, d).ok());
+  EXPECT_FALSE(unpackPropertyBytes(with.data(), with.size() - 1, text.size(), "lzma", true, d).ok());
+}
+
+TEST(PropertyLzma, JavaScriptDecoderEqualsLiblzmaWithThePresetWindowOnStreamsAndCorruptions) {
+  if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  const std::string preset = presetDictionaryText(d);
+  std::vector<PropertyRecord> records = columnRecords();
+  std::vector<uint8_t> stream = encodePropertyRecords(records, d, kPropertyStreamVersion, PropertyGrouping::kSetRuns);
+  struct Case {
+    std::vector<uint8_t> bytes;
+    size_t size;
+  };
+  std::vector<Case> cases;
+  std::mt19937 rng(11);
+  for (uint32_t lc = 0; lc <= 4; ++lc) {
+    std::vector<uint8_t> x = lzmaBytesWithPreset(stream.data(), stream.size(), preset, lc);
+    ASSERT_FALSE(x.empty());
+    cases.push_back({x, stream.size()});
+    cases.push_back({x, stream.size() - 1});
+    for (int trial = 0; trial < 30; ++trial) {
+      std::vector<uint8_t> bad = x;
+      for (int k = 0; k < 1 + trial % 3; ++k) bad[1 + rng() % (bad.size() - 1)] = uint8_t(rng());
+      cases.push_back({bad, stream.size()});
+    }
+  }
+  std::vector<uint8_t> position_bits = cases[0].bytes;
+  position_bits[0] = uint8_t(1 + 9);
+  cases.push_back({position_bits, stream.size()});
+  test::TempDir dir;
+  auto write = [](const std::string& path, const void* data, size_t size) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(static_cast<const char*>(data), std::streamsize(size));
+  };
+  write(dir.file("preset.bin"), preset.data(), preset.size());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    write(dir.file("c" + std::to_string(i) + ".lzma"), cases[i].bytes.data(), cases[i].bytes.size());
+    const std::string size = std::to_string(cases[i].size);
+    write(dir.file("c" + std::to_string(i) + ".size"), size.data(), size.size());
+  }
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/property_lzma.mjs' '" + dir.path() + "'";
+  ASSERT_EQ(test::runCommand(command), 0) << command;
+  size_t decoded = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    Result<std::vector<uint8_t>> cpp = unpackPropertyBytes(cases[i].bytes.data(), cases[i].bytes.size(), cases[i].size,
+                                                           "lzma", true, d);
+    const std::string js = test::readText(dir.file("c" + std::to_string(i) + ".lzma.js.out"), "(missing)");
+    const bool js_error = js.rfind("error: ", 0) == 0;
+    ASSERT_EQ(!cpp.ok(), js_error) << "case " << i << ": C++ " << (cpp.ok() ? "ok" : cpp.error()) << " / JS " << js.substr(0, 120);
+    if (cpp.ok()) {
+      ++decoded;
+      ASSERT_TRUE(std::string(cpp.value().begin(), cpp.value().end()) == js) << "case " << i << " decodes differently";
+    }
+  }
+  EXPECT_GE(decoded, 5u);
 }

@@ -26,14 +26,23 @@ function fail(message) {
   throw new Error(`MEPACK_mesh_compression: lzma block ${message}`);
 }
 
-export function unlzma(bytes, expectedSize) {
+// `preset` (optional, MEPACK_properties "compression": "lzma"; formats/lzma_stream.h
+// lzmaBytesWithPreset): a Uint8Array the window starts with, so matches may reach into it; the
+// properties byte must then have lp = pb = 0. The result holds only the decoded bytes.
+export function unlzma(bytes, expectedSize, preset = null) {
   if (!Number.isInteger(expectedSize) || expectedSize < 0 || expectedSize > kMaxBlockBytes) fail('declares too many bytes');
   if (bytes.length < 1) fail('is empty');
   const props = bytes[0];
   const lc = props % 9, lp = Math.floor(props / 9) % 5, pb = Math.floor(props / 45);
   if (props >= 225 || lc + lp > 4) fail('has bad properties');
+  if (preset && props > 4) fail('with a preset dictionary has position bits');
   const probs = new Uint16Array(LITERAL + (0x300 << (lc + lp))).fill(1024);
-  const out = new Uint8Array(expectedSize);
+  // With a preset the window is preset + output: `pos` counts from the preset's start, and
+  // `limit` is where the declared output ends.
+  const start = preset ? preset.length : 0;
+  const limit = start + expectedSize;
+  const out = new Uint8Array(limit);
+  if (preset) out.set(preset);
   const end = bytes.length;
   let inPos = 1;
   const next = () => {
@@ -102,11 +111,11 @@ export function unlzma(bytes, expectedSize) {
   };
 
   const pbMask = (1 << pb) - 1, lpMask = (1 << lp) - 1;
-  let state = 0, rep0 = 0, rep1 = 0, rep2 = 0, rep3 = 0, pos = 0;
+  let state = 0, rep0 = 0, rep1 = 0, rep2 = 0, rep3 = 0, pos = start;
   for (;;) {
     const posState = pos & pbMask;
     if (!bit(IS_MATCH + (state << kPosBitsMax) + posState)) {
-      if (pos >= expectedSize) fail('decodes to more than its declared size');
+      if (pos >= limit) fail('decodes to more than its declared size');
       const prev = pos > 0 ? out[pos - 1] : 0;
       const base = LITERAL + 0x300 * (((pos & lpMask) << lc) + (prev >>> (8 - lc)));
       let symbol = 1;
@@ -146,7 +155,7 @@ export function unlzma(bytes, expectedSize) {
     }
     let len;
     if (bit(IS_REP + state)) {
-      if (pos >= expectedSize) fail('decodes to more than its declared size');
+      if (pos >= limit) fail('decodes to more than its declared size');
       if (pos === 0) fail('is corrupt (a repeated match at the start)');
       if (!bit(IS_REP_G0 + state)) {
         if (!bit(IS_REP0_LONG + (state << kPosBitsMax) + posState)) {
@@ -196,16 +205,16 @@ export function unlzma(bytes, expectedSize) {
       }
       if (rep0 === 0xffffffff) {
         // End-of-payload marker: the block must be complete and the coder flushed.
-        if (pos !== expectedSize) fail(`decodes to ${pos} bytes, not the declared ${expectedSize}`);
+        if (pos !== limit) fail(`decodes to ${pos - start} bytes, not the declared ${expectedSize}`);
         if (code !== 0) fail('is corrupt (end marker)');
         if (inPos !== end) fail('has trailing bytes after its end marker');
-        return out;
+        return start ? out.subarray(start) : out;
       }
-      if (pos >= expectedSize) fail('decodes to more than its declared size');
+      if (pos >= limit) fail('decodes to more than its declared size');
       if (rep0 >= pos) fail('is corrupt (a match before the start)');
     }
     len += kMatchMinLen;
-    if (len > expectedSize - pos) fail('decodes to more than its declared size');
+    if (len > limit - pos) fail('decodes to more than its declared size');
     const from = pos - rep0 - 1;
     for (let i = 0; i < len; i++) out[pos + i] = out[from + i];
     pos += len;

@@ -5,6 +5,7 @@
 // Untrusted input: every count is checked against the bytes left before anything proportional to
 // it is allocated; every failure throws an Error whose message starts with the stream's name.
 import { inflateAsync } from './mepack_inflate.js';
+import { unlzma } from './mepack_lzma.js';
 import { Reader } from './mepack_reader.js';
 
 // ---- properties (formats/property_dictionary.cpp) ----
@@ -574,7 +575,20 @@ export async function decodeDocumentProperties(json, viewBytes, dictionary) {
   }
   const compressed = await viewBytes(ext.bufferView);
   const preset = ext.presetDictionary ? presetDictionaryBytes(dictionary) : null;
-  const raw = await inflateAsync(compressed, ext.byteLength, preset);
+  // "compression": "lzma" (docs/extensions/MEPACK_properties.md): LZMA with the preset as window.
+  let raw;
+  const compression = ext.compression === undefined ? 'deflate' : ext.compression;
+  if (compression === 'lzma') {
+    try {
+      raw = unlzma(compressed, ext.byteLength, preset || new Uint8Array(0));
+    } catch (e) {
+      throw new Error(`MEPACK_properties: ${e.message.replace('MEPACK_mesh_compression: lzma block', 'lzma stream')}`);
+    }
+  } else if (compression === 'deflate') {
+    raw = await inflateAsync(compressed, ext.byteLength, preset);
+  } else {
+    throw new Error(`MEPACK_properties: unknown compression '${compression}'`);
+  }
   const records = decodePropertyRecords(raw, dictionary);
   const nodes = json.nodes || [];
   for (const { target, value } of records) {
