@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "formats/gltf_document.h"
+#include "formats/lzma_stream.h"
 #include "formats/mepack_extension.h"
 #include "formats/output_encoding_meshopt.h"
 #include "formats/mesh_stream_codec.h"
@@ -52,6 +53,11 @@ int main(int argc, char** argv) {
   std::vector<uint8_t> framed = {uint8_t(tokens.size()), uint8_t(tokens.size() >> 8), uint8_t(tokens.size() >> 16), 0};
   framed.insert(framed.end(), z.begin(), z.end());
   save(dir / "property_stream" / "deflated.bin", framed);
+  // "compression": "lzma" with the preset window (byte 3: bit 0 preset, bit 1 lzma).
+  std::vector<uint8_t> x = lzmaBytesWithPreset(tokens.data(), tokens.size(), presetDictionaryText(builtinPropertyDictionary()), 1);
+  std::vector<uint8_t> lzma_framed = {uint8_t(tokens.size()), uint8_t(tokens.size() >> 8), uint8_t(tokens.size() >> 16), 3};
+  lzma_framed.insert(lzma_framed.end(), x.begin(), x.end());
+  save(dir / "property_stream" / "lzma_preset.bin", lzma_framed);
 
   for (int variant : {0, 1, 2}) {  // MEPACK required, MEPACK fallback, KHR_mesh_quantization + EXT_meshopt_compression
     const bool fallback = variant == 1;
