@@ -100,6 +100,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_entropy.cpp
   formats/lzma_stream.cpp
   formats/mesh_stream_codec_normals.cpp
+  formats/mesh_stream_codec_positions.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
   formats/property_dictionary_columns.cpp
@@ -225,6 +226,7 @@ if(MEPACK_BUILD_TESTS)
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
     tests/mesh_stream_codec_connectivity_test.cpp
+    tests/mesh_stream_codec_positions_test.cpp
     tests/lzma_stream_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp

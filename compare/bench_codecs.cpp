@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@
 #include "formats/byte_io.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/model_io.h"
+#include "formats/lzma_stream.h"
 #include "formats/normal_codec.h"
 #include "formats/zlib_stream.h"
 #include "compare/io_util.h"
@@ -102,17 +104,21 @@ int breakdown(const std::vector<std::string>& files) {
           int bits[3];
           for (int& x : bits) x = r.u8();
           r.take(25 + ((flags & 8) ? 4 : 0));
-          size_t conn = 0;
+          size_t conn = 0, copies = 0;
           if (st.version == 3) {
             uint32_t a = r.u32(), o = r.u32();
             r.u32();
             uint32_t e = r.u32();
             conn = size_t(a) + o + e;
+            if (flags & 64) {  // position copies: counted with the connectivity
+              copies = r.u32();
+              conn += r.u32();
+            }
           } else {
             conn = r.u32();
           }
           const size_t header = r.position();
-          const size_t pos = size_t(vc) * size_t((bits[0] + 7) / 8 + (bits[1] + 7) / 8 + (bits[2] + 7) / 8);
+          const size_t pos = size_t(vc - copies) * size_t((bits[0] + 7) / 8 + (bits[1] + 7) / 8 + (bits[2] + 7) / 8);
           parts[0].insert(parts[0].end(), b.begin(), b.begin() + std::ptrdiff_t(header));
           parts[1].insert(parts[1].end(), b.begin() + std::ptrdiff_t(header), b.begin() + std::ptrdiff_t(header + conn));
           parts[2].insert(parts[2].end(), b.begin() + std::ptrdiff_t(header + conn), b.begin() + std::ptrdiff_t(header + conn + pos));
@@ -129,6 +135,54 @@ int breakdown(const std::vector<std::string>& files) {
   return 0;
 }
 
+// `bench_codecs --blocks <models>`: the default streams of every primitive (byte-identical ones
+// once, as the writer stores them) in one block, deflated (level 9) and LZMA-compressed with
+// a few literal context / position settings.
+int blocks(const std::vector<std::string>& files) {
+  std::printf("| model | primitives | block bytes | deflate 9 | lzma lc2 lp0 pb0 | lzma best (lc lp pb) |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|\n");
+  for (const std::string& path : files) {
+    Result<Model> model = readModel(path);
+    if (!model.ok()) {
+      std::fprintf(stderr, "bench_codecs: %s\n", model.error().c_str());
+      continue;
+    }
+    MeshStreamOptions options;
+    std::vector<uint8_t> all;
+    std::set<std::vector<uint8_t>> seen;
+    size_t prims = 0;
+    for (const Mesh& m : model.value().meshes) {
+      for (const Primitive& p : m.primitives) {
+        std::vector<uint8_t> b = encodeMeshStream(p, options);
+        ++prims;
+        if (!seen.insert(b).second) continue;
+        all.insert(all.end(), b.begin(), b.end());
+      }
+    }
+    const size_t z = deflateBytes(all.data(), all.size(), 9).size();
+    const size_t l = lzmaBytes(all.data(), all.size()).size();
+    size_t best = l;
+    uint32_t best_lc = 2, best_lp = 0, best_pb = 0;
+    for (uint32_t lc = 0; lc <= 4; ++lc) {
+      for (uint32_t lp = 0; lc + lp <= 4 && lp <= 2; ++lp) {
+        for (uint32_t pb = 0; pb <= 2; ++pb) {
+          const size_t s = lzmaBytesWith(all.data(), all.size(), lc, lp, pb).size();
+          if (s && s < best) {
+            best = s;
+            best_lc = lc;
+            best_lp = lp;
+            best_pb = pb;
+          }
+        }
+      }
+    }
+    std::printf("| %s | %zu | %zu | %zu | %zu | %zu (%u %u %u) |\n", std::filesystem::path(path).stem().string().c_str(),
+                prims, all.size(), z, l, best, best_lc, best_lp, best_pb);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,6 +194,12 @@ int main(int argc, char** argv) {
     if (files.empty()) files = defaultModels(models_dir);
     std::printf("# command: build/bench_codecs --breakdown%s\n\n", argc > 2 ? " <models>" : "");
     return breakdown(files);
+  }
+  if (!files.empty() && files[0] == "--blocks") {
+    files.erase(files.begin());
+    if (files.empty()) files = defaultModels(models_dir);
+    std::printf("# command: build/bench_codecs --blocks%s\n\n", argc > 2 ? " <models>" : "");
+    return blocks(files);
   }
   if (files.empty()) {
     files = defaultModels(models_dir);

@@ -26,13 +26,18 @@ lzma_options_lzma blockOptions(uint32_t lc, uint32_t lp, uint32_t pb, size_t siz
 }  // namespace
 
 std::vector<uint8_t> lzmaBytes(const uint8_t* data, size_t size) {
-  lzma_options_lzma opt = blockOptions(kLiteralContextBits, kLiteralPositionBits, kPositionBits, size);
+  return lzmaBytesWith(data, size, kLiteralContextBits, kLiteralPositionBits, kPositionBits);
+}
+
+std::vector<uint8_t> lzmaBytesWith(const uint8_t* data, size_t size, uint32_t lc, uint32_t lp, uint32_t pb) {
+  std::vector<uint8_t> out;
+  if (lc + lp > 4 || pb > 4) return out;
+  lzma_options_lzma opt = blockOptions(lc, lp, pb, size);
   lzma_filter filters[2] = {{LZMA_FILTER_LZMA1, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
   lzma_stream strm = LZMA_STREAM_INIT;
-  std::vector<uint8_t> out;
   if (lzma_raw_encoder(&strm, filters) != LZMA_OK) return out;
   out.resize(1 + size + size / 4 + 4096);
-  out[0] = uint8_t(kLiteralContextBits + 9 * kLiteralPositionBits + 45 * kPositionBits);
+  out[0] = uint8_t(lc + 9 * lp + 45 * pb);
   strm.next_in = data;
   strm.avail_in = size;
   strm.next_out = out.data() + 1;

@@ -26,6 +26,10 @@ namespace mepack {
 // bits (the planes have no 2- or 4-byte structure).
 std::vector<uint8_t> lzmaBytes(const uint8_t* data, size_t size);
 
+// The same with the given literal context bits, literal position bits and position bits
+// (lc + lp <= 4, pb <= 4); the properties byte names them, so any decoder reads the result.
+std::vector<uint8_t> lzmaBytesWith(const uint8_t* data, size_t size, uint32_t lc, uint32_t lp, uint32_t pb);
+
 // Decodes a block made by lzmaBytes that must decode to exactly `expected_size` bytes
 // (<= kMaxInflatedBytes of formats/zlib_stream.h).
 Result<std::vector<uint8_t>> unlzmaBytes(const uint8_t* data, size_t size, size_t expected_size);

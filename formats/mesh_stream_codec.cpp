@@ -12,6 +12,7 @@
 #include "formats/mesh_stream_codec_connectivity.h"
 #include "formats/mesh_stream_codec_entropy.h"
 #include "formats/mesh_stream_codec_normals.h"
+#include "formats/mesh_stream_codec_positions.h"
 
 namespace mepack {
 namespace {
@@ -20,6 +21,11 @@ constexpr char kMagic[4] = {'M', 'P', 'K', 'M'};
 constexpr uint8_t kHasNormals = 1, kHasUvs = 2, kHasColors = 4, kRegenerateNormals = 8;
 // Version 3: the normal codes are residuals against predictNormalCodes (octahedral codecs only).
 constexpr uint8_t kPredictNormals = 16;
+// Version 3: some vertices copy an earlier vertex's position (formats/mesh_stream_codec_positions.h).
+constexpr uint8_t kPositionCopies = 64;
+// A repeated position is copied unless its residuals are all 0 (measured on 2CylinderEngine,
+// Duplex, hvac and AC11: thresholds of 4, 12 and 18 bits gave larger blocks, docs/codecs.md).
+constexpr int kMinCopyBits = 1;
 constexpr int kMaxPositionBits = 24;
 
 uint32_t zigzagWrap(uint32_t value, uint32_t previous, int bits) {
@@ -850,23 +856,38 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     for (size_t v = 0; v < vertex_count; ++v) sq[a][v] = q[a][source[v]];
   }
   std::vector<std::vector<uint32_t>> residual(3, std::vector<uint32_t>(vertex_count));
+  std::vector<uint32_t> copied;  // version 3 with copies: per vertex the copied vertex or kNotCopied
   if (v3) {
     // Connectivity: symbols, operands, extra triangles; then the positions predicted as the
     // connectivity decoder says (vertex order = creation order).
-    const ConnectivityStreams& cs = conn.streams;
-    w.u32(uint32_t(cs.symbols.size()));
-    w.u32(uint32_t(cs.operands.size()));
-    w.u32(cs.extra_triangles);
-    w.u32(uint32_t(cs.extras.size()));
-    w.raw(cs.symbols.data(), cs.symbols.size());
-    w.raw(cs.operands.data(), cs.operands.size());
-    w.raw(cs.extras.data(), cs.extras.size());
     for (size_t v = 0; v < vertex_count; ++v) {
       const VertexPredictor& p = conn.decoded.predictors[v];
       for (int x = 0; x < 3; ++x) {
         residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
       }
     }
+    // Repeated positions as copies (version 3 only: version 4 codes every residual).
+    uint32_t copy_count = 0;
+    std::vector<uint8_t> copy_bytes;
+    if (options.position_copies && options.stream_version == 3 && vertex_count > 0) {
+      copied = choosePositionCopies(sq, residual, kMinCopyBits);
+      copy_bytes = writePositionCopies(copied, copy_count);
+      if (copy_count == 0) copied.clear();
+    }
+    if (copy_count) w.bytes()[5] |= kPositionCopies;
+    const ConnectivityStreams& cs = conn.streams;
+    w.u32(uint32_t(cs.symbols.size()));
+    w.u32(uint32_t(cs.operands.size()));
+    w.u32(cs.extra_triangles);
+    w.u32(uint32_t(cs.extras.size()));
+    if (copy_count) {
+      w.u32(copy_count);
+      w.u32(uint32_t(copy_bytes.size()));
+    }
+    w.raw(cs.symbols.data(), cs.symbols.size());
+    w.raw(cs.operands.data(), cs.operands.size());
+    w.raw(cs.extras.data(), cs.extras.size());
+    w.raw(copy_bytes.data(), copy_bytes.size());
   } else {
     // Indices: zigzag(next - index) as varints, where next is one past the highest index so far.
     ByteWriter iw;
@@ -883,7 +904,19 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
       for (int x = 0; x < 3; ++x) residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], kind, a, b, c, bits[x]), bits[x]);
     });
   }
-  for (int a = 0; a < 3; ++a) writePlanes(w, residual[a], bits[a]);
+  if (!copied.empty()) {
+    // The planes hold the vertices that are not copies.
+    for (int a = 0; a < 3; ++a) {
+      std::vector<uint32_t> sent;
+      sent.reserve(vertex_count);
+      for (size_t v = 0; v < vertex_count; ++v) {
+        if (copied[v] == kNotCopied) sent.push_back(residual[a][v]);
+      }
+      writePlanes(w, sent, bits[a]);
+    }
+  } else {
+    for (int a = 0; a < 3; ++a) writePlanes(w, residual[a], bits[a]);
+  }
 
   std::vector<uint32_t> us, vs;  // normal codes as sent (residuals or zigzag deltas)
   std::vector<float> uvs, colors;
@@ -985,7 +1018,8 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint32_t vertex_count = r.u32();
   uint32_t index_count = r.u32();
   if (r.failed()) return Status::error("mesh stream: truncated header");
-  const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | (version == 3 ? kPredictNormals : 0));
+  const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals |
+                                (version == 3 ? kPredictNormals | kPositionCopies : 0));
   if (flags & ~known) return Status::error("mesh stream: unknown flags");
   const bool predicted_normals = flags & kPredictNormals;
   if (predicted_normals && (!(flags & kHasNormals) || codec == uint8_t(NormalCodec::Spherical8))) {
@@ -1006,7 +1040,8 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
 
   const bool has_normals = flags & kHasNormals, has_uvs = flags & kHasUvs, has_colors = flags & kHasColors;
   const NormalCodec normal_codec = NormalCodec(codec);
-  uint64_t planes = uint64_t(planesFor(bits[0]) + planesFor(bits[1]) + planesFor(bits[2]));
+  const uint64_t position_planes = uint64_t(planesFor(bits[0]) + planesFor(bits[1]) + planesFor(bits[2]));
+  uint64_t planes = position_planes;
   if (has_normals) planes += 2 * uint64_t(planesFor(normalCodecBits(normal_codec)));
   if (has_uvs) planes += 8;
   if (has_colors) planes += 16;
@@ -1014,27 +1049,53 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   std::vector<std::vector<uint32_t>> q(3);
   if (version == 3) {
     const uint32_t symbol_count = r.u32(), operand_bytes = r.u32(), extra_triangles = r.u32(), extra_bytes = r.u32();
+    const bool copies = flags & kPositionCopies;
+    const uint32_t copy_count = copies ? r.u32() : 0, copy_bytes = copies ? r.u32() : 0;
     if (r.failed()) return Status::error("mesh stream: truncated connectivity header");
-    const uint64_t connectivity = uint64_t(symbol_count) + operand_bytes + extra_bytes;
+    if (copies && (copy_count == 0 || copy_count > vertex_count)) {
+      return Status::error("mesh stream: position copy count outside 1..vertices");
+    }
+    const uint64_t connectivity = uint64_t(symbol_count) + operand_bytes + extra_bytes + copy_bytes;
     if (connectivity > r.remaining()) return Status::error("mesh stream: connectivity past the end");
     // The vertex block after the connectivity has a fixed size: check it before allocating.
-    if (uint64_t(vertex_count) * planes != r.remaining() - connectivity) {
+    if (uint64_t(vertex_count) * planes - uint64_t(copy_count) * position_planes != r.remaining() - connectivity) {
       return Status::error("mesh stream: " + std::to_string(vertex_count) + " vertices do not fit in the stream");
     }
     if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
     const uint8_t* symbols = r.take(symbol_count);
     const uint8_t* operands = r.take(operand_bytes);
     const uint8_t* extras = r.take(extra_bytes);
+    const uint8_t* copy_data = r.take(copy_bytes);
     DecodedConnectivity dc;
     if (Status st = decodeConnectivity(symbols, symbol_count, operands, operand_bytes, extras, extra_bytes,
                                        extra_triangles, vertex_count, index_count, dc);
         !st.ok()) {
       return st;
     }
+    std::vector<uint32_t> copied;
+    if (copies) {
+      if (Status st = readPositionCopies(copy_data, copy_bytes, copy_count, vertex_count, copied); !st.ok()) return st;
+    }
+    const uint32_t sent = vertex_count - copy_count;
     for (int a = 0; a < 3; ++a) {
-      if (!readPlanes(r, vertex_count, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+      if (!readPlanes(r, sent, bits[a], q[a])) return Status::error("mesh stream: truncated positions");
+      q[a].resize(vertex_count);
+    }
+    if (copies) {
+      // Spread the sent residuals to their vertices (backwards: vertex v's residual is at or
+      // before index v), then copies take their source's decoded codes in vertex order.
+      size_t next = sent;
+      for (size_t v = vertex_count; v-- > 0;) {
+        if (copied[v] != kNotCopied) continue;
+        --next;
+        for (int x = 0; x < 3; ++x) q[x][v] = q[x][next];
+      }
     }
     for (size_t v = 0; v < vertex_count; ++v) {
+      if (copies && copied[v] != kNotCopied) {
+        for (int x = 0; x < 3; ++x) q[x][v] = q[x][copied[v]];
+        continue;
+      }
       const VertexPredictor& p = dc.predictors[v];
       for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
     }

@@ -33,6 +33,10 @@ struct MeshStreamOptions {
   // always send their normals.
   bool regenerate_normals = true;
   double normal_regeneration_tolerance_degrees = 3.0;
+  // Version 3: a vertex that repeats an earlier vertex's quantised position (a crease or seam
+  // of a primitive that sends its normals) refers to it instead of sending a residual (stream
+  // flag 6, formats/mesh_stream_codec_positions.h); false: every residual is sent.
+  bool position_copies = true;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
   // 4: the contents of version 3, entropy-coded by an adaptive range coder
   // (formats/mesh_stream_codec_entropy.h) instead of byte planes left to the block compressor;

@@ -310,6 +310,20 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3And4S
     v4.stream_version = 4;
     streams.push_back(encodeMeshStream(s, v4));
   }
+  // Capped tubes whose rims repeat the ring positions: version 3 with position copies (flag 6).
+  for (int segments : {5, 12, 33}) {
+    Primitive c = test::cappedTube(0.07f, 1.3f, segments);
+    for (size_t v = 0; v < c.vertexCount(); ++v) {
+      float* q = &c.positions[v * 3];
+      const float x = q[0], y = q[1];
+      q[0] = 0.8f * x - 0.6f * y + 2.f;
+      q[1] = 0.6f * x + 0.8f * y - 1.f;
+    }
+    MeshStreamOptions options;
+    options.regenerate_normals = false;
+    streams.push_back(encodeMeshStream(c, options));
+    EXPECT_TRUE(streams.back()[5] & 64) << segments << " segments: no position copies";
+  }
   const size_t clean = streams.size();
   for (size_t i = 0; i < clean; ++i) {
     for (int trial = 0; trial < 20; ++trial) {

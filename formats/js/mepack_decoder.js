@@ -563,22 +563,87 @@ function predictedPositions(q, dc, vertexCount, bits, lo, step) {
   return positions;
 }
 
+// Flag 6 (formats/mesh_stream_codec_positions.cpp): per vertex the vertex whose position it
+// copies, or -1. `count` pairs of varints (gap since the previous copy, zigzag(source - (previous
+// source + 1))) must use up the bytes exactly.
+function readPositionCopies(bytes, count, vertexCount) {
+  if (count > vertexCount) throw new Error('mesh stream: more position copies than vertices');
+  if (count * 2 > bytes.length) throw new Error('mesh stream: position copies past the end');
+  const source = new Int32Array(vertexCount).fill(-1);
+  const state = { pos: 0 };
+  let v = 0, expected = 0;
+  for (let i = 0; i < count; i++) {
+    const gap = varint32(bytes, state, 'truncated or overlong position copy');
+    const code = varint32(bytes, state, 'truncated or overlong position copy');
+    v += gap;
+    if (v >= vertexCount) throw new Error('mesh stream: position copy past the last vertex');
+    const from = expected + unzigzag(code);
+    if (from < 0 || from >= v) throw new Error('mesh stream: position copy of a vertex not yet decoded');
+    source[v] = from;
+    expected = from + 1;
+    v++;
+  }
+  if (state.pos !== bytes.length) throw new Error('mesh stream: trailing bytes after the position copies');
+  return source;
+}
+
+// Positions of a stream with copies: the planes hold the residuals of the vertices that are not
+// copies; a copy takes its source's decoded codes.
+function copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step) {
+  const sent = readPositionPlanes(r, vertexCount - copyCount, bits);
+  const { kind, pa, pb, pc } = dc;
+  const positions = new Float32Array(vertexCount * 3);
+  for (let x = 0; x < 3; x++) {
+    const sx = sent[x], qx = new Uint32Array(vertexCount), bx = bits[x], top = bx ? (1 << bx) - 1 : 0;
+    const lx = lo[x], stx = step[x];
+    let j = 0;
+    for (let v = 0; v < vertexCount; v++) {
+      let value;
+      if (copied[v] >= 0) {
+        value = qx[copied[v]];
+      } else {
+        const k = kind[v];
+        let pred = 0;
+        if (k === 1) pred = qx[pa[v]];
+        else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+        value = unzigzagWrap(sx[j++], pred, bx);
+      }
+      qx[v] = value;
+      positions[v * 3 + x] = lx + value * stx;
+    }
+  }
+  return positions;
+}
+
 function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals) {
   const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
   const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
-  const connectivity = symbolCount + operandBytes + extraBytes;
+  const copies = (flags & 64) !== 0;
+  const copyCount = copies ? r.u32('truncated connectivity header') : 0;
+  const copyBytes = copies ? r.u32('truncated connectivity header') : 0;
+  if (copies && (copyCount === 0 || copyCount > vertexCount)) r.fail('position copy count outside 1..vertices');
+  const connectivity = symbolCount + operandBytes + extraBytes + copyBytes;
   if (connectivity > r.remaining()) r.fail('connectivity past the end');
   const hasNormals = (flags & 1) !== 0, hasUvs = (flags & 2) !== 0, hasColors = (flags & 4) !== 0;
-  let planes = bits.reduce((s, b) => s + ((b + 7) >> 3), 0);
+  const positionPlanes = bits.reduce((s, b) => s + ((b + 7) >> 3), 0);
+  let planes = positionPlanes;
   if (hasNormals) planes += 2 * ((normalCodecBits(codec) + 7) >> 3);
   if (hasUvs) planes += 8;
   if (hasColors) planes += 16;
-  if (vertexCount * planes !== r.remaining() - connectivity) r.fail(`${vertexCount} vertices do not fit in the stream`);
+  if (vertexCount * planes - copyCount * positionPlanes !== r.remaining() - connectivity) {
+    r.fail(`${vertexCount} vertices do not fit in the stream`);
+  }
   if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
   const symbols = r.take(symbolCount), operands = r.take(operandBytes), extras = r.take(extraBytes);
+  const copyData = r.take(copyBytes);
   const dc = decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount);
-  const q = readPositionPlanes(r, vertexCount, bits);
-  const positions = predictedPositions(q, dc, vertexCount, bits, lo, step);
+  let positions;
+  if (copies) {
+    const copied = readPositionCopies(copyData, copyCount, vertexCount);
+    positions = copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step);
+  } else {
+    positions = predictedPositions(readPositionPlanes(r, vertexCount, bits), dc, vertexCount, bits, lo, step);
+  }
   if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
   const out = { vertexCount, positions, indices: dc.indices };
   readVertexAttributes(r, vertexCount, hasNormals ? codec : -1, hasUvs, hasColors, out, predictedNormals);
@@ -712,7 +777,7 @@ export function decodeMeshStream(bytes) {
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
-  if (flags & ~(version === 3 ? 31 : 15)) r.fail('unknown flags');
+  if (flags & ~(version === 3 ? 31 | 64 : 15)) r.fail('unknown flags');
   const predictedNormals = (flags & 16) !== 0;
   if (predictedNormals && (!(flags & 1) || codec === 0)) r.fail('predicted normals need octahedral normals');
   const regenerate = (flags & 8) !== 0;

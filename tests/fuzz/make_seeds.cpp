@@ -36,6 +36,33 @@ int main(int argc, char** argv) {
     o.normal_codec = c;
     save(dir / "mesh_stream" / ("pipe" + std::to_string(k++) + ".bin"), encodeMeshStream(p, o));
   }
+  {
+    // Version 3 with position copies (flag 6): a tube with caps whose rims repeat its rings.
+    Primitive c = p;
+    for (int end = 0; end < 2; ++end) {
+      const uint32_t center = uint32_t(c.vertexCount());
+      c.positions.insert(c.positions.end(), {float(end), 0.f, 0.f});
+      c.normals.insert(c.normals.end(), {end ? 1.f : -1.f, 0.f, 0.f});
+      for (uint32_t s = 0; s < 8; ++s) {
+        c.positions.insert(c.positions.end(), p.positions.begin() + (end * 8 + s) * 3, p.positions.begin() + (end * 8 + s) * 3 + 3);
+        c.normals.insert(c.normals.end(), {end ? 1.f : -1.f, 0.f, 0.f});
+      }
+      for (uint32_t s = 0; s < 8; ++s) {
+        const uint32_t a = center + 1 + s, b = center + 1 + (s + 1) % 8;
+        if (end) c.indices.insert(c.indices.end(), {center, a, b});
+        else c.indices.insert(c.indices.end(), {center, b, a});
+      }
+    }
+    for (size_t v = 0; v < c.vertexCount(); ++v) {  // tilted: no axis predicts exactly
+      float* x = &c.positions[v * 3];
+      const float x0 = x[0], x1 = x[1];
+      x[0] = 0.8f * x0 - 0.6f * x1;
+      x[1] = 0.6f * x0 + 0.8f * x1;
+    }
+    MeshStreamOptions o;
+    o.regenerate_normals = false;
+    save(dir / "mesh_stream" / "copies.bin", encodeMeshStream(c, o));
+  }
   Primitive q = p;
   q.normals.clear();
   for (size_t v = 0; v < q.vertexCount(); ++v) q.uvs.insert(q.uvs.end(), {float(v), 0.5f});
