@@ -33,6 +33,7 @@
 #include "formats/zlib_stream.h"
 #include "compare/io_util.h"
 #include "pipeline/mesh_geometry.h"
+#include "pipeline/regenerate_normals.h"
 
 using namespace mepack;
 using nlohmann::json;
@@ -148,6 +149,9 @@ int blocks(const std::vector<std::string>& files) {
       continue;
     }
     MeshStreamOptions options;
+    // As `mepack optimize` writes them: normals the pipeline's method reproduces are left to the
+    // decoder (on a decoded optimize output, that is every primitive without author normals).
+    options.made_normals = NormalOptions{};
     std::vector<uint8_t> all;
     std::set<std::vector<uint8_t>> seen;
     size_t prims = 0;
