@@ -44,7 +44,7 @@ struct PropertyRecord {
   nlohmann::json value;
 };
 
-constexpr uint8_t kPropertyStreamVersion = 3;  // what the encoder writes; the decoder reads 1, 2 and 3
+constexpr uint8_t kPropertyStreamVersion = 4;  // what the encoder writes; the decoder reads 1 to 4
 
 // How version 2 groups a component's property rows (the decoder reads either): runs of equal set
 // name (a repeated property set is then a reference), or the whole list as one group (fewer
@@ -89,7 +89,7 @@ Result<std::vector<uint8_t>> unpackPropertyBytes(const uint8_t* data, size_t siz
                                                  const std::string& compression, bool preset,
                                                  const PropertyDictionary& dictionary);
 
-// Decodes a property stream of version 1 or 2. Untrusted input: counts are checked against the
+// Decodes a property stream of version 1 to 4. Untrusted input: counts are checked against the
 // bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token
 // past the dictionary's end is an error.
 Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, size_t size,

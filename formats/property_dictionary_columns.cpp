@@ -65,6 +65,13 @@ enum StringCode : uint64_t {
 
 uint64_t backReferenceBase(uint8_t version) { return version >= 3 ? kBackReference3 : kBackReference2; }
 
+// Version 4: a layout with the same definitions as an earlier one (Revit writes the rows of a set
+// such as "Other" in a different order in nearly every component) is sent as that layout and the
+// order: k - 1 indices into the earlier layout's not yet used definitions (its Lehmer code).
+// Only layouts of at most this many rows (the decoder's removal is quadratic in k; longer
+// layouts rarely repeat as a permutation).
+constexpr size_t kMaxPermutedLayout = 64;
+
 constexpr uint32_t kMaxNoisyStepDigits = 18;  // 10^18 < 2^63
 
 // Nearly every exporter's GlobalId is a random (version 4) UUID: 4 bits of version and 2 of
@@ -724,8 +731,31 @@ struct Decoder {
     if (r.failed() || n > r.remaining()) return fail("layout count past the end");
     layouts.resize(size_t(n));
     groups.resize(size_t(n));
-    for (std::vector<uint32_t>& layout : layouts) {
+    for (size_t l = 0; l < layouts.size(); ++l) {
+      std::vector<uint32_t>& layout = layouts[l];
       uint64_t k = r.varint();
+      if (version >= 4) {
+        // Header h: 2k (a layout of k definitions as below) or 2 dist + 1 (a permutation of the
+        // layout dist places back).
+        if (r.failed()) return fail("layout size past the end");
+        if (k % 2) {
+          const uint64_t dist = k / 2;
+          if (dist == 0 || dist > l) return fail("layout permutes a layout past the table");
+          const std::vector<uint32_t>& ref = layouts[l - size_t(dist)];
+          if (ref.size() > kMaxPermutedLayout) return fail("layout permutes a layout longer than 64");
+          std::vector<uint32_t> left = ref;
+          layout.clear();
+          while (left.size() > 1) {
+            uint64_t i = r.varint();
+            if (r.failed() || i >= left.size()) return fail("layout permutation index past the end");
+            layout.push_back(left[size_t(i)]);
+            left.erase(left.begin() + long(i));
+          }
+          layout.push_back(left[0]);
+          continue;
+        }
+        k /= 2;
+      }
       if (r.failed() || k == 0 || k > r.remaining()) return fail("layout size past the end");
       layout.resize(size_t(k));
       // Definitions as zigzag deltas from the successor of the previous one (new layouts mostly
@@ -950,8 +980,31 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     }
     ByteWriter& w = columns[kLayouts].w;
     w.varint(layouts.size());
-    for (const std::vector<uint32_t>* layout : layouts) {
-      w.varint(layout->size());
+    std::map<std::vector<uint32_t>, size_t> last_with_definitions;  // sorted definitions -> layout
+    for (size_t l = 0; l < layouts.size(); ++l) {
+      const std::vector<uint32_t>* layout = layouts[l];
+      if (version >= 4) {
+        std::vector<uint32_t> sorted = *layout;
+        std::sort(sorted.begin(), sorted.end());
+        auto seen = last_with_definitions.find(sorted);
+        const bool permute = seen != last_with_definitions.end() && layout->size() > 1 &&
+                             layout->size() <= kMaxPermutedLayout;
+        const size_t ref = permute ? seen->second : 0;
+        last_with_definitions[sorted] = l;
+        if (permute) {
+          w.varint(2 * uint64_t(l - ref) + 1);
+          std::vector<uint32_t> left = *layouts[ref];
+          for (size_t t = 0; t + 1 < layout->size(); ++t) {
+            const size_t i = size_t(std::find(left.begin(), left.end(), (*layout)[t]) - left.begin());
+            w.varint(i);
+            left.erase(left.begin() + long(i));
+          }
+          continue;
+        }
+        w.varint(2 * uint64_t(layout->size()));
+      } else {
+        w.varint(layout->size());
+      }
       int64_t next = 0;
       for (uint32_t d : *layout) {
         int64_t delta = int64_t(d) - next;

@@ -606,3 +606,114 @@ TEST(PropertyLzma, JavaScriptDecoderEqualsLiblzmaWithThePresetWindowOnStreamsAnd
   }
   EXPECT_GE(decoded, 5u);
 }
+
+// ---- version 4: layouts as permutations of earlier layouts ----
+
+namespace {
+
+// Components whose "Other" set has the same eight properties in a different order each time (as
+// Revit writes them), and whose values differ, so the groups are new.
+std::vector<PropertyRecord> shuffledSetRecords() {
+  std::mt19937 rng(3);
+  std::vector<std::string> names = {"InstallationDate", "SerialNumber", "AssetIdentifier", "BarCode",
+                                    "WarrantyStartDate", "TagNumber", "Color", "Finish"};
+  std::vector<PropertyRecord> records;
+  for (uint32_t c = 0; c < 60; ++c) {
+    std::shuffle(names.begin(), names.end(), rng);
+    nlohmann::json properties = nlohmann::json::array();
+    properties.push_back(row("Identity Data", "Mark", std::to_string(c)));
+    for (const std::string& n : names) properties.push_back(row("Other", n, c % 3 ? "N/A" : std::to_string(c)));
+    records.push_back({c + 1, {{"mepack", {{"class", "IfcFlowTerminal"}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
+// A hand-made version-4 stream: `definitions` definitions (value of definition k: dictionary entry
+// k), the given layouts section, and one component of one new group of layout `layout_used`.
+Result<std::vector<PropertyRecord>> layoutStream(const std::vector<uint64_t>& layouts, size_t definitions,
+                                                 uint64_t layout_used) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<ByteWriter> sections(18 + definitions);
+  sections[0].varint(1);
+  sections[0].u8(1);
+  sections[0].u8(0x80);
+  sections[0].varint(1);
+  sections[0].varint(layout_used);
+  sections[0].varint(0);
+  sections[2].varint(definitions);
+  for (size_t k = 0; k < definitions; ++k) {
+    sections[2].u8(0);
+    for (int c : {3, 4}) {
+      sections[size_t(c)].varint(0);
+      sections[size_t(c)].varint(1);
+      sections[15].raw(c == 3 ? "s" : "n", 1);
+    }
+    sections[18 + k].varint(1);  // value: dictionary entry k
+    sections[18 + k].varint(k);
+  }
+  for (uint64_t v : layouts) sections[7].varint(v);
+  ByteWriter w;
+  w.raw("MPKP", 4);
+  w.u8(4);
+  w.varint(d.entries.size());
+  w.varint(1);
+  w.varint(sections.size());
+  for (ByteWriter& section : sections) w.varint(section.size());
+  for (ByteWriter& section : sections) w.raw(section.bytes().data(), section.size());
+  return decodePropertyRecords(w.bytes().data(), w.size(), d);
+}
+
+}  // namespace
+
+TEST(PropertyColumns, ReorderedPropertySetsCostLessInVersionFourAndRoundTripExactly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records = shuffledSetRecords();
+  expectRoundTrip(records, 4, PropertyGrouping::kSetRuns);
+  expectRoundTrip(records, 4, PropertyGrouping::kWholeList);
+  expectRoundTrip(columnRecords(), 4, PropertyGrouping::kSetRuns);
+  expectRoundTrip(columnRecords(), 4, PropertyGrouping::kWholeList);
+  expectRoundTrip(sampleRecords(), 4);
+  std::vector<uint8_t> v3 = encodePropertyRecords(records, d, 3), v4 = encodePropertyRecords(records, d, 4);
+  size_t z3 = deflateBytes(v3.data(), v3.size(), 9).size(), z4 = deflateBytes(v4.data(), v4.size(), 9).size();
+  EXPECT_LT(z4, z3);
+  EXPECT_EQ(kPropertyStreamVersion, 4);
+}
+
+TEST(PropertyColumns, HostileVersionFourLayoutsFailCleanly) {
+  // Layouts: [0 1 2] as deltas, then the permutation of layout 0 given by indices (2, 0).
+  Result<std::vector<PropertyRecord>> ok = layoutStream({2, 6, 0, 0, 0, 3, 2, 0}, 3, 1);
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  const nlohmann::json& rows = ok.value()[0].value["mepack"]["properties"];
+  ASSERT_EQ(rows.size(), 3u);
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  EXPECT_EQ(rows[0]["value"], d.entries[2]);
+  EXPECT_EQ(rows[1]["value"], d.entries[0]);
+  EXPECT_EQ(rows[2]["value"], d.entries[1]);
+  for (const auto& bad : std::vector<std::vector<uint64_t>>{
+           {2, 6, 0, 0, 0, 1},        // permutation at distance 0
+           {2, 6, 0, 0, 0, 5, 0, 0},  // distance 2 from layout 1: before the first layout
+           {1, 3},                    // the first layout a permutation
+           {2, 6, 0, 0, 0, 3, 3, 0},  // index 3 of 3 left
+           {2, 6, 0, 0, 0, 3, 0, 2},  // index 2 of 2 left
+           {2, 6, 0, 0, 0, 3, 0},     // truncated permutation
+           {1, 0},                    // a layout of 0 definitions
+       }) {
+    Result<std::vector<PropertyRecord>> back = layoutStream(bad, 3, 1);
+    ASSERT_FALSE(back.ok()) << bad[1];
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();
+  }
+  // A permutation of a layout longer than 64 is refused (the decoder's work is quadratic in k).
+  std::vector<uint64_t> long_layout = {2, 2 * 65};
+  for (int k = 0; k < 65; ++k) long_layout.push_back(0);
+  long_layout.push_back(3);
+  for (int k = 0; k < 64; ++k) long_layout.push_back(0);
+  Result<std::vector<PropertyRecord>> too_long = layoutStream(long_layout, 65, 0);
+  ASSERT_FALSE(too_long.ok());
+  EXPECT_NE(too_long.error().find("longer than 64"), std::string::npos) << too_long.error();
+  long_layout[1] = 2 * 64;
+  long_layout.erase(long_layout.begin() + 2);
+  long_layout.pop_back();
+  Result<std::vector<PropertyRecord>> at_limit = layoutStream(long_layout, 64, 1);
+  EXPECT_TRUE(at_limit.ok()) << at_limit.error();
+}

@@ -55,7 +55,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version === 2 || version === 3) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
+  if (version >= 2 && version <= 4) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -163,6 +163,7 @@ const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', '
 // value column per definition.
 const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15, numbers: 16, ids: 17 };
 const fixedSections = (version) => (version >= 3 ? 18 : 15);
+const kMaxPermutedLayout = 64;  // version 4: longer layouts are not sent as permutations
 const kMaxNoisyStepDigits = 18;
 const kMaxDecimalScale = 64;
 const kMaxRowsPerByte = 32, kMinRowBudget = 1 << 16;
@@ -415,7 +416,29 @@ function decodePropertyColumns(bytes, dictionary, version) {
   if (layoutCount > lay.end - lay.pos) fail('layout count past the end');
   const layouts = new Array(layoutCount), groups = new Array(layoutCount);
   for (let l = 0; l < layoutCount; l++) {
-    const k = colVarint(lay, 'layout size past the end');
+    let k = colVarint(lay, 'layout size past the end');
+    if (version >= 4) {
+      // Header 2k (a layout of k definitions) or 2 dist + 1 (a permutation of the layout dist
+      // places back: k - 1 indices into its not yet used definitions).
+      if (k % 2) {
+        const dist = (k - 1) / 2;
+        if (dist === 0 || dist > l) fail('layout permutes a layout past the table');
+        const ref = layouts[l - dist];
+        if (ref.length > kMaxPermutedLayout) fail('layout permutes a layout longer than 64');
+        const left = ref.slice(), layout = [];
+        while (left.length > 1) {
+          const i = colVarint(lay, 'layout permutation index past the end');
+          if (i >= left.length) fail('layout permutation index past the end');
+          layout.push(left[i]);
+          left.splice(i, 1);
+        }
+        layout.push(left[0]);
+        layouts[l] = layout;
+        groups[l] = [];
+        continue;
+      }
+      k /= 2;
+    }
     if (k === 0 || k > lay.end - lay.pos) fail('layout size past the end');
     const layout = new Array(k);
     let next = 0;
