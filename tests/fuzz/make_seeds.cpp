@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
       {{"set", "Dimensions"}, {"name", "Length"}, {"value", "2.5"}}})}}}, {"n", -3}, {"f", 0.25}, {"b", true}};
   std::vector<uint8_t> tokens = encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary());
   save(dir / "property_stream" / "records.bin", tokens);
+  // Version 4: the same set in another order is a permuted layout.
+  nlohmann::json reordered = extras;
+  std::swap(reordered["mepack"]["properties"][0], reordered["mepack"]["properties"][1]);
+  reordered["mepack"]["properties"][0]["value"] = "3.5";
+  save(dir / "property_stream" / "records_v4_permuted.bin",
+       encodePropertyRecords({{1, extras}, {2, reordered}}, builtinPropertyDictionary(), 4, PropertyGrouping::kWholeList));
   save(dir / "property_stream" / "records_v1.bin",
        encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
