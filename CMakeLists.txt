@@ -56,6 +56,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
   pipeline/error_budget.cpp
+  pipeline/error_budget_levels.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
   pipeline/surface_division.cpp
@@ -65,6 +66,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/simplify_paper.cpp
   pipeline/simplify_classic.cpp
   pipeline/simplify_similarity.cpp
+  pipeline/simplify_meshopt.cpp
   pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_component_type.cpp
@@ -233,6 +235,7 @@ if(MEPACK_BUILD_TESTS)
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/simplify_test.cpp
+    tests/simplify_meshopt_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp

@@ -7,8 +7,10 @@
 #include <map>
 
 #include "compare/surface_distance.h"
+#include "pipeline/error_budget_levels.h"
 #include "pipeline/instance.h"
 #include "pipeline/parallel.h"
+#include "pipeline/simplify_meshopt.h"
 
 namespace mepack {
 
@@ -130,14 +132,16 @@ double meshDeviation(const Mesh& a, const Mesh& b, const ErrorBudgetOptions& opt
 
 SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<Mesh>& before,
                                                 const std::vector<double>& share, const std::vector<double>& world_scale,
-                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options) {
+                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options,
+                                                const ErrorBudgetSplit* split, const NormalOptions* normals) {
   SimplifyBudgetCheck check;
   const size_t count = std::min(before.size(), model.meshes.size());
   check.mesh_deviation.assign(before.size(), 0.0);
   struct Slot {
-    bool measured = false, resimplified = false, reverted = false;
+    bool measured = false, resimplified = false, reverted = false, relevelled = false;
     double deviation = 0;  // world
     size_t restored = 0;
+    size_t saved = 0;  // estimated bytes saved by the level choice
   };
   std::vector<Slot> slots(count);
   parallelFor(count, resolveThreadCount(simplify.threads), [&](size_t m) {
@@ -171,6 +175,59 @@ SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<
       slot.restored = out.triangleCount() > had ? out.triangleCount() - had : 0;
     }
     slot.deviation = deviation;
+    if (split == nullptr || !split->enabled || !options.choose_by_bytes || slot.reverted) return;
+    // The level choice (pipeline/error_budget_levels.h). What the quantization of this mesh may
+    // take after a simplification deviation d (world): the budget less weld and the worst
+    // instance deviation, i.e. share + the quantization share, less d, and never below that share
+    // (meshQuantizationTolerance computes the exact value later from the level kept).
+    const double left = allowed + split->quantization;
+    auto bytesAt = [&](const Mesh& mesh, double dev_world) {
+      return estimatedGeometryBytes(mesh, std::max(split->quantization, left - dev_world) / scale, model, m, normals);
+    };
+    Mesh best = out;
+    double best_deviation = deviation;
+    const size_t stage_bytes = bytesAt(out, deviation);
+    size_t best_bytes = stage_bytes;
+    const EdgeCounts in_edges = countEdges(in, simplify.weld_epsilon);
+    auto consider = [&](Mesh&& mesh, double dev_world) {
+      if (!(dev_world <= allowed)) return;
+      const size_t bytes = bytesAt(mesh, dev_world);
+      if (bytes > best_bytes || (bytes == best_bytes && mesh.triangleCount() >= best.triangleCount())) return;
+      EdgeCounts e = countEdges(mesh, simplify.weld_epsilon);
+      if (e.boundary_edges > in_edges.boundary_edges || e.non_manifold_edges > in_edges.non_manifold_edges) return;
+      best = std::move(mesh);
+      best_deviation = dev_world;
+      best_bytes = bytes;
+    };
+    consider(Mesh(in), 0.0);
+    double tolerance = allowed / scale;
+    if (simplify.max_error_relative > 0) tolerance = std::min(tolerance, simplify.max_error_relative * boundsDiagonal(in));
+    // Candidates besides the stage's result and the input: the paper's simplifier alone at the
+    // share and at half of it, and meshopt alone at the share (the stage keeps whichever of
+    // those has the fewest triangles, which need not be the smallest stream).
+    SimplifyOptions plain = simplify;
+    plain.meshopt_candidate = false;
+    for (double fraction : {1.0, 0.5}) {
+      if (fraction == 1.0 && !simplify.meshopt_candidate) continue;  // the stage's result already
+      MeshSimplifyResult ours = simplifyMesh(in, plain, tolerance * fraction);
+      if (!ours.reverted && ours.mesh.triangleCount() < in.triangleCount()) {
+        const double d = meshDeviation(in, ours.mesh, options) * scale;
+        consider(std::move(ours.mesh), d);
+      }
+    }
+    if (simplify.meshopt_candidate) {
+      MeshoptCandidateOptions mo;
+      mo.min_samples = options.min_verify_samples;
+      mo.max_samples = options.max_verify_samples;
+      MeshoptCandidate candidate = meshoptCandidate(in, in, tolerance, mo);
+      if (candidate.valid) consider(std::move(candidate.mesh), candidate.deviation * scale);
+    }
+    if (best_bytes < stage_bytes) {
+      slot.relevelled = true;
+      slot.saved = stage_bytes - best_bytes;
+      out = std::move(best);
+      slot.deviation = best_deviation;
+    }
   });
   for (size_t m = 0; m < count; ++m) {
     const Slot& slot = slots[m];
@@ -179,6 +236,8 @@ SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<
     check.meshes_resimplified += slot.resimplified ? 1 : 0;
     check.meshes_reverted += slot.reverted ? 1 : 0;
     check.triangles_restored += slot.restored;
+    check.meshes_relevelled += slot.relevelled ? 1 : 0;
+    check.estimated_bytes_saved += slot.saved;
     check.mesh_deviation[m] = slot.deviation;
     check.largest_deviation = std::max(check.largest_deviation, slot.deviation);
     if (m < share.size() && share[m] > 0) check.largest_share_used = std::max(check.largest_share_used, slot.deviation / share[m]);

@@ -36,6 +36,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/model.h"
+#include "pipeline/regenerate_normals.h"
 #include "pipeline/simplify.h"
 
 namespace mepack {
@@ -73,6 +74,12 @@ struct ErrorBudgetOptions {
   // Area samples per surface for that measurement: 4 per triangle, within these limits.
   size_t min_verify_samples = 2000;
   size_t max_verify_samples = 20000;
+  // After the check, choose per simplified mesh among a few simplification levels (the stage's
+  // result, the paper's simplifier and meshopt at lower bounds, the input) the one whose geometry
+  // stream is estimated smallest (pipeline/error_budget_levels.h): a triangle less is not worth
+  // every bit of position precision it takes from the quantization that comes after. Needs the
+  // split (enforceSimplificationBudget's `split`); off: the stage's result is kept.
+  bool choose_by_bytes = true;
 };
 
 // The budget in metres, stage by stage.
@@ -116,16 +123,21 @@ struct SimplifyBudgetCheck {
   size_t triangles_restored = 0;  // triangles the re-simplifications and reverts gave back
   double largest_deviation = 0;   // metres, world: largest measured simplification deviation kept
   double largest_share_used = 0;  // largest deviation / share over the kept meshes (<= 1)
+  size_t meshes_relevelled = 0;   // choose_by_bytes kept another level than the stage's result
+  size_t estimated_bytes_saved = 0;  // by those choices, as estimated (geometry stream, deflated)
   std::vector<double> mesh_deviation;  // per mesh of `before`: measured deviation kept (world, 0 when unchanged)
 };
 
 // The dense check: `before` are the meshes as the simplification stage got them (same indices
 // as model.meshes; meshes appended by the stage, the LODs, are not checked); `share` the
-// per-mesh budget (metres, world); `world_scale` from meshWorldScale. Meshes are measured in
-// parallel and the result does not depend on the thread count.
+// per-mesh budget (metres, world); `world_scale` from meshWorldScale. With `split` and
+// options.choose_by_bytes, each simplified mesh then gets the level with the smallest estimated
+// geometry stream (normals as `normals` will make them: the pipeline's normal options, or null
+// when that stage does not run). Meshes are measured in parallel and the result does not depend on the thread count.
 SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<Mesh>& before,
                                                 const std::vector<double>& share, const std::vector<double>& world_scale,
-                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options);
+                                                const SimplifyOptions& simplify, const ErrorBudgetOptions& options,
+                                                const ErrorBudgetSplit* split = nullptr, const NormalOptions* normals = nullptr);
 
 // Per component: the bound on its output's deviation the composition gives (the formula at the
 // top of this file). Reported as its maximum and checked against the budget.

@@ -86,6 +86,7 @@ json simplifyStatsJson(const SimplifyStats& s) {
               {"rejected", {{"topology", s.rejected_topology}, {"flip", s.rejected_flip}, {"error", s.rejected_error},
                             {"budget", s.rejected_budget}}},
               {"stopped_by_similarity", s.stopped_by_similarity},
+              {"meshes_meshopt", s.meshes_meshopt},
               {"lod_meshes_added", s.lod_meshes_added}};
 }
 
@@ -164,13 +165,16 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       double largest = share.empty() ? 0.0 : *std::max_element(share.begin(), share.end());
       j["budget"] = {{"mesh_share_min_m", smallest}, {"mesh_share_max_m", largest}};
       if (options.budget.verify_simplification) {
-        SimplifyBudgetCheck check = enforceSimplificationBudget(model, before, share, meshWorldScale(model), o, options.budget);
+        SimplifyBudgetCheck check = enforceSimplificationBudget(model, before, share, meshWorldScale(model), o, options.budget, &split,
+                                                                options.normals.method != NormalMethod::Keep ? &options.normals : nullptr);
         j["budget"]["meshes_measured"] = check.meshes_measured;
         j["budget"]["meshes_resimplified"] = check.meshes_resimplified;
         j["budget"]["meshes_reverted"] = check.meshes_reverted;
         j["budget"]["triangles_restored"] = check.triangles_restored;
         j["budget"]["largest_deviation_m"] = check.largest_deviation;
         j["budget"]["largest_share_used"] = check.largest_share_used;
+        j["budget"]["meshes_relevelled"] = check.meshes_relevelled;
+        j["budget"]["estimated_bytes_saved"] = check.estimated_bytes_saved;
         mesh_simplify_deviation = std::move(check.mesh_deviation);
       } else {
         // Not measured: trust each mesh's share as its bound.

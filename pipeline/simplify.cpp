@@ -6,6 +6,7 @@
 #include "compare/surface_distance.h"
 #include "pipeline/edge_collapse.h"
 #include "pipeline/parallel.h"
+#include "pipeline/simplify_meshopt.h"
 #include "pipeline/simplify_policies.h"
 #include "pipeline/simplify_similarity.h"
 #include "pipeline/surface_division.h"
@@ -145,6 +146,28 @@ MeshSimplifyResult simplifyMesh(const Mesh& mesh, const SimplifyOptions& options
       result.mesh = mesh;
     }
   }
+  if (options.meshopt_candidate && options.improved && options.algorithm == SimplifyAlgorithm::Paper && tolerance > 0) {
+    // Candidates: meshopt on the input, and meshopt continuing from our result; each measured
+    // against the input. Kept when it has fewer triangles (or as many and fewer vertices) and
+    // does not open the surface more than the input was.
+    auto consider = [&](MeshoptCandidate&& c) {
+      if (!c.valid) return;
+      const size_t t = c.mesh.triangleCount(), have = result.mesh.triangleCount();
+      if (t > have || (t == have && c.mesh.vertexCount() >= result.mesh.vertexCount())) return;
+      if (options.verify_topology) {
+        EdgeCounts after = countEdges(c.mesh, options.weld_epsilon);
+        if (after.boundary_edges > before.boundary_edges || after.non_manifold_edges > before.non_manifold_edges) return;
+      }
+      result.mesh = std::move(c.mesh);
+      result.meshopt = true;
+      result.reverted = false;
+    };
+    consider(meshoptCandidate(mesh, mesh, tolerance));
+    if (result.mesh.triangleCount() < mesh.triangleCount()) {
+      const Mesh from = result.mesh;
+      consider(meshoptCandidate(from, mesh, tolerance));
+    }
+  }
   return result;
 }
 
@@ -203,6 +226,7 @@ SimplifyStats simplifyModel(Model& model, const SimplifyOptions& options) {
     stats.rejected_budget += r.rejected_budget;
     stats.stopped_by_similarity += r.stopped_by_similarity ? 1 : 0;
     stats.meshes_reverted += r.reverted ? 1 : 0;
+    stats.meshes_meshopt += r.meshopt ? 1 : 0;
     if (r.mesh.triangleCount() < model.meshes[m].triangleCount()) ++stats.meshes_simplified;
     stats.triangles_after += r.mesh.triangleCount();
     model.meshes[m] = std::move(r.mesh);

@@ -78,6 +78,12 @@ struct SimplifyOptions {
   // multiplied by lod_error_factor (written as MSFT_lod). 0: none.
   int lod_levels = 0;
   double lod_error_factor = 4.0;
+  // Beyond the paper (docs/simplification.md, "Second candidate"): also simplify each mesh with
+  // meshoptimizer's meshopt_simplify at the same absolute bound (and our result further with it),
+  // measure every candidate densely against the input (pipeline/simplify_meshopt.h), and keep
+  // the one with the fewest triangles that is within the bound. Part of the improved mode of the
+  // paper's algorithm (not of the paper as written, nor of the classic baseline).
+  bool meshopt_candidate = true;
   int threads = 0;  // 0: hardware concurrency
 };
 
@@ -91,6 +97,7 @@ struct SimplifyStats {
   size_t collapses = 0;
   size_t rejected_topology = 0, rejected_flip = 0, rejected_error = 0, rejected_budget = 0;
   size_t stopped_by_similarity = 0;  // meshes where the Eq. 3 checkpoint ended simplification
+  size_t meshes_meshopt = 0;         // meshes whose kept result came from the meshopt candidate
   size_t lod_meshes_added = 0;
   std::string algorithm;
 };
@@ -101,6 +108,7 @@ struct MeshSimplifyResult {
   size_t rejected_topology = 0, rejected_flip = 0, rejected_error = 0, rejected_budget = 0;
   bool stopped_by_similarity = false;
   bool reverted = false;
+  bool meshopt = false;  // the kept result is a meshopt candidate (options.meshopt_candidate)
   size_t surfaces = 0;
   size_t irreducible_positions = 0, lagging_positions = 0, reducible_positions = 0;
   EdgeCounts before;  // of the input as the engine saw it (for verify_topology)
