@@ -102,6 +102,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_entropy.cpp
   formats/lzma_stream.cpp
   formats/mesh_stream_codec_normals.cpp
+  formats/mesh_stream_codec_clustered_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
   formats/property_dictionary_columns.cpp
@@ -161,6 +162,7 @@ target_link_libraries(mepack_lib PRIVATE ${MEPACK_ZOPFLI_LIBRARY})
 # The command-line tool.
 set(MEPACK_CLI_SOURCES
   cli/mepack.cpp
+  cli/stable_addresses.cpp
   cli/decode_command.cpp
   cli/cli_args.cpp
   cli/commands.cpp
@@ -217,6 +219,7 @@ if(MEPACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   set(MEPACK_TEST_SOURCES
     tests/ifc_test.cpp
+    tests/browser_default_output_test.cpp
     tests/ifc_chunk_test.cpp
     tests/model_test.cpp
     tests/gltf_io_test.cpp
@@ -226,6 +229,7 @@ if(MEPACK_BUILD_TESTS)
     tests/cli_test.cpp
     tests/normal_codec_test.cpp
     tests/mesh_stream_codec_test.cpp
+    tests/mesh_stream_clustered_normals_test.cpp
     tests/mesh_stream_codec_connectivity_test.cpp
     tests/lzma_stream_test.cpp
     tests/property_dictionary_test.cpp
