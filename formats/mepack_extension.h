@@ -65,9 +65,12 @@ struct MepackEncodeOptions {
   // document where it is smaller in all (`"compression": "lzma"` on the root); false: zlib only.
   bool lzma_blocks = true;
   // ... but only while the document's geometry streams total at most this many bytes: LZMA
-  // decodes at tens of MB/s against inflate's hundreds (2CylinderEngine's 490 kB: about 30 ms
-  // more, which took our decode to Draco's), so large documents keep zlib (docs/codecs.md).
-  size_t lzma_max_bytes = size_t(256) << 10;
+  // decodes at tens of MB/s against inflate's hundreds (2CylinderEngine's 490 kB of session 4:
+  // about 30 ms more, which took our decode to Draco's), so large documents keep zlib
+  // (docs/codecs.md). Session 5: with the normals left to the decoder 2CylinderEngine's
+  // streams are 328 kB and LZMA costs about 10 ms of CPU there, still below Draco's decode of
+  // the peer file (docs/codecs.md), so the bound is 512 KiB.
+  size_t lzma_max_bytes = size_t(512) << 10;
 };
 
 // The name a node gets from its property record under the "classId" rule: "<class> <id>" of the
