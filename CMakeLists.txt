@@ -105,6 +105,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/property_dictionary_columns.cpp
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
+  formats/mepack_extension_nodes.cpp
   formats/gltf_decode.cpp
   formats/draco_compression.cpp
   formats/output_encoding.cpp

@@ -8,6 +8,7 @@
 #include <meshoptimizer.h>
 
 #include "compare/io_util.h"
+#include "formats/gltf_decode.h"
 #include "pipeline/mesh_geometry.h"
 
 namespace mepack::compare {
@@ -339,10 +340,19 @@ size_t storedTriangles(const GltfAsset& asset) {
   for (const json& node : arrayMember(asset.json, "nodes"))
     if (node.is_object() && node.contains("mesh") && node["mesh"].is_number_unsigned() && node["mesh"].get<size_t>() < meshes.size())
       used.insert(node["mesh"].get<size_t>());
-  // mepack's required mode sends its nodes as the MEPACK_nodes table: the meshes of its "mesh" column.
+  // mepack's required mode sends its nodes as the MEPACK_nodes table: the meshes of its "mesh" column
+  // (a node stream in a bufferView is decoded into that column first).
   if (asset.json.contains("extensions") && asset.json["extensions"].is_object() &&
       asset.json["extensions"].contains("MEPACK_nodes") && asset.json["extensions"]["MEPACK_nodes"].is_object()) {
-    for (const json& m : asset.json["extensions"]["MEPACK_nodes"].value("mesh", json::array()))
+    json column = asset.json["extensions"]["MEPACK_nodes"].value("mesh", json::array());
+    if (asset.json["extensions"]["MEPACK_nodes"].contains("bufferView") && !asset.buffers.empty()) {
+      GltfDocument doc{asset.json, asset.buffers[0]};
+      if (expandMepackTables(doc).ok() && doc.json.contains("nodes")) {
+        column = json::array();
+        for (const json& node : doc.json["nodes"]) column.push_back(node.value("mesh", json(-1)));
+      }
+    }
+    for (const json& m : column)
       if (m.is_number_unsigned() && m.get<size_t>() < meshes.size()) used.insert(m.get<size_t>());
   }
   std::set<std::pair<long long, long long>> seen;  // (POSITION, indices) accessors

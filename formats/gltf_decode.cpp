@@ -5,6 +5,7 @@
 #include <map>
 
 #include "formats/mepack_extension.h"
+#include "formats/mepack_extension_nodes.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
@@ -157,6 +158,38 @@ Status expandNodeTable(json& doc) {
   doc["nodes"] = std::move(nodes);
   doc["scenes"] = n ? json::array({{{"nodes", std::move(roots)}}}) : json::array({json::object()});
   doc["scene"] = 0;
+  return Status();
+}
+
+// MEPACK_nodes in its binary form ({"count", "bufferView", "byteLength", "compression"?}): the
+// stream back into the JSON table, which expandNodeTable then checks and expands like any other.
+Status expandNodeStream(GltfDocument& doc) {
+  json& table = doc.json["extensions"][kMepackNodes];
+  if (!table.is_object() || !table.contains("bufferView")) return Status();
+  const char* what = "MEPACK_nodes";
+  const size_t count = getSize(table, "count", what), length = getSize(table, "byteLength", what);
+  if (length > kMaxInflatedBytes) return Status::error("MEPACK_nodes: node stream above 1 GiB");
+  const json compression = table.value("compression", json("none"));
+  if (compression != "none" && compression != "zlib" && compression != "lzma") {
+    return Status::error("MEPACK_nodes: unknown compression");
+  }
+  Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, table["bufferView"]);
+  if (!bytes.ok()) return Status::error("MEPACK_nodes: " + bytes.error());
+  const uint8_t* data = bytes.value().first;
+  size_t size = bytes.value().second;
+  std::vector<uint8_t> raw;
+  if (compression != "none") {
+    Result<std::vector<uint8_t>> r = compression == "lzma" ? unlzmaBytes(data, size, length) : inflateBytes(data, size, length);
+    if (!r.ok()) return Status::error("MEPACK_nodes: " + r.error());
+    raw = r.take();
+    data = raw.data();
+    size = raw.size();
+  } else if (size != length) {
+    return Status::error("MEPACK_nodes: byteLength is not the bufferView's length");
+  }
+  Result<json> decoded = decodeNodeStream(data, size, count);
+  if (!decoded.ok()) return decoded.status();
+  table = decoded.take();
   return Status();
 }
 
@@ -354,6 +387,7 @@ Status expandMepackTables(GltfDocument& doc) {
   try {
     if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
         doc.json["extensions"].contains(kMepackNodes)) {
+      MEPACK_RETURN_IF_ERROR(expandNodeStream(doc));
       MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
       removeExtensionUsed(doc, kMepackNodes);
     }

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "formats/lzma_stream.h"
+#include "formats/mepack_extension_nodes.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -180,6 +181,34 @@ bool writeNodeTable(json& doc) {
   doc.erase("scenes");
   doc.erase("scene");
   return true;
+}
+
+// The node table's binary form (formats/mepack_extension_nodes.h) in a bufferView of its own,
+// stored as it is, deflated or LZMA-compressed, whichever is smallest; the JSON table keeps only
+// its count and the stream's location. Returns the bytes stored (0: the JSON table stays).
+size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma) {
+  json& table = doc.json["extensions"][kMepackNodes];
+  const std::vector<uint8_t> stream = encodeNodeStream(table);
+  if (stream.empty()) return 0;
+  std::vector<uint8_t> best = stream;
+  const char* compression = nullptr;
+  std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), deflate_level);
+  if (!z.empty() && z.size() < best.size()) {
+    best = std::move(z);
+    compression = "zlib";
+  }
+  if (lzma) {
+    std::vector<uint8_t> l = lzmaBytes(stream.data(), stream.size());
+    if (!l.empty() && l.size() < best.size()) {
+      best = std::move(l);
+      compression = "lzma";
+    }
+  }
+  const size_t count = table["count"].get<size_t>();
+  table = {{"count", count}, {"bufferView", appendBufferView(doc, best.data(), best.size())},
+           {"byteLength", stream.size()}};
+  if (compression) table["compression"] = compression;
+  return best.size();
 }
 
 }  // namespace
@@ -496,6 +525,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       if (options.node_table && writeNodeTable(doc.json)) {
         stats.table_nodes = doc.json["extensions"][kMepackNodes]["count"].get<size_t>();
         addExtensionUsed(doc, kMepackNodes, true);
+        if (options.node_stream) stats.node_stream_bytes = storeNodeStream(doc, options.deflate_level, options.lzma_blocks);
       }
     }
     compactDocument(doc);

@@ -56,6 +56,10 @@ struct MepackEncodeOptions {
   // matrix), the nodes and the scene become one column table, MEPACK_nodes, that the decoder
   // turns back into the same nodes (docs/extensions/MEPACK_nodes.md).
   bool node_table = true;
+  // ... and the table's columns as one binary stream in a bufferView (stored, deflated or LZMA,
+  // whichever is smallest), the JSON table keeping only its count and the stream's location
+  // (docs/extensions/MEPACK_nodes.md "Node stream"); false: the columns stay JSON arrays.
+  bool node_stream = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
   // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and use it for the
@@ -93,6 +97,7 @@ struct MepackEncodeStats {
   double max_position_error = 0;   // metres, over all encoded primitives
   size_t derived_node_names = 0;   // names left to the decoder (compact_json)
   size_t table_nodes = 0;          // nodes written as the MEPACK_nodes table (0: nodes stay JSON)
+  size_t node_stream_bytes = 0;    // the table's binary form as stored (0: the table is JSON)
   size_t shared_accessors = 0;     // accessor objects reused by another primitive (compact_json)
 };
 

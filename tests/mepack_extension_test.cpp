@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -14,6 +15,7 @@
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "formats/gltf_writer.h"
+#include "formats/mepack_extension_nodes.h"
 #include "formats/model_io.h"
 #include "formats/output_encoding_meshopt.h"
 #include "test_support.h"
@@ -535,7 +537,9 @@ TEST(MepackExtension, NodeNamesMadeOfClassAndIdAreRebuiltByTheDecoderAndOthersKe
   original.json["nodes"][1]["name"] = "Riser 2";                // not derivable: kept
   GltfDocument doc = original;
   MepackEncodeStats stats;
-  ASSERT_TRUE(encodeMepack(doc, {}, &stats).ok());
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;  // the table's name column readable here
+  ASSERT_TRUE(encodeMepack(doc, json_table, &stats).ok());
   EXPECT_EQ(stats.derived_node_names, 1u);
   EXPECT_TRUE(doc.json["extensions"][kMepackNodes]["name"][0].is_null());
   EXPECT_EQ(doc.json["extensions"][kMepackNodes]["name"][1], "Riser 2");
@@ -601,7 +605,9 @@ TEST(MepackExtension, NodeAndStreamTablesDecodeToTheSameDocumentAsTheJsonLayout)
   test::TempDir dir;
   GltfDocument tables = placedPlainDocument();
   MepackEncodeStats stats;
-  ASSERT_TRUE(encodeMepack(tables, {}, &stats).ok());
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;  // the node table as JSON columns (the binary form: NodeStream tests)
+  ASSERT_TRUE(encodeMepack(tables, json_table, &stats).ok());
   EXPECT_EQ(stats.table_nodes, 3u);
   // Required mode's JSON: no nodes, no scene, no NORMAL accessors, no "mode", empty stream objects.
   EXPECT_FALSE(tables.json.contains("nodes"));
@@ -674,7 +680,9 @@ TEST(MepackExtension, NodesThatAreNotPlainSceneRootsStayInTheJson) {
 
 TEST(MepackExtension, HostileNodeAndStreamTablesFailWithOneLineErrors) {
   GltfDocument good = placedPlainDocument();
-  ASSERT_TRUE(encodeMepack(good, {}).ok());
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;  // hostile node streams: HostileNodeStreamsFailWithOneLineErrors
+  ASSERT_TRUE(encodeMepack(good, json_table).ok());
   auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
   auto streams = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackMeshCompression]; };
   std::vector<std::pair<std::string, std::function<void(GltfDocument&)>>> cases = {
@@ -708,6 +716,291 @@ TEST(MepackExtension, HostileNodeAndStreamTablesFailWithOneLineErrors) {
     EXPECT_NE(s.message().find(cases[i].first), std::string::npos) << "case " << i << ": " << s.message();
     EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
   }
+}
+
+// The default (the node stream) and the JSON table decode to the same nodes, value for value,
+// and the stream is what the document stores instead of the JSON columns.
+namespace {
+
+// The C++ decoder's table of a node stream as formats/js/tests/node_stream.mjs prints the JS
+// decoder's: numbers as the hex of their 64 bits; or null when the C++ decoder refuses it.
+json nodeStreamBits(const std::vector<uint8_t>& stream, size_t count) {
+  Result<json> t = decodeNodeStream(stream.data(), stream.size(), count);
+  if (!t.ok()) return nullptr;
+  auto bits = [](const json& x) {
+    const double d = x.get<double>();
+    uint64_t b;
+    std::memcpy(&b, &d, sizeof b);
+    char hex[20];
+    std::snprintf(hex, sizeof hex, "%llx", static_cast<unsigned long long>(b));
+    return std::string(hex);
+  };
+  json out = {{"mesh", t.value()["mesh"]}, {"basisIndex", t.value()["basisIndex"]},
+              {"name", t.value().value("name", json())}, {"basis", json::array()}, {"translation", json::array()}};
+  for (const json& b : t.value()["basis"]) {
+    json v = json::array();
+    for (const json& x : b) v.push_back(bits(x));
+    out["basis"].push_back(v);
+  }
+  for (const json& axis : t.value()["translation"]) {
+    json v = json::array();
+    for (const json& x : axis) v.push_back(bits(x));
+    out["translation"].push_back(v);
+  }
+  return out;
+}
+
+// Runs node_stream.mjs on the streams; one parsed line per stream.
+std::vector<json> jsNodeStreams(const test::TempDir& dir, const std::vector<std::vector<uint8_t>>& streams, size_t count) {
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/node_stream.mjs' " + std::to_string(count);
+  for (size_t k = 0; k < streams.size(); ++k) {
+    const std::string file = dir.file("stream" + std::to_string(k) + ".bin");
+    FILE* f = std::fopen(file.c_str(), "wb");
+    if (!f) return {};
+    std::fwrite(streams[k].data(), 1, streams[k].size(), f);
+    std::fclose(f);
+    command += " '" + file + "'";
+  }
+  test::CommandOutput out = test::runCapturing(command);
+  std::vector<json> lines;
+  size_t at = 0;
+  while (at < out.output.size()) {
+    size_t end = out.output.find('\n', at);
+    if (end == std::string::npos) end = out.output.size();
+    if (end > at) lines.push_back(json::parse(out.output.substr(at, end - at), nullptr, false));
+    at = end + 1;
+  }
+  return lines;
+}
+
+}  // namespace
+
+TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
+  test::TempDir dir;
+  GltfDocument streamed = placedPlainDocument();
+  streamed.json["nodes"][1]["name"] = "Riser \xC3\xA9 2";  // a name that stays in the table (UTF-8)
+  GltfDocument tabled = streamed, plain_nodes = streamed;
+  MepackEncodeStats stats;
+  ASSERT_TRUE(encodeMepack(streamed, {}, &stats).ok());
+  EXPECT_EQ(stats.table_nodes, 3u);
+  EXPECT_GT(stats.node_stream_bytes, 0u);
+  const json& table = streamed.json["extensions"][kMepackNodes];
+  EXPECT_EQ(table["count"], 3);
+  EXPECT_TRUE(table.contains("bufferView"));
+  for (const char* column : {"mesh", "name", "basis", "basisIndex", "translation"}) EXPECT_FALSE(table.contains(column)) << column;
+  ASSERT_TRUE(writeGltfDocument(streamed, dir.file("streamed.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("streamed.glb"), &report), 0) << report;
+
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;
+  ASSERT_TRUE(encodeMepack(tabled, json_table, &stats).ok());
+  EXPECT_EQ(stats.node_stream_bytes, 0u);
+  EXPECT_TRUE(tabled.json["extensions"][kMepackNodes].contains("translation"));
+  MepackEncodeOptions json_nodes;
+  json_nodes.node_table = false;
+  ASSERT_TRUE(encodeMepack(plain_nodes, json_nodes).ok());
+
+  GltfDocument a = readGltfDocument(dir.file("streamed.glb")).take();
+  ASSERT_TRUE(decodeMepack(a).ok());
+  ASSERT_TRUE(decodeMepack(tabled).ok());
+  ASSERT_TRUE(decodeMepack(plain_nodes).ok());
+  EXPECT_EQ(a.json["nodes"].dump(), tabled.json["nodes"].dump());  // dump: number types too
+  EXPECT_EQ(a.json["nodes"].dump(), plain_nodes.json["nodes"].dump());
+  EXPECT_EQ(a.json["scenes"], tabled.json["scenes"]);
+  EXPECT_EQ(a.json["nodes"][1]["name"], "Riser \xC3\xA9 2");
+  // Indices as the JSON parser makes them (tools test is_number_unsigned, compare/ does).
+  EXPECT_TRUE(a.json["nodes"][0]["mesh"].is_number_unsigned());
+  EXPECT_EQ(a.json["bufferViews"].size(), tabled.json["bufferViews"].size());  // the stream's view is gone
+  EXPECT_FALSE(usesMepack(a));
+  ASSERT_TRUE(writeGltfDocument(a, dir.file("plain.glb")).ok());
+  EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
+}
+
+// Every number comes back bit for bit: short decimals as mantissa and exponent, others (beyond
+// the exponent range, negative zero, 17-digit values) as their 64 bits; names as UTF-8 bytes.
+TEST(MepackExtension, NodeStreamKeepsEveryNumberAndNameExactly) {
+  const std::vector<double> numbers = {0.0, 1.0, -1.0, 2.75, -13.885, 5.087464, 0.1, 1e-7, -4.2965237e-07,
+                                       2.4492127e-16, 1e25, 1.7976931348623157e308, 4.9e-324, 0.30000000000000004,
+                                       123456789.125, -295.0, 3.0e22, 9007199254740993.0};
+  const size_t n = numbers.size();
+  json table = {{"count", n}, {"mesh", json::array()}, {"basisIndex", json::array()}, {"name", json::array()},
+                {"basis", json::array()}, {"translation", json::array({json::array(), json::array(), json::array()})}};
+  const std::vector<std::string> names = {"", "Wand-002", "\xEF\xBB\xBF" "BOM first", "Gr\xC3\xBC" "n \xE2\x82\xAC \xF0\x9F\x94\xA7"};
+  for (size_t i = 0; i < n; ++i) {
+    table["mesh"].push_back(int64_t(i % 4) - 1);
+    table["basisIndex"].push_back(i % 2);
+    table["name"].push_back(i % 5 == 4 ? json(nullptr) : json(names[i % 4]));
+    for (size_t a = 0; a < 3; ++a) {
+      const double x = numbers[(i + a * 5) % n];
+      // As the encoder writes them: integral values as JSON integers.
+      table["translation"][a].push_back(x == std::floor(x) && std::fabs(x) < 9e15 ? json(int64_t(x)) : json(x));
+    }
+  }
+  table["basis"].push_back({1, 0, 0, 0, 0, -1, 0, 1, 0});
+  table["basis"].push_back({-0.66896474, 0, -0.7432941, -0.7432941, 0, 0.66896474, 0, 1, 0});
+  const std::vector<uint8_t> stream = encodeNodeStream(table);
+  ASSERT_FALSE(stream.empty());
+  Result<json> back = decodeNodeStream(stream.data(), stream.size(), n);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back.value().dump(), table.dump());
+  for (size_t a = 0; a < 3; ++a) {
+    for (size_t i = 0; i < n; ++i) {
+      const double x = table["translation"][a][i].get<double>(), y = back.value()["translation"][a][i].get<double>();
+      EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0) << a << " " << i << " " << x;
+    }
+  }
+  // Short decimals are short: a table of n translations 2.75 takes about 2 bytes a number.
+  json small = {{"count", 100}, {"mesh", json::array()}, {"basisIndex", json::array()}, {"basis", {{1, 0, 0, 0, 1, 0, 0, 0, 1}}},
+                {"translation", json::array({json::array(), json::array(), json::array()})}};
+  for (int i = 0; i < 100; ++i) {
+    small["mesh"].push_back(0);
+    small["basisIndex"].push_back(0);
+    for (size_t a = 0; a < 3; ++a) small["translation"][a].push_back(2.75);
+  }
+  EXPECT_LE(encodeNodeStream(small).size(), 100u * (2 + 3 * 3) + 40);
+  // The JavaScript decoder gives the same values, bit for bit.
+  test::TempDir dir;
+  std::vector<json> js = jsNodeStreams(dir, {stream}, n);
+  ASSERT_EQ(js.size(), 1u);
+  EXPECT_EQ(js[0]["ok"], true) << js[0].dump();
+  EXPECT_EQ(js[0]["table"], nodeStreamBits(stream, n));
+  // A value the stream cannot hold as the table does (a float -0.0 would come back as 0): none.
+  json negative_zero = small;
+  negative_zero["translation"][0][0] = -0.0;
+  EXPECT_TRUE(encodeNodeStream(negative_zero).empty());
+  json not_a_table = small;
+  not_a_table["mesh"][3] = "x";
+  EXPECT_TRUE(encodeNodeStream(not_a_table).empty());
+}
+
+TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
+  GltfDocument good = placedPlainDocument();
+  good.json["nodes"][1]["name"] = "Riser 2";
+  ASSERT_TRUE(encodeMepack(good, {}).ok());
+  ASSERT_TRUE(good.json["extensions"][kMepackNodes].contains("bufferView"));
+  auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
+  auto expectError = [](GltfDocument bad, const std::string& what) {
+    Status s = decodeMepack(bad);
+    ASSERT_FALSE(s.ok()) << what;
+    EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << what << ": " << s.message();
+    EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+  };
+  std::vector<std::pair<std::string, std::function<void(GltfDocument&)>>> cases = {
+      {"count + 1", [&](GltfDocument& d) { nodes(d)["count"] = nodes(d)["count"].get<size_t>() + 1; }},
+      {"byteLength + 1", [&](GltfDocument& d) { nodes(d)["byteLength"] = nodes(d)["byteLength"].get<size_t>() + 1; }},
+      {"byteLength 2^40", [&](GltfDocument& d) { nodes(d)["byteLength"] = size_t(1) << 40; }},
+      {"compression", [&](GltfDocument& d) { nodes(d)["compression"] = "brotli"; }},
+      {"bufferView", [&](GltfDocument& d) { nodes(d)["bufferView"] = 999; }},
+      {"bufferView -1", [&](GltfDocument& d) { nodes(d)["bufferView"] = -1; }},
+      {"nodes too", [&](GltfDocument& d) { d.json["nodes"] = json::array({json::object()}); }},
+  };
+  for (auto& [what, change] : cases) {
+    GltfDocument bad = good;
+    change(bad);
+    expectError(bad, what);
+  }
+  // The stream itself, stored uncompressed: every truncation fails, every flipped bit fails or
+  // gives a table that expandNodeTable checks like any other; never a crash.
+  const json table = good.json["extensions"][kMepackNodes];
+  GltfDocument probe = good;
+  ASSERT_TRUE(expandMepackTables(probe).ok());
+  const json expanded = probe.json;
+  GltfDocument json_doc = placedPlainDocument();
+  json_doc.json["nodes"][1]["name"] = "Riser 2";
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;
+  ASSERT_TRUE(encodeMepack(json_doc, json_table).ok());
+  const std::vector<uint8_t> stream = encodeNodeStream(json_doc.json["extensions"][kMepackNodes]);
+  ASSERT_FALSE(stream.empty());
+  auto withStream = [&](const std::vector<uint8_t>& bytes) {
+    GltfDocument d = good;
+    nodes(d) = {{"count", table["count"]}, {"bufferView", appendBufferView(d, bytes.data(), bytes.size())},
+                {"byteLength", bytes.size()}};
+    return d;
+  };
+  {
+    GltfDocument d = withStream(stream);
+    ASSERT_TRUE(decodeMepack(d).ok());
+  }
+  for (size_t cut = 0; cut < stream.size(); ++cut) {
+    expectError(withStream(std::vector<uint8_t>(stream.begin(), stream.begin() + long(cut))), "cut " + std::to_string(cut));
+  }
+  std::mt19937 rng(5);
+  for (int t = 0; t < 300; ++t) {
+    std::vector<uint8_t> bad = stream;
+    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
+    GltfDocument d = withStream(bad);
+    Status s = decodeMepack(d);
+    if (!s.ok()) {
+      EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+    }
+  }
+  // Hand-made headers: another version, unknown flags, counts far beyond the bytes, bad UTF-8,
+  // a name past the string table, an exponent beyond 22, a non-finite number.
+  auto header = [](std::vector<uint8_t> bytes) { return bytes; };
+  const size_t n = table["count"].get<size_t>();
+  const uint8_t c = uint8_t(n);
+  std::vector<std::vector<uint8_t>> crafted = {
+      header({2, c, 1, 0, 0}),
+      header({1, c, 1, 0, 4}),
+      header({1, c, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F, 0, 0}),
+      header({1, c, 1, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F, 0}),
+      header({1, c, 1, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01, 0}),
+  };
+  {  // one string "\xC0\xAF" (overlong '/'), then nodes naming it
+    std::vector<uint8_t> b = {1, c, 1, 1, 1, 2, 0xC0, 0xAF};
+    for (size_t i = 0; i < n * 12 + 20; ++i) b.push_back(1);
+    crafted.push_back(b);
+  }
+  {  // a valid node part but name 5 of a 1-string table
+    std::vector<uint8_t> b = {1, c, 1, 1, 1, 1, 'a'};
+    for (size_t i = 0; i < n; ++i) b.push_back(5);
+    for (size_t i = 0; i < 2 * n + 9 * 2 + 3 * n * 2; ++i) b.push_back(1);
+    crafted.push_back(b);
+  }
+  {  // exponent code 1 + zigzag(23) = 47, then non-finite 64-bit numbers
+    std::vector<uint8_t> b = {1, c, 1, 0, 0};
+    for (size_t i = 0; i < 2 * n; ++i) b.push_back(1);
+    b.push_back(47);
+    b.push_back(2);
+    for (int k = 0; k < 8 + 3 * int(n); ++k) b.push_back(1), b.push_back(2);
+    crafted.push_back(b);
+    std::vector<uint8_t> inf = {1, c, 1, 0, 0};
+    for (size_t i = 0; i < 2 * n; ++i) inf.push_back(1);
+    inf.push_back(0);
+    for (uint8_t x : {0, 0, 0, 0, 0, 0, 0xF0, 0x7F}) inf.push_back(x);
+    for (int k = 0; k < 8 + 3 * int(n); ++k) inf.push_back(1), inf.push_back(2);
+    crafted.push_back(inf);
+  }
+  for (size_t k = 0; k < crafted.size(); ++k) expectError(withStream(crafted[k]), "crafted " + std::to_string(k));
+  // The JavaScript decoder refuses what the C++ decoder refuses (cleanly) and decodes the rest
+  // to the same values: the crafted streams, truncations and bit flips.
+  std::vector<std::vector<uint8_t>> probes = crafted;
+  probes.push_back(stream);
+  for (size_t cut = 1; cut < stream.size(); cut += 3) probes.emplace_back(stream.begin(), stream.begin() + long(cut));
+  for (int t = 0; t < 60; ++t) {
+    std::vector<uint8_t> bad = stream;
+    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
+    probes.push_back(bad);
+  }
+  test::TempDir dir;
+  std::vector<json> js = jsNodeStreams(dir, probes, n);
+  ASSERT_EQ(js.size(), probes.size());
+  size_t accepted = 0;
+  for (size_t k = 0; k < probes.size(); ++k) {
+    const json cpp = nodeStreamBits(probes[k], n);
+    if (cpp.is_null()) {
+      EXPECT_EQ(js[k]["ok"], false) << "probe " << k;
+      EXPECT_EQ(js[k]["clean"], true) << "probe " << k << ": " << js[k].dump();
+    } else {
+      ++accepted;
+      EXPECT_EQ(js[k]["ok"], true) << "probe " << k << ": " << js[k].dump();
+      EXPECT_EQ(js[k]["table"], cpp) << "probe " << k;
+    }
+  }
+  EXPECT_GE(accepted, 1u);
+  EXPECT_EQ(expanded["nodes"].size(), n);
 }
 
 TEST(MepackExtension, OlderFilesWithLocationsInEveryPrimitiveStillDecode) {

@@ -42,13 +42,17 @@ function addCachedView(parser, typedArray) {
 // plain JSON, once per parser, before any decoder reads nodes or primitives. The nodes it makes
 // were not there when GLTFLoader counted mesh references (_markDefs runs before beforeRoot), so
 // they are counted here: a mesh used by several nodes is then cloned as usual.
+// The plugins' beforeRoot calls run side by side (GLTFLoader starts them all, then waits for
+// all); each awaits this one promise before it reads nodes or primitives.
 function expandLayout(parser) {
-  if (parser.mepackLayoutExpanded) return;
-  parser.mepackLayoutExpanded = true;
-  const meshes = expandDocumentLayout(parser.json);
-  if (meshes && typeof parser._addNodeRef === 'function') {
-    for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
+  if (!parser.mepackLayout) {
+    parser.mepackLayout = expandDocumentLayout(parser.json, viewBytesOf(parser)).then((meshes) => {
+      if (meshes && typeof parser._addNodeRef === 'function') {
+        for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
+      }
+    });
   }
+  return parser.mepackLayout;
 }
 
 export class MepackNodesExtension {
@@ -57,15 +61,8 @@ export class MepackNodesExtension {
     this.name = 'MEPACK_nodes';
   }
 
-  // Synchronous (no await before the work), so the nodes exist before the next plugin's
-  // beforeRoot starts; errors become a rejection like the other plugins'.
   beforeRoot() {
-    try {
-      expandLayout(this.parser);
-      return Promise.resolve();
-    } catch (e) {
-      return Promise.reject(e);
-    }
+    return expandLayout(this.parser);
   }
 }
 
@@ -78,7 +75,7 @@ export class MepackMeshCompressionExtension {
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    expandLayout(parser);
+    await expandLayout(parser);
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser));
     for (const { primitive, geometry } of decoded) {
       const accessor = (data, type, count, componentType, extra = {}) => {
@@ -115,7 +112,7 @@ export class MepackPropertiesExtension {
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    expandLayout(this.parser);
+    await expandLayout(this.parser);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
   }
 }

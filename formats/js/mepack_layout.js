@@ -1,11 +1,16 @@
 // The document-level tables of MEPACK's required mode (docs/extensions/MEPACK_nodes.md,
 // docs/extensions/MEPACK_mesh_compression.md "Stream table"), turned back into plain glTF JSON:
-//   - extensions.MEPACK_nodes: the nodes as columns -> json.nodes, json.scenes, json.scene;
+//   - extensions.MEPACK_nodes: the nodes as columns (JSON arrays, or the binary node stream in a
+//     bufferView) -> json.nodes, json.scenes, json.scene;
 //   - extensions.MEPACK_mesh_compression: the stream locations -> every primitive's extension
 //     object gets bufferView, blockLength, byteOffset and byteLength, as in older files.
-// expandDocumentLayout(json) does both in place and is idempotent; it runs before the mesh and
-// property decoders (the property records refer to nodes). Untrusted input: every count, index
+// await expandDocumentLayout(json, viewBytes) does both in place and is idempotent; it runs
+// before the mesh and property decoders (the property records refer to nodes). viewBytes(i)
+// gives the bytes of bufferView i (or a promise of them). Untrusted input: every count, index
 // and number is checked; errors are thrown as Error with a one-line message.
+import { inflateSync } from './mepack_inflate.js';
+import { unlzma } from './mepack_lzma.js';
+import { Reader } from './mepack_reader.js';
 
 const kMaxInflatedBytes = 2 ** 30;
 
@@ -77,6 +82,131 @@ export function expandNodeTable(json) {
   return meshes;
 }
 
+// ---- the node stream (formats/mepack_extension_nodes.cpp) ----
+
+const kNodeStreamVersion = 1;
+const kFlagNames = 1;
+const kVarintLimit = 2 ** 53;  // every varint is below it (exact in a JavaScript number)
+const kMaxExponent = 22;
+// Literals, so each is the exact double (10^0 .. 10^22 are all exact).
+const kPowersOfTen = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+const kMinNodeBytes = 8, kMinBasisBytes = 18, kMinStringBytes = 1;
+const utf8 = new TextDecoder('utf-8', { fatal: true, ignoreBOM: true });
+
+function unzigzag(z) {
+  return z % 2 === 1 ? -(z - 1) / 2 - 1 : z / 2;
+}
+
+// The JSON table of a node stream (the same table the C++ decodeNodeStream gives).
+export function decodeNodeStream(bytes, count) {
+  const fail = (message) => { throw new Error(`MEPACK_nodes: node stream ${message}`); };
+  const r = new Reader(bytes, 'MEPACK_nodes: node stream');
+  const next = () => {
+    const v = r.varint();
+    if (v >= kVarintLimit) fail('has a value above 2^53 or an exponent beyond +-22');
+    return v;
+  };
+  if (bytes.length < 1) fail('is empty');
+  const version = r.u8();
+  if (version !== kNodeStreamVersion) fail(`version ${version} is not 1`);
+  let n, bases, stringCount, flags;
+  try {
+    n = r.varint(); bases = r.varint(); stringCount = r.varint(); flags = r.varint();
+  } catch (e) {
+    fail('header truncated or a count above 2^53');
+  }
+  if (n >= kVarintLimit || bases >= kVarintLimit || stringCount >= kVarintLimit || flags >= kVarintLimit) {
+    fail('header truncated or a count above 2^53');
+  }
+  if (n !== count) fail(`holds ${n} nodes, the table says ${count}`);
+  if (flags !== 0 && flags !== kFlagNames) fail('has unknown flags');
+  const names = flags === kFlagNames;
+  if (stringCount * kMinStringBytes + n * (kMinNodeBytes + (names ? 1 : 0)) + bases * kMinBasisBytes > r.remaining()) {
+    fail('is shorter than its counts need');
+  }
+  const strings = [];
+  for (let s = 0; s < stringCount; s++) {
+    const length = next();
+    if (length > r.remaining()) fail(`string ${s} truncated`);
+    const raw = r.take(length);
+    try {
+      strings.push(utf8.decode(raw));
+    } catch (e) {
+      fail(`string ${s} is not UTF-8`);
+    }
+  }
+  const table = { count: n };
+  if (names) {
+    const column = new Array(n);
+    for (let i = 0; i < n; i++) {
+      const code = next();
+      if (code > strings.length) fail(`node ${i}: name ${code} not in the string table`);
+      column[i] = code ? strings[code - 1] : null;
+    }
+    table.name = column;
+  }
+  const mesh = new Array(n), basisIndex = new Array(n);
+  for (let i = 0; i < n; i++) mesh[i] = next() - 1;
+  for (let i = 0; i < n; i++) basisIndex[i] = next();
+  const number = () => {
+    const code = next();
+    let x;
+    if (code === 0) {
+      x = r.f64();
+    } else {
+      const e = unzigzag(code - 1);
+      const m = unzigzag(next());
+      if (e < -kMaxExponent || e > kMaxExponent) fail('has a value above 2^53 or an exponent beyond +-22');
+      x = e < 0 ? m / kPowersOfTen[-e] : m * kPowersOfTen[e];
+    }
+    if (!Number.isFinite(x)) fail('has a number that is not finite');
+    return x;
+  };
+  const basis = new Array(bases);
+  for (let b = 0; b < bases; b++) {
+    const v = new Array(9);
+    for (let k = 0; k < 9; k++) v[k] = number();
+    basis[b] = v;
+  }
+  const translation = [];
+  for (let a = 0; a < 3; a++) {
+    const axis = new Array(n);
+    for (let i = 0; i < n; i++) axis[i] = number();
+    translation.push(axis);
+  }
+  if (r.remaining() !== 0) fail(`has ${r.remaining()} bytes after its end`);
+  Object.assign(table, { mesh, basisIndex, basis, translation });
+  return table;
+}
+
+// MEPACK_nodes in its binary form ({count, bufferView, byteLength, compression?}) back into the
+// JSON table, in place; a JSON table is left as it is.
+export async function expandNodeStream(json, viewBytes) {
+  const table = json.extensions && typeof json.extensions === 'object' ? json.extensions.MEPACK_nodes : undefined;
+  if (!table || typeof table !== 'object' || Array.isArray(table) || table.bufferView === undefined) return;
+  const fail = (message) => { throw new Error(`MEPACK_nodes: ${message}`); };
+  if (!isIndex(table.count)) fail('missing or bad "count"');
+  if (!isIndex(table.byteLength)) fail('missing or bad "byteLength"');
+  if (!isIndex(table.bufferView)) fail('bufferView is not an index');
+  if (table.byteLength > kMaxInflatedBytes) fail('node stream above 1 GiB');
+  const compression = table.compression === undefined ? 'none' : table.compression;
+  if (compression !== 'none' && compression !== 'zlib' && compression !== 'lzma') fail('unknown compression');
+  if (!viewBytes) fail('the node stream needs the buffer (no viewBytes given)');
+  const views = Array.isArray(json.bufferViews) ? json.bufferViews : [];
+  if (table.bufferView >= views.length) fail(`bufferView ${table.bufferView} out of range`);
+  const stored = await viewBytes(table.bufferView);
+  let bytes = stored;
+  try {
+    if (compression === 'lzma') bytes = unlzma(stored, table.byteLength);
+    else if (compression === 'zlib') bytes = inflateSync(stored, table.byteLength);
+  } catch (e) {
+    fail(e.message);
+  }
+  if (compression === 'none' && bytes.length !== table.byteLength) fail("byteLength is not the bufferView's length");
+  json.extensions.MEPACK_nodes = decodeNodeStream(bytes, table.count);
+}
+
 // The table's members ("blocks", "streams") are taken out of the root object; its other members
 // (the block "compression") stay for the mesh decoder.
 function takeStreamTable(json) {
@@ -139,8 +269,10 @@ export function expandStreamTable(json) {
   }
 }
 
-// Both tables; returns the mesh indices of the nodes made (null when there was no node table).
-export function expandDocumentLayout(json) {
+// Both tables; resolves to the mesh indices of the nodes made (null when there was no node
+// table). viewBytes is needed only for a node stream.
+export async function expandDocumentLayout(json, viewBytes) {
+  await expandNodeStream(json, viewBytes);
   const meshes = expandNodeTable(json);
   expandStreamTable(json);
   return meshes;

@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
   framed.insert(framed.end(), z.begin(), z.end());
   save(dir / "property_stream" / "deflated.bin", framed);
 
-  for (int variant : {0, 1, 2}) {  // MEPACK required, MEPACK fallback, KHR_mesh_quantization + EXT_meshopt_compression
+  // MEPACK required (node stream), MEPACK fallback, KHR_mesh_quantization + EXT_meshopt_compression,
+  // MEPACK required with the JSON node table.
+  for (int variant : {0, 1, 2, 3}) {
     const bool fallback = variant == 1;
     GltfDocument doc;
     doc.json = {{"asset", {{"version", "2.0"}}}};
@@ -75,8 +77,9 @@ int main(int argc, char** argv) {
     }
     MepackEncodeOptions o;
     o.fallback = fallback;
+    o.node_stream = variant != 3;
     encodeMepack(doc, o);
-    save(dir / "gltf_decode" / (fallback ? "fallback.glb" : "required.glb"), serializeGlb(doc));
+    save(dir / "gltf_decode" / (fallback ? "fallback.glb" : variant == 3 ? "required_json_nodes.glb" : "required.glb"), serializeGlb(doc));
   }
   std::printf("seeds written under %s\n", dir.string().c_str());
   return 0;

@@ -5,7 +5,7 @@
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
 import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary, unlzma } from '../mepack_decoder.js';
 import * as dictionaryModule from '../mepack_dictionary_v2.js';
-import { expandDocumentLayout } from '../mepack_layout.js';
+import { decodeNodeStream, expandDocumentLayout, expandNodeStream } from '../mepack_layout.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
 
 const [encodedPath, plainPath] = process.argv.slice(2);
@@ -14,7 +14,7 @@ const dictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries)
 const failures = [];
 
 const t0 = performance.now();
-expandDocumentLayout(encoded.json);  // the node and stream tables first (the records refer to nodes)
+await expandDocumentLayout(encoded.json, (i) => viewBytes(encoded, i));  // the node and stream tables first (the records refer to nodes)
 const records = await decodeDocumentProperties(encoded.json, (i) => viewBytes(encoded, i), dictionary);
 const decoded = await decodeDocumentPrimitives(encoded.json, (i) => viewBytes(encoded, i));
 const ms = performance.now() - t0;
@@ -49,8 +49,12 @@ for (let n = 0; n < (plain.json.nodes || []).length; n++) {
 if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes differ');
 
 // Hostile node and stream tables (MEPACK_nodes, the stream table of MEPACK_mesh_compression) throw.
+// The JSON-table cases are applied to the node stream's table (expanded first) when the file has
+// a node stream; the stream's own bytes are corrupted below.
 {
-  const raw = readGlb(encodedPath).json;
+  const rawDoc = readGlb(encodedPath);
+  const raw = rawDoc.json;
+  await expandNodeStream(raw, (i) => viewBytes(rawDoc, i));
   const cases = [];
   if (raw.extensions && raw.extensions.MEPACK_nodes) {
     cases.push((j) => { j.extensions.MEPACK_nodes.mesh[0] = 1e9; });
@@ -69,7 +73,7 @@ if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes di
     const j = JSON.parse(JSON.stringify(raw));
     change(j);
     try {
-      expandDocumentLayout(j);
+      await expandDocumentLayout(j);
       failures.push(`hostile table ${i} did not throw`);
     } catch (e) {
       if (!(e instanceof Error) || !/^MEPACK_(nodes|mesh_compression): /.test(e.message)) failures.push(`hostile table ${i}: ${e}`);
@@ -78,9 +82,66 @@ if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes di
 }
 if (!jsonEqual(encoded.json.asset.extras, plain.json.asset.extras)) failures.push('asset extras differ');
 
+// Hostile node streams: truncated, bit-flipped or mislabelled streams throw one-line
+// MEPACK_nodes errors (never a RangeError or TypeError, never a hang).
+let nodeStreamTrials = 0;
+{
+  const doc = readGlb(encodedPath);
+  const table = doc.json.extensions && doc.json.extensions.MEPACK_nodes;
+  if (table && table.bufferView !== undefined) {
+    const stored = viewBytes(doc, table.bufferView);
+    const expect = async (what, j, bytes) => {
+      nodeStreamTrials++;
+      try {
+        await expandDocumentLayout(j, () => bytes);
+        return true;
+      } catch (e) {
+        if (!(e instanceof Error) || e instanceof RangeError || e instanceof TypeError || !/^MEPACK_nodes: /.test(e.message) || /\n/.test(e.message)) {
+          failures.push(`node stream ${what}: unexpected ${e}`);
+        }
+        return false;
+      }
+    };
+    const copy = () => JSON.parse(JSON.stringify(doc.json));
+    for (const [what, change] of [
+      ['count + 1', (j) => { j.extensions.MEPACK_nodes.count += 1; }],
+      ['byteLength + 1', (j) => { j.extensions.MEPACK_nodes.byteLength += 1; }],
+      ['unknown compression', (j) => { j.extensions.MEPACK_nodes.compression = 'brotli'; }],
+      ['bufferView out of range', (j) => { j.extensions.MEPACK_nodes.bufferView = 1e6; }],
+    ]) {
+      const j = copy();
+      change(j);
+      if (await expect(what, j, stored)) failures.push(`node stream ${what} did not throw`);
+    }
+    // The decompressed stream, truncated and corrupted: every truncation throws; a flipped byte
+    // throws or decodes to some table (then expandNodeTable checks it), never anything else.
+    const j0 = copy();
+    await expandNodeStream(j0, () => stored);
+    const unpacked = table.compression === 'lzma' ? unlzma(stored, table.byteLength)
+      : table.compression === 'zlib' ? inflateSync(stored, table.byteLength) : stored;
+    let seed = 7;
+    const rand = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0);
+    for (let t = 0; t < 40; t++) {
+      nodeStreamTrials++;
+      const cut = rand() % unpacked.length;
+      try {
+        decodeNodeStream(unpacked.subarray(0, cut), table.count);
+        failures.push(`node stream cut at ${cut} did not throw`);
+      } catch (e) {
+        if (!(e instanceof Error) || e instanceof RangeError || e instanceof TypeError || !/^MEPACK_nodes: /.test(e.message)) failures.push(`node stream cut ${cut}: unexpected ${e}`);
+      }
+      const bad = unpacked.slice();
+      bad[rand() % bad.length] ^= 1 << (rand() % 8);
+      const j = copy();
+      j.extensions.MEPACK_nodes = { count: table.count, bufferView: table.bufferView, byteLength: bad.length };
+      await expect(`flip ${t}`, j, bad);
+    }
+  }
+}
+
 // Hostile input: truncated and corrupted streams must throw, never hang or crash.
 const fresh = readGlb(encodedPath);
-expandDocumentLayout(fresh.json);
+await expandDocumentLayout(fresh.json, (i) => viewBytes(fresh, i));
 const firstPrim = fresh.json.meshes.flatMap((m) => m.primitives).find((q) => q.extensions && q.extensions.MEPACK_mesh_compression);
 let thrown = 0, trials = 0;
 if (firstPrim) {
@@ -124,5 +185,5 @@ if (propExt) {
   }
 }
 
-console.log(JSON.stringify({ primitives: p, records, decodeMs: Math.round(ms), corruptTrials: trials, corruptThrown: thrown, failures: failures.slice(0, 10) }));
+console.log(JSON.stringify({ primitives: p, records, decodeMs: Math.round(ms), nodeStreamTrials, corruptTrials: trials, corruptThrown: thrown, failures: failures.slice(0, 10) }));
 process.exit(failures.length || p === 0 ? 1 : 0);
