@@ -125,6 +125,20 @@ Status expandNodeTable(json& doc) {
   for (const json& b : basis) {
     if (!b.is_array() || b.size() != 9 || !std::all_of(b.begin(), b.end(), finite)) return fail("a basis is not 9 numbers");
   }
+  // "meshName" (the node stream's form carries it): the meshes' names.
+  if (table.contains("meshName")) {
+    const json* mesh_name = column(table, "meshName", mesh_count);
+    if (!mesh_name) return fail("\"meshName\" is not " + std::to_string(mesh_count) + " long");
+    for (size_t k = 0; k < mesh_count; ++k) {
+      const json& v = (*mesh_name)[k];
+      if (v.is_null()) continue;
+      json& target = doc["meshes"][k];
+      if (!v.is_string() || !target.is_object() || target.contains("name")) {
+        return fail("mesh " + std::to_string(k) + ": name is not a string or the mesh has one");
+      }
+      target["name"] = v;
+    }
+  }
   const json identity = json::array({1, 0, 0, 0, 1, 0, 0, 0, 1});
   json nodes = json::array(), roots = json::array();
   for (size_t i = 0; i < n; ++i) {

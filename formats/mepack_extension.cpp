@@ -188,8 +188,29 @@ bool writeNodeTable(json& doc) {
 // its count and the stream's location. Returns the bytes stored (0: the JSON table stays).
 size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma) {
   json& table = doc.json["extensions"][kMepackNodes];
+  // The meshes' names join the string table (they repeat the node names and each other): the
+  // "meshName" column, one entry per mesh, and the meshes lose their "name".
+  bool mesh_names = false;
+  if (doc.json.contains("meshes") && doc.json["meshes"].is_array()) {
+    json column = json::array();
+    bool all_objects = true;
+    for (const json& mesh : doc.json["meshes"]) {
+      all_objects = all_objects && mesh.is_object();
+      const bool named = mesh.is_object() && mesh.contains("name") && mesh["name"].is_string();
+      mesh_names = mesh_names || named;
+      column.push_back(named ? mesh["name"] : json(nullptr));
+    }
+    mesh_names = mesh_names && all_objects;
+    if (mesh_names) table["meshName"] = std::move(column);
+  }
   const std::vector<uint8_t> stream = encodeNodeStream(table);
-  if (stream.empty()) return 0;
+  if (stream.empty()) {
+    table.erase("meshName");
+    return 0;
+  }
+  if (mesh_names) {
+    for (json& mesh : doc.json["meshes"]) mesh.erase("name");
+  }
   std::vector<uint8_t> best = stream;
   const char* compression = nullptr;
   std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), deflate_level);

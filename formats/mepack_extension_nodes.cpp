@@ -17,7 +17,7 @@ using nlohmann::json;
 namespace {
 
 constexpr uint8_t kNodeStreamVersion = 1;
-constexpr uint64_t kFlagNames = 1;
+constexpr uint64_t kFlagNames = 1, kFlagMeshNames = 2;
 // Every varint of the stream is below 2^53, so JavaScript numbers hold it exactly.
 constexpr uint64_t kVarintLimit = uint64_t(1) << 53;
 // Decimal mantissas are below 2^52 (their zigzag code below 2^53) and exponents within +-22:
@@ -159,28 +159,35 @@ std::vector<uint8_t> encodeNodeStream(const json& table) {
     // The string table: each name once, in first-use order.
     std::map<std::string, size_t> string_index;
     std::vector<const std::string*> strings;
-    std::vector<uint64_t> name_codes;
-    if (names) {
-      const json& name = table["name"];
-      if (!name.is_array() || name.size() != n) return {};
-      for (const json& s : name) {
+    auto nameCodes = [&](const json& column, std::vector<uint64_t>& codes) {
+      if (!column.is_array()) return false;
+      for (const json& s : column) {
         if (s.is_null()) {
-          name_codes.push_back(0);
+          codes.push_back(0);
           continue;
         }
-        if (!s.is_string()) return {};
+        if (!s.is_string()) return false;
         auto [it, added] = string_index.emplace(s.get<std::string>(), strings.size());
         if (added) strings.push_back(&it->first);
-        name_codes.push_back(it->second + 1);
+        codes.push_back(it->second + 1);
       }
-    }
+      return true;
+    };
+    std::vector<uint64_t> name_codes, mesh_name_codes;
+    if (names && (table["name"].size() != n || !nameCodes(table["name"], name_codes))) return {};
+    const bool mesh_names = table.contains("meshName");
+    if (mesh_names && !nameCodes(table["meshName"], mesh_name_codes)) return {};
     w.varint(strings.size());
-    w.varint(names ? kFlagNames : 0);
+    w.varint((names ? kFlagNames : 0) | (mesh_names ? kFlagMeshNames : 0));
     for (const std::string* s : strings) {
       w.varint(s->size());
       w.raw(s->data(), s->size());
     }
     for (uint64_t code : name_codes) w.varint(code);
+    if (mesh_names) {
+      w.varint(mesh_name_codes.size());
+      for (uint64_t code : mesh_name_codes) w.varint(code);
+    }
     for (const json& m : mesh) {
       if (!m.is_number_integer() || m.get<int64_t>() < -1 || m.get<int64_t>() >= int64_t(kVarintLimit) - 1) return {};
       w.varint(uint64_t(m.get<int64_t>() + 1));
@@ -227,8 +234,8 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
   const uint64_t n = next(), bases = next(), string_count = next(), flags = next();
   if (r.failed() || too_large) return fail("header truncated or a count above 2^53");
   if (n != count) return fail("holds " + std::to_string(n) + " nodes, the table says " + std::to_string(count));
-  if (flags & ~kFlagNames) return fail("has unknown flags");
-  const bool names = flags & kFlagNames;
+  if (flags & ~(kFlagNames | kFlagMeshNames)) return fail("has unknown flags");
+  const bool names = flags & kFlagNames, mesh_names = flags & kFlagMeshNames;
   // All counts below 2^53: the sum cannot overflow.
   if (string_count * kMinStringBytes + n * (kMinNodeBytes + (names ? 1 : 0)) + bases * kMinBasisBytes > r.remaining()) {
     return fail("is shorter than its counts need");
@@ -252,6 +259,17 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
       column.push_back(code ? json(strings[code - 1]) : json(nullptr));
     }
     table["name"] = std::move(column);
+  }
+  if (mesh_names) {
+    const uint64_t meshes = next();
+    if (too_large || meshes > r.remaining()) return fail("mesh name column longer than the stream");
+    json column = json::array();
+    for (uint64_t k = 0; k < meshes; ++k) {
+      const uint64_t code = next();
+      if (code > strings.size()) return fail("mesh " + std::to_string(k) + ": name " + std::to_string(code) + " not in the string table");
+      column.push_back(code ? json(strings[code - 1]) : json(nullptr));
+    }
+    table["meshName"] = std::move(column);
   }
   json mesh = json::array(), basis_index = json::array();
   for (uint64_t i = 0; i < n; ++i) {

@@ -23,7 +23,7 @@
 
 namespace mepack {
 
-// The stream of a JSON node table ({"count", "mesh", "name"?, "basis", "basisIndex",
+// The stream of a JSON node table ({"count", "mesh", "name"?, "meshName"?, "basis", "basisIndex",
 // "translation"}), or empty when the table has a value the stream cannot carry exactly (the
 // caller then keeps the JSON table). The result decodes to a table equal to `table` (checked).
 std::vector<uint8_t> encodeNodeStream(const nlohmann::json& table);

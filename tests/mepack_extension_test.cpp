@@ -736,7 +736,8 @@ json nodeStreamBits(const std::vector<uint8_t>& stream, size_t count) {
     return std::string(hex);
   };
   json out = {{"mesh", t.value()["mesh"]}, {"basisIndex", t.value()["basisIndex"]},
-              {"name", t.value().value("name", json())}, {"basis", json::array()}, {"translation", json::array()}};
+              {"name", t.value().value("name", json())}, {"meshName", t.value().value("meshName", json())},
+              {"basis", json::array()}, {"translation", json::array()}};
   for (const json& b : t.value()["basis"]) {
     json v = json::array();
     for (const json& x : b) v.push_back(bits(x));
@@ -779,6 +780,8 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   test::TempDir dir;
   GltfDocument streamed = placedPlainDocument();
   streamed.json["nodes"][1]["name"] = "Riser \xC3\xA9 2";  // a name that stays in the table (UTF-8)
+  streamed.json["meshes"][0]["name"] = "Riser";  // mesh names go into the stream; mesh 1 has none
+  streamed.json["meshes"][1].erase("name");
   GltfDocument tabled = streamed, plain_nodes = streamed;
   MepackEncodeStats stats;
   ASSERT_TRUE(encodeMepack(streamed, {}, &stats).ok());
@@ -788,6 +791,7 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   EXPECT_EQ(table["count"], 3);
   EXPECT_TRUE(table.contains("bufferView"));
   for (const char* column : {"mesh", "name", "basis", "basisIndex", "translation"}) EXPECT_FALSE(table.contains(column)) << column;
+  EXPECT_FALSE(streamed.json["meshes"][0].contains("name"));
   ASSERT_TRUE(writeGltfDocument(streamed, dir.file("streamed.glb")).ok());
   std::string report;
   EXPECT_EQ(khronosErrors(dir.file("streamed.glb"), &report), 0) << report;
@@ -808,6 +812,8 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   EXPECT_EQ(a.json["nodes"].dump(), tabled.json["nodes"].dump());  // dump: number types too
   EXPECT_EQ(a.json["nodes"].dump(), plain_nodes.json["nodes"].dump());
   EXPECT_EQ(a.json["scenes"], tabled.json["scenes"]);
+  EXPECT_EQ(a.json["meshes"][0]["name"], "Riser");
+  EXPECT_FALSE(a.json["meshes"][1].contains("name"));
   EXPECT_EQ(a.json["nodes"][1]["name"], "Riser \xC3\xA9 2");
   // Indices as the JSON parser makes them (tools test is_number_unsigned, compare/ does).
   EXPECT_TRUE(a.json["nodes"][0]["mesh"].is_number_unsigned());
@@ -839,6 +845,7 @@ TEST(MepackExtension, NodeStreamKeepsEveryNumberAndNameExactly) {
   }
   table["basis"].push_back({1, 0, 0, 0, 0, -1, 0, 1, 0});
   table["basis"].push_back({-0.66896474, 0, -0.7432941, -0.7432941, 0, 0.66896474, 0, 1, 0});
+  table["meshName"] = {"Wand-002", nullptr, "M\xC3\xBC" "ll"};
   const std::vector<uint8_t> stream = encodeNodeStream(table);
   ASSERT_FALSE(stream.empty());
   Result<json> back = decodeNodeStream(stream.data(), stream.size(), n);
@@ -877,6 +884,7 @@ TEST(MepackExtension, NodeStreamKeepsEveryNumberAndNameExactly) {
 TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   GltfDocument good = placedPlainDocument();
   good.json["nodes"][1]["name"] = "Riser 2";
+  good.json["meshes"][0]["name"] = "Riser";
   ASSERT_TRUE(encodeMepack(good, {}).ok());
   ASSERT_TRUE(good.json["extensions"][kMepackNodes].contains("bufferView"));
   auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
@@ -894,6 +902,7 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
       {"bufferView", [&](GltfDocument& d) { nodes(d)["bufferView"] = 999; }},
       {"bufferView -1", [&](GltfDocument& d) { nodes(d)["bufferView"] = -1; }},
       {"nodes too", [&](GltfDocument& d) { d.json["nodes"] = json::array({json::object()}); }},
+      {"mesh named twice", [&](GltfDocument& d) { d.json["meshes"][0]["name"] = "again"; }},
   };
   for (auto& [what, change] : cases) {
     GltfDocument bad = good;

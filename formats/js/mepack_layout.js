@@ -54,6 +54,19 @@ export function expandNodeTable(json) {
   const finite = (v) => typeof v === 'number' && Number.isFinite(v);
   for (const b of table.basis) if (!Array.isArray(b) || b.length !== 9 || !b.every(finite)) fail('a basis is not 9 numbers');
   const meshCount = Array.isArray(json.meshes) ? json.meshes.length : 0;
+  // "meshName" (the node stream's form carries it): the meshes' names.
+  if (table.meshName !== undefined) {
+    if (!column(table.meshName, meshCount)) fail(`"meshName" is not ${meshCount} long`);
+    for (let k = 0; k < meshCount; k++) {
+      const v = table.meshName[k];
+      if (v === null) continue;
+      const target = json.meshes[k];
+      if (typeof v !== 'string' || !target || typeof target !== 'object' || Array.isArray(target) || target.name !== undefined) {
+        fail(`mesh ${k}: name is not a string or the mesh has one`);
+      }
+      target.name = v;
+    }
+  }
   const identity = [1, 0, 0, 0, 1, 0, 0, 0, 1];
   const nodes = [], meshes = [];
   for (let i = 0; i < n; i++) {
@@ -85,7 +98,7 @@ export function expandNodeTable(json) {
 // ---- the node stream (formats/mepack_extension_nodes.cpp) ----
 
 const kNodeStreamVersion = 1;
-const kFlagNames = 1;
+const kFlagNames = 1, kFlagMeshNames = 2;
 const kVarintLimit = 2 ** 53;  // every varint is below it (exact in a JavaScript number)
 const kMaxExponent = 22;
 // Literals, so each is the exact double (10^0 .. 10^22 are all exact).
@@ -120,8 +133,8 @@ export function decodeNodeStream(bytes, count) {
     fail('header truncated or a count above 2^53');
   }
   if (n !== count) fail(`holds ${n} nodes, the table says ${count}`);
-  if (flags !== 0 && flags !== kFlagNames) fail('has unknown flags');
-  const names = flags === kFlagNames;
+  if (flags > (kFlagNames | kFlagMeshNames)) fail('has unknown flags');
+  const names = (flags & kFlagNames) !== 0, meshNames = (flags & kFlagMeshNames) !== 0;
   if (stringCount * kMinStringBytes + n * (kMinNodeBytes + (names ? 1 : 0)) + bases * kMinBasisBytes > r.remaining()) {
     fail('is shorter than its counts need');
   }
@@ -145,6 +158,17 @@ export function decodeNodeStream(bytes, count) {
       column[i] = code ? strings[code - 1] : null;
     }
     table.name = column;
+  }
+  if (meshNames) {
+    const meshes = next();
+    if (meshes > r.remaining()) fail('mesh name column longer than the stream');
+    const column = new Array(meshes);
+    for (let k = 0; k < meshes; k++) {
+      const code = next();
+      if (code > strings.length) fail(`mesh ${k}: name ${code} not in the string table`);
+      column[k] = code ? strings[code - 1] : null;
+    }
+    table.meshName = column;
   }
   const mesh = new Array(n), basisIndex = new Array(n);
   for (let i = 0; i < n; i++) mesh[i] = next() - 1;

@@ -17,6 +17,7 @@ for (const file of files) {
   try {
     const t = decodeNodeStream(new Uint8Array(fs.readFileSync(file)), Number(count));
     const table = { mesh: t.mesh, basisIndex: t.basisIndex, name: t.name === undefined ? null : t.name,
+      meshName: t.meshName === undefined ? null : t.meshName,
       basis: t.basis.map((b) => b.map(bits)), translation: t.translation.map((a) => a.map(bits)) };
     console.log(JSON.stringify({ ok: true, table }));
   } catch (e) {

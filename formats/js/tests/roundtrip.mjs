@@ -47,6 +47,9 @@ for (let n = 0; n < (plain.json.nodes || []).length; n++) {
   if (!jsonEqual(encoded.json.nodes[n].matrix, plain.json.nodes[n].matrix)) failures.push(`node ${n}: matrix differs`);
 }
 if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes differ');
+for (let m = 0; m < plain.json.meshes.length; m++) {
+  if (encoded.json.meshes[m].name !== plain.json.meshes[m].name) failures.push(`mesh ${m}: name ${encoded.json.meshes[m].name} vs ${plain.json.meshes[m].name}`);
+}
 
 // Hostile node and stream tables (MEPACK_nodes, the stream table of MEPACK_mesh_compression) throw.
 // The JSON-table cases are applied to the node stream's table (expanded first) when the file has
@@ -62,6 +65,10 @@ if (!jsonEqual(encoded.json.scenes, plain.json.scenes)) failures.push('scenes di
     cases.push((j) => { j.extensions.MEPACK_nodes.translation[1][0] = 'x'; });
     cases.push((j) => { j.extensions.MEPACK_nodes.count = -1; });
     cases.push((j) => { j.nodes = [{}]; });
+    if (raw.extensions.MEPACK_nodes.meshName) {
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshName.push('x'); });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshName[0] = 7; });
+    }
   }
   if (raw.extensions && raw.extensions.MEPACK_mesh_compression) {
     cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams.push(1); });
