@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <memory>
 #include <unordered_map>
@@ -13,6 +14,7 @@
 #include "formats/mesh_stream_codec_entropy.h"
 #include "formats/mesh_stream_codec_clustered_normals.h"
 #include "formats/mesh_stream_codec_normals.h"
+#include "formats/zlib_stream.h"
 
 namespace mepack {
 namespace {
@@ -700,8 +702,30 @@ Result<Primitive> decodeMeshStreamV4(ByteReader& r) {
 
 }  // namespace
 
-std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
-                                      MeshStreamStats* stats) {
+namespace {
+
+// Which method made the primitive's normals, as far as the encoder can tell
+// (MeshStreamOptions::made_normals): the pipeline's own, Flat, or Keep for "not the pipeline's".
+NormalMethod madeNormalsMethod(const Primitive& input, const MeshStreamOptions& options) {
+  const size_t vertex_count = input.vertexCount();
+  const NormalOptions& made = options.made_normals;
+  if (made.method == NormalMethod::Keep || !options.keep_normals || input.indices.empty() || !vertex_count ||
+      input.normals.size() != vertex_count * 3 || input.uvs.size() == vertex_count * 2 ||
+      input.colors.size() == vertex_count * 4) {
+    return NormalMethod::Keep;
+  }
+  if (made.method != NormalMethod::Flat && normalsMadeBy(input, made.method, made, options.made_normals_match_degrees)) {
+    return made.method;
+  }
+  if (normalsMadeBy(input, NormalMethod::Flat, made, options.made_normals_match_degrees)) return NormalMethod::Flat;
+  return NormalMethod::Keep;
+}
+
+// encodeMeshStream on one position grid: exact = false, extent / (2^bits - 1) per axis (the grid
+// of sessions 1-4); true, the widest step the tolerance allows (below). made_method: what
+// madeNormalsMethod says.
+std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshStreamOptions& options,
+                                            MeshStreamStats* stats, bool exact, NormalMethod made_method) {
   size_t vertex_count = input.vertexCount();
   bool has_normals = options.keep_normals && input.normals.size() == vertex_count * 3 && vertex_count;
   const bool has_uvs = input.uvs.size() == vertex_count * 2 && vertex_count;
@@ -722,32 +746,69 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     }
     first = false;
   }
+  // Exact step (exact = true): the step is the widest the tolerance allows, not
+  // extent / (2^bits - 1): with bits rounded up
+  // to a whole number that would spend half a bit an axis on average on a finer grid than asked
+  // for. An axis errs by at most step / 2, so step = 2 tolerance / sqrt 3 keeps the Euclidean
+  // error within the tolerance; wider steps are tried too and kept when the measured error of
+  // every referenced vertex still is (CAD vertices share coordinates, so it often is).
   int bits[3];
   float step[3];
-  for (int a = 0; a < 3; ++a) {
-    double extent = double(hi[a]) - double(lo[a]);
-    bits[a] = options.position_bits > 0 ? std::min(kMaxPositionBits, options.position_bits)
-                                        : bitsForExtent(extent, options.position_tolerance / std::sqrt(3.0));
-    if (!(extent > 0)) bits[a] = 0;
-    step[a] = bits[a] ? float(extent / double((1u << bits[a]) - 1)) : 0.f;
-  }
-  auto decodeAxis = [&](uint32_t code, int a) { return float(double(lo[a]) + double(code) * double(step[a])); };
-  double max_error2 = 0;
   std::vector<std::vector<uint32_t>> q(3, std::vector<uint32_t>(vertex_count));
-  for (size_t v = 0; v < vertex_count; ++v) {
-    double err2 = 0;
+  auto decodeAxis = [&](uint32_t code, int a) { return float(double(lo[a]) + double(code) * double(step[a])); };
+  // Quantises with the steps of `scale` x the guaranteed step (scale 0: the grid
+  // extent / (2^bits - 1) with options.position_bits, or the fewest bits within tolerance) and
+  // returns the largest squared error over the referenced vertices.
+  auto quantize = [&](double scale) {
     for (int a = 0; a < 3; ++a) {
-      double x = input.positions[v * 3 + a];
-      uint32_t code = 0;
-      if (bits[a]) {
-        double c = std::round((x - lo[a]) / double(step[a]));
-        code = uint32_t(std::max(0.0, std::min(double((1u << bits[a]) - 1), c)));
+      const double extent = double(hi[a]) - double(lo[a]);
+      if (!(extent > 0)) {
+        bits[a] = 0;
+        step[a] = 0.f;
+      } else if (scale <= 0) {
+        bits[a] = options.position_bits > 0 ? std::min(kMaxPositionBits, options.position_bits)
+                                            : bitsForExtent(extent, options.position_tolerance / std::sqrt(3.0));
+        step[a] = float(extent / double((1u << bits[a]) - 1));
+      } else {
+        // extent an integer number of steps, so that both bounds stay on the grid (box-like
+        // parts then predict exactly)
+        const double wanted = scale * 2 * options.position_tolerance / std::sqrt(3.0);
+        const double intervals = std::min(std::ceil(extent / wanted), double((1u << kMaxPositionBits) - 1));
+        bits[a] = std::max(1, int(std::ceil(std::log2(intervals + 1))));
+        step[a] = float(extent / intervals);
       }
-      q[a][v] = code;
-      double d = double(decodeAxis(code, a)) - x;
-      err2 += d * d;
     }
-    if (used[v]) max_error2 = std::max(max_error2, err2);
+    double worst2 = 0;
+    for (size_t v = 0; v < vertex_count; ++v) {
+      double err2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        double x = input.positions[v * 3 + a];
+        uint32_t code = 0;
+        if (bits[a]) {
+          double c = std::round((x - lo[a]) / double(step[a]));
+          code = uint32_t(std::max(0.0, std::min(double((1u << bits[a]) - 1), c)));
+        }
+        q[a][v] = code;
+        double d = double(decodeAxis(code, a)) - x;
+        err2 += d * d;
+      }
+      if (used[v]) worst2 = std::max(worst2, err2);
+    }
+    return worst2;
+  };
+  double max_error2 = 0;
+  if (!exact || options.position_bits > 0 || !(options.position_tolerance > 0)) {
+    max_error2 = quantize(0.0);
+  } else {
+    // Largest scale in [1, sqrt 3] (sqrt 3: one axis alone may then take the whole tolerance)
+    // whose measured error is within the tolerance; a few bisection steps, then the best found.
+    const double tolerance2 = options.position_tolerance * options.position_tolerance;
+    double good = 0.999, bad = std::sqrt(3.0) + 1e-9;
+    for (int i = 0; i < 6; ++i) {
+      const double mid = 0.5 * (good + bad);
+      if (quantize(mid) <= tolerance2) good = mid; else bad = mid;
+    }
+    max_error2 = quantize(good);
   }
 
   // The vertex data to send: per vertex the codes and the attributes (index into the input).
@@ -763,18 +824,12 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   bool clustered = false;
   ClusteredNormalsParams clustered_params;
   uint64_t clustered_work = 0;
-  if (has_normals && !has_uvs && !has_colors && options.made_normals.method != NormalMethod::Keep &&
-      !input.indices.empty()) {
-    // Normals the pipeline made: learn by which method (its own, or Flat for a mesh its skip step
-    // left faceted), then let the decoder make them again from the decoded positions.
+  if (has_normals && !has_uvs && !has_colors && made_method != NormalMethod::Keep && !input.indices.empty()) {
+    // Normals the pipeline made (by its own method, or Flat for a mesh its skip step left
+    // faceted): let the decoder make them again from the decoded positions.
     const NormalOptions& made = options.made_normals;
-    NormalMethod method = NormalMethod::Keep;
-    if (made.method != NormalMethod::Flat && normalsMadeBy(input, made.method, made, options.made_normals_match_degrees)) {
-      method = made.method;
-    } else if (normalsMadeBy(input, NormalMethod::Flat, made, options.made_normals_match_degrees)) {
-      method = NormalMethod::Flat;
-    }
-    if (method != NormalMethod::Keep) {
+    const NormalMethod method = made_method;
+    {
       clustered_params.method = method == NormalMethod::KMeans   ? StreamNormalMethod::KMeans
                                 : method == NormalMethod::Crease ? StreamNormalMethod::Crease
                                                                  : StreamNormalMethod::OnePass;
@@ -1084,6 +1139,32 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
     stats->version = version;
   }
   return std::move(w.bytes());
+}
+
+}  // namespace
+
+std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
+                                      MeshStreamStats* stats) {
+  const NormalMethod made_method = madeNormalsMethod(input, options);
+  if (!options.exact_step || options.position_bits > 0 || !(options.position_tolerance > 0)) {
+    return encodeMeshStreamOnGrid(input, options, stats, false, made_method);
+  }
+  // Neither grid wins everywhere (measured in docs/normals.md): the coarser one codes smaller
+  // residuals, the old one keeps repeats between meshes and round coordinates. Keep the one whose
+  // version 3 stream deflates smaller on its own (level 6: a proxy for its share of the block);
+  // deciding on version 3 for version 4 too keeps both versions' contents equal.
+  MeshStreamOptions v3 = options;
+  v3.stream_version = std::min(options.stream_version, 3);
+  MeshStreamStats fixed_stats, exact_stats;
+  std::vector<uint8_t> fixed = encodeMeshStreamOnGrid(input, v3, &fixed_stats, false, made_method);
+  std::vector<uint8_t> exact = encodeMeshStreamOnGrid(input, v3, &exact_stats, true, made_method);
+  const bool pick_exact =
+      deflateBytes(exact.data(), exact.size(), 6).size() < deflateBytes(fixed.data(), fixed.size(), 6).size();
+  if (v3.stream_version != options.stream_version) {
+    return encodeMeshStreamOnGrid(input, options, stats, pick_exact, made_method);
+  }
+  if (stats) *stats = pick_exact ? exact_stats : fixed_stats;
+  return pick_exact ? exact : fixed;
 }
 
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {

@@ -26,6 +26,11 @@ struct MeshStreamOptions {
   // decoded position within `position_tolerance` of the input (Euclidean distance).
   int position_bits = 0;
   double position_tolerance = 0.0005;  // metres (0.5 mm: half of the 1 mm surface-error budget)
+  // With position_bits 0: also quantise on the widest grid the tolerance allows (step
+  // 2 tolerance / sqrt 3 per axis, widened while the measured error stays within the tolerance,
+  // the extent an integer number of steps) besides the grid extent / (2^bits - 1), and keep the
+  // stream that deflates smaller. Encoding costs about twice as much.
+  bool exact_step = true;
   NormalCodec normal_codec = NormalCodec::Oct12;
   bool keep_normals = true;  // false drops normals (the client regenerates them)
   // Drop the normals when the decoder's crease-angle regeneration

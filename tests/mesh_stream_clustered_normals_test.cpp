@@ -2,13 +2,19 @@
 // decoded positions (formats/mesh_stream_codec_clustered_normals.h).
 #include "formats/mesh_stream_codec_clustered_normals.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "formats/gltf_decode.h"
+#include "formats/gltf_document.h"
+#include "formats/gltf_writer.h"
+#include "formats/mepack_extension.h"
 #include "formats/mesh_stream_codec.h"
 #include "pipeline/mesh_geometry.h"
 #include "pipeline/regenerate_normals.h"
@@ -267,6 +273,67 @@ TEST(ClusteredNormals, FansTooCostlyToClusterEndInAnErrorAndTheEncoderSendsTheir
   const std::vector<uint8_t> sent = encodeMeshStream(made_narrow, madeBy(narrow, 3), &stats);
   EXPECT_FALSE(stats.clustered_normals);
   EXPECT_TRUE(decodeMeshStream(sent.data(), sent.size()).ok());
+}
+
+TEST(ClusteredNormals, FallbackAccessorsCarryTheNormalsADecoderMakes) {
+  const NormalOptions options = method(NormalMethod::KMeans);
+  Model model;
+  Mesh mesh;
+  mesh.primitives.push_back(pipelineNormals(cappedCylinder(0.05f, 1.f, 32, 0.03f), options));
+  model.meshes.push_back(mesh);
+  Component c;
+  c.mesh = 0;
+  c.name = "pipe";
+  model.components.push_back(c);
+  Result<GltfDocument> built = buildGltfDocument(model, WriteOptions{}, GltfWriteHooks{}, "", false);
+  ASSERT_TRUE(built.ok()) << built.error();
+  GltfDocument doc = built.take();
+  MepackEncodeOptions encode;
+  encode.fallback = true;
+  encode.mesh.made_normals = options;
+  MepackEncodeStats stats;
+  Status encoded = encodeMepack(doc, encode, &stats);
+  ASSERT_TRUE(encoded.ok()) << encoded.message();
+  EXPECT_EQ(stats.regenerated_normal_primitives, 1u);
+  // What a decoder that knows the extension shows.
+  GltfDocument decoded = doc;
+  ASSERT_TRUE(decodeMepack(decoded).ok());
+  const nlohmann::json& a = doc.json["meshes"][0]["primitives"][0]["attributes"];
+  const nlohmann::json& b = decoded.json["meshes"][0]["primitives"][0]["attributes"];
+  ASSERT_TRUE(a.contains("NORMAL"));
+  const AccessorData fallback_normals = readAccessor(doc, a["NORMAL"]).take();
+  const AccessorData decoded_normals = readAccessor(decoded, b["NORMAL"]).take();
+  EXPECT_EQ(fallback_normals.values, decoded_normals.values);
+  // And it is the clustering of the decoded positions, not the pipeline's normals before
+  // quantisation (those differ in the last bits).
+  const AccessorData positions = readAccessor(decoded, b["POSITION"]).take();
+  const AccessorData indices = readAccessor(decoded, decoded.json["meshes"][0]["primitives"][0]["indices"]).take();
+  // Weld the split vertices back (exact positions; per-corner results do not depend on the
+  // vertex numbering), cluster, and compare corner by corner.
+  std::map<std::array<float, 3>, uint32_t> ids;
+  std::vector<float> welded;
+  std::vector<uint32_t> idx;
+  for (double i : indices.values) {
+    const size_t v = size_t(i);
+    const std::array<float, 3> key = {float(positions.values[v * 3]), float(positions.values[v * 3 + 1]),
+                                      float(positions.values[v * 3 + 2])};
+    auto [it, inserted] = ids.emplace(key, uint32_t(ids.size()));
+    if (inserted) welded.insert(welded.end(), key.begin(), key.end());
+    idx.push_back(it->second);
+  }
+  ClusteredNormalsParams params;
+  params.cos_beta = std::cos(60 * kDeg);
+  Result<Primitive> again = regenerateClusteredNormals(welded, idx, params);
+  ASSERT_TRUE(again.ok());
+  const Primitive& g = again.value();
+  size_t differing = 0;
+  for (size_t c = 0; c < idx.size(); ++c) {
+    const size_t v = size_t(indices.values[c]);
+    for (int k = 0; k < 3; ++k) {
+      if (float(fallback_normals.values[v * 3 + size_t(k)]) != g.normals[size_t(g.indices[c]) * 3 + size_t(k)]) ++differing;
+    }
+  }
+  EXPECT_EQ(differing, 0u);
 }
 
 TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {
