@@ -12,6 +12,7 @@
 #include "formats/mesh_stream_codec.h"
 #include "formats/property_dictionary.h"
 #include "formats/zlib_stream.h"
+#include "pipeline/regenerate_normals.h"
 
 using namespace mepack;
 
@@ -41,6 +42,32 @@ int main(int argc, char** argv) {
   q.normals.clear();
   for (size_t v = 0; v < q.vertexCount(); ++v) q.uvs.insert(q.uvs.end(), {float(v), 0.5f});
   save(dir / "mesh_stream" / "uvs.bin", encodeMeshStream(q, {}));
+  // Normals the pipeline made (flag bit 5, clustered normals): a capped tube through the normal
+  // stage, for every stream version and three methods.
+  {
+    Primitive tube = p;
+    tube.normals.clear();
+    tube.positions.insert(tube.positions.end(), {0.f, 0.f, 0.f, 1.f, 0.f, 0.f});
+    for (uint32_t s = 0; s < 8; ++s) tube.indices.insert(tube.indices.end(), {16, (s + 1) % 8, s, 17, s + 8, (s + 1) % 8 + 8});
+    for (NormalMethod m : {NormalMethod::KMeans, NormalMethod::OnePass, NormalMethod::Crease}) {
+      Model model;
+      model.meshes.push_back(Mesh{"tube", {tube}});
+      Component c;
+      c.mesh = 0;
+      model.components.push_back(c);
+      NormalOptions normals;
+      normals.method = m;
+      regenerateNormals(model, normals);
+      for (int version : {2, 3, 4}) {
+        MeshStreamOptions o;
+        o.made_normals = normals;
+        o.stream_version = version;
+        o.reorder = version >= 3;
+        save(dir / "mesh_stream" / ("v" + std::to_string(version) + "_tube_clustered_" + normalMethodName(m) + ".bin"),
+             encodeMeshStream(model.meshes[0].primitives[0], o));
+      }
+    }
+  }
 
   nlohmann::json extras = {{"mepack", {{"id", "x"}, {"class", "IfcPipeSegment"}, {"properties", nlohmann::json::array({
       {{"set", "Pset_PipeSegmentTypeCommon"}, {"name", "NominalDiameter"}, {"value", "0.05"}, {"unit", "m"}, {"type", "real"}},
