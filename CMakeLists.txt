@@ -56,6 +56,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/check_model.cpp
   pipeline/mesh_geometry.cpp
   pipeline/error_budget.cpp
+  pipeline/error_budget_levels.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
   pipeline/surface_division.cpp
@@ -65,6 +66,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/simplify_paper.cpp
   pipeline/simplify_classic.cpp
   pipeline/simplify_similarity.cpp
+  pipeline/simplify_meshopt.cpp
   pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_component_type.cpp
@@ -100,6 +102,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_entropy.cpp
   formats/lzma_stream.cpp
   formats/mesh_stream_codec_normals.cpp
+  formats/mesh_stream_codec_positions.cpp
   formats/mesh_stream_codec_clustered_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
@@ -229,6 +232,7 @@ if(MEPACK_BUILD_TESTS)
     tests/mesh_stream_codec_test.cpp
     tests/mesh_stream_clustered_normals_test.cpp
     tests/mesh_stream_codec_connectivity_test.cpp
+    tests/mesh_stream_codec_positions_test.cpp
     tests/lzma_stream_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
@@ -237,6 +241,7 @@ if(MEPACK_BUILD_TESTS)
     tests/weld_test.cpp
     tests/surface_distance_test.cpp
     tests/simplify_test.cpp
+    tests/simplify_meshopt_test.cpp
     tests/normals_test.cpp
     tests/similarity_test.cpp
     tests/instance_test.cpp
