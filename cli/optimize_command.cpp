@@ -350,6 +350,13 @@ int runOptimize(int argc, char** argv) {
               "every mesh's share of the budget)", 0, 1e6);
   args.option("--simplify-error-relative", &pipeline.simplify.max_error_relative, "F",
               "maximum deviation as a fraction of the mesh's bounding-box diagonal (smaller bound wins; 0 = off)", 0, 1);
+  bool no_simplify_meshopt = false;
+  args.flag("--no-simplify-meshopt", &no_simplify_meshopt,
+            "do not try meshopt_simplify as a second candidate per mesh (default: tried, fewest triangles kept)");
+  bool no_budget_levels = false;
+  args.flag("--no-budget-levels", &no_budget_levels,
+            "keep the stage's simplification of each mesh instead of the level with the smallest estimated "
+            "geometry stream (docs/error-budget.md)");
   std::string algorithm = "paper";
   args.option("--simplify-algorithm", &algorithm, "paper|paper-as-written|classic",
               "paper: the paper's improved QEM with our improvements; paper-as-written: without them; classic: "
@@ -398,6 +405,8 @@ int runOptimize(int argc, char** argv) {
   if (int code = args.parseOrExit(argc, argv); code >= 0) return code;
   // Stage bounds given explicitly take that stage's part of the budget; the others share the rest.
   pipeline.budget.verify_simplification = !no_budget_verify;
+  pipeline.simplify.meshopt_candidate = !no_simplify_meshopt;
+  pipeline.budget.choose_by_bytes = !no_budget_levels;
   if (pipeline.budget.max_error > 0) {
     if (optionGiven(argc, argv, "--vp-tolerance")) pipeline.budget.quantization = write.encode.mepack.mesh.position_tolerance;
     if (optionGiven(argc, argv, "--instance-tolerance")) pipeline.budget.instance_tolerance = pipeline.instance.tolerance;

@@ -33,6 +33,12 @@ size_t estimatedGeometryBytes(const Mesh& mesh, double position_tolerance, const
   }
   MeshStreamOptions o;
   o.position_tolerance = std::max(position_tolerance, 1e-9);
+  // As mepack optimize encodes: normals the decoder makes again by the pipeline's method are not
+  // sent (MeshStreamOptions::made_normals).
+  if (normals != nullptr && normals->method != NormalMethod::Keep) {
+    o.made_normals = *normals;
+    o.made_normals.threads = 1;
+  }
   size_t bytes = 0;
   for (const Primitive& p : one.meshes[0].primitives) {
     if (p.indices.empty() || p.vertexCount() == 0) continue;

@@ -19,7 +19,8 @@ namespace mepack {
 // Estimated bytes of a version of model.meshes[mesh_index]: its normals rebuilt as the normals
 // stage will (`normals`, with the components of `model` that draw the mesh; none when null or
 // method Keep: then the input's normals, if any), each primitive encoded as a MEPACK mesh stream
-// (formats/mesh_stream_codec.h, default options: normals dropped where the decoder rebuilds them)
+// (formats/mesh_stream_codec.h, default options with made_normals = `normals`, as mepack optimize
+// encodes: normals dropped where the decoder rebuilds them)
 // with positions within `position_tolerance` (mesh units), deflated at level 9, summed.
 size_t estimatedGeometryBytes(const Mesh& mesh, double position_tolerance, const Model& model, size_t mesh_index,
                               const NormalOptions* normals);

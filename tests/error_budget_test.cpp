@@ -307,6 +307,33 @@ TEST(ErrorBudget, CliMaxErrorAndExplicitStageBoundsReachTheReport) {
     }
 }
 
+TEST(ErrorBudget, CliTurnsTheMeshoptCandidateAndTheLevelChoiceOff) {
+  test::TempDir dir;
+  const std::string in = dir.file("tiny.glb");
+  ASSERT_EQ(test::runCommand(test::shellQuote(test::cliPath()) + " generate tiny -o " + test::shellQuote(in)), 0);
+  auto simplifyStats = [&](const std::string& flags) {
+    const std::string report = dir.file("r.json");
+    std::remove(report.c_str());
+    EXPECT_EQ(test::runCommand(test::shellQuote(test::cliPath()) + " optimize -i " + test::shellQuote(in) + " -o " +
+                               test::shellQuote(dir.file("o.glb")) + " -r " + test::shellQuote(report) + " " + flags),
+              0)
+        << flags;
+    std::ifstream f(report);
+    nlohmann::json r = nlohmann::json::parse(f, nullptr, false);
+    EXPECT_EQ(r["error_budget"]["achieved_m"]["components_over_budget"], 0) << flags;
+    for (const auto& stage : r["stages"])
+      if (stage["name"] == "simplify") return stage["stats"];
+    return nlohmann::json();
+  };
+  nlohmann::json on = simplifyStats("");
+  ASSERT_TRUE(on.contains("meshes_meshopt"));
+  ASSERT_TRUE(on["budget"].contains("meshes_relevelled"));
+  nlohmann::json off = simplifyStats("--no-simplify-meshopt --no-budget-levels");
+  EXPECT_EQ(off["meshes_meshopt"], 0);
+  EXPECT_EQ(off["budget"]["meshes_relevelled"], 0);
+  EXPECT_EQ(off["budget"]["estimated_bytes_saved"], 0);
+}
+
 TEST(ErrorBudget, MeshesOfEqualGeometryGetTheSmallestShareAmongThem) {
   // The instance stage's material variants carry the representative's geometry with other
   // materials; they must simplify alike so the writer can still store the geometry once.
