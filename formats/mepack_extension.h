@@ -59,15 +59,22 @@ struct MepackEncodeOptions {
   // matrix), the nodes and the scene become one column table, MEPACK_nodes, that the decoder
   // turns back into the same nodes (docs/extensions/MEPACK_nodes.md).
   bool node_table = true;
+  // ... and the table's columns as one binary stream in a bufferView (stored, deflated or LZMA,
+  // whichever is smallest), the JSON table keeping only its count and the stream's location
+  // (docs/extensions/MEPACK_nodes.md "Node stream"); false: the columns stay JSON arrays.
+  bool node_stream = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
   // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and use it for the
   // document where it is smaller in all (`"compression": "lzma"` on the root); false: zlib only.
   bool lzma_blocks = true;
   // ... but only while the document's geometry streams total at most this many bytes: LZMA
-  // decodes at tens of MB/s against inflate's hundreds (2CylinderEngine's 490 kB: about 30 ms
-  // more, which took our decode to Draco's), so large documents keep zlib (docs/codecs.md).
-  size_t lzma_max_bytes = size_t(256) << 10;
+  // decodes at tens of MB/s against inflate's hundreds (2CylinderEngine's 490 kB of session 4:
+  // about 30 ms more, which took our decode to Draco's), so large documents keep zlib
+  // (docs/codecs.md). Session 5: with the normals left to the decoder 2CylinderEngine's
+  // streams are 328 kB and LZMA costs about 10 ms of CPU there, still below Draco's decode of
+  // the peer file (docs/codecs.md), so the bound is 512 KiB.
+  size_t lzma_max_bytes = size_t(512) << 10;
 };
 
 // The name a node gets from its property record under the "classId" rule: "<class> <id>" of the
@@ -96,6 +103,7 @@ struct MepackEncodeStats {
   double max_position_error = 0;   // metres, over all encoded primitives
   size_t derived_node_names = 0;   // names left to the decoder (compact_json)
   size_t table_nodes = 0;          // nodes written as the MEPACK_nodes table (0: nodes stay JSON)
+  size_t node_stream_bytes = 0;    // the table's binary form as stored (0: the table is JSON)
   size_t shared_accessors = 0;     // accessor objects reused by another primitive (compact_json)
 };
 
