@@ -168,15 +168,20 @@ int main(int argc, char** argv) {
     // Restore times: parse the JSON text / inflate + decode each stream.
     std::vector<uint8_t> z1 = deflateBytes(v1.data(), v1.size(), 9);
     double parse_ms = compare::bestMilliseconds(5, [&] { json parsed = json::parse(text_string); });
-    auto decodeMs = [&](const std::vector<uint8_t>& z, size_t raw, const std::string& p) {
+    // The sent stream may be LZMA (chosen.lzma): unpack it as a decoder does.
+    auto decodeMs = [&](const std::vector<uint8_t>& z, size_t raw, const std::string& compression, bool with_preset) {
       return compare::bestMilliseconds(5, [&] {
-        Result<std::vector<uint8_t>> bytes = inflateBytes(z.data(), z.size(), raw, p);
+        Result<std::vector<uint8_t>> bytes = unpackPropertyBytes(z.data(), z.size(), raw, compression, with_preset, dict);
+        if (!bytes.ok()) {
+          std::fprintf(stderr, "bench_properties: %s: %s\n", name.c_str(), bytes.error().c_str());
+          return;
+        }
         Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.value().data(), bytes.value().size(), dict);
         if (!back.ok()) std::fprintf(stderr, "bench_properties: %s: %s\n", name.c_str(), back.error().c_str());
       });
     };
-    double v1_ms = decodeMs(z1, v1.size(), "");
-    double v2_ms = decodeMs(chosen.deflated, chosen.raw_size, chosen.preset ? preset : "");
+    double v1_ms = decodeMs(z1, v1.size(), "deflate", false);
+    double v2_ms = decodeMs(chosen.deflated, chosen.raw_size, chosen.lzma ? "lzma" : "deflate", chosen.preset);
     std::snprintf(row, sizeof row, "| %s | %zu | %.2f | %.2f | %.2f |", name.c_str(), text.size(), parse_ms, v1_ms, v2_ms);
     time_rows.push_back(row);
     std::fprintf(stderr, "bench_properties: %s done\n", name.c_str());
