@@ -70,6 +70,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_component_type.cpp
+  pipeline/normals_directions.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
   pipeline/normals_crease.cpp

@@ -19,34 +19,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipeline/normals_directions.h"
 #include "pipeline/regenerate_normals.h"
 
 namespace mepack {
 namespace {
-
-// Distinct directions of a fan with their summed weights; point_of[i] says which point fan
-// normal i became.
-void distinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vector<double>& weights,
-                        std::vector<int>& point_of, FanClusterStats& stats) {
-  points.clear();
-  weights.clear();
-  point_of.assign(fan.normals.size(), -1);
-  for (size_t i = 0; i < fan.normals.size(); ++i) {
-    for (size_t j = 0; j < points.size(); ++j) {
-      ++stats.work;
-      if (dot(points[j], fan.normals[i]) > kSameDirectionCos) {
-        point_of[i] = int(j);
-        weights[j] += fan.weights[i];
-        break;
-      }
-    }
-    if (point_of[i] < 0) {
-      point_of[i] = int(points.size());
-      points.push_back(fan.normals[i]);
-      weights.push_back(fan.weights[i]);
-    }
-  }
-}
 
 // One k-means run with k clusters; returns the label of each point.
 std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<double>& weights, int k,
@@ -115,7 +92,7 @@ int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std
   std::vector<Vec3> points;
   std::vector<double> weights;
   std::vector<int> point_of;
-  distinctDirections(fan, points, weights, point_of, stats);
+  fanDistinctDirections(fan, points, weights, point_of, stats);
   if (points.size() > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cos_beta, labels, stats);
 
   // k = 1 .. n; at k = n every cluster holds one direction, so the loop always ends.
@@ -131,14 +108,7 @@ int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std
   }
 
   // Number the clusters in order of first appearance in the fan; empty clusters vanish.
-  std::vector<int> renumber(points.size(), -1);
-  int count = 0;
-  for (size_t i = 0; i < fan.normals.size(); ++i) {
-    int& r = renumber[size_t(point_labels[size_t(point_of[i])])];
-    if (r < 0) r = count++;
-    labels[i] = r;
-  }
-  return count;
+  return fanLabelsFromDirections(fan, point_of, point_labels, points.size(), labels);
 }
 
 int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vector<int>& labels,

@@ -19,40 +19,11 @@
 #include <cmath>
 #include <limits>
 
+#include "pipeline/normals_directions.h"
 #include "pipeline/regenerate_normals.h"
 
 namespace mepack {
 namespace {
-
-// Distinct directions (dot > kSameDirectionCos); point_of[i] says which point fan normal i became.
-void distinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vector<int>& point_of, FanClusterStats& stats) {
-  points.clear();
-  point_of.assign(fan.normals.size(), -1);
-  for (size_t i = 0; i < fan.normals.size(); ++i) {
-    for (size_t j = 0; j < points.size(); ++j) {
-      ++stats.work;
-      if (dot(points[j], fan.normals[i]) > kSameDirectionCos) {
-        point_of[i] = int(j);
-        break;
-      }
-    }
-    if (point_of[i] < 0) point_of[i] = int(points.size()), points.push_back(fan.normals[i]);
-  }
-}
-
-// Labels of the fan's triangles from the cluster of each point, numbered in order of first
-// appearance in the fan.
-int renumberFan(const Fan& fan, const std::vector<int>& point_of, const std::vector<int>& cluster_of, size_t clusters,
-                std::vector<int>& labels) {
-  std::vector<int> renumber(clusters, -1);
-  int count = 0;
-  for (size_t i = 0; i < fan.normals.size(); ++i) {
-    int& r = renumber[size_t(cluster_of[size_t(point_of[i])])];
-    if (r < 0) r = count++;
-    labels[i] = r;
-  }
-  return count;
-}
 
 // Greedy leader clustering of the points with the complete-linkage condition.
 void leaderClusters(const std::vector<Vec3>& points, double cos_beta, std::vector<int>& cluster_of,
@@ -85,18 +56,20 @@ int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& label
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
   std::vector<Vec3> points;
+  std::vector<double> weights;  // unused here
   std::vector<int> point_of, cluster_of;
-  distinctDirections(fan, points, point_of, stats);
+  fanDistinctDirections(fan, points, weights, point_of, stats);
   leaderClusters(points, cos_beta, cluster_of, stats);
-  return renumberFan(fan, point_of, cluster_of, points.size(), labels);
+  return fanLabelsFromDirections(fan, point_of, cluster_of, points.size(), labels);
 }
 
 int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
   std::vector<Vec3> points;
+  std::vector<double> weights;  // unused here
   std::vector<int> point_of, cluster_of;
-  distinctDirections(fan, points, point_of, stats);
+  fanDistinctDirections(fan, points, weights, point_of, stats);
   const size_t n = points.size();
 
   if (n > kMaxCompleteLinkageDirections) {
@@ -135,7 +108,7 @@ int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labe
       stats.work += 2 * n;
     }
   }
-  return renumberFan(fan, point_of, cluster_of, n, labels);
+  return fanLabelsFromDirections(fan, point_of, cluster_of, n, labels);
 }
 
 int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels) {

@@ -65,6 +65,23 @@ Primitive sphere(float r, int rings, int segments) {
   return p;
 }
 
+// A cone with its apex at +Y and no base, its rim radius alternating by `zigzag` (so that
+// neighbouring sides bend enough for the pipeline to regenerate): the apex's fan has `segments`
+// distinct directions, so above kMaxKMeansDirections (k-means) or kMaxCompleteLinkageDirections
+// (one pass) it takes the leader clustering.
+Primitive cone(float r, float h, int segments, float zigzag) {
+  Primitive p;
+  for (int s = 0; s < segments; ++s) {
+    const double a = 2 * M_PI * s / segments, rr = r * (1 + zigzag * (s % 2));
+    p.positions.insert(p.positions.end(), {float(rr * std::cos(a)), 0.f, float(rr * std::sin(a))});
+  }
+  p.positions.insert(p.positions.end(), {0.f, h, 0.f});
+  for (int s = 0; s < segments; ++s) {
+    p.indices.insert(p.indices.end(), {uint32_t(segments), uint32_t((s + 1) % segments), uint32_t(s)});
+  }
+  return p;
+}
+
 // A box of 12 triangles (the pipeline's skip step leaves it faceted: method Flat).
 Primitive box(float x, float y, float z) {
   Primitive p;
@@ -341,7 +358,8 @@ TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {
   std::mt19937 rng(11);
   std::vector<std::vector<uint8_t>> streams;
   std::vector<Primitive> shapes = {cappedCylinder(0.05f, 1.f, 24), cappedCylinder(0.1f, 0.5f, 40, 0.05f),
-                                   sphere(0.3f, 12, 20), box(1, 2, 3)};
+                                   sphere(0.3f, 12, 20), box(1, 2, 3), cone(0.1f, 0.5f, 100, 0.f),
+                                   cone(0.1f, 0.3f, 300, 0.1f)};
   // A soup with random triangles, repeated and degenerate ones.
   Primitive soup;
   for (int v = 0; v < 60; ++v) {

@@ -351,50 +351,80 @@ export const kMaxStreamKMeansIterations = 64;
 export const kClusterWorkPerCorner = 1024;
 export const kClusterWorkBase = 1 << 20;
 
-function dot3(a, b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+// The fan and the clustering's working arrays live in one scratch object, sized for the largest
+// fan the decoder accepts (kMaxRegenerationValence corners, so at most that many directions) and
+// reused by every fan of every stream: no allocation per fan (session 6; the per-fan arrays of
+// session 5 made 2CylinderEngine's regeneration allocation-bound). Vectors are (x, y, z) triples
+// in Float64Arrays; every dot product keeps the C++ order a0*b0 + a1*b1 + a2*b2.
+function makeFanScratch() {
+  const n = kMaxRegenerationValence;
+  return {
+    count: 0,                                // corners in the current fan
+    normals: new Float64Array(3 * n),        // unit face normal of each fan triangle
+    weights: new Float64Array(n),            // corner angle, floored at 1e-12
+    others: new Uint32Array(2 * n),          // the triangle's other two corners
+    labels: new Int32Array(n),               // the clustering's result per fan triangle
+    points: new Float64Array(3 * n),         // distinct directions
+    pointWeights: new Float64Array(n),
+    pointOf: new Int32Array(n),              // fan triangle -> its direction
+    pointLabels: new Int32Array(n),          // direction -> cluster
+    centres: new Float64Array(3 * kMaxKMeansDirections),
+    nearest: new Float64Array(n),
+    sums: new Float64Array(3 * n),
+    clusterWeight: new Float64Array(n),
+    renumber: new Int32Array(n),
+    alive: new Uint8Array(n),
+    head: new Int32Array(n), tail: new Int32Array(n), next: new Int32Array(n),  // leader clusters' member lists
+    parent: new Uint32Array(n),
+    spokes: new Float64Array(2 * n),
+    similarity: null,                        // complete linkage, grown on first use
+  };
 }
+let fanScratch = null;
 
-// pipeline/mesh_geometry.cpp normalized(): scaled by 1 / length; (0, 0, 0) for a zero vector.
-function normalized3(a) {
-  const l = Math.sqrt(dot3(a, a));
-  if (!(l > 0)) return [0, 0, 0];
-  const s = 1.0 / l;
-  return [a[0] * s, a[1] * s, a[2] * s];
-}
-
-// fan: {normals: [[x,y,z]...], weights: [...], others: [[a,b]...]}; stats: {work, kmeansRounds}.
-function distinctDirectionsWeighted(fan, stats) {
-  const points = [], weights = [], pointOf = new Array(fan.normals.length).fill(-1);
-  for (let i = 0; i < fan.normals.length; i++) {
-    for (let j = 0; j < points.length; j++) {
-      stats.work++;
-      if (dot3(points[j], fan.normals[i]) > kSameDirectionCos) {
-        pointOf[i] = j;
-        weights[j] += fan.weights[i];
-        break;
-      }
+// Distinct directions (dot > kSameDirectionCos) with their summed weights; returns their count.
+// One function for k-means, complete linkage and the leader clustering (the weights are unused
+// by the last two), as pipeline/normals_directions.cpp in C++.
+function distinctDirections(f, stats) {
+  const N = f.normals, P = f.points, W = f.pointWeights, pointOf = f.pointOf;
+  let n = 0, work = 0;
+  for (let i = 0; i < f.count; i++) {
+    const x = N[3 * i], y = N[3 * i + 1], z = N[3 * i + 2];
+    let j = 0;
+    for (; j < n; j++) {
+      work++;
+      if (P[3 * j] * x + P[3 * j + 1] * y + P[3 * j + 2] * z > kSameDirectionCos) break;
     }
-    if (pointOf[i] < 0) {
-      pointOf[i] = points.length;
-      points.push(fan.normals[i]);
-      weights.push(fan.weights[i]);
+    pointOf[i] = j;
+    if (j === n) {
+      P[3 * n] = x;
+      P[3 * n + 1] = y;
+      P[3 * n + 2] = z;
+      W[n] = f.weights[i];
+      n++;
+    } else {
+      W[j] += f.weights[i];
     }
   }
-  return { points, weights, pointOf };
+  stats.work += work;
+  return n;
 }
 
-function kMeans(points, weights, k, maxIterations, stats) {
-  const n = points.length;
+// One k-means run with k clusters over the n directions; the labels go to f.pointLabels.
+function kMeans(f, n, k, maxIterations, stats) {
+  const P = f.points, W = f.pointWeights, C = f.centres, nearest = f.nearest, labels = f.pointLabels, S = f.sums;
   let heaviest = 0;
-  for (let i = 1; i < n; i++) if (weights[i] > weights[heaviest]) heaviest = i;
-  const centres = [points[heaviest]];
-  const nearest = new Array(n).fill(2.0);
-  while (centres.length < k) {
+  for (let i = 1; i < n; i++) if (W[i] > W[heaviest]) heaviest = i;
+  C[0] = P[3 * heaviest];
+  C[1] = P[3 * heaviest + 1];
+  C[2] = P[3 * heaviest + 2];
+  let centres = 1;
+  nearest.fill(2.0, 0, n);
+  while (centres < k) {
     let far = 0, farDistance = -1;
-    const last = centres[centres.length - 1];
+    const lx = C[3 * centres - 3], ly = C[3 * centres - 2], lz = C[3 * centres - 1];
     for (let i = 0; i < n; i++) {
-      const d = 1.0 - dot3(points[i], last);
+      const d = 1.0 - (P[3 * i] * lx + P[3 * i + 1] * ly + P[3 * i + 2] * lz);
       if (d < nearest[i]) nearest[i] = d;
       if (nearest[i] > farDistance) {
         farDistance = nearest[i];
@@ -402,16 +432,20 @@ function kMeans(points, weights, k, maxIterations, stats) {
       }
     }
     stats.work += n;
-    centres.push(points[far]);
+    C[3 * centres] = P[3 * far];
+    C[3 * centres + 1] = P[3 * far + 1];
+    C[3 * centres + 2] = P[3 * far + 2];
+    centres++;
   }
-  const labels = new Array(n).fill(-1);
+  labels.fill(-1, 0, n);
   const iterations = Math.max(1, maxIterations);
   for (let iteration = 0; iteration < iterations; iteration++) {
     let changed = false;
     for (let i = 0; i < n; i++) {
+      const x = P[3 * i], y = P[3 * i + 1], z = P[3 * i + 2];
       let best = 0, bestDot = -2;
       for (let c = 0; c < k; c++) {
-        const d = dot3(points[i], centres[c]);
+        const d = x * C[3 * c] + y * C[3 * c + 1] + z * C[3 * c + 2];
         if (d > bestDot) {
           bestDot = d;
           best = c;
@@ -424,37 +458,45 @@ function kMeans(points, weights, k, maxIterations, stats) {
     }
     stats.work += n * k;
     if (!changed) break;
-    const sums = [];
-    for (let c = 0; c < k; c++) sums.push([0, 0, 0]);
+    S.fill(0, 0, 3 * k);
     for (let i = 0; i < n; i++) {
-      const s = sums[labels[i]], p = points[i], w = weights[i];
-      s[0] = s[0] + p[0] * w;
-      s[1] = s[1] + p[1] * w;
-      s[2] = s[2] + p[2] * w;
+      const s = 3 * labels[i], w = W[i];
+      S[s] = S[s] + P[3 * i] * w;
+      S[s + 1] = S[s + 1] + P[3 * i + 1] * w;
+      S[s + 2] = S[s + 2] + P[3 * i + 2] * w;
     }
     for (let c = 0; c < k; c++) {
-      const m = normalized3(sums[c]);
-      if (Math.sqrt(dot3(m, m)) > 0) centres[c] = m;
+      const sx = S[3 * c], sy = S[3 * c + 1], sz = S[3 * c + 2];
+      const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
+      if (!(l > 0)) continue;  // normalized() is (0, 0, 0): the centre stays
+      const inv = 1.0 / l, mx = sx * inv, my = sy * inv, mz = sz * inv;
+      if (Math.sqrt(mx * mx + my * my + mz * mz) > 0) {
+        C[3 * c] = mx;
+        C[3 * c + 1] = my;
+        C[3 * c + 2] = mz;
+      }
     }
   }
-  return labels;
 }
 
-function clustersNarrowerThan(points, labels, cosBeta, stats) {
-  const n = points.length;
+function clustersNarrowerThan(f, n, cosBeta, stats) {
+  const P = f.points, labels = f.pointLabels;
   stats.work += Math.floor((n * n) / 2);
   for (let i = 0; i < n; i++) {
+    const x = P[3 * i], y = P[3 * i + 1], z = P[3 * i + 2], li = labels[i];
     for (let j = i + 1; j < n; j++) {
-      if (labels[i] === labels[j] && !(dot3(points[i], points[j]) > cosBeta)) return false;
+      if (li === labels[j] && !(x * P[3 * j] + y * P[3 * j + 1] + z * P[3 * j + 2] > cosBeta)) return false;
     }
   }
   return true;
 }
 
-function renumberFan(fan, pointOf, clusterOf, clusters, labels) {
-  const renumber = new Array(clusters).fill(-1);
+// f.labels from the cluster of each direction (f.pointLabels), numbered by first appearance.
+function renumberFan(f, clusters) {
+  const renumber = f.renumber, pointOf = f.pointOf, clusterOf = f.pointLabels, labels = f.labels;
+  renumber.fill(-1, 0, clusters);
   let count = 0;
-  for (let i = 0; i < fan.normals.length; i++) {
+  for (let i = 0; i < f.count; i++) {
     const c = clusterOf[pointOf[i]];
     if (renumber[c] < 0) renumber[c] = count++;
     labels[i] = renumber[c];
@@ -462,92 +504,73 @@ function renumberFan(fan, pointOf, clusterOf, clusters, labels) {
   return count;
 }
 
-function distinctDirections(fan, stats) {
-  const points = [], pointOf = new Array(fan.normals.length).fill(-1);
-  for (let i = 0; i < fan.normals.length; i++) {
-    for (let j = 0; j < points.length; j++) {
-      stats.work++;
-      if (dot3(points[j], fan.normals[i]) > kSameDirectionCos) {
-        pointOf[i] = j;
-        break;
-      }
-    }
-    if (pointOf[i] < 0) {
-      pointOf[i] = points.length;
-      points.push(fan.normals[i]);
-    }
-  }
-  return { points, pointOf };
-}
-
-function leaderClusters(points, cosBeta, stats) {
-  const n = points.length, members = [], clusterOf = new Array(n).fill(0);
+// Greedy leader clustering of the n directions into f.pointLabels; a cluster's members are a
+// linked list in joining order (head, next, tail).
+function leaderClusters(f, n, cosBeta, stats) {
+  const P = f.points, head = f.head, tail = f.tail, next = f.next, clusterOf = f.pointLabels;
+  let clusters = 0, work = 0;
   for (let i = 0; i < n; i++) {
+    const x = P[3 * i], y = P[3 * i + 1], z = P[3 * i + 2];
     let chosen = -1;
-    for (let c = 0; c < members.length && chosen < 0; c++) {
+    for (let c = 0; c < clusters && chosen < 0; c++) {
       let fits = true;
-      for (const m of members[c]) {
-        stats.work++;
-        if (!(dot3(points[i], points[m]) > cosBeta)) {
+      for (let m = head[c]; m >= 0; m = next[m]) {
+        work++;
+        if (!(x * P[3 * m] + y * P[3 * m + 1] + z * P[3 * m + 2] > cosBeta)) {
           fits = false;
           break;
         }
       }
       if (fits) chosen = c;
     }
+    next[i] = -1;
     if (chosen < 0) {
-      chosen = members.length;
-      members.push([]);
+      chosen = clusters++;
+      head[chosen] = i;
+    } else {
+      next[tail[chosen]] = i;
     }
-    members[chosen].push(i);
+    tail[chosen] = i;
     clusterOf[i] = chosen;
   }
-  return clusterOf;
+  stats.work += work;
 }
 
-function clusterFanLeaderCos(fan, cosBeta, labels, stats) {
-  labels.length = fan.normals.length;
-  labels.fill(0);
-  if (fan.normals.length === 0) return 0;
-  const { points, pointOf } = distinctDirections(fan, stats);
-  const clusterOf = leaderClusters(points, cosBeta, stats);
-  return renumberFan(fan, pointOf, clusterOf, points.length, labels);
+function clusterFanLeaderCos(f, cosBeta, stats) {
+  const n = distinctDirections(f, stats);
+  leaderClusters(f, n, cosBeta, stats);
+  return renumberFan(f, n);
 }
 
-function clusterFanKMeansCos(fan, cosBeta, maxIterations, labels, stats) {
-  labels.length = fan.normals.length;
-  labels.fill(0);
-  if (fan.normals.length === 0) return 0;
-  const { points, weights, pointOf } = distinctDirectionsWeighted(fan, stats);
-  if (points.length > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cosBeta, labels, stats);
-  const n = points.length;
-  let pointLabels = new Array(n).fill(0);
+function clusterFanKMeansCos(f, cosBeta, maxIterations, stats) {
+  const n = distinctDirections(f, stats);
+  if (n > kMaxKMeansDirections) return clusterFanLeaderCos(f, cosBeta, stats);
+  const labels = f.pointLabels;
   for (let k = 1; k <= n; k++) {
     stats.kmeansRounds++;
-    pointLabels = k === 1 ? new Array(n).fill(0) : kMeans(points, weights, k, maxIterations, stats);
-    if (clustersNarrowerThan(points, pointLabels, cosBeta, stats)) break;
-    if (k === n) for (let i = 0; i < n; i++) pointLabels[i] = i;
+    if (k === 1) labels.fill(0, 0, n);
+    else kMeans(f, n, k, maxIterations, stats);
+    if (clustersNarrowerThan(f, n, cosBeta, stats)) break;
+    if (k === n) for (let i = 0; i < n; i++) labels[i] = i;
   }
-  return renumberFan(fan, pointOf, pointLabels, n, labels);
+  return renumberFan(f, n);
 }
 
-function clusterFanOnePassCos(fan, cosBeta, labels, stats) {
-  labels.length = fan.normals.length;
-  labels.fill(0);
-  if (fan.normals.length === 0) return 0;
-  const { points, pointOf } = distinctDirections(fan, stats);
-  const n = points.length;
-  let clusterOf;
+function clusterFanOnePassCos(f, cosBeta, stats) {
+  const n = distinctDirections(f, stats);
+  const clusterOf = f.pointLabels;
   if (n > kMaxCompleteLinkageDirections) {
-    clusterOf = leaderClusters(points, cosBeta, stats);
+    leaderClusters(f, n, cosBeta, stats);
   } else {
-    const s = new Float64Array(n * n);
+    if (!f.similarity || f.similarity.length < n * n) f.similarity = new Float64Array(Math.max(n * n, 64 * 64));
+    const s = f.similarity, P = f.points, alive = f.alive;
     for (let i = 0; i < n; i++) {
-      for (let j = i + 1; j < n; j++) s[i * n + j] = s[j * n + i] = dot3(points[i], points[j]);
+      for (let j = i + 1; j < n; j++) {
+        s[i * n + j] = s[j * n + i] = P[3 * i] * P[3 * j] + P[3 * i + 1] * P[3 * j + 1] + P[3 * i + 2] * P[3 * j + 2];
+      }
     }
     stats.work += Math.floor((n * n) / 2);
-    const alive = new Uint8Array(n).fill(1);
-    clusterOf = new Array(n);
+    alive.fill(1, 0, n);
     for (let i = 0; i < n; i++) clusterOf[i] = i;
     for (;;) {
       let best = -Infinity, bi = 0, bj = 0;
@@ -573,7 +596,7 @@ function clusterFanOnePassCos(fan, cosBeta, labels, stats) {
       stats.work += 2 * n;
     }
   }
-  return renumberFan(fan, pointOf, clusterOf, n, labels);
+  return renumberFan(f, n);
 }
 
 function findRoot(parent, i) {
@@ -581,25 +604,28 @@ function findRoot(parent, i) {
   return i;
 }
 
-function clusterFanCreaseCos(fan, cosBeta, labels, stats) {
-  const n = fan.normals.length;
-  labels.length = n;
-  labels.fill(0);
-  if (n === 0) return 0;
-  const parent = new Uint32Array(n);
+// Spokes (other corner, fan triangle) are sorted as one number, other * kMaxRegenerationValence +
+// triangle (exact in a double: other < 2^32), which orders as the C++ pairs do.
+function clusterFanCreaseCos(f, cosBeta, stats) {
+  const n = f.count, N = f.normals, parent = f.parent, labels = f.labels;
   for (let i = 0; i < n; i++) parent[i] = i;
-  const spokes = [];
-  for (let i = 0; i < n; i++) for (const o of fan.others[i]) spokes.push([o, i]);
-  spokes.sort((x, y) => (x[0] !== y[0] ? x[0] - y[0] : x[1] - y[1]));
+  const spokes = f.spokes.subarray(0, 2 * n);
+  for (let i = 0; i < n; i++) {
+    spokes[2 * i] = f.others[2 * i] * kMaxRegenerationValence + i;
+    spokes[2 * i + 1] = f.others[2 * i + 1] * kMaxRegenerationValence + i;
+  }
+  spokes.sort();
   stats.work += spokes.length;
+  const otherOf = (x) => Math.floor(spokes[x] / kMaxRegenerationValence);
   for (let a = 0; a < spokes.length;) {
+    const o = otherOf(a);
     let b = a + 1;
-    while (b < spokes.length && spokes[b][0] === spokes[a][0]) b++;
+    while (b < spokes.length && otherOf(b) === o) b++;
     stats.work += (b - a) * (b - a);
     for (let x = a; x < b; x++) {
       for (let y = x + 1; y < b; y++) {
-        const i = spokes[x][1], j = spokes[y][1];
-        if (i !== j && dot3(fan.normals[i], fan.normals[j]) > cosBeta) {
+        const i = spokes[x] % kMaxRegenerationValence, j = spokes[y] % kMaxRegenerationValence;
+        if (i !== j && N[3 * i] * N[3 * j] + N[3 * i + 1] * N[3 * j + 1] + N[3 * i + 2] * N[3 * j + 2] > cosBeta) {
           const ri = findRoot(parent, i), rj = findRoot(parent, j);
           if (ri !== rj) parent[Math.max(ri, rj)] = Math.min(ri, rj);
         }
@@ -607,7 +633,8 @@ function clusterFanCreaseCos(fan, cosBeta, labels, stats) {
     }
     a = b;
   }
-  const renumber = new Array(n).fill(-1);
+  const renumber = f.renumber;
+  renumber.fill(-1, 0, n);
   let count = 0;
   for (let i = 0; i < n; i++) {
     const r = findRoot(parent, i);
@@ -617,37 +644,51 @@ function clusterFanCreaseCos(fan, cosBeta, labels, stats) {
   return count;
 }
 
-// Method codes of the stream: 0 kmeans, 1 onepass, 2 crease.
-function clusterFanCos(method, fan, cosBeta, maxIterations, labels, stats) {
-  if (method === 0) return clusterFanKMeansCos(fan, cosBeta, maxIterations, labels, stats);
-  if (method === 2) return clusterFanCreaseCos(fan, cosBeta, labels, stats);
-  return clusterFanOnePassCos(fan, cosBeta, labels, stats);
+// Method codes of the stream: 0 kmeans, 1 onepass, 2 crease. Labels go to f.labels.
+function clusterFanCos(method, f, cosBeta, maxIterations, stats) {
+  if (method === 0) return clusterFanKMeansCos(f, cosBeta, maxIterations, stats);
+  if (method === 2) return clusterFanCreaseCos(f, cosBeta, stats);
+  return clusterFanOnePassCos(f, cosBeta, stats);
 }
 
-// Appends one normal per cluster; returns the heaviest cluster.
-function fanClusterNormals(fan, labels, count, normals) {
-  const sums = [], weight = new Array(count).fill(0);
-  for (let c = 0; c < count; c++) sums.push([0, 0, 0]);
-  for (let i = 0; i < fan.normals.length; i++) {
-    const s = sums[labels[i]], p = fan.normals[i], w = fan.weights[i];
-    s[0] = s[0] + p[0] * w;
-    s[1] = s[1] + p[1] * w;
-    s[2] = s[2] + p[2] * w;
+// Writes one normal per cluster to out at cluster `base` on; returns the heaviest cluster.
+function fanClusterNormals(f, count, out, base) {
+  const N = f.normals, W = f.weights, labels = f.labels, S = f.sums, weight = f.clusterWeight;
+  S.fill(0, 0, 3 * count);
+  weight.fill(0, 0, count);
+  for (let i = 0; i < f.count; i++) {
+    const s = 3 * labels[i], w = W[i];
+    S[s] = S[s] + N[3 * i] * w;
+    S[s + 1] = S[s + 1] + N[3 * i + 1] * w;
+    S[s + 2] = S[s + 2] + N[3 * i + 2] * w;
     weight[labels[i]] += w;
   }
   let heaviest = 0;
   for (let c = 0; c < count; c++) {
-    let n = normalized3(sums[c]);
-    if (Math.sqrt(dot3(n, n)) === 0) {
+    const sx = S[3 * c], sy = S[3 * c + 1], sz = S[3 * c + 2];
+    const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
+    let nx = 0, ny = 0, nz = 0;
+    if (l > 0) {
+      const inv = 1.0 / l;
+      nx = sx * inv;
+      ny = sy * inv;
+      nz = sz * inv;
+    }
+    if (Math.sqrt(nx * nx + ny * ny + nz * nz) === 0) {
+      // Opposite normals cancelled: the heaviest member's own normal.
       let best = -1;
-      for (let i = 0; i < fan.normals.length; i++) {
-        if (labels[i] === c && fan.weights[i] > best) {
-          best = fan.weights[i];
-          n = fan.normals[i];
+      for (let i = 0; i < f.count; i++) {
+        if (labels[i] === c && W[i] > best) {
+          best = W[i];
+          nx = N[3 * i];
+          ny = N[3 * i + 1];
+          nz = N[3 * i + 2];
         }
       }
     }
-    normals.push(n);
+    out[3 * (base + c)] = nx;
+    out[3 * (base + c) + 1] = ny;
+    out[3 * (base + c) + 2] = nz;
     if (weight[c] > weight[heaviest]) heaviest = c;
   }
   return heaviest;
@@ -677,28 +718,35 @@ export function regenerateClusteredNormals(positions, indices, params) {
     for (let k = 0; k < 3; k++) fanCorners[fill[indices[t * 3 + k]]++] = t * 3 + k;
   }
   const workLimit = kClusterWorkBase + kClusterWorkPerCorner * indices.length;
-  const clusterNormals = [];
+  // At most one cluster per fan corner, plus the fallback (0, 0, 1).
+  const clusterNormals = new Float64Array(3 * (fanCorners.length + 1));
+  let clusterCount = 0;
   const cornerCluster = new Int32Array(indices.length).fill(-1);
   const mainCluster = new Int32Array(vertexCount).fill(-1);
   const stats = { work: 0, kmeansRounds: 0 };
-  const labels = [];
+  const f = fanScratch || (fanScratch = makeFanScratch());
+  const N = f.normals, W = f.weights, O = f.others, labels = f.labels;
   for (let v = 0; v < vertexCount; v++) {
     const begin = start[v], end = start[v + 1];
     if (begin === end) continue;
-    const fan = { normals: [], weights: [], others: [] };
+    f.count = end - begin;
     for (let i = begin; i < end; i++) {
-      const corner = fanCorners[i], t = (corner / 3) | 0, k = corner % 3;
-      fan.normals.push([unit[t * 3], unit[t * 3 + 1], unit[t * 3 + 2]]);
+      const corner = fanCorners[i], t = (corner / 3) | 0, k = corner - 3 * t, o = i - begin;
+      N[3 * o] = unit[t * 3];
+      N[3 * o + 1] = unit[t * 3 + 1];
+      N[3 * o + 2] = unit[t * 3 + 2];
       const w = cornerAngle[corner];
-      fan.weights.push(w > 1e-12 ? w : 1e-12);
-      fan.others.push([indices[t * 3 + ((k + 1) % 3)], indices[t * 3 + ((k + 2) % 3)]]);
+      W[o] = w > 1e-12 ? w : 1e-12;
+      O[2 * o] = indices[t * 3 + ((k + 1) % 3)];
+      O[2 * o + 1] = indices[t * 3 + ((k + 2) % 3)];
     }
-    const count = clusterFanCos(params.method, fan, params.cosBeta, params.maxIterations, labels, stats);
+    const count = clusterFanCos(params.method, f, params.cosBeta, params.maxIterations, stats);
     if (stats.work > workLimit) {
       throw new Error(`mesh stream: regenerating its normals would take more than ${workLimit} steps`);
     }
-    const base = clusterNormals.length;
-    mainCluster[v] = base + fanClusterNormals(fan, labels, count, clusterNormals);
+    const base = clusterCount;
+    mainCluster[v] = base + fanClusterNormals(f, count, clusterNormals, base);
+    clusterCount += count;
     for (let i = begin; i < end; i++) cornerCluster[fanCorners[i]] = base + labels[i - begin];
   }
   let fallback = -1;
@@ -707,39 +755,37 @@ export function regenerateClusteredNormals(positions, indices, params) {
     const v = indices[c];
     if (mainCluster[v] < 0) {
       if (fallback < 0) {
-        fallback = clusterNormals.length;
-        clusterNormals.push([0, 0, 1]);
+        fallback = clusterCount++;
+        clusterNormals[3 * fallback + 2] = 1;
       }
       mainCluster[v] = fallback;
     }
     cornerCluster[c] = mainCluster[v];
   }
+  // One output vertex per (position, cluster) in corner order. Every cluster but the fallback
+  // belongs to one position, so its vertex is found by cluster; the fallback's by position.
+  const clusterVertex = new Int32Array(clusterCount).fill(-1);
+  const fallbackVertex = fallback >= 0 ? new Int32Array(vertexCount).fill(-1) : null;
   const outIndices = new Uint32Array(indices.length);
-  const outPositions = [], outNormals = [];
-  const created = new Array(vertexCount);
+  const outPositions = new Float32Array(3 * indices.length), outNormals = new Float32Array(3 * indices.length);
   const P = positions;
+  let n = 0;
   for (let c = 0; c < indices.length; c++) {
     const v = indices[c], cluster = cornerCluster[c];
-    let list = created[v];
-    if (!list) list = created[v] = [];
-    let id = -1;
-    for (const [k, o] of list) {
-      if (k === cluster) {
-        id = o;
-        break;
-      }
-    }
+    const slot = cluster === fallback ? fallbackVertex : clusterVertex, key = cluster === fallback ? v : cluster;
+    let id = slot[key];
     if (id < 0) {
-      id = outPositions.length / 3;
-      list.push([cluster, id]);
-      const n = clusterNormals[cluster];
-      outPositions.push(P[v * 3], P[v * 3 + 1], P[v * 3 + 2]);
-      outNormals.push(n[0], n[1], n[2]);
+      id = slot[key] = n++;
+      outPositions[3 * id] = P[v * 3];
+      outPositions[3 * id + 1] = P[v * 3 + 1];
+      outPositions[3 * id + 2] = P[v * 3 + 2];
+      outNormals[3 * id] = clusterNormals[3 * cluster];
+      outNormals[3 * id + 1] = clusterNormals[3 * cluster + 1];
+      outNormals[3 * id + 2] = clusterNormals[3 * cluster + 2];
     }
     outIndices[c] = id;
   }
-  const n = outPositions.length / 3;
-  return { vertexCount: n, positions: new Float32Array(outPositions), normals: new Float32Array(outNormals), indices: outIndices };
+  return { vertexCount: n, positions: outPositions.slice(0, 3 * n), normals: outNormals.slice(0, 3 * n), indices: outIndices };
 }
 
 // The clustered-normals parameters after the crease cosine's place: method u8, iterations u8,
