@@ -874,24 +874,8 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   if (!clustered && has_normals && !has_uvs && !has_colors && options.regenerate_normals && !input.indices.empty()) {
     // Weld equal codes (exact, after quantisation), then see whether the decoder's regenerated
     // normals reproduce the sent ones within the tolerance at every corner.
-    std::vector<uint32_t> order(vertex_count);
-    for (size_t v = 0; v < vertex_count; ++v) order[v] = uint32_t(v);
-    std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
-      for (int a = 0; a < 3; ++a) {
-        if (q[a][x] != q[a][y]) return q[a][x] < q[a][y];
-      }
-      return x < y;
-    });
-    std::vector<uint32_t> weld(vertex_count);
-    std::vector<uint32_t> welded_source;
-    for (size_t i = 0; i < order.size(); ++i) {
-      uint32_t v = order[i];
-      bool same = i > 0 && q[0][v] == q[0][order[i - 1]] && q[1][v] == q[1][order[i - 1]] && q[2][v] == q[2][order[i - 1]];
-      if (!same) welded_source.push_back(v);
-      weld[v] = uint32_t(welded_source.size() - 1);
-    }
-    std::vector<uint32_t> welded_indices(indices.size());
-    for (size_t c = 0; c < indices.size(); ++c) welded_indices[c] = weld[indices[c]];
+    std::vector<uint32_t> welded_indices, welded_source;
+    weldEqualCodes(q, indices, vertex_count, welded_indices, welded_source);
     if (maxValence(welded_indices, welded_source.size()) <= kMaxRegenerationValence) {
       std::vector<float> welded_positions(welded_source.size() * 3);
       for (size_t w = 0; w < welded_source.size(); ++w) {

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "formats/byte_io.h"
+#include "formats/mesh_stream_codec_varint.h"
 
 namespace mepack {
 namespace {
@@ -15,28 +16,6 @@ constexpr uint32_t kDummy = 0x80000000u;  // decoder: vertex id flag of a dummy 
 
 inline uint32_t nextCorner(uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; }
 inline uint32_t prevCorner(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
-
-// Unsigned LEB128 of at most 5 bytes and a value below 2^32 (both decoders read the same range).
-struct VarintReader {
-  const uint8_t* data;
-  size_t size;
-  size_t pos = 0;
-  bool failed = false;
-  uint32_t next() {
-    uint64_t v = 0;
-    for (int i = 0; i < 5; ++i) {
-      if (pos >= size) break;
-      const uint8_t b = data[pos++];
-      v |= uint64_t(b & 0x7f) << (7 * i);
-      if (!(b & 0x80)) {
-        if (v > UINT32_MAX) break;
-        return uint32_t(v);
-      }
-    }
-    failed = true;
-    return 0;
-  }
-};
 
 inline int64_t unzigzag(uint32_t c) { return (c & 1) ? -int64_t((uint64_t(c) + 1) >> 1) : int64_t(c >> 1); }
 inline uint32_t zigzag(int64_t s) { return uint32_t(s >= 0 ? uint64_t(s) * 2 : uint64_t(-s) * 2 - 1); }

@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "formats/byte_io.h"
+#include "formats/mesh_stream_codec_varint.h"
 
 namespace mepack {
 namespace {
@@ -81,30 +82,15 @@ std::vector<uint8_t> writePositionCopies(const std::vector<uint32_t>& source, ui
 
 Status readPositionCopies(const uint8_t* data, size_t size, uint32_t count, uint32_t vertex_count,
                           std::vector<uint32_t>& source) {
-  // Varints of at most 5 bytes with a value below 2^32, as the connectivity's.
-  size_t pos = 0;
-  bool failed = false;
-  auto next = [&]() -> uint32_t {
-    uint64_t v = 0;
-    for (int i = 0; i < 5 && pos < size; ++i) {
-      const uint8_t b = data[pos++];
-      v |= uint64_t(b & 0x7f) << (7 * i);
-      if (!(b & 0x80)) {
-        if (v > UINT32_MAX) break;
-        return uint32_t(v);
-      }
-    }
-    failed = true;
-    return 0;
-  };
+  VarintReader varints{data, size};
   if (count > vertex_count) return Status::error("mesh stream: more position copies than vertices");
   if (uint64_t(count) * 2 > size) return Status::error("mesh stream: position copies past the end");
   source.assign(vertex_count, kNotCopied);
   uint64_t v = 0;
   int64_t expected = 0;
   for (uint32_t i = 0; i < count; ++i) {
-    const uint32_t gap = next(), code = next();
-    if (failed) return Status::error("mesh stream: truncated or overlong position copy");
+    const uint32_t gap = varints.next(), code = varints.next();
+    if (varints.failed) return Status::error("mesh stream: truncated or overlong position copy");
     v += gap;
     if (v >= vertex_count) return Status::error("mesh stream: position copy past the last vertex");
     const int64_t from = expected + ((code & 1) ? -int64_t((uint64_t(code) + 1) >> 1) : int64_t(code >> 1));
@@ -113,7 +99,7 @@ Status readPositionCopies(const uint8_t* data, size_t size, uint32_t count, uint
     expected = from + 1;
     ++v;
   }
-  if (pos != size) return Status::error("mesh stream: trailing bytes after the position copies");
+  if (varints.pos != size) return Status::error("mesh stream: trailing bytes after the position copies");
   return {};
 }
 

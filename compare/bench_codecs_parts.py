@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Where the geometry bytes of a MEPACK output go: per model, the stream parts of every stored
+geometry stream (version 3: header, connectivity symbols / operands / extra triangles, position
+copies, the position byte planes per axis, other attributes), each part's raw bytes, its LZMA size
+on its own, and its marginal LZMA size in the block (the block's LZMA size minus that of the block
+without the part), LZMA with the writer's settings (raw LZMA1, preset 9e, lc 2 lp 0 pb 0, the
+block as the dictionary).
+
+  python3 compare/bench_codecs_parts.py out1.mepack.glb [out2.mepack.glb ...]
+
+Input: default `mepack optimize` outputs (required mode, stream table). Prints a Markdown table.
+"""
+import json
+import lzma
+import os
+import struct
+import sys
+import zlib
+
+PARTS = ['header', 'symbols', 'operands', 'extras', 'copies', 'pos x', 'pos y', 'pos z', 'other']
+
+
+def lzma_size(data):
+    """Bytes of the writer's LZMA block for data (one properties byte + raw LZMA1)."""
+    if not data:
+        return 0
+    filters = [{"id": lzma.FILTER_LZMA1, "preset": 9 | lzma.PRESET_EXTREME, "lc": 2, "lp": 0, "pb": 0,
+                "dict_size": max(4096, len(data))}]
+    return len(lzma.compress(bytes(data), format=lzma.FORMAT_RAW, filters=filters)) + 1
+
+
+def unlzma(data, size):
+    props = data[0]
+    filters = [{"id": lzma.FILTER_LZMA1, "lc": props % 9, "lp": (props // 9) % 5, "pb": props // 45,
+                "dict_size": 1 << 24}]
+    return lzma.LZMADecompressor(format=lzma.FORMAT_RAW, filters=filters).decompress(data[1:], size)
+
+
+def stored_streams(path):
+    """The stored geometry streams of a GLB, in block order."""
+    data = open(path, 'rb').read()
+    json_length = struct.unpack('<I', data[12:16])[0]
+    doc = json.loads(data[20:20 + json_length])
+    bin_start = 20 + json_length + 8
+    ext = doc['extensions']['MEPACK_mesh_compression']
+    out, k = [], 0
+    for block in ext['blocks']:
+        view = doc['bufferViews'][block['bufferView']]
+        start = bin_start + view.get('byteOffset', 0)
+        raw = data[start:start + view['byteLength']]
+        lengths = ext['streams'][k:k + block['streams']]
+        k += block['streams']
+        inflated = unlzma(raw, sum(lengths)) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
+        offset = 0
+        for length in lengths:
+            out.append(inflated[offset:offset + length])
+            offset += length
+    return out
+
+
+def split(stream):
+    """Parts of a version-3 stream (docs/extensions/MEPACK_mesh_compression.md); other versions
+    count as 'other'."""
+    parts = dict.fromkeys(PARTS, b'')
+    if stream[4] != 3:
+        parts['other'] = stream
+        return parts, 0, 0
+    flags = stream[5]
+    vertices, indices = struct.unpack('<II', stream[8:16])
+    bits = list(stream[16:19])
+    pos = 44 + (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
+    symbols, operands, _, extra_bytes = struct.unpack('<IIII', stream[pos:pos + 16])
+    pos += 16
+    copies = copy_bytes = 0
+    if flags & 64:
+        copies, copy_bytes = struct.unpack('<II', stream[pos:pos + 8])
+        pos += 8
+    if flags & 128:
+        pos += 1  # predictor modes
+    parts['header'] = stream[:pos]
+    for name, length in (('symbols', symbols), ('operands', operands), ('extras', extra_bytes), ('copies', copy_bytes)):
+        parts[name] = stream[pos:pos + length]
+        pos += length
+    for axis, name in enumerate(('pos x', 'pos y', 'pos z')):
+        length = (vertices - copies) * ((bits[axis] + 7) // 8)
+        parts[name] = stream[pos:pos + length]
+        pos += length
+    parts['other'] = stream[pos:]
+    return parts, vertices, indices // 3
+
+
+def main(paths):
+    print('# command: python3 compare/bench_codecs_parts.py ' + ' '.join(os.path.basename(p) for p in paths))
+    print('| model | streams | vertices | triangles | block raw -> LZMA | ' +
+          ' | '.join(p + ' (raw / alone / in block)' for p in PARTS) + ' |')
+    print('|---|' + '---:|' * (4 + len(PARTS)))
+    for path in paths:
+        streams = stored_streams(path)
+        split_streams = [split(s) for s in streams]
+        block = b''.join(streams)
+        block_lzma = lzma_size(block)
+        row = [os.path.basename(path).replace('.mepack.glb', '').replace('.glb', ''), str(len(streams)),
+               str(sum(s[1] for s in split_streams)), str(sum(s[2] for s in split_streams)),
+               '%d -> %d' % (len(block), block_lzma)]
+        for name in PARTS:
+            alone = b''.join(s[0][name] for s in split_streams)
+            if not alone:
+                row.append('0')
+                continue
+            without = b''.join(b''.join(s[0][n] for n in PARTS if n != name) for s in split_streams)
+            row.append('%d / %d / %d' % (len(alone), lzma_size(alone), block_lzma - lzma_size(without)))
+        print('| ' + ' | '.join(row) + ' |')
+        sys.stdout.flush()
+
+
+if __name__ == '__main__':
+    main(sys.argv[1:])
