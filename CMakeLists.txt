@@ -110,6 +110,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
   formats/mepack_extension_nodes.cpp
+  formats/mepack_extension_meshes.cpp
   formats/gltf_decode.cpp
   formats/draco_compression.cpp
   formats/output_encoding.cpp

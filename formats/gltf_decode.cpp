@@ -5,6 +5,7 @@
 #include <map>
 
 #include "formats/mepack_extension.h"
+#include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/lzma_stream.h"
@@ -105,6 +106,7 @@ Status expandNodeTable(json& doc) {
   if (!table.is_object()) return fail("not an object");
   if (doc.contains("nodes") || doc.contains("scenes")) return fail("the document has nodes or scenes as well");
   const size_t n = getSize(table, "count", what);
+  if (table.contains("meshes")) MEPACK_RETURN_IF_ERROR(expandMeshTable(doc, table["meshes"]));
   const size_t mesh_count = doc.contains("meshes") && doc["meshes"].is_array() ? doc["meshes"].size() : 0;
   auto column = [&](const json& owner, const char* key, size_t size) -> const json* {
     if (!owner.contains(key) || !owner[key].is_array() || owner[key].size() != size) return nullptr;

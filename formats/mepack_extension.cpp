@@ -7,6 +7,7 @@
 #include <map>
 
 #include "formats/lzma_stream.h"
+#include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
 #include "formats/zlib_stream.h"
 
@@ -186,7 +187,7 @@ bool writeNodeTable(json& doc) {
 // The node table's binary form (formats/mepack_extension_nodes.h) in a bufferView of its own,
 // stored as it is, deflated or LZMA-compressed, whichever is smallest; the JSON table keeps only
 // its count and the stream's location. Returns the bytes stored (0: the JSON table stays).
-size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma) {
+size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mesh_table) {
   json& table = doc.json["extensions"][kMepackNodes];
   // The meshes' names join the string table (they repeat the node names and each other): the
   // "meshName" column, one entry per mesh, and the meshes lose their "name".
@@ -203,13 +204,34 @@ size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma) {
     mesh_names = mesh_names && all_objects;
     if (mesh_names) table["meshName"] = std::move(column);
   }
-  const std::vector<uint8_t> stream = encodeNodeStream(table);
+  // The meshes and their accessors as the "meshes" column (formats/mepack_extension_meshes.h),
+  // judged without their names, which the meshName column carries.
+  json meshes = nullptr;
+  if (mesh_table) {
+    json unnamed = doc.json;
+    unnamed.erase("extensions");  // the node table itself, not needed to judge the meshes
+    if (mesh_names) {
+      for (json& mesh : unnamed["meshes"]) mesh.erase("name");
+    }
+    meshes = meshTableOf(unnamed);
+    if (!meshes.is_null()) table["meshes"] = meshes;
+  }
+  std::vector<uint8_t> stream = encodeNodeStream(table);
+  if (stream.empty() && !meshes.is_null()) {  // without the mesh table, as before
+    table.erase("meshes");
+    meshes = nullptr;
+    stream = encodeNodeStream(table);
+  }
   if (stream.empty()) {
     table.erase("meshName");
     return 0;
   }
   if (mesh_names) {
     for (json& mesh : doc.json["meshes"]) mesh.erase("name");
+  }
+  if (!meshes.is_null()) {
+    doc.json.erase("meshes");
+    doc.json.erase("accessors");
   }
   std::vector<uint8_t> best = stream;
   const char* compression = nullptr;
@@ -548,7 +570,7 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       if (options.node_table && writeNodeTable(doc.json)) {
         stats.table_nodes = doc.json["extensions"][kMepackNodes]["count"].get<size_t>();
         addExtensionUsed(doc, kMepackNodes, true);
-        if (options.node_stream) stats.node_stream_bytes = storeNodeStream(doc, options.deflate_level, options.lzma_blocks);
+        if (options.node_stream) stats.node_stream_bytes = storeNodeStream(doc, options.deflate_level, options.lzma_blocks, options.mesh_table);
       }
     }
     compactDocument(doc);

@@ -63,6 +63,10 @@ struct MepackEncodeOptions {
   // whichever is smallest), the JSON table keeping only its count and the stream's location
   // (docs/extensions/MEPACK_nodes.md "Node stream"); false: the columns stay JSON arrays.
   bool node_stream = true;
+  // ... and with it the meshes and their accessors as the table's "meshes" column, when every
+  // primitive is a geometry stream (docs/extensions/MEPACK_nodes.md "Mesh table"): the JSON then
+  // has no meshes and no accessors; false: they stay JSON.
+  bool mesh_table = true;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
   // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and use it for the

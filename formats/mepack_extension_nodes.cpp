@@ -17,7 +17,9 @@ using nlohmann::json;
 namespace {
 
 constexpr uint8_t kNodeStreamVersion = 1;
-constexpr uint64_t kFlagNames = 1, kFlagMeshNames = 2;
+constexpr uint64_t kFlagNames = 1, kFlagMeshNames = 2, kFlagMeshTable = 4;
+// A mesh table row's bits: which of the optional fields follow its vertex count.
+constexpr uint64_t kRowIndices = 1, kRowTexcoord = 2, kRowColor = 4, kRowStream = 8, kRowMaterial = 16;
 // Every varint of the stream is below 2^53, so JavaScript numbers hold it exactly.
 constexpr uint64_t kVarintLimit = uint64_t(1) << 53;
 // Decimal mantissas are below 2^52 (their zigzag code below 2^53) and exponents within +-22:
@@ -137,6 +139,35 @@ bool validUtf8(const uint8_t* s, size_t n) {
   return true;
 }
 
+// The "meshes" column (formats/mepack_extension_meshes.h): M, then per mesh its primitive count
+// and per primitive the row bits, the vertex count and the optional fields in bit order.
+bool writeMeshTable(ByteWriter& w, const json& column) {
+  if (!column.is_array()) return false;
+  w.varint(column.size());
+  for (const json& rows : column) {
+    if (!rows.is_array()) return false;
+    w.varint(rows.size());
+    for (const json& row : rows) {
+      if (!row.is_object() || !row.contains("vertices") || !isIndex(row["vertices"])) return false;
+      uint64_t bits = 0;
+      for (const auto& [key, bit] : {std::pair{"indices", kRowIndices}, std::pair{"stream", kRowStream}, std::pair{"material", kRowMaterial}}) {
+        if (!row.contains(key)) continue;
+        if (!isIndex(row[key]) || row[key].get<uint64_t>() >= kVarintLimit) return false;
+        bits |= bit;
+      }
+      for (const auto& [key, bit] : {std::pair{"texcoord", kRowTexcoord}, std::pair{"color", kRowColor}}) {
+        if (row.contains(key)) bits |= bit;  // the caller's check compares the decoded table
+      }
+      w.varint(bits);
+      w.varint(row["vertices"].get<uint64_t>());
+      for (const auto& [key, bit] : {std::pair{"indices", kRowIndices}, std::pair{"stream", kRowStream}, std::pair{"material", kRowMaterial}}) {
+        if (bits & bit) w.varint(row[key].get<uint64_t>());
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encodeNodeStream(const json& table) {
@@ -177,8 +208,9 @@ std::vector<uint8_t> encodeNodeStream(const json& table) {
     if (names && (table["name"].size() != n || !nameCodes(table["name"], name_codes))) return {};
     const bool mesh_names = table.contains("meshName");
     if (mesh_names && !nameCodes(table["meshName"], mesh_name_codes)) return {};
+    const bool mesh_table = table.contains("meshes");
     w.varint(strings.size());
-    w.varint((names ? kFlagNames : 0) | (mesh_names ? kFlagMeshNames : 0));
+    w.varint((names ? kFlagNames : 0) | (mesh_names ? kFlagMeshNames : 0) | (mesh_table ? kFlagMeshTable : 0));
     for (const std::string* s : strings) {
       w.varint(s->size());
       w.raw(s->data(), s->size());
@@ -188,6 +220,7 @@ std::vector<uint8_t> encodeNodeStream(const json& table) {
       w.varint(mesh_name_codes.size());
       for (uint64_t code : mesh_name_codes) w.varint(code);
     }
+    if (mesh_table && !writeMeshTable(w, table["meshes"])) return {};
     for (const json& m : mesh) {
       if (!m.is_number_integer() || m.get<int64_t>() < -1 || m.get<int64_t>() >= int64_t(kVarintLimit) - 1) return {};
       w.varint(uint64_t(m.get<int64_t>() + 1));
@@ -234,7 +267,7 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
   const uint64_t n = next(), bases = next(), string_count = next(), flags = next();
   if (r.failed() || too_large) return fail("header truncated or a count above 2^53");
   if (n != count) return fail("holds " + std::to_string(n) + " nodes, the table says " + std::to_string(count));
-  if (flags & ~(kFlagNames | kFlagMeshNames)) return fail("has unknown flags");
+  if (flags & ~(kFlagNames | kFlagMeshNames | kFlagMeshTable)) return fail("has unknown flags");
   const bool names = flags & kFlagNames, mesh_names = flags & kFlagMeshNames;
   // All counts below 2^53: the sum cannot overflow.
   if (string_count * kMinStringBytes + n * (kMinNodeBytes + (names ? 1 : 0)) + bases * kMinBasisBytes > r.remaining()) {
@@ -270,6 +303,31 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
       column.push_back(code ? json(strings[code - 1]) : json(nullptr));
     }
     table["meshName"] = std::move(column);
+  }
+  if (flags & kFlagMeshTable) {
+    // Every mesh takes at least one byte and every row two: counts are checked against the bytes left.
+    const uint64_t meshes = next();
+    if (too_large || meshes > r.remaining()) return fail("mesh table longer than the stream");
+    json column = json::array();
+    for (uint64_t k = 0; k < meshes; ++k) {
+      const uint64_t primitives = next();
+      if (too_large || r.failed() || primitives > r.remaining() / 2) return fail("mesh " + std::to_string(k) + " has more primitives than the stream holds");
+      json rows = json::array();
+      for (uint64_t p = 0; p < primitives; ++p) {
+        const uint64_t bits = next();
+        if (bits >= 32) return fail("mesh " + std::to_string(k) + ": unknown primitive bits");
+        json row = {{"vertices", next()}};
+        for (const auto& [key, bit] : {std::pair{"indices", kRowIndices}, std::pair{"stream", kRowStream}, std::pair{"material", kRowMaterial}}) {
+          if (bits & bit) row[key] = next();
+        }
+        if (bits & kRowTexcoord) row["texcoord"] = true;
+        if (bits & kRowColor) row["color"] = true;
+        rows.push_back(std::move(row));
+      }
+      column.push_back(std::move(rows));
+    }
+    if (too_large || r.failed()) return fail("mesh table truncated or a value above 2^53");
+    table["meshes"] = std::move(column);
   }
   json mesh = json::array(), basis_index = json::array();
   for (uint64_t i = 0; i < n; ++i) {

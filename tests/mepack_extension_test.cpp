@@ -15,6 +15,7 @@
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "formats/gltf_writer.h"
+#include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
 #include "formats/model_io.h"
 #include "formats/output_encoding_meshopt.h"
@@ -100,7 +101,10 @@ TEST(MepackExtension, RequiredModeIsValidSmallerAndHasNoGeometryOutsideTheExtens
   EXPECT_EQ(stats.primitives, 2u);
   EXPECT_EQ(stats.property_records, 4u);
   EXPECT_LE(stats.max_position_error, 0.0005);
-  for (const json& a : doc.json["accessors"]) EXPECT_FALSE(a.contains("bufferView"));
+  for (const json& a : doc.json.value("accessors", json::array())) EXPECT_FALSE(a.contains("bufferView"));
+  // The meshes and their accessors are the node table's mesh table (no JSON meshes at all).
+  EXPECT_FALSE(doc.json.contains("meshes"));
+  EXPECT_FALSE(doc.json.contains("accessors"));
   EXPECT_EQ(doc.json["extensionsRequired"], json::array({kMepackMeshCompression, kMepackNodes}));
   // The nodes are one table (no extras any more); the primitives' stream locations another.
   EXPECT_FALSE(doc.json.contains("nodes"));
@@ -737,6 +741,7 @@ json nodeStreamBits(const std::vector<uint8_t>& stream, size_t count) {
   };
   json out = {{"mesh", t.value()["mesh"]}, {"basisIndex", t.value()["basisIndex"]},
               {"name", t.value().value("name", json())}, {"meshName", t.value().value("meshName", json())},
+              {"meshes", t.value().value("meshes", json())},
               {"basis", json::array()}, {"translation", json::array()}};
   for (const json& b : t.value()["basis"]) {
     json v = json::array();
@@ -782,16 +787,22 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   streamed.json["nodes"][1]["name"] = "Riser \xC3\xA9 2";  // a name that stays in the table (UTF-8)
   streamed.json["meshes"][0]["name"] = "Riser";  // mesh names go into the stream; mesh 1 has none
   streamed.json["meshes"][1].erase("name");
-  GltfDocument tabled = streamed, plain_nodes = streamed;
+  GltfDocument tabled = streamed, plain_nodes = streamed, json_meshes = streamed;
   MepackEncodeStats stats;
   ASSERT_TRUE(encodeMepack(streamed, {}, &stats).ok());
+  MepackEncodeOptions no_mesh_table;
+  no_mesh_table.mesh_table = false;
+  ASSERT_TRUE(encodeMepack(json_meshes, no_mesh_table).ok());
+  EXPECT_FALSE(json_meshes.json["meshes"][0].contains("name"));  // the name is in the stream
+  EXPECT_TRUE(json_meshes.json.contains("accessors"));
   EXPECT_EQ(stats.table_nodes, 3u);
   EXPECT_GT(stats.node_stream_bytes, 0u);
   const json& table = streamed.json["extensions"][kMepackNodes];
   EXPECT_EQ(table["count"], 3);
   EXPECT_TRUE(table.contains("bufferView"));
   for (const char* column : {"mesh", "name", "basis", "basisIndex", "translation"}) EXPECT_FALSE(table.contains(column)) << column;
-  EXPECT_FALSE(streamed.json["meshes"][0].contains("name"));
+  EXPECT_FALSE(streamed.json.contains("meshes"));  // the mesh table holds them (and their names)
+  EXPECT_FALSE(streamed.json.contains("accessors"));
   ASSERT_TRUE(writeGltfDocument(streamed, dir.file("streamed.glb")).ok());
   std::string report;
   EXPECT_EQ(khronosErrors(dir.file("streamed.glb"), &report), 0) << report;
@@ -809,6 +820,14 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   ASSERT_TRUE(decodeMepack(a).ok());
   ASSERT_TRUE(decodeMepack(tabled).ok());
   ASSERT_TRUE(decodeMepack(plain_nodes).ok());
+  ASSERT_TRUE(decodeMepack(json_meshes).ok());
+  // The decoded documents are the same, meshes and accessors (with their bounds) included.
+  for (const GltfDocument* other : {&tabled, &plain_nodes, &json_meshes}) {
+    for (const char* key : {"meshes", "accessors", "bufferViews", "materials"}) {
+      EXPECT_EQ(a.json.value(key, json()).dump(), other->json.value(key, json()).dump()) << key;
+    }
+    EXPECT_EQ(a.bin, other->bin);
+  }
   EXPECT_EQ(a.json["nodes"].dump(), tabled.json["nodes"].dump());  // dump: number types too
   EXPECT_EQ(a.json["nodes"].dump(), plain_nodes.json["nodes"].dump());
   EXPECT_EQ(a.json["scenes"], tabled.json["scenes"]);
@@ -923,7 +942,7 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   const std::vector<uint8_t> stream = encodeNodeStream(json_doc.json["extensions"][kMepackNodes]);
   ASSERT_FALSE(stream.empty());
   auto withStream = [&](const std::vector<uint8_t>& bytes) {
-    GltfDocument d = good;
+    GltfDocument d = json_doc;  // its meshes are JSON, as the stream (without a mesh table) needs
     nodes(d) = {{"count", table["count"]}, {"bufferView", appendBufferView(d, bytes.data(), bytes.size())},
                 {"byteLength", bytes.size()}};
     return d;
@@ -952,7 +971,7 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   const uint8_t c = uint8_t(n);
   std::vector<std::vector<uint8_t>> crafted = {
       header({2, c, 1, 0, 0}),
-      header({1, c, 1, 0, 4}),
+      header({1, c, 1, 0, 8}),
       header({1, c, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F, 0, 0}),
       header({1, c, 1, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F, 0}),
       header({1, c, 1, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01, 0}),
@@ -1010,6 +1029,126 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   }
   EXPECT_GE(accepted, 1u);
   EXPECT_EQ(expanded["nodes"].size(), n);
+}
+
+// The mesh table (docs/extensions/MEPACK_nodes.md "Mesh table"), in its JSON form and in the
+// stream: hostile rows fail with one line, truncations and crafted counts too, and the
+// JavaScript decoder accepts and refuses the same streams as the C++ decoder.
+TEST(MepackExtension, HostileMeshTablesFailWithOneLineErrors) {
+  GltfDocument json_doc = placedPlainDocument();
+  MepackEncodeOptions json_table;
+  json_table.node_stream = false;
+  ASSERT_TRUE(encodeMepack(json_doc, json_table).ok());
+  json table = json_doc.json["extensions"][kMepackNodes];
+  json without_table = json_doc.json;
+  without_table.erase("extensions");
+  table["meshes"] = meshTableOf(without_table);
+  ASSERT_TRUE(table["meshes"].is_array());
+  ASSERT_EQ(table["meshes"].size(), json_doc.json["meshes"].size());
+  GltfDocument good = json_doc;
+  good.json.erase("meshes");
+  good.json.erase("accessors");
+  good.json["extensions"][kMepackNodes] = table;
+  {
+    GltfDocument a = good, b = json_doc;
+    ASSERT_TRUE(decodeMepack(a).ok());
+    ASSERT_TRUE(decodeMepack(b).ok());
+    EXPECT_EQ(a.json["meshes"], b.json["meshes"]);
+    EXPECT_EQ(a.json["accessors"], b.json["accessors"]);
+  }
+  auto rows = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]["meshes"]; };
+  std::vector<std::pair<std::string, std::function<void(GltfDocument&)>>> cases = {
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["material"] = 5; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["vertices"] = uint64_t(1) << 32; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["vertices"] = -3; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0].erase("vertices"); }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["indices"] = "many"; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["texcoord"] = 1; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[0][0]["normal"] = true; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d)[1] = 7; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d) = "meshes"; }},
+      {"MEPACK_nodes", [&](GltfDocument& d) { rows(d).erase(1); }},  // node 1 names mesh 1
+      {"MEPACK_nodes", [&](GltfDocument& d) { d.json["accessors"] = json::array({json::object()}); }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { rows(d)[0][0]["vertices"] = rows(d)[0][0]["vertices"].get<size_t>() + 1; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { rows(d)[0][0]["indices"] = 3; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { rows(d)[0][0]["stream"] = 9; }},
+      {"MEPACK_mesh_compression", [&](GltfDocument& d) { rows(d)[0][0]["texcoord"] = true; }},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    GltfDocument bad = good;
+    cases[i].second(bad);
+    Status s = decodeMepack(bad);
+    ASSERT_FALSE(s.ok()) << "case " << i;
+    EXPECT_EQ(s.message().rfind(cases[i].first + ": ", 0), 0u) << "case " << i << ": " << s.message();
+    EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+  }
+  // The stream form: the same table, stored uncompressed.
+  const std::vector<uint8_t> stream = encodeNodeStream(table);
+  ASSERT_FALSE(stream.empty());
+  const size_t n = table["count"].get<size_t>();
+  auto withStream = [&](const std::vector<uint8_t>& bytes) {
+    GltfDocument d = good;
+    d.json["extensions"][kMepackNodes] = {{"count", n}, {"bufferView", appendBufferView(d, bytes.data(), bytes.size())},
+                                          {"byteLength", bytes.size()}};
+    return d;
+  };
+  {
+    GltfDocument d = withStream(stream);
+    ASSERT_TRUE(decodeMepack(d).ok());
+  }
+  std::vector<std::vector<uint8_t>> probes = {stream};
+  for (size_t cut = 0; cut < stream.size(); ++cut) {
+    std::vector<uint8_t> part(stream.begin(), stream.begin() + long(cut));
+    GltfDocument d = withStream(part);
+    Status s = decodeMepack(d);
+    ASSERT_FALSE(s.ok()) << "cut " << cut;
+    EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << s.message();
+    probes.push_back(std::move(part));
+  }
+  std::mt19937 rng(11);
+  for (int t = 0; t < 200; ++t) {
+    std::vector<uint8_t> bad = stream;
+    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
+    GltfDocument d = withStream(bad);
+    Status s = decodeMepack(d);
+    if (!s.ok()) EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+    if (t < 60) probes.push_back(std::move(bad));
+  }
+  // Crafted: header (version 1, n nodes, no bases, no strings, flag 4), then the mesh table.
+  const uint8_t c = uint8_t(n);
+  auto crafted = [&](std::vector<uint8_t> table_bytes) {
+    std::vector<uint8_t> b = {1, c, 0, 0, 4};
+    b.insert(b.end(), table_bytes.begin(), table_bytes.end());
+    for (size_t i = 0; i < n * 8; ++i) b.push_back(0);
+    return b;
+  };
+  const std::vector<std::vector<uint8_t>> hand = {
+      crafted({0xFF, 0xFF, 0xFF, 0xFF, 0x0F}),        // 2^32 meshes
+      crafted({1, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F}),     // a mesh of 2^32 primitives
+      crafted({1, 1, 32, 3}),                         // unknown primitive bits
+      crafted({1, 1, 1, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01}),  // 2^63 vertices
+  };
+  for (size_t k = 0; k < hand.size(); ++k) {
+    GltfDocument d = withStream(hand[k]);
+    Status s = decodeMepack(d);
+    ASSERT_FALSE(s.ok()) << "crafted " << k;
+    EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << s.message();
+    probes.push_back(hand[k]);
+  }
+  test::TempDir dir;
+  std::vector<json> js = jsNodeStreams(dir, probes, n);
+  ASSERT_EQ(js.size(), probes.size());
+  for (size_t k = 0; k < probes.size(); ++k) {
+    const json cpp = nodeStreamBits(probes[k], n);
+    if (cpp.is_null()) {
+      EXPECT_EQ(js[k]["ok"], false) << "probe " << k;
+      EXPECT_EQ(js[k]["clean"], true) << "probe " << k << ": " << js[k].dump();
+    } else {
+      EXPECT_EQ(js[k]["ok"], true) << "probe " << k << ": " << js[k].dump();
+      EXPECT_EQ(js[k]["table"], cpp) << "probe " << k;
+    }
+  }
+  EXPECT_TRUE(nodeStreamBits(stream, n)["meshes"].is_array());
 }
 
 TEST(MepackExtension, OlderFilesWithLocationsInEveryPrimitiveStillDecode) {
@@ -1090,8 +1229,12 @@ TEST(MepackExtension, AStreamStoredOnceIsNamedByTheSecondPrimitiveInTheStreamTab
   int ia = appendAccessor(doc, {{"bufferView", view}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
   doc.json["meshes"].push_back({{"primitives", json::array({{{"attributes", attributes}, {"indices", ia}}})}});
   doc.json["nodes"][2]["mesh"] = 2;
-  GltfDocument original = doc;
-  ASSERT_TRUE(encodeMepack(doc, {}).ok());
+  GltfDocument original = doc, with_mesh_table = doc;
+  MepackEncodeOptions json_meshes;  // the primitives' extension objects stay JSON, to be looked at
+  json_meshes.mesh_table = false;
+  ASSERT_TRUE(encodeMepack(doc, json_meshes).ok());
+  ASSERT_TRUE(encodeMepack(with_mesh_table, {}).ok());
+  EXPECT_FALSE(with_mesh_table.json.contains("meshes"));
   const json& root = doc.json["extensions"][kMepackMeshCompression];
   EXPECT_EQ(root["streams"].size(), 2u);  // three primitives, two stored streams
   EXPECT_EQ(doc.json["meshes"][0]["primitives"][0]["extensions"][kMepackMeshCompression], json::object());
@@ -1104,4 +1247,9 @@ TEST(MepackExtension, AStreamStoredOnceIsNamedByTheSecondPrimitiveInTheStreamTab
   EXPECT_EQ(readAccessor(doc, a["indices"]).take().values, readAccessor(doc, c["indices"]).take().values);
   EXPECT_NE(accessorFloats(doc, doc.json["meshes"][1]["primitives"][0]["attributes"]["POSITION"]),
             accessorFloats(doc, a["attributes"]["POSITION"]));
+  // The mesh table names the stream the same way: the same decoded document.
+  ASSERT_TRUE(decodeMepack(with_mesh_table).ok());
+  EXPECT_EQ(with_mesh_table.json["meshes"], doc.json["meshes"]);
+  EXPECT_EQ(with_mesh_table.json["accessors"], doc.json["accessors"]);
+  EXPECT_EQ(with_mesh_table.bin, doc.bin);
 }

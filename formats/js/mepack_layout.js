@@ -44,6 +44,7 @@ export function expandNodeTable(json) {
   if (json.nodes !== undefined || json.scenes !== undefined) fail('the document has nodes or scenes as well');
   const n = table.count;
   if (!isIndex(n)) fail('missing or bad "count"');
+  if (table.meshes !== undefined) expandMeshTable(json, table.meshes);
   const column = (v, size) => Array.isArray(v) && v.length === size;
   if (!column(table.mesh, n) || !column(table.basisIndex, n) || !column(table.translation, 3)) {
     fail(`"mesh", "basisIndex" or "translation" missing or not ${n} long`);
@@ -95,10 +96,65 @@ export function expandNodeTable(json) {
   return meshes;
 }
 
+// ---- the mesh table (formats/mepack_extension_meshes.cpp) ----
+
+const kCountLimit = 2 ** 32;  // a geometry stream holds fewer vertices and indices
+
+// The "meshes" column back into json.meshes and json.accessors (accessors without data, as the
+// encoder had them but without POSITION min/max, which the mesh decoder computes).
+function expandMeshTable(json, column) {
+  const fail = (message) => { throw new Error(`MEPACK_nodes: ${message}`); };
+  if (!Array.isArray(column)) fail('"meshes" is not an array');
+  if (json.meshes !== undefined || json.accessors !== undefined) fail('the document has meshes or accessors as well');
+  const materials = Array.isArray(json.materials) ? json.materials.length : 0;
+  const count = (v) => isIndex(v) && v < kCountLimit;
+  const known = new Set(['vertices', 'indices', 'material', 'stream', 'texcoord', 'color']);
+  const meshes = [], accessors = [];
+  const accessor = (a) => { accessors.push(a); return accessors.length - 1; };
+  column.forEach((rows, m) => {
+    const where = `mesh ${m}`;
+    if (!Array.isArray(rows)) fail(`${where} is not an array of primitives`);
+    const primitives = [];
+    for (const row of rows) {
+      if (!row || typeof row !== 'object' || Array.isArray(row) || !Object.keys(row).every((k) => known.has(k)) || !count(row.vertices)) {
+        fail(`${where}: a primitive without a vertex count below 2^32`);
+      }
+      const vertices = row.vertices;
+      const prim = { attributes: { POSITION: accessor({ componentType: 5126, count: vertices, type: 'VEC3' }) } };
+      for (const [name, key, type] of [['TEXCOORD_0', 'texcoord', 'VEC2'], ['COLOR_0', 'color', 'VEC4']]) {
+        if (row[key] === undefined) continue;
+        if (row[key] !== true) fail(`${where}: "${key}" is not true`);
+        prim.attributes[name] = accessor({ componentType: 5126, count: vertices, type });
+      }
+      if (row.indices !== undefined) {
+        if (!count(row.indices)) fail(`${where}: index count not below 2^32`);
+        prim.indices = accessor({ componentType: vertices <= 65535 ? 5123 : 5125, count: row.indices, type: 'SCALAR' });
+      }
+      if (row.material !== undefined) {
+        if (!isIndex(row.material) || row.material >= materials) fail(`${where}: material out of range`);
+        prim.material = row.material;
+      }
+      const ext = {};
+      if (row.stream !== undefined) {
+        if (!isIndex(row.stream)) fail(`${where}: "stream" is not an index`);
+        ext.stream = row.stream;
+      }
+      prim.extensions = { MEPACK_mesh_compression: ext };
+      primitives.push(prim);
+    }
+    meshes.push({ primitives });
+  });
+  if (meshes.length) json.meshes = meshes;  // glTF: arrays have at least one item
+  if (accessors.length) json.accessors = accessors;
+}
+
 // ---- the node stream (formats/mepack_extension_nodes.cpp) ----
 
 const kNodeStreamVersion = 1;
-const kFlagNames = 1, kFlagMeshNames = 2;
+const kFlagNames = 1, kFlagMeshNames = 2, kFlagMeshTable = 4;
+// A mesh table row's bits: which of the optional fields follow its vertex count.
+const kRowIndices = 1, kRowTexcoord = 2, kRowColor = 4, kRowStream = 8, kRowMaterial = 16;
+const kRowFields = [['indices', kRowIndices], ['stream', kRowStream], ['material', kRowMaterial]];
 const kVarintLimit = 2 ** 53;  // every varint is below it (exact in a JavaScript number)
 const kMaxExponent = 22;
 // Literals, so each is the exact double (10^0 .. 10^22 are all exact).
@@ -133,7 +189,7 @@ export function decodeNodeStream(bytes, count) {
     fail('header truncated or a count above 2^53');
   }
   if (n !== count) fail(`holds ${n} nodes, the table says ${count}`);
-  if (flags > (kFlagNames | kFlagMeshNames)) fail('has unknown flags');
+  if (flags > (kFlagNames | kFlagMeshNames | kFlagMeshTable)) fail('has unknown flags');
   const names = (flags & kFlagNames) !== 0, meshNames = (flags & kFlagMeshNames) !== 0;
   if (stringCount * kMinStringBytes + n * (kMinNodeBytes + (names ? 1 : 0)) + bases * kMinBasisBytes > r.remaining()) {
     fail('is shorter than its counts need');
@@ -169,6 +225,28 @@ export function decodeNodeStream(bytes, count) {
       column[k] = code ? strings[code - 1] : null;
     }
     table.meshName = column;
+  }
+  if (flags & kFlagMeshTable) {
+    // Every mesh takes at least one byte and every row two: counts are checked against the bytes left.
+    const meshes = next();
+    if (meshes > r.remaining()) fail('mesh table longer than the stream');
+    const column = new Array(meshes);
+    for (let k = 0; k < meshes; k++) {
+      const primitives = next();
+      if (primitives > Math.floor(r.remaining() / 2)) fail(`mesh ${k} has more primitives than the stream holds`);
+      const rows = new Array(primitives);
+      for (let p = 0; p < primitives; p++) {
+        const bits = next();
+        if (bits >= 32) fail(`mesh ${k}: unknown primitive bits`);
+        const row = { vertices: next() };
+        for (const [key, bit] of kRowFields) if (bits & bit) row[key] = next();
+        if (bits & kRowTexcoord) row.texcoord = true;
+        if (bits & kRowColor) row.color = true;
+        rows[p] = row;
+      }
+      column[k] = rows;
+    }
+    table.meshes = column;
   }
   const mesh = new Array(n), basisIndex = new Array(n);
   for (let i = 0; i < n; i++) mesh[i] = next() - 1;

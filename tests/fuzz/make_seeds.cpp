@@ -119,9 +119,10 @@ int main(int argc, char** argv) {
   lzma_framed.insert(lzma_framed.end(), x.begin(), x.end());
   save(dir / "property_stream" / "lzma_preset.bin", lzma_framed);
 
-  // MEPACK required (node stream), MEPACK fallback, KHR_mesh_quantization + EXT_meshopt_compression,
-  // MEPACK required with the JSON node table.
-  for (int variant : {0, 1, 2, 3}) {
+  // MEPACK required (node stream with the mesh table), MEPACK fallback, KHR_mesh_quantization +
+  // EXT_meshopt_compression, MEPACK required with the JSON node table, and with the node stream but
+  // the meshes in the JSON.
+  for (int variant : {0, 1, 2, 3, 4}) {
     const bool fallback = variant == 1;
     GltfDocument doc;
     doc.json = {{"asset", {{"version", "2.0"}}}};
@@ -144,8 +145,10 @@ int main(int argc, char** argv) {
     MepackEncodeOptions o;
     o.fallback = fallback;
     o.node_stream = variant != 3;
+    o.mesh_table = variant != 4;
     encodeMepack(doc, o);
-    save(dir / "gltf_decode" / (fallback ? "fallback.glb" : variant == 3 ? "required_json_nodes.glb" : "required.glb"), serializeGlb(doc));
+    const char* name = fallback ? "fallback.glb" : variant == 3 ? "required_json_nodes.glb" : variant == 4 ? "required_json_meshes.glb" : "required.glb";
+    save(dir / "gltf_decode" / name, serializeGlb(doc));
   }
   std::printf("seeds written under %s\n", dir.string().c_str());
   return 0;

@@ -17,7 +17,7 @@ for (const file of files) {
   try {
     const t = decodeNodeStream(new Uint8Array(fs.readFileSync(file)), Number(count));
     const table = { mesh: t.mesh, basisIndex: t.basisIndex, name: t.name === undefined ? null : t.name,
-      meshName: t.meshName === undefined ? null : t.meshName,
+      meshName: t.meshName === undefined ? null : t.meshName, meshes: t.meshes === undefined ? null : t.meshes,
       basis: t.basis.map((b) => b.map(bits)), translation: t.translation.map((a) => a.map(bits)) };
     console.log(JSON.stringify({ ok: true, table }));
   } catch (e) {

@@ -69,6 +69,15 @@ for (let m = 0; m < plain.json.meshes.length; m++) {
       cases.push((j) => { j.extensions.MEPACK_nodes.meshName.push('x'); });
       cases.push((j) => { j.extensions.MEPACK_nodes.meshName[0] = 7; });
     }
+    if (raw.extensions.MEPACK_nodes.meshes) {  // the mesh table
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0][0].material = 1e6; });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0][0].vertices = 2 ** 32; });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0][0].indices = -1; });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0][0].texcoord = 1; });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0][0].extra = 1; });
+      cases.push((j) => { j.extensions.MEPACK_nodes.meshes[0] = 5; });
+      cases.push((j) => { j.accessors = [{}]; });
+    }
   }
   if (raw.extensions && raw.extensions.MEPACK_mesh_compression) {
     cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams.push(1); });
@@ -103,7 +112,8 @@ let nodeStreamTrials = 0;
         await expandDocumentLayout(j, () => bytes);
         return true;
       } catch (e) {
-        if (!(e instanceof Error) || e instanceof RangeError || e instanceof TypeError || !/^MEPACK_nodes: /.test(e.message) || /\n/.test(e.message)) {
+        // A flipped stream index of the mesh table is found by the stream table's checks.
+        if (!(e instanceof Error) || e instanceof RangeError || e instanceof TypeError || !/^MEPACK_(nodes|mesh_compression): /.test(e.message) || /\n/.test(e.message)) {
           failures.push(`node stream ${what}: unexpected ${e}`);
         }
         return false;
