@@ -326,8 +326,22 @@ Result<WorldSoup> flattenToWorld(const GltfAsset& asset, const DecodedGeometry& 
 }
 
 size_t storedTriangles(const GltfAsset& asset) {
-  const json& accessors = arrayMember(asset.json, "accessors");
-  const json& meshes = arrayMember(asset.json, "meshes");
+  // A node stream (mepack's required mode) is expanded first: its mesh table may hold the meshes
+  // and accessors (docs/extensions/MEPACK_nodes.md).
+  json expanded;
+  const json* source = &asset.json;
+  if (asset.json.contains("extensions") && asset.json["extensions"].is_object() &&
+      asset.json["extensions"].contains("MEPACK_nodes") && asset.json["extensions"]["MEPACK_nodes"].is_object() &&
+      asset.json["extensions"]["MEPACK_nodes"].contains("bufferView") && !asset.buffers.empty()) {
+    GltfDocument doc{asset.json, asset.buffers[0]};
+    if (expandMepackTables(doc).ok()) {
+      expanded = std::move(doc.json);
+      source = &expanded;
+    }
+  }
+  const json& document = *source;
+  const json& accessors = arrayMember(document, "accessors");
+  const json& meshes = arrayMember(document, "meshes");
   auto accessorIndex = [&](const json& v) -> long long {
     return v.is_number_unsigned() && v.get<size_t>() < accessors.size() ? (long long)v.get<size_t>() : -1;
   };
@@ -337,21 +351,13 @@ size_t storedTriangles(const GltfAsset& asset) {
     return c.is_number_unsigned() ? c.get<size_t>() : 0;
   };
   std::set<size_t> used;
-  for (const json& node : arrayMember(asset.json, "nodes"))
+  for (const json& node : arrayMember(document, "nodes"))
     if (node.is_object() && node.contains("mesh") && node["mesh"].is_number_unsigned() && node["mesh"].get<size_t>() < meshes.size())
       used.insert(node["mesh"].get<size_t>());
-  // mepack's required mode sends its nodes as the MEPACK_nodes table: the meshes of its "mesh" column
-  // (a node stream in a bufferView is decoded into that column first).
-  if (asset.json.contains("extensions") && asset.json["extensions"].is_object() &&
-      asset.json["extensions"].contains("MEPACK_nodes") && asset.json["extensions"]["MEPACK_nodes"].is_object()) {
-    json column = asset.json["extensions"]["MEPACK_nodes"].value("mesh", json::array());
-    if (asset.json["extensions"]["MEPACK_nodes"].contains("bufferView") && !asset.buffers.empty()) {
-      GltfDocument doc{asset.json, asset.buffers[0]};
-      if (expandMepackTables(doc).ok() && doc.json.contains("nodes")) {
-        column = json::array();
-        for (const json& node : doc.json["nodes"]) column.push_back(node.value("mesh", json(-1)));
-      }
-    }
+  // mepack's required mode sends its nodes as the MEPACK_nodes table: the meshes of its "mesh" column.
+  if (document.contains("extensions") && document["extensions"].is_object() &&
+      document["extensions"].contains("MEPACK_nodes") && document["extensions"]["MEPACK_nodes"].is_object()) {
+    const json column = document["extensions"]["MEPACK_nodes"].value("mesh", json::array());
     for (const json& m : column)
       if (m.is_number_unsigned() && m.get<size_t>() < meshes.size()) used.insert(m.get<size_t>());
   }

@@ -1,5 +1,6 @@
 #include "formats/mepack_extension_meshes.h"
 
+#include <map>
 #include <string>
 #include <tuple>
 
@@ -96,6 +97,9 @@ Status expandMeshTable(json& doc, const json& column) {
   const size_t materials = doc.contains("materials") && doc["materials"].is_array() ? doc["materials"].size() : 0;
   auto count = [](const json& v) { return isIndex(v) && v.get<uint64_t>() < kCountLimit; };
   json meshes = json::array(), accessors = json::array();
+  // Primitives of one stream (a geometry stored once) share their accessors, as the encoder's do.
+  std::map<std::string, json> accessors_of;  // stream and counts -> the primitive's attributes and indices
+  uint64_t implicit = 0;                      // the stream table's next stream (rows without "stream")
   for (size_t m = 0; m < column.size(); ++m) {
     const json& rows = column[m];
     const std::string where = "mesh " + std::to_string(m);
@@ -106,31 +110,38 @@ Status expandMeshTable(json& doc, const json& column) {
           !count(row["vertices"])) {
         return fail(where + ": a primitive without a vertex count below 2^32");
       }
+      for (const char* key : {"texcoord", "color"}) {
+        if (row.contains(key) && row[key] != true) return fail(where + ": \"" + key + "\" is not true");
+      }
+      if (row.contains("indices") && !count(row["indices"])) return fail(where + ": index count not below 2^32");
+      if (row.contains("material") && (!isIndex(row["material"]) || row["material"].get<size_t>() >= materials)) {
+        return fail(where + ": material out of range");
+      }
+      if (row.contains("stream") && !isIndex(row["stream"])) return fail(where + ": \"stream\" is not an index");
       const uint64_t vertices = row["vertices"].get<uint64_t>();
-      json prim = json::object();
-      auto accessor = [&](json a) {
-        accessors.push_back(std::move(a));
-        return accessors.size() - 1;
-      };
-      prim["attributes"]["POSITION"] = accessor({{"componentType", kFloat}, {"count", vertices}, {"type", "VEC3"}});
-      for (const auto& [name, key, type] : {std::tuple{"TEXCOORD_0", "texcoord", "VEC2"}, std::tuple{"COLOR_0", "color", "VEC4"}}) {
-        if (!row.contains(key)) continue;
-        if (row[key] != true) return fail(where + ": \"" + key + "\" is not true");
-        prim["attributes"][name] = accessor({{"componentType", kFloat}, {"count", vertices}, {"type", type}});
+      const uint64_t stream = row.contains("stream") ? row["stream"].get<uint64_t>() : implicit++;
+      const std::string key = std::to_string(stream) + "|" + std::to_string(vertices) + "|" +
+                              (row.contains("indices") ? std::to_string(row["indices"].get<uint64_t>()) : "-") + "|" +
+                              (row.contains("texcoord") ? "t" : "") + (row.contains("color") ? "c" : "");
+      auto shared = accessors_of.find(key);
+      if (shared == accessors_of.end()) {
+        json members = json::object();
+        auto accessor = [&](json a) {
+          accessors.push_back(std::move(a));
+          return accessors.size() - 1;
+        };
+        members["attributes"]["POSITION"] = accessor({{"componentType", kFloat}, {"count", vertices}, {"type", "VEC3"}});
+        if (row.contains("texcoord")) members["attributes"]["TEXCOORD_0"] = accessor({{"componentType", kFloat}, {"count", vertices}, {"type", "VEC2"}});
+        if (row.contains("color")) members["attributes"]["COLOR_0"] = accessor({{"componentType", kFloat}, {"count", vertices}, {"type", "VEC4"}});
+        if (row.contains("indices")) {
+          members["indices"] = accessor({{"componentType", indexTypeFor(vertices)}, {"count", row["indices"]}, {"type", "SCALAR"}});
+        }
+        shared = accessors_of.emplace(key, std::move(members)).first;
       }
-      if (row.contains("indices")) {
-        if (!count(row["indices"])) return fail(where + ": index count not below 2^32");
-        prim["indices"] = accessor({{"componentType", indexTypeFor(vertices)}, {"count", row["indices"]}, {"type", "SCALAR"}});
-      }
-      if (row.contains("material")) {
-        if (!isIndex(row["material"]) || row["material"].get<size_t>() >= materials) return fail(where + ": material out of range");
-        prim["material"] = row["material"];
-      }
+      json prim = shared->second;
+      if (row.contains("material")) prim["material"] = row["material"];
       json ext = json::object();
-      if (row.contains("stream")) {
-        if (!isIndex(row["stream"])) return fail(where + ": \"stream\" is not an index");
-        ext["stream"] = row["stream"];
-      }
+      if (row.contains("stream")) ext["stream"] = row["stream"];
       prim["extensions"][kMepackMeshCompression] = std::move(ext);
       primitives.push_back(std::move(prim));
     }

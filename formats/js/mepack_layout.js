@@ -111,6 +111,9 @@ function expandMeshTable(json, column) {
   const known = new Set(['vertices', 'indices', 'material', 'stream', 'texcoord', 'color']);
   const meshes = [], accessors = [];
   const accessor = (a) => { accessors.push(a); return accessors.length - 1; };
+  // Primitives of one stream (a geometry stored once) share their accessors, as the encoder's do.
+  const accessorsOf = new Map();  // stream and counts -> the primitive's attributes and indices
+  let implicit = 0;  // the stream table's next stream (rows without "stream")
   column.forEach((rows, m) => {
     const where = `mesh ${m}`;
     if (!Array.isArray(rows)) fail(`${where} is not an array of primitives`);
@@ -119,27 +122,25 @@ function expandMeshTable(json, column) {
       if (!row || typeof row !== 'object' || Array.isArray(row) || !Object.keys(row).every((k) => known.has(k)) || !count(row.vertices)) {
         fail(`${where}: a primitive without a vertex count below 2^32`);
       }
+      for (const key of ['texcoord', 'color']) if (row[key] !== undefined && row[key] !== true) fail(`${where}: "${key}" is not true`);
+      if (row.indices !== undefined && !count(row.indices)) fail(`${where}: index count not below 2^32`);
+      if (row.material !== undefined && (!isIndex(row.material) || row.material >= materials)) fail(`${where}: material out of range`);
+      if (row.stream !== undefined && !isIndex(row.stream)) fail(`${where}: "stream" is not an index`);
       const vertices = row.vertices;
-      const prim = { attributes: { POSITION: accessor({ componentType: 5126, count: vertices, type: 'VEC3' }) } };
-      for (const [name, key, type] of [['TEXCOORD_0', 'texcoord', 'VEC2'], ['COLOR_0', 'color', 'VEC4']]) {
-        if (row[key] === undefined) continue;
-        if (row[key] !== true) fail(`${where}: "${key}" is not true`);
-        prim.attributes[name] = accessor({ componentType: 5126, count: vertices, type });
+      const stream = row.stream !== undefined ? row.stream : implicit++;
+      const key = `${stream}|${vertices}|${row.indices !== undefined ? row.indices : '-'}|${row.texcoord ? 't' : ''}${row.color ? 'c' : ''}`;
+      let members = accessorsOf.get(key);
+      if (!members) {
+        members = { attributes: { POSITION: accessor({ componentType: 5126, count: vertices, type: 'VEC3' }) } };
+        if (row.texcoord) members.attributes.TEXCOORD_0 = accessor({ componentType: 5126, count: vertices, type: 'VEC2' });
+        if (row.color) members.attributes.COLOR_0 = accessor({ componentType: 5126, count: vertices, type: 'VEC4' });
+        if (row.indices !== undefined) members.indices = accessor({ componentType: vertices <= 65535 ? 5123 : 5125, count: row.indices, type: 'SCALAR' });
+        accessorsOf.set(key, members);
       }
-      if (row.indices !== undefined) {
-        if (!count(row.indices)) fail(`${where}: index count not below 2^32`);
-        prim.indices = accessor({ componentType: vertices <= 65535 ? 5123 : 5125, count: row.indices, type: 'SCALAR' });
-      }
-      if (row.material !== undefined) {
-        if (!isIndex(row.material) || row.material >= materials) fail(`${where}: material out of range`);
-        prim.material = row.material;
-      }
-      const ext = {};
-      if (row.stream !== undefined) {
-        if (!isIndex(row.stream)) fail(`${where}: "stream" is not an index`);
-        ext.stream = row.stream;
-      }
-      prim.extensions = { MEPACK_mesh_compression: ext };
+      const prim = { attributes: { ...members.attributes } };
+      if (members.indices !== undefined) prim.indices = members.indices;
+      if (row.material !== undefined) prim.material = row.material;
+      prim.extensions = { MEPACK_mesh_compression: row.stream !== undefined ? { stream: row.stream } : {} };
       primitives.push(prim);
     }
     meshes.push({ primitives });
