@@ -65,6 +65,25 @@ enum StringCode : uint64_t {
 
 uint64_t backReferenceBase(uint8_t version) { return version >= 3 ? kBackReference3 : kBackReference2; }
 
+// Version 5: a back-reference first names one of the column's kRecentStrings most recently used
+// strings (0 = the latest), then the seen table: Revit writes a value in two or more components
+// in a row (element and its parts, pairs of fittings), which a first-seen index codes as a
+// different number each time and a recency rank as 0 (measured in docs/codecs.md).
+constexpr size_t kRecentStrings = 8;
+
+// Moves seen-table entry j to the front of a column's recency list of at most kRecentStrings.
+template <typename Recent>
+void touchRecent(Recent& recent, size_t& count, uint32_t j) {
+  size_t at = 0;
+  while (at < count && recent[at] != j) ++at;
+  if (at == count) {
+    if (count < kRecentStrings) ++count;
+    at = count - 1;
+  }
+  for (; at > 0; --at) recent[at] = recent[at - 1];
+  recent[0] = j;
+}
+
 // Version 4: a layout with the same definitions as an earlier one (Revit writes the rows of a set
 // such as "Other" in a different order in nearly every component) is sent as that layout and the
 // order: k - 1 indices into the earlier layout's not yet used definitions (its Lehmer code).
@@ -276,6 +295,8 @@ std::string definitionKey(const json& row) {
 struct EncodeColumn {
   ByteWriter w;
   std::unordered_map<std::string, uint32_t> seen;
+  std::array<uint32_t, kRecentStrings> recent{};  // version 5: seen indices, latest first
+  size_t recent_count = 0;
   uint8_t last_id[16] = {};    // version 3: the column's previous GlobalId
   uint8_t last_uuid[16] = {};  // and UUID
 };
@@ -340,7 +361,15 @@ struct Encoder {
   void string(EncodeColumn& c, const std::string& s, bool in_record = false) {
     auto it = c.seen.find(s);
     if (it != c.seen.end()) {
-      c.w.varint(backReferenceBase(version) + it->second);
+      const uint32_t j = it->second;
+      if (version >= 5) {
+        size_t rank = 0;
+        while (rank < c.recent_count && c.recent[rank] != j) ++rank;
+        c.w.varint(backReferenceBase(version) + (rank < c.recent_count ? rank : kRecentStrings + j));
+        touchRecent(c.recent, c.recent_count, j);
+      } else {
+        c.w.varint(backReferenceBase(version) + j);
+      }
       finishRecordString(s, in_record);
       return;
     }
@@ -349,7 +378,7 @@ struct Encoder {
       if (r != record_strings.end()) {
         c.w.varint(kSameRecord);
         c.w.varint(record_string_count - r->second);
-        c.seen.emplace(s, uint32_t(c.seen.size()));
+        join(c, s);
         finishRecordString(s, in_record);
         return;
       }
@@ -367,14 +396,14 @@ struct Encoder {
           varintSize(k) + varintSize(q) + varintSize(zigzag(residual)) < varintSize(magnitude)) {
         c.w.varint(kNoisyDecimal);
         ByteWriter& n = numbers ? *numbers : c.w;
-        n.varint(head);
-        n.varint(k);
+        (version >= 5 ? c.w : n).varint(head);
+        (version >= 5 ? c.w : n).varint(k);
         n.varint(q);
         n.varint(zigzag(residual));
       } else {
         c.w.varint(kDecimal);
         ByteWriter& n = numbers ? *numbers : c.w;
-        n.varint(head);
+        (version >= 5 ? c.w : n).varint(head);
         n.varint(magnitude);
       }
     } else if (packGlobalId(s, id)) {
@@ -393,8 +422,15 @@ struct Encoder {
       (text ? *text : c.w).raw(s.data(), s.size());
       literals.emplace(s, uint32_t(literals.size()));
     }
-    c.seen.emplace(s, uint32_t(c.seen.size()));
+    join(c, s);
     finishRecordString(s, in_record);
+  }
+
+  // A new string joins the column's seen table (and, version 5, becomes its latest).
+  void join(EncodeColumn& c, const std::string& s) {
+    const uint32_t j = uint32_t(c.seen.size());
+    c.seen.emplace(s, j);
+    if (version >= 5) touchRecent(c.recent, c.recent_count, j);
   }
 
   void finishRecordString(const std::string& s, bool in_record) {
@@ -475,6 +511,8 @@ void forEachRun(const json& rows, PropertyGrouping grouping, F&& f) {
 struct DecodeColumn {
   ByteReader r{nullptr, 0};
   std::vector<std::string_view> seen;
+  std::array<uint32_t, kRecentStrings> recent{};  // version 5, as in EncodeColumn
+  size_t recent_count = 0;
   uint8_t last_id[16] = {};    // version 3: XOR bases, as in EncodeColumn
   uint8_t last_uuid[16] = {};
 };
@@ -524,7 +562,7 @@ struct Decoder {
         return fail("same-record reference past the record");
       }
       out = record_strings[record_strings.size() - size_t(d)];
-      c.seen.push_back(out);
+      join(c, out);
       return count(out.size());
     }
     ByteReader& numbers = version >= 3 ? columns[kNumbers].r : r;
@@ -537,11 +575,16 @@ struct Decoder {
       version4FromFreeBits(bits, c.last_id);
       made.push_back(unpackGlobalId(c.last_id));
       out = made.back();
-      c.seen.push_back(out);
+      join(c, out);
       return count(out.size());
     }
     if (version >= 3 && code == kNoisyDecimal) {
-      uint64_t head = numbers.varint(), k = numbers.varint(), q = numbers.varint(), z = numbers.varint();
+      // Version 5: the scale and step digits in the column (they repeat per property), the
+      // digits in the numbers section.
+      ByteReader& heads = version >= 5 ? r : numbers;
+      uint64_t head = heads.varint(), k = heads.varint();
+      uint64_t q = numbers.varint(), z = numbers.varint();
+      if (heads.failed()) return fail("truncated decimal");
       if (numbers.failed()) return fail("truncated decimal");
       uint64_t scale = head / 2;
       if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > kMaxDecimalMagnitude) {
@@ -562,7 +605,7 @@ struct Decoder {
       if (m > kMaxDecimalMagnitude || (head % 2 && m == 0)) return fail("bad decimal");
       made.push_back(formatDecimal(uint32_t(scale), head % 2 != 0, uint64_t(m)));
       out = made.back();
-      c.seen.push_back(out);
+      join(c, out);
       return count(out.size());
     }
     switch (code) {
@@ -601,7 +644,9 @@ struct Decoder {
         break;
       }
       case kDecimal: {
-        uint64_t scale = numbers.varint(), magnitude = numbers.varint();
+        uint64_t scale = (version >= 5 ? r : numbers).varint();
+        if (r.failed()) return fail("truncated decimal");
+        uint64_t magnitude = numbers.varint();
         if (numbers.failed()) return fail("truncated decimal");
         if (scale / 2 > kMaxDecimalScale || magnitude > kMaxDecimalMagnitude || (scale % 2 && magnitude == 0)) {
           return fail("bad decimal");
@@ -612,13 +657,29 @@ struct Decoder {
       }
       default: {
         uint64_t i = code - backReferenceBase(version);
+        if (version >= 5) {
+          // Ranks 0..kRecentStrings-1 name the recency list, then the seen table.
+          if (i < kRecentStrings) {
+            if (i >= c.recent_count) return fail("back-reference past the column");
+            i = c.recent[size_t(i)];
+          } else {
+            i -= kRecentStrings;
+          }
+        }
         if (i >= c.seen.size()) return fail("back-reference past the column");
         out = c.seen[size_t(i)];
+        if (version >= 5) touchRecent(c.recent, c.recent_count, uint32_t(i));
         return count(out.size());
       }
     }
-    c.seen.push_back(out);
+    join(c, out);
     return count(out.size());
+  }
+
+  // A new string joins the column's seen table (and, version 5, becomes its latest).
+  void join(DecodeColumn& c, std::string_view s) {
+    c.seen.push_back(s);
+    if (version >= 5) touchRecent(c.recent, c.recent_count, uint32_t(c.seen.size() - 1));
   }
 
   bool stringValue(DecodeColumn& c, json& out) {

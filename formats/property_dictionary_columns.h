@@ -29,7 +29,8 @@ namespace mepack {
 // Without magic/version check (done by the caller): `data` starts at the version byte's successor.
 // `version` 2, 3 or 4 (version 3: same-record references, noisy decimals, GlobalIds and UUIDs as
 // XOR with the column's previous one, literal bytes in their own section; version 4: a layout
-// with the definitions of an earlier one as that layout's permutation).
+// with the definitions of an earlier one as that layout's permutation; version 5: back-references
+// by recency rank first, decimal scales in the value column).
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
                                            const PropertyDictionary& dictionary,
                                            PropertyGrouping grouping = PropertyGrouping::kSetRuns,

@@ -346,7 +346,7 @@ TEST(PropertyColumns, RepeatedPropertySetsCostLessThanTheirFirstOccurrence) {
 
 TEST(PropertyColumns, EveryTruncationAndCorruptionFailsCleanly) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  for (uint8_t version : {2, 3}) {
+  for (uint8_t version : {2, 3, 4, 5}) {
     SCOPED_TRACE(int(version));
     std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, version);
     for (size_t n = 0; n < bytes.size(); ++n) {
@@ -431,7 +431,7 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
       }
       ASSERT_FALSE(records.empty());
       std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
-      for (uint8_t version : {2, 3}) {
+      for (uint8_t version : {2, 3, 4, 5}) {
         for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
           std::vector<uint8_t> stream = encodePropertyRecords(records, d, version, grouping);
           Result<std::vector<PropertyRecord>> back = decodePropertyRecords(stream.data(), stream.size(), d);
@@ -676,7 +676,6 @@ TEST(PropertyColumns, ReorderedPropertySetsCostLessInVersionFourAndRoundTripExac
   std::vector<uint8_t> v3 = encodePropertyRecords(records, d, 3), v4 = encodePropertyRecords(records, d, 4);
   size_t z3 = deflateBytes(v3.data(), v3.size(), 9).size(), z4 = deflateBytes(v4.data(), v4.size(), 9).size();
   EXPECT_LT(z4, z3);
-  EXPECT_EQ(kPropertyStreamVersion, 4);
 }
 
 TEST(PropertyColumns, HostileVersionFourLayoutsFailCleanly) {
@@ -716,4 +715,183 @@ TEST(PropertyColumns, HostileVersionFourLayoutsFailCleanly) {
   long_layout.pop_back();
   Result<std::vector<PropertyRecord>> at_limit = layoutStream(long_layout, 64, 1);
   EXPECT_TRUE(at_limit.ok()) << at_limit.error();
+}
+
+// ---- version 5: back-references by recency, decimal scales in the column ----
+
+namespace {
+
+// Components whose "Length" alternates between a few of many distinct values in pairs (as Revit
+// writes an element and its parts, or pairs of fittings), with a "Mark" of their own.
+std::vector<PropertyRecord> recentValueRecords() {
+  std::mt19937 rng(5);
+  std::vector<std::string> lengths;
+  for (int i = 0; i < 40; ++i) lengths.push_back(std::to_string(100 + 37 * i) + "." + std::to_string(i % 10));
+  std::vector<PropertyRecord> records;
+  size_t current = 0;
+  for (uint32_t c = 0; c < 200; ++c) {
+    if (c % 2 == 0) current = rng() % lengths.size();
+    nlohmann::json properties = nlohmann::json::array();
+    properties.push_back(row("Identity Data", "Mark", std::to_string(c)));
+    properties.push_back(row("Dimensions", "Length", lengths[current]));
+    properties.push_back(row("Dimensions", "Offset", c % 5 ? "20.0000000000025" : "19.9999999999998"));
+    records.push_back({c + 1, {{"mepack", {{"class", "IfcPipeSegment"}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
+// A hand-made version-5 stream: one definition, and one component of one new group per value
+// code list in `values` (each a list of varints in the definition's value column).
+Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vector<std::vector<uint64_t>>& values) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<ByteWriter> sections(19);
+  sections[2].varint(1);
+  sections[2].u8(0);
+  for (int c : {3, 4}) {
+    sections[size_t(c)].varint(0);
+    sections[size_t(c)].varint(1);
+    sections[15].raw(c == 3 ? "s" : "n", 1);
+  }
+  sections[7].varint(1);
+  sections[7].varint(version >= 4 ? 2 : 1);
+  sections[7].varint(0);
+  for (const auto& codes : values) {
+    sections[0].varint(1);
+    sections[0].u8(1);
+    sections[0].u8(0x80);
+    sections[0].varint(1);
+    sections[0].varint(0);
+    sections[0].varint(0);
+    for (uint64_t v : codes) sections[18].varint(v);
+  }
+  ByteWriter w;
+  w.raw("MPKP", 4);
+  w.u8(version);
+  w.varint(d.entries.size());
+  w.varint(values.size());
+  w.varint(sections.size());
+  for (ByteWriter& section : sections) w.varint(section.size());
+  for (ByteWriter& section : sections) w.raw(section.bytes().data(), section.size());
+  return decodePropertyRecords(w.bytes().data(), w.size(), d);
+}
+
+std::vector<std::string> valuesOf(const std::vector<PropertyRecord>& records) {
+  std::vector<std::string> out;
+  for (const PropertyRecord& r : records) out.push_back(r.value["mepack"]["properties"][0]["value"].get<std::string>());
+  return out;
+}
+
+}  // namespace
+
+TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records = recentValueRecords();
+  for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+    expectRoundTrip(records, 5, grouping);
+    expectRoundTrip(columnRecords(), 5, grouping);
+    expectRoundTrip(shuffledSetRecords(), 5, grouping);
+  }
+  expectRoundTrip(sampleRecords(), 5);
+  std::vector<uint8_t> v4 = encodePropertyRecords(records, d, 4), v5 = encodePropertyRecords(records, d, 5);
+  const std::string preset = presetDictionaryText(d);
+  size_t z4 = lzmaBytesWithPreset(v4.data(), v4.size(), preset, 1).size();
+  size_t z5 = lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size();
+  EXPECT_LT(z5, z4);
+  EXPECT_EQ(kPropertyStreamVersion, 5);
+}
+
+TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  // Entries 5, 6, 7; then rank 0 (7), rank 2 (5, the oldest of three), seen index 1 (6) after
+  // the eight ranks, then rank 0 again: 6, now the latest.
+  Result<std::vector<PropertyRecord>> ok = recentStream(5, {{1, 5}, {1, 6}, {1, 7}, {13}, {15}, {13 + 8 + 1}, {13}});
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(valuesOf(ok.value()), (std::vector<std::string>{d.entries[5], d.entries[6], d.entries[7], d.entries[7],
+                                                            d.entries[5], d.entries[6], d.entries[6]}));
+  // The same codes in version 4 are first-seen indices: 13 is entry 5, 15 entry 7.
+  Result<std::vector<PropertyRecord>> v4 = recentStream(4, {{1, 5}, {1, 6}, {1, 7}, {13}, {15}});
+  ASSERT_TRUE(v4.ok()) << v4.error();
+  EXPECT_EQ(valuesOf(v4.value()).back(), d.entries[7]);
+  for (const auto& bad : std::vector<std::vector<std::vector<uint64_t>>>{
+           {{13}},                        // nothing seen yet
+           {{1, 5}, {14}},                // rank 1 with one string seen
+           {{1, 5}, {1, 6}, {13 + 7}},    // rank 7 with two
+           {{1, 5}, {13 + 8 + 1}},        // seen index 1 of one
+           {{1, 5}, {uint64_t(1) << 62}}, // a huge rank
+       }) {
+    Result<std::vector<PropertyRecord>> back = recentStream(5, bad);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();
+  }
+  // Decimal scales are in the column in version 5: a code 4 without its scale byte is truncated.
+  Result<std::vector<PropertyRecord>> no_scale = recentStream(5, {{4}});
+  ASSERT_FALSE(no_scale.ok());
+  EXPECT_NE(no_scale.error().find("decimal"), std::string::npos) << no_scale.error();
+}
+
+TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveStreamsAndCorruptions) {
+  if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<std::vector<uint8_t>> cases;
+  std::mt19937 rng(17);
+  for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords()}) {
+    for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+      std::vector<uint8_t> stream = encodePropertyRecords(records, d, 5, grouping);
+      cases.push_back(stream);
+      for (int trial = 0; trial < 25; ++trial) {
+        std::vector<uint8_t> bad = stream;
+        if (trial % 5 == 0) {
+          bad.resize(bad.size() - 1 - rng() % (bad.size() / 2));
+        } else {
+          for (int k = 0; k < 1 + trial % 3; ++k) bad[5 + rng() % (bad.size() - 5)] = uint8_t(rng());
+        }
+        cases.push_back(bad);
+      }
+    }
+  }
+  test::TempDir dir;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    std::ofstream out(dir.file("c" + std::to_string(i) + ".mpkp"), std::ios::binary);
+    out.write(reinterpret_cast<const char*>(cases[i].data()), std::streamsize(cases[i].size()));
+  }
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/property_streams.mjs' '" + dir.path() + "'";
+  ASSERT_EQ(test::runCommand(command), 0) << command;
+  size_t decoded = 0, failed = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    Result<std::vector<PropertyRecord>> cpp = decodePropertyRecords(cases[i].data(), cases[i].size(), d);
+    const nlohmann::json js = nlohmann::json::parse(test::readText(dir.file("c" + std::to_string(i) + ".mpkp.js.json"), "null"));
+    const bool js_error = js.is_string() && js.get<std::string>().rfind("error: ", 0) == 0;
+    ASSERT_EQ(!cpp.ok(), js_error) << "case " << i << ": C++ " << (cpp.ok() ? "ok" : cpp.error()) << " / JS " << js.dump().substr(0, 120);
+    if (!cpp.ok()) {
+      ++failed;
+      continue;
+    }
+    nlohmann::json records = nlohmann::json::array();
+    for (const PropertyRecord& r : cpp.value()) records.push_back({{"target", r.target}, {"value", r.value}});
+    try {
+      (void)records.dump();
+    } catch (const nlohmann::json::exception&) {
+      continue;  // a corruption decoded to bytes that are not UTF-8: JS has U+FFFD there, C++ the bytes
+    }
+    ++decoded;
+    ASSERT_TRUE(js == records) << "case " << i << " decodes differently";
+  }
+  EXPECT_GE(decoded, 6u);
+  EXPECT_GE(failed, 20u);
+}
+
+TEST(PropertyColumns, TheCheckedInVersionFiveSeedDecodesAndEncodesToTheSameBytes) {
+  // tests/fuzz/corpus/property_stream/v5_recent.bin: written by fuzz_make_seeds (records_v5_recent.bin),
+  // twelve components whose Length values recur by recency.
+  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v5_recent.bin", std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 5u);
+  EXPECT_EQ(bytes[4], 5);
+  Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value().size(), 12u);
+  EXPECT_EQ(back.value()[4].value["mepack"]["properties"][1]["value"], "1.25");
+  EXPECT_EQ(back.value()[9].value["mepack"]["properties"][1]["value"], "9.25");
+  EXPECT_EQ(encodePropertyRecords(back.value(), builtinPropertyDictionary(), 5, PropertyGrouping::kWholeList), bytes);
 }

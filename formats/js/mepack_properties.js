@@ -55,7 +55,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version >= 2 && version <= 4) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
+  if (version >= 2 && version <= 5) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -155,7 +155,7 @@ export function decodePropertyRecords(bytes, dictionary) {
 }
 
 
-// ---- versions 2 and 3: typed columns (formats/property_dictionary_columns.cpp) ----
+// ---- versions 2 to 5: typed columns (formats/property_dictionary_columns.cpp) ----
 
 const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
 // Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
@@ -223,7 +223,22 @@ class Column {
     this.pos = begin;
     this.end = end;
     this.seen = [];
+    this.recent = [];  // version 5: seen indices of the latest strings, latest first
   }
+}
+
+// Version 5: back-references name one of the kRecentStrings latest strings first, then the seen
+// table (formats/property_dictionary_columns.cpp, touchRecent).
+const kRecentStrings = 8;
+function touchRecent(c, j) {
+  const r = c.recent;
+  let at = r.indexOf(j);
+  if (at < 0) {
+    if (r.length < kRecentStrings) r.push(0);
+    at = r.length - 1;
+  }
+  for (; at > 0; at--) r[at] = r[at - 1];
+  r[0] = j;
 }
 
 function fail(message) {
@@ -303,7 +318,7 @@ function decodePropertyColumns(bytes, dictionary, version) {
       const d = colVarint(c, 'same-record reference past the record');
       if (!inRecord || d === 0 || d > recordStrings.length) fail('same-record reference past the record');
       s = recordStrings[recordStrings.length - d];
-      c.seen.push(s);
+      join(c, s);
       return counted(s);
     }
     if (version >= 3 && code >= 9 && code < 13) {
@@ -325,12 +340,13 @@ function decodePropertyColumns(bytes, dictionary, version) {
       }
       c.lastId = id;
       s = unpackGlobalId(id, 0);
-      c.seen.push(s);
+      join(c, s);
       return counted(s);
     }
     if (version >= 3 && code === 8) {
       const n = numbersOf(c);
-      const head = colVarint(n, 'truncated decimal'), k = colVarint(n, 'truncated decimal');
+      const heads = version >= 5 ? c : n;  // version 5: scale and step digits in the column
+      const head = colVarint(heads, 'truncated decimal'), k = colVarint(heads, 'truncated decimal');
       const q = colVarint(n, 'truncated decimal'), z = colVarint(n, 'truncated decimal');
       const scale = Math.floor(head / 2);
       if (scale > kMaxDecimalScale || k >= scale || scale - k > kMaxNoisyStepDigits || q > Number.MAX_SAFE_INTEGER) fail('bad decimal');
@@ -340,7 +356,7 @@ function decodePropertyColumns(bytes, dictionary, version) {
       const m = BigInt(q) * 10n ** BigInt(scale - k) + r;
       if (m < 0n || m > BigInt(Number.MAX_SAFE_INTEGER) || (head % 2 && m === 0n)) fail('bad decimal');
       s = formatDecimal(scale, head % 2 === 1, Number(m));
-      c.seen.push(s);
+      join(c, s);
       return counted(s);
     }
     switch (code) {
@@ -381,7 +397,7 @@ function decodePropertyColumns(bytes, dictionary, version) {
       }
       case 4: {
         const n = numbersOf(c);
-        const scale = colVarint(n, 'truncated decimal'), magnitude = colVarint(n, 'truncated decimal');
+        const scale = colVarint(version >= 5 ? c : n, 'truncated decimal'), magnitude = colVarint(n, 'truncated decimal');
         if (Math.floor(scale / 2) > kMaxDecimalScale || magnitude > Number.MAX_SAFE_INTEGER || (scale % 2 && magnitude === 0)) {
           fail('bad decimal');
         }
@@ -389,13 +405,26 @@ function decodePropertyColumns(bytes, dictionary, version) {
         break;
       }
       default: {
-        const i = code - backBase;
+        let i = code - backBase;
+        if (version >= 5) {
+          if (i < kRecentStrings) {
+            if (i >= c.recent.length) fail('back-reference past the column');
+            i = c.recent[i];
+          } else {
+            i -= kRecentStrings;
+          }
+        }
         if (i >= c.seen.length) fail('back-reference past the column');
+        if (version >= 5) touchRecent(c, i);
         return counted(c.seen[i]);
       }
     }
-    c.seen.push(s);
+    join(c, s);
     return counted(s);
+  };
+  const join = (c, s) => {
+    c.seen.push(s);
+    if (version >= 5) touchRecent(c, c.seen.length - 1);
   };
 
   // Definitions: the rows without their values.

@@ -107,6 +107,16 @@ int main(int argc, char** argv) {
   reordered["mepack"]["properties"][0]["value"] = "3.5";
   save(dir / "property_stream" / "records_v4_permuted.bin",
        encodePropertyRecords({{1, extras}, {2, reordered}}, builtinPropertyDictionary(), 4, PropertyGrouping::kWholeList));
+  // Version 5: values that recur by recency (back-reference ranks and seen indices), decimals
+  // with their scale in the column.
+  std::vector<PropertyRecord> recent;
+  for (uint32_t c = 0; c < 12; ++c) {
+    nlohmann::json r = extras;
+    r["mepack"]["properties"][1]["value"] = std::to_string(c % 3 == 0 ? c : c % 3) + ".25";
+    recent.push_back({c + 1, r});
+  }
+  save(dir / "property_stream" / "records_v5_recent.bin",
+       encodePropertyRecords(recent, builtinPropertyDictionary(), 5, PropertyGrouping::kWholeList));
   save(dir / "property_stream" / "records_v1.bin",
        encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
