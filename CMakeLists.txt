@@ -299,6 +299,10 @@ add_executable(bench_codecs compare/bench_codecs.cpp)
 target_compile_options(bench_codecs PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_codecs PRIVATE MEPACK_DEFAULT_MODELS_DIR="${MEPACK_MODELS_DIR}")
 target_link_libraries(bench_codecs PRIVATE mepack_lib)
+# Decode-speed benchmark (issue 6): build/bench_decode --dir DIR (after compare/peer_check.sh).
+add_executable(bench_decode compare/bench_decode.cpp)
+target_compile_options(bench_decode PRIVATE -Wall -Wextra)
+target_link_libraries(bench_decode PRIVATE mepack_lib)
 # Property stream benchmark (issue 6): build/bench_properties [models...] prints the property
 # tables of docs/codecs.md (bytes per stream version and grouping, decode times).
 add_executable(bench_properties compare/bench_properties.cpp)

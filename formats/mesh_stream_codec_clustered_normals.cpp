@@ -49,6 +49,7 @@ Result<Primitive> regenerateClusteredNormals(const std::vector<float>& positions
   Fan fan;
   std::vector<int> labels;
   FanClusterStats stats;
+  FanScratch scratch;
   for (size_t v = 0; v < vertex_count; ++v) {
     const uint32_t begin = start[v], end = start[v + 1];
     if (begin == end) continue;
@@ -63,13 +64,13 @@ Result<Primitive> regenerateClusteredNormals(const std::vector<float>& positions
       fan.weights.push_back(std::max(corner_angle[corner], 1e-12));
       fan.others.push_back({indices[t * 3 + (k + 1) % 3], indices[t * 3 + (k + 2) % 3]});
     }
-    const int count = clusterFanCos(method, fan, params.cos_beta, params.max_iterations, labels, stats);
+    const int count = clusterFanCos(method, fan, params.cos_beta, params.max_iterations, labels, stats, &scratch);
     if (stats.work > work_limit) {
       return Status::error("mesh stream: regenerating its normals would take more than " + std::to_string(work_limit) +
                            " steps");
     }
     const uint32_t base = uint32_t(cluster_normals.size());
-    main_cluster[v] = base + uint32_t(fanClusterNormals(fan, labels, count, cluster_normals));
+    main_cluster[v] = base + uint32_t(fanClusterNormals(fan, labels, count, cluster_normals, &scratch));
     for (uint32_t i = begin; i < end; ++i) corner_cluster[fan_corners[i]] = base + uint32_t(labels[i - begin]);
   }
   uint32_t fallback = UINT32_MAX;
@@ -86,23 +87,18 @@ Result<Primitive> regenerateClusteredNormals(const std::vector<float>& positions
     corner_cluster[c] = main_cluster[v];
   }
 
-  // One output vertex per (position, cluster), created in corner order; the clusters of one
-  // position are searched linearly (at most its valence).
+  // One output vertex per (position, cluster), created in corner order. Every cluster but the
+  // fallback belongs to one position, so its vertex is found by cluster; the fallback's by
+  // position (no list per position: session 5's lists were an allocation per position).
   Primitive out;
   out.indices.resize(indices.size());
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> created(vertex_count);  // (cluster, output vertex)
+  std::vector<uint32_t> cluster_vertex(cluster_normals.size(), UINT32_MAX);
+  std::vector<uint32_t> fallback_vertex(fallback == UINT32_MAX ? 0 : vertex_count, UINT32_MAX);
   for (size_t c = 0; c < indices.size(); ++c) {
     const uint32_t v = indices[c], cluster = corner_cluster[c];
-    uint32_t id = UINT32_MAX;
-    for (const auto& [k, o] : created[v]) {
-      if (k == cluster) {
-        id = o;
-        break;
-      }
-    }
+    uint32_t& id = cluster == fallback ? fallback_vertex[v] : cluster_vertex[cluster];
     if (id == UINT32_MAX) {
       id = uint32_t(out.positions.size() / 3);
-      created[v].push_back({cluster, id});
       const Vec3& n = cluster_normals[cluster];
       out.positions.insert(out.positions.end(), {positions[size_t(v) * 3], positions[size_t(v) * 3 + 1], positions[size_t(v) * 3 + 2]});
       out.normals.insert(out.normals.end(), {float(n[0]), float(n[1]), float(n[2])});

@@ -24,16 +24,20 @@ uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t i) {
 
 }  // namespace
 
-int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
+int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                        FanScratch* scratch) {
   const size_t n = fan.normals.size();
   labels.assign(n, 0);
   if (n == 0) return 0;
-  std::vector<uint32_t> parent(n);
+  FanScratch local;
+  FanScratch& s = scratch ? *scratch : local;
+  std::vector<uint32_t>& parent = s.parent;
+  parent.resize(n);
   std::iota(parent.begin(), parent.end(), 0u);
 
   // Triangles meet over an edge (vertex, other) when they name the same other corner.
-  std::vector<std::pair<uint32_t, uint32_t>> spokes;  // (other corner, triangle)
-  spokes.reserve(2 * n);
+  std::vector<std::pair<uint32_t, uint32_t>>& spokes = s.spokes;  // (other corner, triangle)
+  spokes.clear();
   for (size_t i = 0; i < n; ++i)
     for (uint32_t o : fan.others[i]) spokes.push_back({o, uint32_t(i)});
   std::sort(spokes.begin(), spokes.end());
@@ -53,7 +57,8 @@ int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& label
     a = b;
   }
 
-  std::vector<int> renumber(n, -1);
+  std::vector<int>& renumber = s.renumber;
+  renumber.assign(n, -1);
   int count = 0;
   for (size_t i = 0; i < n; ++i) {
     int& r = renumber[findRoot(parent, uint32_t(i))];

@@ -25,8 +25,8 @@ void fanDistinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vecto
 }
 
 int fanLabelsFromDirections(const Fan& fan, const std::vector<int>& point_of, const std::vector<int>& cluster_of,
-                            size_t clusters, std::vector<int>& labels) {
-  std::vector<int> renumber(clusters, -1);
+                            size_t clusters, std::vector<int>& labels, std::vector<int>& renumber) {
+  renumber.assign(clusters, -1);
   int count = 0;
   for (size_t i = 0; i < fan.normals.size(); ++i) {
     int& r = renumber[size_t(cluster_of[size_t(point_of[i])])];

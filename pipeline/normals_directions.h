@@ -20,7 +20,8 @@ void fanDistinctDirections(const Fan& fan, std::vector<Vec3>& points, std::vecto
 
 // Labels of the fan's triangles from the cluster of each direction (cluster_of[point], each below
 // clusters), numbered in order of first appearance in the fan; returns the number of labels.
+// renumber: working vector.
 int fanLabelsFromDirections(const Fan& fan, const std::vector<int>& point_of, const std::vector<int>& cluster_of,
-                            size_t clusters, std::vector<int>& labels);
+                            size_t clusters, std::vector<int>& labels, std::vector<int>& renumber);
 
 }  // namespace mepack

@@ -25,18 +25,20 @@
 namespace mepack {
 namespace {
 
-// One k-means run with k clusters; returns the label of each point.
-std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<double>& weights, int k,
-                        int max_iterations, FanClusterStats& stats) {
+// One k-means run with k clusters over s.points; the label of each point goes to `labels`.
+void kMeans(FanScratch& s, int k, int max_iterations, std::vector<int>& labels, FanClusterStats& stats) {
+  const std::vector<Vec3>& points = s.points;
+  const std::vector<double>& weights = s.weights;
   const size_t n = points.size();
   // Farthest-point seeding: the heaviest point (first of equal weights), then the point farthest
   // from the seeds so far (first of equal distances).
   size_t heaviest = 0;
   for (size_t i = 1; i < n; ++i)
     if (weights[i] > weights[heaviest]) heaviest = i;
-  std::vector<Vec3> centres;
-  centres.push_back(points[heaviest]);
-  std::vector<double> nearest(n, 2.0);  // 1 - cos to the nearest seed
+  std::vector<Vec3>& centres = s.centres;
+  centres.assign(1, points[heaviest]);
+  std::vector<double>& nearest = s.nearest;
+  nearest.assign(n, 2.0);  // 1 - cos to the nearest seed
   while (int(centres.size()) < k) {
     size_t far = 0;
     double far_distance = -1;
@@ -48,7 +50,7 @@ std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<doubl
     stats.work += n;
     centres.push_back(points[far]);
   }
-  std::vector<int> labels(n, -1);
+  labels.assign(n, -1);
   for (int iteration = 0; iteration < std::max(1, max_iterations); ++iteration) {
     bool changed = false;
     for (size_t i = 0; i < n; ++i) {
@@ -62,14 +64,14 @@ std::vector<int> kMeans(const std::vector<Vec3>& points, const std::vector<doubl
     }
     stats.work += n * size_t(k);
     if (!changed) break;
-    std::vector<Vec3> sums(size_t(k), Vec3{0, 0, 0});
+    std::vector<Vec3>& sums = s.sums;
+    sums.assign(size_t(k), Vec3{0, 0, 0});
     for (size_t i = 0; i < n; ++i) sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(points[i], weights[i]));
     for (int c = 0; c < k; ++c) {
       Vec3 m = normalized(sums[size_t(c)]);
       if (length(m) > 0) centres[size_t(c)] = m;  // an empty or cancelling cluster keeps its centre
     }
   }
-  return labels;
 }
 
 // Every two points with one label less than beta apart (dot > cos_beta)?
@@ -86,29 +88,32 @@ bool clustersNarrowerThan(const std::vector<Vec3>& points, const std::vector<int
 }  // namespace
 
 int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
-                        FanClusterStats& stats) {
+                        FanClusterStats& stats, FanScratch* scratch) {
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
-  std::vector<Vec3> points;
-  std::vector<double> weights;
-  std::vector<int> point_of;
-  fanDistinctDirections(fan, points, weights, point_of, stats);
-  if (points.size() > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cos_beta, labels, stats);
+  FanScratch local;
+  FanScratch& s = scratch ? *scratch : local;
+  fanDistinctDirections(fan, s.points, s.weights, s.point_of, stats);
+  if (s.points.size() > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cos_beta, labels, stats, &s);
 
   // k = 1 .. n; at k = n every cluster holds one direction, so the loop always ends.
-  std::vector<int> point_labels(points.size(), 0);
-  const int n = int(points.size());
+  std::vector<int>& point_labels = s.point_labels;
+  const int n = int(s.points.size());
   for (int k = 1; k <= n; ++k) {
     ++stats.kmeans_rounds;
-    point_labels = k == 1 ? std::vector<int>(points.size(), 0) : kMeans(points, weights, k, max_iterations, stats);
-    if (clustersNarrowerThan(points, point_labels, cos_beta, stats)) break;
+    if (k == 1) {
+      point_labels.assign(s.points.size(), 0);
+    } else {
+      kMeans(s, k, max_iterations, point_labels, stats);
+    }
+    if (clustersNarrowerThan(s.points, point_labels, cos_beta, stats)) break;
     if (k == n) {
       for (int i = 0; i < n; ++i) point_labels[size_t(i)] = i;
     }
   }
 
   // Number the clusters in order of first appearance in the fan; empty clusters vanish.
-  return fanLabelsFromDirections(fan, point_of, point_labels, points.size(), labels);
+  return fanLabelsFromDirections(fan, s.point_of, point_labels, s.points.size(), labels, s.renumber);
 }
 
 int clusterFanKMeans(const Fan& fan, double beta, int max_iterations, std::vector<int>& labels,

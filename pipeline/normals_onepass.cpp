@@ -25,64 +25,78 @@
 namespace mepack {
 namespace {
 
-// Greedy leader clustering of the points with the complete-linkage condition.
-void leaderClusters(const std::vector<Vec3>& points, double cos_beta, std::vector<int>& cluster_of,
-                    FanClusterStats& stats) {
+// Greedy leader clustering of s.points with the complete-linkage condition into cluster_of. A
+// cluster's members are a linked list in joining order (s.head, s.next, s.tail), so that no
+// cluster allocates.
+void leaderClusters(FanScratch& s, double cos_beta, std::vector<int>& cluster_of, FanClusterStats& stats) {
+  const std::vector<Vec3>& points = s.points;
   const size_t n = points.size();
-  std::vector<std::vector<size_t>> members;
+  s.head.clear();
+  s.tail.clear();
+  s.next.assign(n, -1);
   cluster_of.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     int chosen = -1;
-    for (size_t c = 0; c < members.size() && chosen < 0; ++c) {
+    for (size_t c = 0; c < s.head.size() && chosen < 0; ++c) {
       bool fits = true;
-      for (size_t m : members[c]) {
+      for (int m = s.head[c]; m >= 0; m = s.next[size_t(m)]) {
         ++stats.work;
-        if (!(dot(points[i], points[m]) > cos_beta)) {
+        if (!(dot(points[i], points[size_t(m)]) > cos_beta)) {
           fits = false;
           break;
         }
       }
       if (fits) chosen = int(c);
     }
-    if (chosen < 0) chosen = int(members.size()), members.emplace_back();
-    members[size_t(chosen)].push_back(i);
+    if (chosen < 0) {
+      chosen = int(s.head.size());
+      s.head.push_back(int(i));
+      s.tail.push_back(int(i));
+    } else {
+      s.next[size_t(s.tail[size_t(chosen)])] = int(i);
+      s.tail[size_t(chosen)] = int(i);
+    }
     cluster_of[i] = chosen;
   }
 }
 
 }  // namespace
 
-int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
+int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                        FanScratch* scratch) {
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
-  std::vector<Vec3> points;
-  std::vector<double> weights;  // unused here
-  std::vector<int> point_of, cluster_of;
-  fanDistinctDirections(fan, points, weights, point_of, stats);
-  leaderClusters(points, cos_beta, cluster_of, stats);
-  return fanLabelsFromDirections(fan, point_of, cluster_of, points.size(), labels);
+  FanScratch local;
+  FanScratch& s = scratch ? *scratch : local;
+  fanDistinctDirections(fan, s.points, s.weights, s.point_of, stats);  // the weights are unused here
+  leaderClusters(s, cos_beta, s.point_labels, stats);
+  return fanLabelsFromDirections(fan, s.point_of, s.point_labels, s.points.size(), labels, s.renumber);
 }
 
-int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats) {
+int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                         FanScratch* scratch) {
   labels.assign(fan.normals.size(), 0);
   if (fan.normals.empty()) return 0;
-  std::vector<Vec3> points;
-  std::vector<double> weights;  // unused here
-  std::vector<int> point_of, cluster_of;
-  fanDistinctDirections(fan, points, weights, point_of, stats);
+  FanScratch local;
+  FanScratch& sc = scratch ? *scratch : local;
+  fanDistinctDirections(fan, sc.points, sc.weights, sc.point_of, stats);  // the weights are unused here
+  const std::vector<Vec3>& points = sc.points;
+  std::vector<int>& cluster_of = sc.point_labels;
   const size_t n = points.size();
 
   if (n > kMaxCompleteLinkageDirections) {
-    leaderClusters(points, cos_beta, cluster_of, stats);
+    leaderClusters(sc, cos_beta, cluster_of, stats);
   } else {
     // Similarity matrix; s[i][j] is the smallest dot product between the members of clusters i
     // and j, i.e. the cosine of their union's diameter (Lance-Williams update for complete
     // linkage: the smaller of the two old similarities).
-    std::vector<double> s(n * n, 0.0);
+    std::vector<double>& s = sc.similarity;
+    s.assign(n * n, 0.0);
     for (size_t i = 0; i < n; ++i)
       for (size_t j = i + 1; j < n; ++j) s[i * n + j] = s[j * n + i] = dot(points[i], points[j]);
     stats.work += n * n / 2;
-    std::vector<char> alive(n, 1);
+    std::vector<char>& alive = sc.alive;
+    alive.assign(n, 1);
     cluster_of.resize(n);
     for (size_t i = 0; i < n; ++i) cluster_of[i] = int(i);
     for (;;) {
@@ -108,7 +122,7 @@ int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labe
       stats.work += 2 * n;
     }
   }
-  return fanLabelsFromDirections(fan, point_of, cluster_of, n, labels);
+  return fanLabelsFromDirections(fan, sc.point_of, cluster_of, n, labels, sc.renumber);
 }
 
 int clusterFanOnePass(const Fan& fan, double beta, std::vector<int>& labels) {

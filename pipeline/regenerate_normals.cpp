@@ -142,6 +142,7 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options, Shap
   Fan fan;
   std::vector<int> labels;
   FanClusterStats fan_stats;
+  FanScratch scratch;
   for (size_t v = 0; v < position_count; ++v) {
     const uint32_t begin = fan_offsets[v], end = fan_offsets[v + 1];
     if (begin == end) continue;
@@ -157,10 +158,10 @@ NormalStats regeneratePrimitive(Primitive& p, const NormalOptions& options, Shap
       fan.weights.push_back(std::max(cornerAngle(p, t, k), 1e-12));
       fan.others.push_back({pos_id[p.indices[t * 3 + (k + 1) % 3]], pos_id[p.indices[t * 3 + (k + 2) % 3]]});
     }
-    const int count = clusterFanCos(method, fan, cos_beta, options.max_kmeans_iterations, labels, fan_stats);
+    const int count = clusterFanCos(method, fan, cos_beta, options.max_kmeans_iterations, labels, fan_stats, &scratch);
     // Angle-weighted average normal per cluster.
     const uint32_t base = uint32_t(cluster_normals.size());
-    const int heaviest = fanClusterNormals(fan, labels, count, cluster_normals);
+    const int heaviest = fanClusterNormals(fan, labels, count, cluster_normals, &scratch);
     position_main_cluster[v] = base + uint32_t(heaviest);
     for (uint32_t c = begin; c < end; ++c) corner_cluster[fan_corners[c]] = base + uint32_t(labels[c - begin]);
     stats.positions += 1;
@@ -293,17 +294,22 @@ bool parseNormalMethod(const std::string& name, NormalMethod& method) {
 }
 
 int clusterFanCos(NormalMethod method, const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
-                  FanClusterStats& stats) {
+                  FanClusterStats& stats, FanScratch* scratch) {
   switch (method) {
-    case NormalMethod::KMeans: return clusterFanKMeansCos(fan, cos_beta, max_iterations, labels, stats);
-    case NormalMethod::Crease: return clusterFanCreaseCos(fan, cos_beta, labels, stats);
-    default: return clusterFanOnePassCos(fan, cos_beta, labels, stats);
+    case NormalMethod::KMeans: return clusterFanKMeansCos(fan, cos_beta, max_iterations, labels, stats, scratch);
+    case NormalMethod::Crease: return clusterFanCreaseCos(fan, cos_beta, labels, stats, scratch);
+    default: return clusterFanOnePassCos(fan, cos_beta, labels, stats, scratch);
   }
 }
 
-int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals) {
-  std::vector<Vec3> sums(size_t(count), Vec3{0, 0, 0});
-  std::vector<double> weight(size_t(count), 0.0);
+int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals,
+                      FanScratch* scratch) {
+  FanScratch local;
+  FanScratch& s = scratch ? *scratch : local;
+  std::vector<Vec3>& sums = s.sums;
+  std::vector<double>& weight = s.cluster_weight;
+  sums.assign(size_t(count), Vec3{0, 0, 0});
+  weight.assign(size_t(count), 0.0);
   for (size_t i = 0; i < fan.normals.size(); ++i) {
     sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(fan.normals[i], fan.weights[i]));
     weight[size_t(labels[i])] += fan.weights[i];

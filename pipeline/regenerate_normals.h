@@ -99,6 +99,18 @@ struct FanClusterStats {
   uint64_t work = 0;
 };
 
+// Working vectors of the clusterings. A caller that clusters many fans (the pipeline, the stream
+// decoder) keeps one and passes it on, so that a fan allocates nothing once the vectors have
+// grown; without one, each call uses its own. The results do not depend on it.
+struct FanScratch {
+  std::vector<Vec3> points, centres, sums;
+  std::vector<double> weights, nearest, cluster_weight, similarity;
+  std::vector<int> point_of, point_labels, renumber, head, tail, next;
+  std::vector<char> alive;
+  std::vector<uint32_t> parent;
+  std::vector<std::pair<uint32_t, uint32_t>> spokes;
+};
+
 // Each labels fan triangle i with a cluster labels[i] in [0, count) and returns count (>= 1 for a
 // non-empty fan). Labels are numbered in order of first appearance. beta in radians.
 // These wrap the cosine forms below with cos_beta = std::cos(beta).
@@ -120,21 +132,25 @@ constexpr size_t kMaxCompleteLinkageDirections = 256;
 // coplanar triangles); cos(1e-5) = 1 - 5e-11.
 constexpr double kSameDirectionCos = 0.99999999995;
 int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
-                        FanClusterStats& stats);
-int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
-int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
+                        FanClusterStats& stats, FanScratch* scratch = nullptr);
+int clusterFanOnePassCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                         FanScratch* scratch = nullptr);
+int clusterFanCreaseCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                        FanScratch* scratch = nullptr);
 // Greedy leader clustering of the distinct directions: each joins the first cluster whose every
 // member it is within beta of (dot > cos_beta), else opens a new cluster.
-int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats);
+int clusterFanLeaderCos(const Fan& fan, double cos_beta, std::vector<int>& labels, FanClusterStats& stats,
+                        FanScratch* scratch = nullptr);
 // Dispatch: KMeans, OnePass, Crease; Flat is OnePass (the caller passes the flat cosine).
 int clusterFanCos(NormalMethod method, const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
-                  FanClusterStats& stats);
+                  FanClusterStats& stats, FanScratch* scratch = nullptr);
 
 // The normal of each cluster (appended to `normals`, count of them): the normalised sum of
 // weight * normal over its members in fan order (multiplied by 1 / length), or, where opposite
 // normals cancel, the heaviest member's normal (first of equal weights). Returns the cluster with
 // the largest summed weight (first of equal ones), which takes the position's degenerate corners.
-int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals);
+int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count, std::vector<Vec3>& normals,
+                      FanScratch* scratch = nullptr);
 
 // The cosine the Flat method clusters with (0.1 degrees: coplanar triangles still share a vertex).
 double flatClusterCos();

@@ -1,0 +1,133 @@
+#!/usr/bin/env node
+// Decode-speed benchmark in the browser (issue 6, "our decoder must decode faster than Draco's"):
+// headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core, as
+// formats/js/tests/browser_test.mjs) loads each model with three.js GLTFLoader
+//   - ours: the default `mepack optimize` output with our plugins (formats/js/MepackGLTFLoaderPlugin.js),
+//   - Draco 7 / Draco 10: the same decoded document Draco-compressed (build/bench_decode --write-draco),
+//   - peer: gltf-transform optimize --compress draco of the model,
+// the last three with three.js's DRACOLoader (examples/jsm/libs/draco/gltf/, the wasm decoder, one
+// worker: both sides decode on one thread). Times are wall milliseconds of GLTFLoader.parseAsync
+// on bytes already in memory (parsing, decoding and building the three.js scene), best of N runs
+// after one warm-up run per file (which also compiles the Draco wasm).
+//
+//   node compare/bench_decode_browser.mjs [--runs N] DIR
+//   (DIR holds <name>.mepack.glb, <name>.draco7.glb, <name>.draco10.glb and <name>.peer.glb:
+//    compare/peer_check.sh build/mepack DIR, then build/bench_decode --dir DIR --write-draco)
+import fs from 'node:fs';
+import http from 'node:http';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { createRequire } from 'node:module';
+
+const require = createRequire(import.meta.url);
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '..');
+
+const args = process.argv.slice(2);
+let runs = 9;
+if (args[0] === '--runs') {
+  runs = Number(args[1]);
+  args.splice(0, 2);
+}
+const dir = args[0];
+if (!dir || !(runs >= 1) || !fs.existsSync(dir)) {
+  console.error('usage: bench_decode_browser.mjs [--runs N] DIR');
+  process.exit(2);
+}
+if (!fs.existsSync('/usr/bin/chromium')) {
+  console.error('bench_decode_browser: /usr/bin/chromium not installed');
+  process.exit(2);
+}
+const names = fs.readdirSync(dir).filter((n) => n.endsWith('.mepack.glb')).map((n) => n.slice(0, -'.mepack.glb'.length)).sort();
+const kinds = [['ours', '.mepack.glb'], ['draco7', '.draco7.glb'], ['draco10', '.draco10.glb'], ['peer', '.peer.glb']];
+
+const page = `<!doctype html><html><head><script type="importmap">
+{"imports": {"three": "/node_modules/three/build/three.module.js", "three/addons/": "/node_modules/three/examples/jsm/"}}
+</script></head><body><script type="module">
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
+import { registerMepack } from '/formats/js/MepackGLTFLoaderPlugin.js';
+const draco = new DRACOLoader();
+draco.setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
+draco.setDecoderConfig({ type: 'wasm' });
+draco.setWorkerLimit(1);
+const ours = registerMepack(new GLTFLoader());
+const dracoLoader = new GLTFLoader();
+dracoLoader.setDRACOLoader(draco);
+window.bench = async (url, useDraco, runs) => {
+  const bytes = await (await fetch(url)).arrayBuffer();
+  const loader = useDraco ? dracoLoader : ours;
+  let triangles = 0;
+  const once = async () => {
+    const t = performance.now();
+    const gltf = await loader.parseAsync(bytes.slice(0), '');
+    const ms = performance.now() - t;
+    triangles = 0;
+    gltf.scene.traverse((o) => {
+      if (o.isMesh) triangles += (o.geometry.index ? o.geometry.index.count : o.geometry.attributes.position.count) / 3;
+    });
+    return ms;
+  };
+  await once();  // warm-up: JIT, the Draco wasm and its worker
+  let best = Infinity;
+  for (let i = 0; i < runs; i++) best = Math.min(best, await once());
+  return { ms: best, triangles };
+};
+window.ready = true;
+</script></body></html>`;
+
+const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.wasm': 'application/wasm', '.glb': 'model/gltf-binary' };
+const server = http.createServer((req, res) => {
+  const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+  if (url === '/') {
+    res.writeHead(200, { 'content-type': 'text/html' });
+    return res.end(page);
+  }
+  let file = null;
+  if (url.startsWith('/models/')) file = path.join(dir, path.basename(url));
+  else if (url.startsWith('/formats/js/') || url.startsWith('/node_modules/three/')) file = path.join(root, url);
+  if (!file || !fs.existsSync(file)) {
+    res.writeHead(404);
+    return res.end();
+  }
+  res.writeHead(200, { 'content-type': types[path.extname(file)] || 'application/octet-stream' });
+  fs.createReadStream(file).pipe(res);
+});
+await new Promise((r) => server.listen(0, '127.0.0.1', r));
+const port = server.address().port;
+
+const { chromium } = require('playwright-core');
+const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mepack-bench-chromium-'));
+const browser = await chromium.launchPersistentContext(userDir, {
+  executablePath: '/usr/bin/chromium',
+  headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+try {
+  const tab = await browser.newPage();
+  const errors = [];
+  tab.on('pageerror', (e) => errors.push(String(e)));
+  await tab.goto(`http://127.0.0.1:${port}/`);
+  await tab.waitForFunction(() => window.ready === true, null, { timeout: 60000 });
+  console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs} ${dir}`);
+  console.log(`# ${browser.browser() ? browser.browser().version() : 'chromium'}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
+  console.log('| model | triangles | ours ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer triangles | peer ms | peer / ours |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+  for (const name of names) {
+    const r = {};
+    for (const [kind, suffix] of kinds) {
+      if (!fs.existsSync(path.join(dir, name + suffix))) continue;
+      r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), [`/models/${name}${suffix}`, kind !== 'ours', runs]);
+    }
+    if (errors.length) throw new Error(errors.join(' '));
+    const f = (x) => (x ? x.ms.toFixed(1) : '-');
+    const ratio = (a, b) => (a && b ? (a.ms / b.ms).toFixed(2) : '-');
+    console.log(`| ${name} | ${r.ours ? r.ours.triangles : '-'} | ${f(r.ours)} | ${f(r.draco7)} | ${f(r.draco10)} | ${ratio(r.draco7, r.ours)} | ${r.peer ? r.peer.triangles : '-'} | ${f(r.peer)} | ${ratio(r.peer, r.ours)} |`);
+  }
+} finally {
+  await browser.close();
+  server.close();
+  fs.rmSync(userDir, { recursive: true, force: true });
+}
