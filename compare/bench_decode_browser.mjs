@@ -6,9 +6,11 @@
 //   - Draco 7 / Draco 10: the same decoded document Draco-compressed (build/bench_decode --write-draco),
 //   - peer: gltf-transform optimize --compress draco of the model,
 // the last three with three.js's DRACOLoader (examples/jsm/libs/draco/gltf/, the wasm decoder, one
-// worker: both sides decode on one thread). Times are wall milliseconds of GLTFLoader.parseAsync
-// on bytes already in memory (parsing, decoding and building the three.js scene), best of N runs
-// after one warm-up run per file (which also compiles the Draco wasm).
+// worker: both sides decode on one thread). Two tables: the geometry decode alone (ours:
+// decodeDocumentPrimitives, which the plugin runs; Draco: DRACOLoader.decodeGeometry of every
+// Draco primitive, as GLTFLoader asks for it) and the whole GLTFLoader.parseAsync (parsing,
+// decoding and building the three.js scene). Wall milliseconds on bytes already in memory, best
+// of N runs after one warm-up run per file (which also compiles the Draco wasm).
 //
 //   node compare/bench_decode_browser.mjs [--runs N] DIR
 //   (DIR holds <name>.mepack.glb, <name>.draco7.glb, <name>.draco10.glb and <name>.peer.glb:
@@ -48,6 +50,8 @@ const page = `<!doctype html><html><head><script type="importmap">
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { registerMepack } from '/formats/js/MepackGLTFLoaderPlugin.js';
+import { decodeDocumentPrimitives } from '/formats/js/mepack_decoder.js';
+import { expandDocumentLayout } from '/formats/js/mepack_layout.js';
 const draco = new DRACOLoader();
 draco.setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
 draco.setDecoderConfig({ type: 'wasm' });
@@ -73,6 +77,52 @@ window.bench = async (url, useDraco, runs) => {
   let best = Infinity;
   for (let i = 0; i < runs; i++) best = Math.min(best, await once());
   return { ms: best, triangles };
+};
+// Geometry only: our decodeDocumentPrimitives (the plugin's decoder) after the document tables
+// are expanded, or DRACOLoader.decodeGeometry of every KHR_draco_mesh_compression primitive with
+// float attributes (as GLTFLoader asks for them), all primitives queued at once.
+const kThreeNames = { POSITION: 'position', NORMAL: 'normal', TEXCOORD_0: 'uv', COLOR_0: 'color' };
+window.geometryBench = async (url, useDraco, runs) => {
+  const bytes = new Uint8Array(await (await fetch(url)).arrayBuffer());
+  const dv = new DataView(bytes.buffer);
+  const jsonLength = dv.getUint32(12, true);
+  const jsonText = new TextDecoder().decode(bytes.subarray(20, 20 + jsonLength));
+  const binAt = 20 + jsonLength;
+  const bin = bytes.subarray(binAt + 8, binAt + 8 + dv.getUint32(binAt, true));
+  const view = (json, i) => {
+    const v = json.bufferViews[i];
+    return bin.subarray(v.byteOffset || 0, (v.byteOffset || 0) + v.byteLength);
+  };
+  const once = async () => {
+    const json = JSON.parse(jsonText);
+    if (!useDraco) {
+      await expandDocumentLayout(json, (i) => view(json, i));
+      const t = performance.now();
+      await decodeDocumentPrimitives(json, async (i) => view(json, i));
+      return performance.now() - t;
+    }
+    const inputs = [];
+    for (const mesh of json.meshes || []) {
+      for (const p of mesh.primitives || []) {
+        const ext = p.extensions && p.extensions.KHR_draco_mesh_compression;
+        if (!ext) continue;
+        const attributeIDs = {}, attributeTypes = {};
+        for (const [name, id] of Object.entries(ext.attributes)) {
+          const three = kThreeNames[name] || name.toLowerCase();
+          attributeIDs[three] = id;
+          attributeTypes[three] = 'Float32Array';
+        }
+        inputs.push([view(json, ext.bufferView).slice().buffer, { attributeIDs, attributeTypes, useUniqueIDs: true, vertexColorSpace: 'srgb-linear' }]);
+      }
+    }
+    const t = performance.now();
+    await Promise.all(inputs.map(([buffer, config]) => draco.decodeGeometry(buffer, config)));
+    return performance.now() - t;
+  };
+  await once();
+  let best = Infinity;
+  for (let i = 0; i < runs; i++) best = Math.min(best, await once());
+  return { ms: best };
 };
 window.ready = true;
 </script></body></html>`;
@@ -113,19 +163,29 @@ try {
   await tab.waitForFunction(() => window.ready === true, null, { timeout: 60000 });
   console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs} ${dir}`);
   console.log(`# ${browser.browser() ? browser.browser().version() : 'chromium'}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
-  console.log('| model | triangles | ours ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer triangles | peer ms | peer / ours |');
-  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+  const header = '| model | drawn triangles | ours ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer drawn triangles | peer ms | peer / ours |';
+  const rule = '|---|---:|---:|---:|---:|---:|---:|---:|---:|';
+  const geometryRows = [], loadRows = [];
   for (const name of names) {
-    const r = {};
+    const r = {}, g = {};
     for (const [kind, suffix] of kinds) {
       if (!fs.existsSync(path.join(dir, name + suffix))) continue;
-      r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), [`/models/${name}${suffix}`, kind !== 'ours', runs]);
+      const args = [`/models/${name}${suffix}`, kind !== 'ours', runs];
+      g[kind] = await tab.evaluate(([url, useDraco, n]) => window.geometryBench(url, useDraco, n), args);
+      r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), args);
     }
     if (errors.length) throw new Error(errors.join(' '));
-    const f = (x) => (x ? x.ms.toFixed(1) : '-');
+    const f = (x) => (x ? x.ms.toFixed(2) : '-');
     const ratio = (a, b) => (a && b ? (a.ms / b.ms).toFixed(2) : '-');
-    console.log(`| ${name} | ${r.ours ? r.ours.triangles : '-'} | ${f(r.ours)} | ${f(r.draco7)} | ${f(r.draco10)} | ${ratio(r.draco7, r.ours)} | ${r.peer ? r.peer.triangles : '-'} | ${f(r.peer)} | ${ratio(r.peer, r.ours)} |`);
+    const row = (x) => `| ${name} | ${r.ours ? r.ours.triangles : '-'} | ${f(x.ours)} | ${f(x.draco7)} | ${f(x.draco10)} | ${ratio(x.draco7, x.ours)} | ${r.peer ? r.peer.triangles : '-'} | ${f(x.peer)} | ${ratio(x.peer, x.ours)} |`;
+    geometryRows.push(row(g));
+    loadRows.push(row(r));
+    console.error(`bench_decode_browser: ${name} done`);
   }
+  console.log('\nGeometry decode only (ours: decodeDocumentPrimitives; Draco: DRACOLoader.decodeGeometry, one worker):\n');
+  console.log([header, rule, ...geometryRows].join('\n'));
+  console.log('\nWhole GLTFLoader.parseAsync (decode plus the three.js scene; every node of ours and of Draco 7/10 is an object, the peer merges them):\n');
+  console.log([header, rule, ...loadRows].join('\n'));
 } finally {
   await browser.close();
   server.close();
