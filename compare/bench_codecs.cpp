@@ -115,6 +115,7 @@ int breakdown(const std::vector<std::string>& files) {
               copies = r.u32();
               conn += r.u32();
             }
+            if (flags & 128) r.u8();  // position predictor modes: part of the header
           } else {
             conn = r.u32();
           }

@@ -29,6 +29,8 @@ constexpr uint8_t kPredictNormals = 16;
 constexpr uint8_t kClusteredNormals = 32;
 // Version 3: some vertices copy an earlier vertex's position (formats/mesh_stream_codec_positions.h).
 constexpr uint8_t kPositionCopies = 64;
+// Version 3: a u16 of per-axis predictor modes follows the connectivity counts (predictAxisMode).
+constexpr uint8_t kPositionModes = 128;
 // A repeated position is copied unless its residuals are all 0 (measured on 2CylinderEngine,
 // Duplex, hvac and AC11: thresholds of 4, 12 and 18 bits gave larger blocks, docs/codecs.md).
 constexpr int kMinCopyBits = 1;
@@ -279,6 +281,72 @@ uint32_t predictAxis(const std::vector<uint32_t>& q, int kind, uint32_t a, uint3
   int64_t p = int64_t(q[a]) + int64_t(q[b]) - int64_t(q[c]);
   int64_t top = bits ? (int64_t(1) << bits) - 1 : 0;
   return uint32_t(std::max<int64_t>(0, std::min(top, p)));
+}
+
+// Flag 7 (kPositionModes): how a parallelogram vertex (kind 2, gate triangle a, b, c) is
+// predicted on an axis, four bits an axis in a u16 (x in bits 0-3). Bits 0-1 where a, b and c
+// have three different codes on the axis: 0 a + b - c, clamped (Touma-Gotsman), 1 a, 2 b, 3 c;
+// bits 2-3 where a == b != c (the gate edge is perpendicular to the axis): 0 a + b - c, 1 a, 2 c
+// (3 is reserved); else a + b - c. Measured on the default outputs (docs/codecs.md, session 6):
+// where faces meet at right angles, as on the boxes of building models, the parallelogram folds
+// the new vertex into the gate triangle's plane and misses on two axes, while the new vertex
+// shares those axes with a gate vertex; which one depends on the traversal's orientation, which
+// is alike over a primitive, so one choice an axis, class and stream.
+constexpr uint16_t kPositionModeReserved = 0xF000;
+
+uint32_t predictAxisMode(const std::vector<uint32_t>& q, const VertexPredictor& p, int bits, int mode) {
+  if (p.kind == 2 && mode != 0) {
+    const uint32_t qa = q[p.a], qb = q[p.b], qc = q[p.c];
+    if (qa != qb && qb != qc && qa != qc) {
+      const int g = mode & 3;
+      if (g == 1) return qa;
+      if (g == 2) return qb;
+      if (g == 3) return qc;
+    } else if (qa == qb && qb != qc) {
+      const int e = mode >> 2;
+      if (e == 1) return qa;
+      if (e == 2) return qc;
+    }
+  }
+  return predictAxis(q, p.kind, p.a, p.b, p.c, bits);
+}
+
+int axisMode(uint16_t modes, int axis) { return (modes >> (4 * axis)) & 15; }
+
+// True when an axis's bits 2-3 are the reserved 3 or bits 12-15 are set.
+bool reservedPositionModes(uint16_t modes) {
+  if (modes & kPositionModeReserved) return true;
+  for (int a = 0; a < 3; ++a) {
+    if ((axisMode(modes, a) >> 2) == 3) return true;
+  }
+  return false;
+}
+
+// Per axis and class the choice whose residuals have the fewest significant bits in all (ties:
+// the lower choice, so streams that gain nothing keep 0 and their old bytes).
+uint16_t choosePositionModes(const std::vector<std::vector<uint32_t>>& q, const std::vector<VertexPredictor>& predictors,
+                             const int bits[3]) {
+  uint16_t modes = 0;
+  for (int a = 0; a < 3; ++a) {
+    uint64_t generic[4] = {0, 0, 0, 0}, edge[3] = {0, 0, 0};
+    for (size_t v = 0; v < predictors.size(); ++v) {
+      const VertexPredictor& p = predictors[v];
+      if (p.kind != 2) continue;
+      const uint32_t qa = q[a][p.a], qb = q[a][p.b], qc = q[a][p.c];
+      const bool is_generic = qa != qb && qb != qc && qa != qc, is_edge = qa == qb && qb != qc;
+      if (!is_generic && !is_edge) continue;
+      for (int m = 0; m < (is_generic ? 4 : 3); ++m) {
+        const int mode = is_generic ? m : m << 2;
+        const uint64_t cost = uint64_t(bitLength(zigzagWrap(q[a][v], predictAxisMode(q[a], p, bits[a], mode), bits[a])));
+        (is_generic ? generic : edge)[m] += cost;
+      }
+    }
+    int g = 0, e = 0;
+    for (int m = 1; m < 4; ++m) g = generic[m] < generic[g] ? m : g;
+    for (int m = 1; m < 3; ++m) e = edge[m] < edge[e] ? m : e;
+    modes = uint16_t(modes | ((g | (e << 2)) << (4 * a)));
+  }
+  return modes;
 }
 
 void writePlanes(ByteWriter& w, const std::vector<uint32_t>& codes, int bits) {
@@ -1012,11 +1080,14 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   std::vector<uint32_t> copied;  // version 3 with copies: per vertex the copied vertex or kNotCopied
   if (v3) {
     // Connectivity: symbols, operands, extra triangles; then the positions predicted as the
-    // connectivity decoder says (vertex order = creation order).
+    // connectivity decoder says (vertex order = creation order), in the modes that suit them
+    // (version 3 only: version 4 predicts every parallelogram vertex by a + b - c).
+    const uint16_t modes =
+        options.position_modes && options.stream_version == 3 ? choosePositionModes(sq, conn.decoded.predictors, bits) : 0;
     for (size_t v = 0; v < vertex_count; ++v) {
       const VertexPredictor& p = conn.decoded.predictors[v];
       for (int x = 0; x < 3; ++x) {
-        residual[x][v] = zigzagWrap(sq[x][v], predictAxis(sq[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
+        residual[x][v] = zigzagWrap(sq[x][v], predictAxisMode(sq[x], p, bits[x], axisMode(modes, x)), bits[x]);
       }
     }
     // Repeated positions as copies (version 3 only: version 4 codes every residual).
@@ -1028,6 +1099,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
       if (copy_count == 0) copied.clear();
     }
     if (copy_count) w.bytes()[5] |= kPositionCopies;
+    if (modes) w.bytes()[5] |= kPositionModes;
     const ConnectivityStreams& cs = conn.streams;
     w.u32(uint32_t(cs.symbols.size()));
     w.u32(uint32_t(cs.operands.size()));
@@ -1036,6 +1108,10 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     if (copy_count) {
       w.u32(copy_count);
       w.u32(uint32_t(copy_bytes.size()));
+    }
+    if (modes) {  // little-endian u16
+      w.u8(uint8_t(modes & 0xff));
+      w.u8(uint8_t(modes >> 8));
     }
     w.raw(cs.symbols.data(), cs.symbols.size());
     w.raw(cs.operands.data(), cs.operands.size());
@@ -1201,7 +1277,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint32_t index_count = r.u32();
   if (r.failed()) return Status::error("mesh stream: truncated header");
   const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kClusteredNormals |
-                                (version == 3 ? kPredictNormals | kPositionCopies : 0));
+                                (version == 3 ? kPredictNormals | kPositionCopies | kPositionModes : 0));
   if (flags & ~known) return Status::error("mesh stream: unknown flags");
   const bool clustered = flags & kClusteredNormals;
   if (clustered && (flags & uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kPredictNormals))) {
@@ -1241,7 +1317,13 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
     const uint32_t symbol_count = r.u32(), operand_bytes = r.u32(), extra_triangles = r.u32(), extra_bytes = r.u32();
     const bool copies = flags & kPositionCopies;
     const uint32_t copy_count = copies ? r.u32() : 0, copy_bytes = copies ? r.u32() : 0;
+    uint16_t modes = 0;
+    if (flags & kPositionModes) {
+      modes = r.u8();
+      modes = uint16_t(modes | (r.u8() << 8));
+    }
     if (r.failed()) return Status::error("mesh stream: truncated connectivity header");
+    if (reservedPositionModes(modes)) return Status::error("mesh stream: reserved position predictor mode bits set");
     if (copies && (copy_count == 0 || copy_count > vertex_count)) {
       return Status::error("mesh stream: position copy count outside 1..vertices");
     }
@@ -1287,7 +1369,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
         continue;
       }
       const VertexPredictor& p = dc.predictors[v];
-      for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxis(q[x], p.kind, p.a, p.b, p.c, bits[x]), bits[x]);
+      for (int x = 0; x < 3; ++x) q[x][v] = unzigzagWrap(q[x][v], predictAxisMode(q[x], p, bits[x], axisMode(modes, x)), bits[x]);
     }
     indices = std::move(dc.indices);
   } else {  // version 2: varint indices, then positions predicted along them

@@ -53,6 +53,10 @@ struct MeshStreamOptions {
   // of a primitive that sends its normals) refers to it instead of sending a residual (stream
   // flag 6, formats/mesh_stream_codec_positions.h); false: every residual is sent.
   bool position_copies = true;
+  // Version 3: per axis the parallelogram vertices' predictor with the fewest residual bits
+  // (stream flag 7: a + b - c, a gate vertex, or a gate vertex where the gate edge is
+  // perpendicular to the axis); false: a + b - c everywhere, as before.
+  bool position_modes = true;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
   // 4: the contents of version 3, entropy-coded by an adaptive range coder
   // (formats/mesh_stream_codec_entropy.h) instead of byte planes left to the block compressor;

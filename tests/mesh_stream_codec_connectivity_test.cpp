@@ -324,6 +324,38 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3And4S
     streams.push_back(encodeMeshStream(c, options));
     EXPECT_TRUE(streams.back()[5] & 64) << segments << " segments: no position copies";
   }
+  // Boxes: version 3 with position predictor modes (flag 7); with normals sent and each top face
+  // on vertices of its own (a crease), also with position copies (flags 6 and 7).
+  bool modes_and_copies = false;
+  for (int count : {5, 12, 30}) {
+    const Primitive b = test::boxes(count);
+    streams.push_back(encodeMeshStream(b, {}));
+    EXPECT_TRUE(streams.back()[5] & 128) << count << " boxes: no predictor modes";
+    Primitive creased = b;
+    for (int box = 0; box < count; ++box) {
+      const uint32_t base = uint32_t(box) * 8, top = uint32_t(creased.vertexCount());
+      for (uint32_t k = 4; k < 8; ++k) {
+        const float* q = &b.positions[size_t(base + k) * 3];
+        creased.positions.insert(creased.positions.end(), q, q + 3);
+      }
+      for (size_t t = size_t(box) * 36; t < size_t(box) * 36 + 36; t += 3) {
+        const bool top_face = b.indices[t] >= base + 4 && b.indices[t + 1] >= base + 4 && b.indices[t + 2] >= base + 4;
+        for (int k = 0; top_face && k < 3; ++k) creased.indices[t + k] = top + (b.indices[t + k] - base - 4);
+      }
+    }
+    for (size_t v = 0; v < creased.vertexCount(); ++v) {
+      const bool top = v >= b.vertexCount();
+      const float* q = &creased.positions[v * 3];
+      const float n[3] = {top ? 0.f : q[0] - 1.3f * float(v / 8) - 0.3f, top ? 0.f : 0.6f, 1.f};
+      const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      creased.normals.insert(creased.normals.end(), {n[0] / l, n[1] / l, n[2] / l});
+    }
+    MeshStreamOptions sent;
+    sent.regenerate_normals = false;
+    streams.push_back(encodeMeshStream(creased, sent));
+    modes_and_copies = modes_and_copies || (streams.back()[5] & (64 | 128)) == (64 | 128);
+  }
+  EXPECT_TRUE(modes_and_copies);
   const size_t clean = streams.size();
   for (size_t i = 0; i < clean; ++i) {
     for (int trial = 0; trial < 20; ++trial) {

@@ -6,6 +6,7 @@
 
 #include "formats/byte_io.h"
 #include "formats/mesh_stream_codec.h"
+#include "formats/zlib_stream.h"
 #include "primitive_fixtures.h"
 
 using namespace mepack;
@@ -13,6 +14,7 @@ using namespace mepack;
 namespace {
 
 constexpr uint8_t kPositionCopiesFlag = 64;
+constexpr uint8_t kPositionModesFlag = 128;
 
 MeshStreamOptions sentNormals(bool copies) {
   MeshStreamOptions o;
@@ -40,7 +42,83 @@ std::vector<uint8_t> copyBytes(const std::vector<uint32_t>& varints) {
   return std::move(w.bytes());
 }
 
+// Offset of the predictor modes (u16) of a version-3 stream with flag 7 (after the header, the
+// crease cosine or clustered parameters, the four connectivity counts and the copy counts).
+size_t modesOffset(const std::vector<uint8_t>& s) {
+  return 44 + ((s[5] & 8) ? 4 : 0) + ((s[5] & 32) ? 10 : 0) + 16 + ((s[5] & kPositionCopiesFlag) ? 8 : 0);
+}
+
+size_t deflated(const std::vector<uint8_t>& s) { return deflateBytes(s.data(), s.size(), 9).size(); }
+
 }  // namespace
+
+TEST(MeshStreamPositions, BoxesArePredictedFromAGateVertexAndDecodeToTheSamePositions) {
+  const Primitive p = test::boxes(12);
+  MeshStreamOptions without;
+  without.position_modes = false;
+  MeshStreamStats with_stats, without_stats;
+  const std::vector<uint8_t> a = encodeMeshStream(p, {}, &with_stats);
+  const std::vector<uint8_t> b = encodeMeshStream(p, without, &without_stats);
+  ASSERT_EQ(with_stats.version, 3);
+  ASSERT_TRUE(a[5] & kPositionModesFlag);
+  EXPECT_FALSE(b[5] & kPositionModesFlag);
+  EXPECT_NE(a[modesOffset(a)] | a[modesOffset(a) + 1], 0);
+  EXPECT_LT(deflated(a), deflated(b));
+  Result<Primitive> da = decodeMeshStream(a.data(), a.size());
+  Result<Primitive> db = decodeMeshStream(b.data(), b.size());
+  ASSERT_TRUE(da.ok()) << da.error();
+  ASSERT_TRUE(db.ok()) << db.error();
+  EXPECT_EQ(da.value().positions, db.value().positions);
+  EXPECT_EQ(da.value().indices, db.value().indices);
+  EXPECT_EQ(with_stats.max_position_error, without_stats.max_position_error);
+}
+
+TEST(MeshStreamPositions, PredictorModesAreNotWrittenForVersion4) {
+  MeshStreamOptions o;
+  o.stream_version = 4;
+  MeshStreamStats stats;
+  const std::vector<uint8_t> bytes = encodeMeshStream(test::boxes(12), o, &stats);
+  ASSERT_EQ(stats.version, 4);
+  EXPECT_FALSE(bytes[5] & kPositionModesFlag);
+  EXPECT_TRUE(decodeMeshStream(bytes.data(), bytes.size()).ok());
+}
+
+TEST(MeshStreamPositions, HostilePredictorModesFailWithAMessage) {
+  const std::vector<uint8_t> bytes = encodeMeshStream(test::boxes(6), {});
+  ASSERT_TRUE(bytes[5] & kPositionModesFlag);
+  const size_t at = modesOffset(bytes);
+  // Bits 12-15, or the reserved choice 3 of an axis's a == b != c class.
+  for (int reserved : {0x1000, 0x8000, 0x000c, 0x00c0, 0x0c00}) {
+    std::vector<uint8_t> bad = bytes;
+    bad[at] |= uint8_t(reserved & 0xff);
+    bad[at + 1] |= uint8_t(reserved >> 8);
+    Result<Primitive> r = decodeMeshStream(bad.data(), bad.size());
+    ASSERT_FALSE(r.ok()) << reserved;
+    EXPECT_EQ(r.error(), "mesh stream: reserved position predictor mode bits set");
+  }
+  // Flag 7 belongs to version 3.
+  MeshStreamOptions v2;
+  v2.stream_version = 2;
+  std::vector<uint8_t> old = encodeMeshStream(test::boxes(6), v2);
+  ASSERT_EQ(old[4], 2);
+  old[5] |= kPositionModesFlag;
+  Result<Primitive> r = decodeMeshStream(old.data(), old.size());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error(), "mesh stream: unknown flags");
+  // Every truncation fails; any other valid mode decodes (other positions, same triangles).
+  for (size_t n = 0; n < bytes.size(); ++n) EXPECT_FALSE(decodeMeshStream(bytes.data(), n).ok()) << n;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int mode = 0; mode < 12; ++mode) {
+      std::vector<uint8_t> other = bytes;
+      const int modes = mode << (4 * axis);
+      other[at] = uint8_t(modes & 0xff);
+      other[at + 1] = uint8_t(modes >> 8);
+      Result<Primitive> d = decodeMeshStream(other.data(), other.size());
+      ASSERT_TRUE(d.ok()) << modes << ": " << d.error();
+      EXPECT_EQ(d.value().indices.size(), test::boxes(6).indices.size());
+    }
+  }
+}
 
 TEST(MeshStreamPositions, RepeatedPositionsAreSentAsCopiesAndDecodeToTheSamePositions) {
   const Primitive p = tiltedCappedTube(24);

@@ -51,4 +51,24 @@ inline Primitive cappedTube(float r, float len, int segments) {
   return p;
 }
 
+// `count` axis-aligned boxes in one primitive, as the walls, slabs and ducts of a building
+// model: 8 shared vertices and 12 outward triangles each, sizes and places varying, no normals.
+inline Primitive boxes(int count) {
+  Primitive p;
+  static const uint32_t kFaces[36] = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+                                      1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7};
+  for (int i = 0; i < count; ++i) {
+    const float x0 = 1.3f * float(i), y0 = 0.2f * float(i % 3), z0 = 0.1f * float(i % 2);
+    const float dx = 0.5f + 0.1f * float(i % 4), dy = 0.3f + 0.05f * float(i % 5), dz = 2.5f + 0.25f * float(i % 3);
+    const uint32_t base = uint32_t(p.vertexCount());
+    for (int k = 0; k < 8; ++k) {
+      const float z = (k & 4) ? z0 + dz : z0;
+      const bool right = k % 4 == 1 || k % 4 == 2, back = k % 4 >= 2;
+      p.positions.insert(p.positions.end(), {right ? x0 + dx : x0, back ? y0 + dy : y0, z});
+    }
+    for (uint32_t f : kFaces) p.indices.push_back(base + f);
+  }
+  return p;
+}
+
 }  // namespace mepack::test

@@ -957,18 +957,40 @@ export function decodeConnectivity(symbols, operands, extras, extraTriangles, ve
   return { indices, kind, pa, pb, pc };
 }
 
+// Flag 7 (formats/mesh_stream_codec.cpp, predictAxisMode): the prediction of a parallelogram
+// vertex (kind 2) on an axis in mode m (4 bits): where a, b and c differ, m & 3 picks a + b - c
+// (clamped to the axis range), a, b or c; where a == b != c, m >> 2 picks a + b - c, a or c.
+function parallelogramPrediction(qx, a, b, c, top, mode) {
+  if (mode !== 0) {
+    const qa = qx[a], qb = qx[b], qc = qx[c];
+    if (qa !== qb && qb !== qc && qa !== qc) {
+      const g = mode & 3;
+      if (g === 1) return qa;
+      if (g === 2) return qb;
+      if (g === 3) return qc;
+    } else if (qa === qb && qb !== qc) {
+      const e = mode >> 2;
+      if (e === 1) return qa;
+      if (e === 2) return qc;
+    }
+  }
+  return Math.max(0, Math.min(top, qx[a] + qx[b] - qx[c]));
+}
+
 // Stream versions 3 and 4: undoes the prediction in traversal order (kind 1: the previous vertex,
-// kind 2: the parallelogram a + b - c, clamped to the axis range), in place in q, and dequantizes.
-function predictedPositions(q, dc, vertexCount, bits, lo, step) {
+// kind 2: the parallelogram a + b - c, clamped to the axis range, or the axis's flag-7 mode), in
+// place in q, and dequantizes.
+function predictedPositions(q, dc, vertexCount, bits, lo, step, modes = 0) {
   const { kind, pa, pb, pc } = dc;
   const positions = new Float32Array(vertexCount * 3);
   for (let x = 0; x < 3; x++) {
     const qx = q[x], bx = bits[x], top = bx ? (1 << bx) - 1 : 0, lx = lo[x], sx = step[x];
+    const mode = (modes >> (4 * x)) & 15;
     for (let v = 0; v < vertexCount; v++) {
       const k = kind[v];
       let pred = 0;
       if (k === 1) pred = qx[pa[v]];
-      else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+      else if (k === 2) pred = parallelogramPrediction(qx, pa[v], pb[v], pc[v], top, mode);
       const value = unzigzagWrap(qx[v], pred, bx);
       qx[v] = value;
       positions[v * 3 + x] = lx + value * sx;
@@ -1003,13 +1025,13 @@ function readPositionCopies(bytes, count, vertexCount) {
 
 // Positions of a stream with copies: the planes hold the residuals of the vertices that are not
 // copies; a copy takes its source's decoded codes.
-function copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step) {
+function copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step, modes) {
   const sent = readPositionPlanes(r, vertexCount - copyCount, bits);
   const { kind, pa, pb, pc } = dc;
   const positions = new Float32Array(vertexCount * 3);
   for (let x = 0; x < 3; x++) {
     const sx = sent[x], qx = new Uint32Array(vertexCount), bx = bits[x], top = bx ? (1 << bx) - 1 : 0;
-    const lx = lo[x], stx = step[x];
+    const lx = lo[x], stx = step[x], mode = (modes >> (4 * x)) & 15;
     let j = 0;
     for (let v = 0; v < vertexCount; v++) {
       let value;
@@ -1019,7 +1041,7 @@ function copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step) 
         const k = kind[v];
         let pred = 0;
         if (k === 1) pred = qx[pa[v]];
-        else if (k === 2) pred = Math.max(0, Math.min(top, qx[pa[v]] + qx[pb[v]] - qx[pc[v]]));
+        else if (k === 2) pred = parallelogramPrediction(qx, pa[v], pb[v], pc[v], top, mode);
         value = unzigzagWrap(sx[j++], pred, bx);
       }
       qx[v] = value;
@@ -1035,6 +1057,14 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   const copies = (flags & 64) !== 0;
   const copyCount = copies ? r.u32('truncated connectivity header') : 0;
   const copyBytes = copies ? r.u32('truncated connectivity header') : 0;
+  let modes = 0;
+  if (flags & 128) {
+    modes = r.u8('truncated connectivity header');
+    modes |= r.u8('truncated connectivity header') << 8;
+  }
+  if (modes & 0xf000 || [0, 1, 2].some((x) => ((modes >> (4 * x + 2)) & 3) === 3)) {
+    r.fail('reserved position predictor mode bits set');
+  }
   if (copies && (copyCount === 0 || copyCount > vertexCount)) r.fail('position copy count outside 1..vertices');
   const connectivity = symbolCount + operandBytes + extraBytes + copyBytes;
   if (connectivity > r.remaining()) r.fail('connectivity past the end');
@@ -1054,9 +1084,9 @@ function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, 
   let positions;
   if (copies) {
     const copied = readPositionCopies(copyData, copyCount, vertexCount);
-    positions = copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step);
+    positions = copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step, modes);
   } else {
-    positions = predictedPositions(readPositionPlanes(r, vertexCount, bits), dc, vertexCount, bits, lo, step);
+    positions = predictedPositions(readPositionPlanes(r, vertexCount, bits), dc, vertexCount, bits, lo, step, modes);
   }
   if (regenerate) return regenerateStreamNormals(positions, dc.indices, creaseCos);
   if (clusteredParams) return regenerateClusteredNormals(positions, dc.indices, clusteredParams);
@@ -1198,7 +1228,7 @@ export function decodeMeshStream(bytes) {
   const flags = r.u8(), codec = r.u8();
   r.u8();
   const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
-  if (flags & ~(version === 3 ? 63 | 64 : 47)) r.fail('unknown flags');
+  if (flags & ~(version === 3 ? 63 | 64 | 128 : 47)) r.fail('unknown flags');
   if (flags & 32 && flags & 31) r.fail('clustered normals with other attributes');
   const predictedNormals = (flags & 16) !== 0;
   if (predictedNormals && (!(flags & 1) || codec === 0)) r.fail('predicted normals need octahedral normals');

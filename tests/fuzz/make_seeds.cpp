@@ -13,6 +13,7 @@
 #include "formats/property_dictionary.h"
 #include "formats/zlib_stream.h"
 #include "pipeline/regenerate_normals.h"
+#include "tests/primitive_fixtures.h"
 
 using namespace mepack;
 
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
     o.regenerate_normals = false;
     save(dir / "mesh_stream" / "copies.bin", encodeMeshStream(c, o));
   }
+  // Version 3 with position predictor modes (flag 7): axis-aligned boxes.
+  save(dir / "mesh_stream" / "modes.bin", encodeMeshStream(test::boxes(6), {}));
   Primitive q = p;
   q.normals.clear();
   for (size_t v = 0; v < q.vertexCount(); ++v) q.uvs.insert(q.uvs.end(), {float(v), 0.5f});
