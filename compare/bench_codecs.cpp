@@ -115,7 +115,7 @@ int breakdown(const std::vector<std::string>& files) {
               copies = r.u32();
               conn += r.u32();
             }
-            if (flags & 128) r.u8();  // position predictor modes: part of the header
+            if (flags & 128) r.take(2);  // position predictor modes (u16): part of the header
           } else {
             conn = r.u32();
           }

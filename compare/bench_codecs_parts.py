@@ -76,7 +76,7 @@ def split(stream):
         copies, copy_bytes = struct.unpack('<II', stream[pos:pos + 8])
         pos += 8
     if flags & 128:
-        pos += 1  # predictor modes
+        pos += 2  # predictor modes (u16)
     parts['header'] = stream[:pos]
     for name, length in (('symbols', symbols), ('operands', operands), ('extras', extra_bytes), ('copies', copy_bytes)):
         parts[name] = stream[pos:pos + length]

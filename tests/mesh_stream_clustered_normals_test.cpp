@@ -224,7 +224,7 @@ TEST(ClusteredNormals, HostileParametersAreRejectedWithAMessage) {
   const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 12), options);
   const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, 3));
   ASSERT_EQ(stream[4], 3);
-  ASSERT_EQ(stream[5], 32);
+  ASSERT_EQ(stream[5] & ~128, 32);  // flag 7 (position predictor modes) may come with it
   auto decodeWith = [&](size_t offset, std::vector<uint8_t> bytes) {
     std::vector<uint8_t> bad = stream;
     std::copy(bytes.begin(), bytes.end(), bad.begin() + long(offset));
@@ -257,7 +257,7 @@ TEST(ClusteredNormals, FansTooCostlyToClusterEndInAnErrorAndTheEncoderSendsTheir
   NormalOptions wide = method(NormalMethod::KMeans, 60.0);
   const Primitive made = pipelineNormals(cones, wide);
   const std::vector<uint8_t> cheap = encodeMeshStream(made, madeBy(wide, 3));
-  ASSERT_EQ(cheap[5], 32);
+  ASSERT_EQ(cheap[5] & ~128, 32);  // flag 7 (position predictor modes) may come with it
   ASSERT_TRUE(decodeMeshStream(cheap.data(), cheap.size()).ok());
   // The same stream asking for beta = 0 (cos 1): the decoder refuses.
   std::vector<uint8_t> costly = cheap;

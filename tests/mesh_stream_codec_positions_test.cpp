@@ -50,6 +50,17 @@ size_t modesOffset(const std::vector<uint8_t>& s) {
 
 size_t deflated(const std::vector<uint8_t>& s) { return deflateBytes(s.data(), s.size(), 9).size(); }
 
+// Both streams decode, to the same positions, normals and triangles.
+void expectSameDecoding(const std::vector<uint8_t>& x, const std::vector<uint8_t>& y) {
+  Result<Primitive> a = decodeMeshStream(x.data(), x.size());
+  Result<Primitive> b = decodeMeshStream(y.data(), y.size());
+  ASSERT_TRUE(a.ok()) << a.error();
+  ASSERT_TRUE(b.ok()) << b.error();
+  EXPECT_EQ(a.value().positions, b.value().positions);
+  EXPECT_EQ(a.value().normals, b.value().normals);
+  EXPECT_EQ(a.value().indices, b.value().indices);
+}
+
 }  // namespace
 
 TEST(MeshStreamPositions, BoxesArePredictedFromAGateVertexAndDecodeToTheSamePositions) {
@@ -64,12 +75,7 @@ TEST(MeshStreamPositions, BoxesArePredictedFromAGateVertexAndDecodeToTheSamePosi
   EXPECT_FALSE(b[5] & kPositionModesFlag);
   EXPECT_NE(a[modesOffset(a)] | a[modesOffset(a) + 1], 0);
   EXPECT_LT(deflated(a), deflated(b));
-  Result<Primitive> da = decodeMeshStream(a.data(), a.size());
-  Result<Primitive> db = decodeMeshStream(b.data(), b.size());
-  ASSERT_TRUE(da.ok()) << da.error();
-  ASSERT_TRUE(db.ok()) << db.error();
-  EXPECT_EQ(da.value().positions, db.value().positions);
-  EXPECT_EQ(da.value().indices, db.value().indices);
+  expectSameDecoding(a, b);
   EXPECT_EQ(with_stats.max_position_error, without_stats.max_position_error);
 }
 
@@ -129,13 +135,7 @@ TEST(MeshStreamPositions, RepeatedPositionsAreSentAsCopiesAndDecodeToTheSamePosi
   EXPECT_TRUE(with[5] & kPositionCopiesFlag);
   EXPECT_FALSE(without[5] & kPositionCopiesFlag);
   EXPECT_LT(with.size(), without.size());
-  Result<Primitive> a = decodeMeshStream(with.data(), with.size());
-  Result<Primitive> b = decodeMeshStream(without.data(), without.size());
-  ASSERT_TRUE(a.ok()) << a.error();
-  ASSERT_TRUE(b.ok()) << b.error();
-  EXPECT_EQ(a.value().positions, b.value().positions);
-  EXPECT_EQ(a.value().normals, b.value().normals);
-  EXPECT_EQ(a.value().indices, b.value().indices);
+  expectSameDecoding(with, without);
   EXPECT_EQ(with_stats.max_position_error, without_stats.max_position_error);
 }
 
