@@ -70,6 +70,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/simplify.cpp
   pipeline/regenerate_normals.cpp
   pipeline/normals_component_type.cpp
+  pipeline/normals_directions.cpp
   pipeline/normals_kmeans.cpp
   pipeline/normals_onepass.cpp
   pipeline/normals_crease.cpp
@@ -110,6 +111,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/gltf_document.cpp
   formats/mepack_extension.cpp
   formats/mepack_extension_nodes.cpp
+  formats/mepack_extension_meshes.cpp
   formats/gltf_decode.cpp
   formats/draco_compression.cpp
   formats/output_encoding.cpp
