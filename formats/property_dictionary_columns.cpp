@@ -297,6 +297,7 @@ struct EncodeColumn {
   std::unordered_map<std::string, uint32_t> seen;
   std::array<uint32_t, kRecentStrings> recent{};  // version 5: seen indices, latest first
   size_t recent_count = 0;
+  uint32_t last_entry = 0;  // version 6: successor of the column's previous dictionary entry
   uint8_t last_id[16] = {};    // version 3: the column's previous GlobalId
   uint8_t last_uuid[16] = {};  // and UUID
 };
@@ -412,7 +413,14 @@ struct Encoder {
       packed(c, packUuid(s, true, id) ? kUuidUpper : kUuidLower, id, c.last_uuid);
     } else if (auto d = dictionary.index.find(s); d != dictionary.index.end()) {
       c.w.varint(kDictionary);
-      c.w.varint(d->second);
+      if (version >= 6) {
+        // Version 6: the distance from the successor of the column's previous dictionary entry
+        // (the names of a property set are neighbours in the dictionary).
+        c.w.varint(zigzag(int64_t(d->second) - int64_t(c.last_entry)));
+        c.last_entry = d->second + 1;
+      } else {
+        c.w.varint(d->second);
+      }
     } else if (auto l = literals.find(s); l != literals.end()) {
       c.w.varint(kEarlierLiteral);
       c.w.varint(l->second);
@@ -513,6 +521,7 @@ struct DecodeColumn {
   std::vector<std::string_view> seen;
   std::array<uint32_t, kRecentStrings> recent{};  // version 5, as in EncodeColumn
   size_t recent_count = 0;
+  uint64_t last_entry = 0;  // version 6, as in EncodeColumn
   uint8_t last_id[16] = {};    // version 3: XOR bases, as in EncodeColumn
   uint8_t last_uuid[16] = {};
 };
@@ -620,6 +629,15 @@ struct Decoder {
       }
       case kDictionary: {
         uint64_t i = r.varint();
+        if (!r.failed() && version >= 6) {
+          // zigzag distance from last_entry; both directions checked before adding.
+          const uint64_t d = i / 2 + (i % 2);
+          if (i % 2 ? d > c.last_entry : d >= dictionary.entries.size() - std::min<uint64_t>(c.last_entry, dictionary.entries.size())) {
+            return fail("dictionary id past the dictionary");
+          }
+          i = i % 2 ? c.last_entry - d : c.last_entry + d;
+          c.last_entry = i + 1;
+        }
         if (r.failed() || i >= dictionary.entries.size()) return fail("dictionary id past the dictionary");
         out = dictionary.entries[size_t(i)];
         break;

@@ -30,7 +30,8 @@ namespace mepack {
 // `version` 2, 3 or 4 (version 3: same-record references, noisy decimals, GlobalIds and UUIDs as
 // XOR with the column's previous one, literal bytes in their own section; version 4: a layout
 // with the definitions of an earlier one as that layout's permutation; version 5: back-references
-// by recency rank first, decimal scales in the value column).
+// by recency rank first, decimal scales in the value column; version 6: dictionary entries as
+// distances from the column's previous one).
 std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& records,
                                            const PropertyDictionary& dictionary,
                                            PropertyGrouping grouping = PropertyGrouping::kSetRuns,

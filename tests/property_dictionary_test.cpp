@@ -346,7 +346,7 @@ TEST(PropertyColumns, RepeatedPropertySetsCostLessThanTheirFirstOccurrence) {
 
 TEST(PropertyColumns, EveryTruncationAndCorruptionFailsCleanly) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  for (uint8_t version : {2, 3, 4, 5}) {
+  for (uint8_t version : {2, 3, 4, 5, 6}) {
     SCOPED_TRACE(int(version));
     std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, version);
     for (size_t n = 0; n < bytes.size(); ++n) {
@@ -431,7 +431,7 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
       }
       ASSERT_FALSE(records.empty());
       std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
-      for (uint8_t version : {2, 3, 4, 5}) {
+      for (uint8_t version : {2, 3, 4, 5, 6}) {
         for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
           std::vector<uint8_t> stream = encodePropertyRecords(records, d, version, grouping);
           Result<std::vector<PropertyRecord>> back = decodePropertyRecords(stream.data(), stream.size(), d);
@@ -797,7 +797,6 @@ TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
   size_t z4 = lzmaBytesWithPreset(v4.data(), v4.size(), preset, 1).size();
   size_t z5 = lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size();
   EXPECT_LT(z5, z4);
-  EXPECT_EQ(kPropertyStreamVersion, 5);
 }
 
 TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
@@ -830,14 +829,15 @@ TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
   EXPECT_NE(no_scale.error().find("decimal"), std::string::npos) << no_scale.error();
 }
 
-TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveStreamsAndCorruptions) {
+TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveAndSixStreamsAndCorruptions) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   const PropertyDictionary& d = builtinPropertyDictionary();
   std::vector<std::vector<uint8_t>> cases;
   std::mt19937 rng(17);
   for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords()}) {
-    for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-      std::vector<uint8_t> stream = encodePropertyRecords(records, d, 5, grouping);
+    for (auto [version, grouping] : {std::pair{5, PropertyGrouping::kSetRuns}, std::pair{5, PropertyGrouping::kWholeList},
+                                     std::pair{6, PropertyGrouping::kSetRuns}, std::pair{6, PropertyGrouping::kWholeList}}) {
+      std::vector<uint8_t> stream = encodePropertyRecords(records, d, uint8_t(version), grouping);
       cases.push_back(stream);
       for (int trial = 0; trial < 25; ++trial) {
         std::vector<uint8_t> bad = stream;
@@ -894,4 +894,69 @@ TEST(PropertyColumns, TheCheckedInVersionFiveSeedDecodesAndEncodesToTheSameBytes
   EXPECT_EQ(back.value()[4].value["mepack"]["properties"][1]["value"], "1.25");
   EXPECT_EQ(back.value()[9].value["mepack"]["properties"][1]["value"], "9.25");
   EXPECT_EQ(encodePropertyRecords(back.value(), builtinPropertyDictionary(), 5, PropertyGrouping::kWholeList), bytes);
+}
+
+// ---- version 6: dictionary entries as distances within their column ----
+
+namespace {
+
+// Components whose properties are standard IFC names of the dictionary, with dictionary values
+// (enumerations), in the dictionary's order.
+std::vector<PropertyRecord> dictionaryNameRecords() {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records;
+  for (uint32_t c = 0; c < 30; ++c) {
+    nlohmann::json properties = nlohmann::json::array();
+    for (size_t k = 0; k < 12; ++k) {
+      properties.push_back(row("Set" + std::to_string(c), d.entries[200 + 13 * c + k], d.entries[400 + 7 * c + k]));
+    }
+    records.push_back({c + 1, {{"mepack", {{"class", "IfcPipeSegment"}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
+}  // namespace
+
+TEST(PropertyColumns, NeighbouringDictionaryEntriesCostLessInVersionSixAndRoundTripExactly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records = dictionaryNameRecords();
+  for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
+    expectRoundTrip(records, 6, grouping);
+    expectRoundTrip(columnRecords(), 6, grouping);
+    expectRoundTrip(recentValueRecords(), 6, grouping);
+  }
+  expectRoundTrip(sampleRecords(), 6);
+  std::vector<uint8_t> v5 = encodePropertyRecords(records, d, 5), v6 = encodePropertyRecords(records, d, 6);
+  const std::string preset = presetDictionaryText(d);
+  EXPECT_LT(lzmaBytesWithPreset(v6.data(), v6.size(), preset, 1).size(),
+            lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size());
+  EXPECT_EQ(kPropertyStreamVersion, 6);
+}
+
+TEST(PropertyColumns, VersionSixDictionaryDistancesOutsideTheDictionaryFailCleanly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  const uint64_t n = d.entries.size();
+  // Entry 5 (zigzag 10 from 0), then +0 from 6 (entry 6), then -3 from 7 (zigzag 5: entry 4),
+  // then the last entry (distance n - 1 - 5 from 5).
+  Result<std::vector<PropertyRecord>> ok = recentStream(6, {{1, 10}, {1, 0}, {1, 5}, {1, 2 * (n - 6)}});
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(valuesOf(ok.value()), (std::vector<std::string>{d.entries[5], d.entries[6], d.entries[4], d.entries[n - 1]}));
+  for (const auto& bad : std::vector<std::vector<std::vector<uint64_t>>>{
+           {{1, 1}},                       // entry -1
+           {{1, 10}, {1, 13}},             // 6 - 7
+           {{1, 2 * n}},                   // entry n
+           {{1, 10}, {1, 2 * (n - 6)}},    // 6 + n - 6
+           {{1, uint64_t(1) << 62}},       // far past the end
+           {{1, (uint64_t(1) << 62) + 1}}, // far before the start
+           {{1}},                          // truncated
+       }) {
+    Result<std::vector<PropertyRecord>> back = recentStream(6, bad);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_NE(back.error().find("property stream: "), std::string::npos) << back.error();
+  }
+  // The same codes in version 5 are plain indices.
+  Result<std::vector<PropertyRecord>> v5 = recentStream(5, {{1, 10}, {1, 0}});
+  ASSERT_TRUE(v5.ok()) << v5.error();
+  EXPECT_EQ(valuesOf(v5.value()), (std::vector<std::string>{d.entries[10], d.entries[0]}));
 }

@@ -55,7 +55,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version >= 2 && version <= 5) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
+  if (version >= 2 && version <= 6) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -224,6 +224,7 @@ class Column {
     this.end = end;
     this.seen = [];
     this.recent = [];  // version 5: seen indices of the latest strings, latest first
+    this.lastEntry = 0;  // version 6: successor of the previous dictionary entry
   }
 }
 
@@ -370,7 +371,16 @@ function decodePropertyColumns(bytes, dictionary, version) {
         break;
       }
       case 1: {
-        const i = colVarint(c, 'dictionary id past the dictionary');
+        let i = colVarint(c, 'dictionary id past the dictionary');
+        if (version >= 6) {
+          // Version 6: zigzag distance from the successor of the column's previous entry.
+          const odd = i % 2 === 1, d = Math.floor(i / 2) + (odd ? 1 : 0);
+          if (odd ? d > c.lastEntry : d >= dictEntries.length - Math.min(c.lastEntry, dictEntries.length)) {
+            fail('dictionary id past the dictionary');
+          }
+          i = odd ? c.lastEntry - d : c.lastEntry + d;
+          c.lastEntry = i + 1;
+        }
         if (i >= dictEntries.length) fail('dictionary id past the dictionary');
         s = dictEntries[i];
         break;

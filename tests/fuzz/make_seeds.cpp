@@ -117,6 +117,9 @@ int main(int argc, char** argv) {
   }
   save(dir / "property_stream" / "records_v5_recent.bin",
        encodePropertyRecords(recent, builtinPropertyDictionary(), 5, PropertyGrouping::kWholeList));
+  // Version 6: dictionary entries as distances within their column.
+  save(dir / "property_stream" / "records_v6_dictionary.bin",
+       encodePropertyRecords(recent, builtinPropertyDictionary(), 6, PropertyGrouping::kSetRuns));
   save(dir / "property_stream" / "records_v1.bin",
        encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
