@@ -160,6 +160,12 @@ std::vector<PropertyRecord> columnRecords() {
   return records;
 }
 
+// A file of tests/fuzz/corpus/property_stream/ (empty when missing).
+std::vector<uint8_t> checkedInSeed(const std::string& name) {
+  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/" + name, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version,
                      PropertyGrouping grouping = PropertyGrouping::kSetRuns) {
   const PropertyDictionary& d = builtinPropertyDictionary();
@@ -462,8 +468,7 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
 TEST(PropertyColumns, TheCheckedInVersionThreeSeedDecodesToTheRecordsOfARealModel) {
   // tests/fuzz/corpus/property_stream/v3_part02.bin: the stream `mepack optimize` sent for
   // PART02_Wilfer (session 4): the asset record and one component with 95 properties.
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v3_part02.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v3_part02.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 3);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -484,8 +489,7 @@ TEST(PropertyColumns, TheCheckedInVersionThreeSeedDecodesToTheRecordsOfARealMode
 TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {
   // tests/fuzz/corpus/property_stream/ (written by a separate encoder, so this also checks that
   // the C++ decoder follows docs/extensions/MEPACK_properties.md rather than only its own encoder).
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v2_components.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v2_components.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 2);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -783,20 +787,29 @@ std::vector<std::string> valuesOf(const std::vector<PropertyRecord>& records) {
 
 }  // namespace
 
-TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
+namespace {
+
+// `records` and the other sample records round-trip exactly in `version`, and `records` are
+// smaller (LZMA with the preset window, as sent) than in the version before.
+void expectRoundTripAndFewerBytesThanTheVersionBefore(const std::vector<PropertyRecord>& records, uint8_t version) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<PropertyRecord> records = recentValueRecords();
   for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-    expectRoundTrip(records, 5, grouping);
-    expectRoundTrip(columnRecords(), 5, grouping);
-    expectRoundTrip(shuffledSetRecords(), 5, grouping);
+    expectRoundTrip(records, version, grouping);
+    expectRoundTrip(columnRecords(), version, grouping);
+    expectRoundTrip(shuffledSetRecords(), version, grouping);
   }
-  expectRoundTrip(sampleRecords(), 5);
-  std::vector<uint8_t> v4 = encodePropertyRecords(records, d, 4), v5 = encodePropertyRecords(records, d, 5);
+  expectRoundTrip(sampleRecords(), version);
+  std::vector<uint8_t> before = encodePropertyRecords(records, d, uint8_t(version - 1));
+  std::vector<uint8_t> now = encodePropertyRecords(records, d, version);
   const std::string preset = presetDictionaryText(d);
-  size_t z4 = lzmaBytesWithPreset(v4.data(), v4.size(), preset, 1).size();
-  size_t z5 = lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size();
-  EXPECT_LT(z5, z4);
+  EXPECT_LT(lzmaBytesWithPreset(now.data(), now.size(), preset, 1).size(),
+            lzmaBytesWithPreset(before.data(), before.size(), preset, 1).size());
+}
+
+}  // namespace
+
+TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
+  expectRoundTripAndFewerBytesThanTheVersionBefore(recentValueRecords(), 5);
 }
 
 TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
@@ -884,8 +897,7 @@ TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveAndSixStr
 TEST(PropertyColumns, TheCheckedInVersionFiveSeedDecodesAndEncodesToTheSameBytes) {
   // tests/fuzz/corpus/property_stream/v5_recent.bin: written by fuzz_make_seeds (records_v5_recent.bin),
   // twelve components whose Length values recur by recency.
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v5_recent.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v5_recent.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 5);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -918,18 +930,8 @@ std::vector<PropertyRecord> dictionaryNameRecords() {
 }  // namespace
 
 TEST(PropertyColumns, NeighbouringDictionaryEntriesCostLessInVersionSixAndRoundTripExactly) {
-  const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<PropertyRecord> records = dictionaryNameRecords();
-  for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-    expectRoundTrip(records, 6, grouping);
-    expectRoundTrip(columnRecords(), 6, grouping);
-    expectRoundTrip(recentValueRecords(), 6, grouping);
-  }
-  expectRoundTrip(sampleRecords(), 6);
-  std::vector<uint8_t> v5 = encodePropertyRecords(records, d, 5), v6 = encodePropertyRecords(records, d, 6);
-  const std::string preset = presetDictionaryText(d);
-  EXPECT_LT(lzmaBytesWithPreset(v6.data(), v6.size(), preset, 1).size(),
-            lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size());
+  expectRoundTripAndFewerBytesThanTheVersionBefore(dictionaryNameRecords(), 6);
+  expectRoundTrip(recentValueRecords(), 6, PropertyGrouping::kWholeList);
   EXPECT_EQ(kPropertyStreamVersion, 6);
 }
 
