@@ -160,6 +160,12 @@ std::vector<PropertyRecord> columnRecords() {
   return records;
 }
 
+// A file of tests/fuzz/corpus/property_stream/ (empty when missing).
+std::vector<uint8_t> checkedInSeed(const std::string& name) {
+  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/" + name, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 void expectRoundTrip(const std::vector<PropertyRecord>& records, uint8_t version,
                      PropertyGrouping grouping = PropertyGrouping::kSetRuns) {
   const PropertyDictionary& d = builtinPropertyDictionary();
@@ -346,7 +352,7 @@ TEST(PropertyColumns, RepeatedPropertySetsCostLessThanTheirFirstOccurrence) {
 
 TEST(PropertyColumns, EveryTruncationAndCorruptionFailsCleanly) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  for (uint8_t version : {2, 3, 4, 5}) {
+  for (uint8_t version : {2, 3, 4, 5, 6}) {
     SCOPED_TRACE(int(version));
     std::vector<uint8_t> bytes = encodePropertyRecords(columnRecords(), d, version);
     for (size_t n = 0; n < bytes.size(); ++n) {
@@ -431,7 +437,7 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
       }
       ASSERT_FALSE(records.empty());
       std::vector<uint8_t> v2 = encodePropertyRecords(records, d, 2), v3 = encodePropertyRecords(records, d, 3);
-      for (uint8_t version : {2, 3, 4, 5}) {
+      for (uint8_t version : {2, 3, 4, 5, 6}) {
         for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
           std::vector<uint8_t> stream = encodePropertyRecords(records, d, version, grouping);
           Result<std::vector<PropertyRecord>> back = decodePropertyRecords(stream.data(), stream.size(), d);
@@ -462,8 +468,7 @@ TEST(PropertyColumns, EveryRealModelsPropertiesRoundTripExactlyAndShrinkOverall)
 TEST(PropertyColumns, TheCheckedInVersionThreeSeedDecodesToTheRecordsOfARealModel) {
   // tests/fuzz/corpus/property_stream/v3_part02.bin: the stream `mepack optimize` sent for
   // PART02_Wilfer (session 4): the asset record and one component with 95 properties.
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v3_part02.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v3_part02.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 3);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -484,8 +489,7 @@ TEST(PropertyColumns, TheCheckedInVersionThreeSeedDecodesToTheRecordsOfARealMode
 TEST(PropertyColumns, TheCheckedInFuzzSeedsAreValidVersionTwoStreams) {
   // tests/fuzz/corpus/property_stream/ (written by a separate encoder, so this also checks that
   // the C++ decoder follows docs/extensions/MEPACK_properties.md rather than only its own encoder).
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v2_components.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v2_components.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 2);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -783,21 +787,29 @@ std::vector<std::string> valuesOf(const std::vector<PropertyRecord>& records) {
 
 }  // namespace
 
-TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
+namespace {
+
+// `records` and the other sample records round-trip exactly in `version`, and `records` are
+// smaller (LZMA with the preset window, as sent) than in the version before.
+void expectRoundTripAndFewerBytesThanTheVersionBefore(const std::vector<PropertyRecord>& records, uint8_t version) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<PropertyRecord> records = recentValueRecords();
   for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-    expectRoundTrip(records, 5, grouping);
-    expectRoundTrip(columnRecords(), 5, grouping);
-    expectRoundTrip(shuffledSetRecords(), 5, grouping);
+    expectRoundTrip(records, version, grouping);
+    expectRoundTrip(columnRecords(), version, grouping);
+    expectRoundTrip(shuffledSetRecords(), version, grouping);
   }
-  expectRoundTrip(sampleRecords(), 5);
-  std::vector<uint8_t> v4 = encodePropertyRecords(records, d, 4), v5 = encodePropertyRecords(records, d, 5);
+  expectRoundTrip(sampleRecords(), version);
+  std::vector<uint8_t> before = encodePropertyRecords(records, d, uint8_t(version - 1));
+  std::vector<uint8_t> now = encodePropertyRecords(records, d, version);
   const std::string preset = presetDictionaryText(d);
-  size_t z4 = lzmaBytesWithPreset(v4.data(), v4.size(), preset, 1).size();
-  size_t z5 = lzmaBytesWithPreset(v5.data(), v5.size(), preset, 1).size();
-  EXPECT_LT(z5, z4);
-  EXPECT_EQ(kPropertyStreamVersion, 5);
+  EXPECT_LT(lzmaBytesWithPreset(now.data(), now.size(), preset, 1).size(),
+            lzmaBytesWithPreset(before.data(), before.size(), preset, 1).size());
+}
+
+}  // namespace
+
+TEST(PropertyColumns, RecentValuesCostLessInVersionFiveAndRoundTripExactly) {
+  expectRoundTripAndFewerBytesThanTheVersionBefore(recentValueRecords(), 5);
 }
 
 TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
@@ -830,14 +842,15 @@ TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
   EXPECT_NE(no_scale.error().find("decimal"), std::string::npos) << no_scale.error();
 }
 
-TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveStreamsAndCorruptions) {
+TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveAndSixStreamsAndCorruptions) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   const PropertyDictionary& d = builtinPropertyDictionary();
   std::vector<std::vector<uint8_t>> cases;
   std::mt19937 rng(17);
   for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords()}) {
-    for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
-      std::vector<uint8_t> stream = encodePropertyRecords(records, d, 5, grouping);
+    for (auto [version, grouping] : {std::pair{5, PropertyGrouping::kSetRuns}, std::pair{5, PropertyGrouping::kWholeList},
+                                     std::pair{6, PropertyGrouping::kSetRuns}, std::pair{6, PropertyGrouping::kWholeList}}) {
+      std::vector<uint8_t> stream = encodePropertyRecords(records, d, uint8_t(version), grouping);
       cases.push_back(stream);
       for (int trial = 0; trial < 25; ++trial) {
         std::vector<uint8_t> bad = stream;
@@ -884,8 +897,7 @@ TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveStreamsAn
 TEST(PropertyColumns, TheCheckedInVersionFiveSeedDecodesAndEncodesToTheSameBytes) {
   // tests/fuzz/corpus/property_stream/v5_recent.bin: written by fuzz_make_seeds (records_v5_recent.bin),
   // twelve components whose Length values recur by recency.
-  std::ifstream in(test::sourceDir() + "/tests/fuzz/corpus/property_stream/v5_recent.bin", std::ios::binary);
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes = checkedInSeed("v5_recent.bin");
   ASSERT_GT(bytes.size(), 5u);
   EXPECT_EQ(bytes[4], 5);
   Result<std::vector<PropertyRecord>> back = decodePropertyRecords(bytes.data(), bytes.size(), builtinPropertyDictionary());
@@ -894,4 +906,59 @@ TEST(PropertyColumns, TheCheckedInVersionFiveSeedDecodesAndEncodesToTheSameBytes
   EXPECT_EQ(back.value()[4].value["mepack"]["properties"][1]["value"], "1.25");
   EXPECT_EQ(back.value()[9].value["mepack"]["properties"][1]["value"], "9.25");
   EXPECT_EQ(encodePropertyRecords(back.value(), builtinPropertyDictionary(), 5, PropertyGrouping::kWholeList), bytes);
+}
+
+// ---- version 6: dictionary entries as distances within their column ----
+
+namespace {
+
+// Components whose properties are standard IFC names of the dictionary, with dictionary values
+// (enumerations), in the dictionary's order.
+std::vector<PropertyRecord> dictionaryNameRecords() {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  std::vector<PropertyRecord> records;
+  for (uint32_t c = 0; c < 30; ++c) {
+    nlohmann::json properties = nlohmann::json::array();
+    for (size_t k = 0; k < 12; ++k) {
+      properties.push_back(row("Set" + std::to_string(c), d.entries[200 + 13 * c + k], d.entries[400 + 7 * c + k]));
+    }
+    records.push_back({c + 1, {{"mepack", {{"class", "IfcPipeSegment"}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
+}  // namespace
+
+TEST(PropertyColumns, NeighbouringDictionaryEntriesCostLessInVersionSixAndRoundTripExactly) {
+  expectRoundTripAndFewerBytesThanTheVersionBefore(dictionaryNameRecords(), 6);
+  expectRoundTrip(recentValueRecords(), 6, PropertyGrouping::kWholeList);
+  EXPECT_EQ(kPropertyStreamVersion, 6);
+}
+
+TEST(PropertyColumns, VersionSixDictionaryDistancesOutsideTheDictionaryFailCleanly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  const uint64_t n = d.entries.size();
+  // Entry 5 (zigzag 10 from 0), then +0 from 6 (entry 6), then -3 from 7 (zigzag 5: entry 4),
+  // then the last entry (distance n - 1 - 5 from 5).
+  Result<std::vector<PropertyRecord>> ok = recentStream(6, {{1, 10}, {1, 0}, {1, 5}, {1, 2 * (n - 6)}});
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(valuesOf(ok.value()), (std::vector<std::string>{d.entries[5], d.entries[6], d.entries[4], d.entries[n - 1]}));
+  for (const auto& bad : std::vector<std::vector<std::vector<uint64_t>>>{
+           {{1, 1}},                       // entry -1
+           {{1, 10}, {1, 13}},             // 6 - 7
+           {{1, 2 * n}},                   // entry n
+           {{1, 10}, {1, 2 * (n - 6)}},    // 6 + n - 6
+           {{1, uint64_t(1) << 62}},       // far past the end
+           {{1, (uint64_t(1) << 62) + 1}}, // far before the start
+           {{1}},                          // truncated
+       }) {
+    Result<std::vector<PropertyRecord>> back = recentStream(6, bad);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_NE(back.error().find("property stream: "), std::string::npos) << back.error();
+  }
+  // The same codes in version 5 are plain indices.
+  Result<std::vector<PropertyRecord>> v5 = recentStream(5, {{1, 10}, {1, 0}});
+  ASSERT_TRUE(v5.ok()) << v5.error();
+  EXPECT_EQ(valuesOf(v5.value()), (std::vector<std::string>{d.entries[10], d.entries[0]}));
 }
