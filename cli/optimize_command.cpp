@@ -102,6 +102,7 @@ JobOutcome optimizeFile(const OptimizeJob& job, PipelineOptions pipeline, const 
     write_budgeted.encode.quantize.position_tolerance = report.encoder_position_tolerance;
     write_budgeted.encode.mepack.mesh_position_tolerance = report.gltf_mesh_position_tolerance;
   }
+  write_budgeted.encode.mepack.translation_tolerance = report.translation_tolerance;
 
   auto write_start = std::chrono::steady_clock::now();
   const double write_cpu_start = processCpuSeconds();
@@ -306,6 +307,8 @@ int runOptimize(int argc, char** argv) {
               "share of --max-error for position quantization", 0, 1);
   args.option("--budget-simplify-floor", &pipeline.budget.simplify_floor_share, "F",
               "share of --max-error kept for simplifying the worst-matched instance group", 0, 1);
+  args.option("--budget-translation", &pipeline.budget.translation_share, "F",
+              "share of --max-error by which mepack may round node translations to shorter decimals (0: exact)", 0, 1);
   bool no_budget_verify = false;
   args.flag("--no-budget-verify", &no_budget_verify,
             "trust the simplification guard instead of measuring every simplified mesh against its input");

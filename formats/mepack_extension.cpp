@@ -117,7 +117,20 @@ void compactTransform(json& node, const char* key) {
 // The node table (docs/extensions/MEPACK_nodes.md): possible when every node is an object with
 // only a string name, a mesh index and a 16-number matrix whose last row is 0 0 0 1, the single
 // scene lists exactly the nodes 0..N-1 in order, and nothing else refers to nodes.
-bool writeNodeTable(json& doc) {
+// The shortest decimal within delta of x (delta 0: x itself): fewer digits for the node stream
+// and the JSON. x itself is the float32 shortest text already (compactTransform).
+double shortDecimalWithin(double x, double delta) {
+  if (!(delta > 0) || !std::isfinite(x)) return x;
+  char text[40];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(text, sizeof text, "%.*e", precision - 1, x);
+    const double d = std::strtod(text, nullptr);
+    if (std::fabs(d - x) <= delta) return d == 0 ? 0.0 : d;  // never -0
+  }
+  return x;
+}
+
+bool writeNodeTable(json& doc, double translation_delta, double* max_move) {
   if (!doc.contains("nodes") || !doc["nodes"].is_array() || doc["nodes"].empty()) return false;
   for (const char* key : {"skins", "animations", "cameras"}) {
     if (doc.contains(key)) return false;
@@ -164,10 +177,14 @@ bool writeNodeTable(json& doc) {
     json t = json::array({0, 0, 0});
     if (node.contains("matrix")) {
       const json& m = node["matrix"];
+      double moved = 0;
       for (size_t c = 0; c < 3; ++c) {
         for (size_t r = 0; r < 3; ++r) b[c * 3 + r] = m[c * 4 + r];
-        t[c] = m[12 + c];
+        const double x = m[12 + c].get<double>(), y = shortDecimalWithin(x, translation_delta);
+        t[c] = y == x ? m[12 + c] : compactNumber(y);
+        moved += (y - x) * (y - x);
       }
+      *max_move = std::max(*max_move, std::sqrt(moved));
     }
     auto [it, added] = basis_of.emplace(b.dump(), basis.size());
     if (added) basis.push_back(std::move(b));
@@ -567,7 +584,10 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           node.erase("matrix");
         }
       }
-      if (options.node_table && writeNodeTable(doc.json)) {
+      // The per-axis bound of the translations' rounding; a little under tolerance / sqrt(3) so
+      // that the rounding of the Euclidean sum cannot take a move over the tolerance.
+      const double delta = options.translation_tolerance > 0 ? options.translation_tolerance / std::sqrt(3.0) * (1 - 1e-9) : 0;
+      if (options.node_table && writeNodeTable(doc.json, delta, &stats.max_translation_move)) {
         stats.table_nodes = doc.json["extensions"][kMepackNodes]["count"].get<size_t>();
         addExtensionUsed(doc, kMepackNodes, true);
         if (options.node_stream) stats.node_stream_bytes = storeNodeStream(doc, options.deflate_level, options.lzma_blocks, options.mesh_table);

@@ -67,6 +67,11 @@ struct MepackEncodeOptions {
   // primitive is a geometry stream (docs/extensions/MEPACK_nodes.md "Mesh table"): the JSON then
   // has no meshes and no accessors; false: they stay JSON.
   bool mesh_table = true;
+  // Node table only (every node a scene root, so a translation moves its component rigidly in
+  // world space): each translation entry becomes the shortest decimal within
+  // translation_tolerance / sqrt(3) of its value, so the node moves at most translation_tolerance
+  // (metres, Euclidean; the error budget's translation share, pipeline/error_budget.h). 0: exact.
+  double translation_tolerance = 0;
   size_t block_bytes = size_t(4) << 20;  // geometry streams per deflate block (before deflate)
   int deflate_level = 9;
   // Geometry blocks: also compress with LZMA (formats/lzma_stream.h) and use it for the
@@ -108,6 +113,7 @@ struct MepackEncodeStats {
   size_t derived_node_names = 0;   // names left to the decoder (compact_json)
   size_t table_nodes = 0;          // nodes written as the MEPACK_nodes table (0: nodes stay JSON)
   size_t node_stream_bytes = 0;    // the table's binary form as stored (0: the table is JSON)
+  double max_translation_move = 0; // metres, Euclidean: largest move of a node by translation_tolerance
   size_t shared_accessors = 0;     // accessor objects reused by another primitive (compact_json)
 };
 

@@ -50,6 +50,7 @@ Status encodeDocument(GltfDocument& doc, const EncodeOptions& options, nlohmann:
       s["property_deflated_bytes"] = m.property_bytes;
       s["max_position_error_m"] = m.max_position_error;
       s["table_nodes"] = m.table_nodes;
+      s["max_translation_move_m"] = m.max_translation_move;
       s["shared_accessors"] = m.shared_accessors;
       s["normal_codec"] = normalCodecName(options.mepack.mesh.normal_codec);
       s["fallback"] = options.mepack.fallback;

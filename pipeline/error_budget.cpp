@@ -22,7 +22,9 @@ ErrorBudgetSplit splitErrorBudget(const ErrorBudgetOptions& options, double weld
   // Weld joins positions within epsilon on every axis (transitively, but the chains of real
   // models are one step long): a welded vertex moves at most the cell diagonal.
   s.weld = std::max(0.0, weld_epsilon) * std::sqrt(3.0);
-  const double after_weld = std::max(0.0, s.budget - s.weld);
+  // The node translations' share comes off the top like weld: it moves whole components.
+  s.translation = std::min(std::max(0.0, options.translation_share) * s.budget, std::max(0.0, s.budget - s.weld));
+  const double after_weld = std::max(0.0, s.budget - s.weld - s.translation);
   s.quantization = options.quantization > 0 ? options.quantization : std::max(0.0, options.quantization_share) * s.budget;
   s.quantization = std::min(s.quantization, after_weld);
   s.simplify_max = after_weld - s.quantization;
@@ -259,7 +261,7 @@ ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split,
         (size_t(c.mesh) < mesh_simplify_deviation.size() ? mesh_simplify_deviation[size_t(c.mesh)] : 0.0) * stretch;
     const double quantization =
         size_t(c.mesh) < mesh_position_tolerance.size() ? mesh_position_tolerance[size_t(c.mesh)] : 0.0;
-    const double bound = split.weld + instance + simplify + quantization * stretch;
+    const double bound = split.weld + split.translation + instance + simplify + quantization * stretch;
     b.largest = std::max(b.largest, bound);
     b.largest_instance = std::max(b.largest_instance, instance);
     b.largest_simplify = std::max(b.largest_simplify, simplify);
@@ -290,7 +292,7 @@ std::vector<double> meshQuantizationTolerance(const Model& model, const ErrorBud
     if (!(stretch > 0) || !std::isfinite(stretch)) stretch = 1.0;
     const double instance = i < component_deviation.size() ? component_deviation[i] : 0.0;
     const double simplify = (m < mesh_simplify_deviation.size() ? mesh_simplify_deviation[m] : 0.0) * stretch;
-    const double left = (split.budget - split.weld - instance - simplify) / stretch;
+    const double left = (split.budget - split.weld - split.translation - instance - simplify) / stretch;
     tolerance[m] = std::min(tolerance[m], left);
   }
   for (double& t : tolerance)
@@ -345,6 +347,7 @@ nlohmann::json errorBudgetSplitJson(const ErrorBudgetSplit& split, const ErrorBu
                         {"simplify_floor_share", options.simplify_floor_share},
                         {"split_m",
                          {{"weld", split.weld},
+                          {"translation", split.translation},
                           {"instance_tolerance", split.instance_tolerance},
                           {"simplify_max", split.simplify_max},
                           {"simplify_floor", split.simplify_floor},

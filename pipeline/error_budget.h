@@ -4,13 +4,14 @@
 // Each stage bounds its own step as a Hausdorff distance (a metric), so the steps compose by the
 // triangle inequality. For a component c drawn with mesh m:
 //
-//   d(input_c, output_c) <= weld + dev_instance(c) + dev_simplify(m) * s_c + quantization
+//   d(input_c, output_c) <= weld + dev_instance(c) + dev_simplify(m) * s_c + quantization + translation
 //
 // where weld is the largest move of a welded vertex (sqrt(3) x the per-axis epsilon), dev_instance
 // the verified deviation of the representative placed for c from c's own geometry
 // (pipeline/instance.h), dev_simplify the deviation of the simplified representative from
 // itself, s_c the largest stretch of c's transform, and quantization the Euclidean bound the
-// encoder is given (formats/mesh_stream_codec.h position_tolerance). Normals, property coding
+// encoder is given (formats/mesh_stream_codec.h position_tolerance), translation the largest
+// rigid move of c by the encoder's rounding of its node translation (a fixed share). Normals, property coding
 // and the draw-order work of the writer do not move positions. Levels of detail (--lod) are
 // coarser on purpose and not part of the budget.
 //
@@ -58,6 +59,14 @@ struct ErrorBudgetOptions {
   // default: a near copy mapped at the tolerance saves more as an instance than its separate
   // mesh would by simplification (checkin: 203.1 kB sent at 0, 207.0 kB at 0.05, 211.0 kB at 0.1).
   double simplify_floor_share = 0.0;
+  // Share for the encoder's rounding of node translations to short decimals (fraction of
+  // max_error; MepackEncodeOptions::translation_tolerance, docs/extensions/MEPACK_nodes.md): a
+  // component moves rigidly by at most this much. Most translations are float32 noise like
+  // 1.9326997 (1.9327 within 3 um). Measured with --budget-translation on the 11 real models
+  // (compare/peer_check.sh, whole file gzip -9): 0.005 (5 um) sent the fewest bytes on 7 of them
+  // (Elektro_080729 9768 -> 9331, AC11 26140 -> 25727 bytes against 0), 0.01 and 0.03 no fewer
+  // (what they take from the other stages costs as much as the shorter decimals save).
+  double translation_share = 0.005;
   // Explicit stage bounds in metres, each used instead of its share when > 0 (the CLI's
   // --vp-tolerance, --instance-tolerance, --simplify-error). simplify_cap bounds every mesh's
   // simplification share from above.
@@ -87,6 +96,7 @@ struct ErrorBudgetSplit {
   bool enabled = false;
   double budget = 0;              // max_error
   double weld = 0;                // largest move of a welded vertex
+  double translation = 0;         // largest move of a node translation by the encoder (Euclidean)
   double quantization = 0;        // Euclidean position error allowed to the encoder (world)
   double instance_tolerance = 0;  // largest accepted instance deviation
   double simplify_floor = 0;      // share left for a mesh whose group used the whole instance tolerance

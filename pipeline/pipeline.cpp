@@ -199,6 +199,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   json budget = errorBudgetSplitJson(split, options.budget);
   if (split.enabled) {
     report.encoder_position_tolerance = encoderPositionTolerance(model, split);
+    report.translation_tolerance = split.translation;
     std::vector<double> mesh_tolerance(model.meshes.size(), report.encoder_position_tolerance);
     if (options.budget.adaptive_quantization) {
       mesh_tolerance = meshQuantizationTolerance(model, split, component_deviation, mesh_simplify_deviation,

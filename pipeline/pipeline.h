@@ -71,6 +71,9 @@ struct PipelineReport {
   // output (MepackEncodeOptions::mesh_position_tolerance; error_budget.h gltfMeshValues), each at
   // least encoder_position_tolerance. Empty otherwise.
   std::vector<double> gltf_mesh_position_tolerance;
+  // With the budget on: how far (Euclidean, metres) the encoder may move a node translation to a
+  // shorter decimal (MepackEncodeOptions::translation_tolerance); 0 otherwise.
+  double translation_tolerance = 0;
 };
 
 // Runs every enabled stage on model in order; the model is changed in place.

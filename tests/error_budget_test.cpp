@@ -76,12 +76,13 @@ TEST(ErrorBudget, SplitOfOneMillimetreAddsUpToTheBudget) {
   EXPECT_DOUBLE_EQ(s.budget, 1e-3);
   EXPECT_NEAR(s.weld, 1e-5 * std::sqrt(3.0), 1e-15);
   EXPECT_NEAR(s.quantization, 1e-4, 1e-15);
-  EXPECT_NEAR(s.simplify_max, 1e-3 - 1e-4 - 1e-5 * std::sqrt(3.0), 1e-15);
+  EXPECT_NEAR(s.translation, 1e-3 * o.translation_share, 1e-15);
+  EXPECT_NEAR(s.simplify_max, 1e-3 - 1e-4 - 1e-5 * std::sqrt(3.0) - s.translation, 1e-15);
   EXPECT_NEAR(s.instance_tolerance, s.simplify_max - 2e-4, 1e-15);
   EXPECT_NEAR(s.simplify_floor, 2e-4, 1e-15);
   // The worst case of the triangle inequality spends exactly the budget.
-  EXPECT_NEAR(s.weld + s.instance_tolerance + s.simplify_floor + s.quantization, s.budget, 1e-15);
-  EXPECT_NEAR(s.weld + s.simplify_max + s.quantization, s.budget, 1e-15);
+  EXPECT_NEAR(s.weld + s.translation + s.instance_tolerance + s.simplify_floor + s.quantization, s.budget, 1e-15);
+  EXPECT_NEAR(s.weld + s.translation + s.simplify_max + s.quantization, s.budget, 1e-15);
 }
 
 TEST(ErrorBudget, ExplicitStageBoundsTakeTheirPartAndTheOthersShareTheRest) {
@@ -93,8 +94,8 @@ TEST(ErrorBudget, ExplicitStageBoundsTakeTheirPartAndTheOthersShareTheRest) {
   EXPECT_DOUBLE_EQ(s.weld, 0);
   EXPECT_DOUBLE_EQ(s.quantization, 5e-4);
   EXPECT_DOUBLE_EQ(s.instance_tolerance, 1e-3);
-  EXPECT_NEAR(s.simplify_max, 1.5e-3, 1e-15);
-  EXPECT_NEAR(s.simplify_floor, 5e-4, 1e-15);
+  EXPECT_NEAR(s.simplify_max, 1.5e-3 - s.translation, 1e-15);  // translation: its share of 2 mm
+  EXPECT_NEAR(s.simplify_floor, 5e-4 - s.translation, 1e-15);
   o.simplify_cap = 2e-4;  // --simplify-error: an upper limit on every mesh's share
   EXPECT_NEAR(simplificationShare(s, o, 0.0), 2e-4, 1e-15);
 }
@@ -355,6 +356,7 @@ TEST(ErrorBudget, QuantizationOfEachMeshGetsWhatTheOtherStagesLeftForItsComponen
   model.components[1].mesh = 0;  // exact, but scaled 2x
   model.components[1].transform = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1};
   ErrorBudgetOptions o;
+  o.translation_share = 0;  // the arithmetic below; with the share: the end of the test
   ErrorBudgetSplit split = splitErrorBudget(o, 0);  // 1 mm, no weld
   const double floor = 1e-4;
   std::vector<double> t = meshQuantizationTolerance(model, split, {3e-4, 0.0}, {2e-4, 0.0, 0.0}, floor);
@@ -372,6 +374,15 @@ TEST(ErrorBudget, QuantizationOfEachMeshGetsWhatTheOtherStagesLeftForItsComponen
   t = meshQuantizationTolerance(model, split, {9.9e-4, 0.0}, {2e-4, 0.0, 0.0}, floor);
   EXPECT_DOUBLE_EQ(t[0], floor);
   EXPECT_EQ(componentBound(model, split, {9.9e-4, 0.0}, {2e-4, 0.0, 0.0}, t).over_budget, 1u);
+  // The translation share (a rigid move of the component) comes off like weld: component 1 gets
+  // (1 - 0.4 - translation) / 2, and the bound still spends exactly the budget.
+  const ErrorBudgetSplit moved = splitErrorBudget(ErrorBudgetOptions(), 0);
+  ASSERT_GT(moved.translation, 0.0);
+  t = meshQuantizationTolerance(model, moved, {3e-4, 0.0}, {2e-4, 0.0, 0.0}, floor);
+  EXPECT_NEAR(t[0], 3e-4 - moved.translation / 2, 1e-12);
+  b = componentBound(model, moved, {3e-4, 0.0}, {2e-4, 0.0, 0.0}, t);
+  EXPECT_NEAR(b.largest, 1e-3, 1e-12);
+  EXPECT_EQ(b.over_budget, 0u);
 }
 
 TEST(ErrorBudget, MeshesSharingAPrimitiveGetTheSmallestQuantizationAmongThem) {
@@ -380,7 +391,9 @@ TEST(ErrorBudget, MeshesSharingAPrimitiveGetTheSmallestQuantizationAmongThem) {
   model.meshes = {flatSquare(1.0), flatSquare(1.0), flatSquare(2.0)};
   model.components.resize(3);
   for (int i = 0; i < 3; ++i) model.components[size_t(i)].mesh = i;
-  ErrorBudgetSplit split = splitErrorBudget({}, 0);
+  ErrorBudgetOptions o;
+  o.translation_share = 0;
+  ErrorBudgetSplit split = splitErrorBudget(o, 0);
   std::vector<double> t = meshQuantizationTolerance(model, split, {0.0, 6e-4, 0.0}, {}, 1e-4);
   EXPECT_NEAR(t[0], 4e-4, 1e-12);
   EXPECT_NEAR(t[1], 4e-4, 1e-12);

@@ -660,6 +660,45 @@ TEST(MepackExtension, NodeAndStreamTablesDecodeToTheSameDocumentAsTheJsonLayout)
   EXPECT_EQ(khronosErrors(dir.file("plain.glb"), &report), 0) << report;
 }
 
+// translation_tolerance (the error budget's translation share): each node translation becomes
+// the shortest decimal that moves the node by at most the tolerance; 0 keeps them exact.
+TEST(MepackExtension, NodeTranslationsRoundToShortDecimalsWithinTheirTolerance) {
+  auto translations = [](const GltfDocument& encoded) {
+    GltfDocument d = encoded;
+    EXPECT_TRUE(decodeMepack(d).ok());
+    std::vector<std::array<double, 3>> t;
+    for (const json& node : d.json["nodes"]) {
+      std::array<double, 3> v = {0, 0, 0};
+      if (node.contains("matrix"))
+        for (size_t a = 0; a < 3; ++a) v[a] = node["matrix"][12 + a].get<double>();
+      t.push_back(v);
+    }
+    return t;
+  };
+  GltfDocument exact = placedPlainDocument(), rounded = exact;
+  MepackEncodeStats exact_stats, rounded_stats;
+  ASSERT_TRUE(encodeMepack(exact, {}, &exact_stats).ok());
+  MepackEncodeOptions o;
+  o.translation_tolerance = 1e-5;
+  ASSERT_TRUE(encodeMepack(rounded, o, &rounded_stats).ok());
+  const auto a = translations(exact), b = translations(rounded);
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(exact_stats.max_translation_move, 0.0);
+  EXPECT_GT(rounded_stats.max_translation_move, 0.0);
+  EXPECT_LE(rounded_stats.max_translation_move, 1e-5);
+  // Node 0: float32 noise 1.9326997 -0.3 -5.3589005 -> 1.9327 -0.3 -5.3589 (moves 0.6 um).
+  EXPECT_EQ(a[0][0], 1.9326997);
+  EXPECT_EQ(b[0][0], 1.9327);
+  EXPECT_EQ(b[0][2], -5.3589);
+  for (size_t i = 0; i < 3; ++i) {
+    double moved = 0;
+    for (size_t k = 0; k < 3; ++k) moved += (a[i][k] - b[i][k]) * (a[i][k] - b[i][k]);
+    EXPECT_LE(std::sqrt(moved), 1e-5) << i;
+  }
+  EXPECT_EQ(b[1], a[1]);  // 2.75 -2.1 -13.885 are short already
+}
+
 TEST(MepackExtension, NodesThatAreNotPlainSceneRootsStayInTheJson) {
   GltfDocument with_children = plainDocument();
   with_children.json["nodes"][0]["children"] = {2};
@@ -1111,14 +1150,16 @@ TEST(MepackExtension, HostileMeshTablesFailWithOneLineErrors) {
     bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
     GltfDocument d = withStream(bad);
     Status s = decodeMepack(d);
-    if (!s.ok()) EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+    if (!s.ok()) {
+      EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+    }
     if (t < 60) probes.push_back(std::move(bad));
   }
   // Crafted: header (version 1, n nodes, no bases, no strings, flag 4), then the mesh table.
   const uint8_t c = uint8_t(n);
   auto crafted = [&](std::vector<uint8_t> table_bytes) {
     std::vector<uint8_t> b = {1, c, 0, 0, 4};
-    b.insert(b.end(), table_bytes.begin(), table_bytes.end());
+    for (uint8_t x : table_bytes) b.push_back(x);
     for (size_t i = 0; i < n * 8; ++i) b.push_back(0);
     return b;
   };
