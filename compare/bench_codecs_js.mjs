@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // JavaScript decode time of the MEPACK_mesh_compression geometry (formats/js/mepack_decoder.js:
-// block decompression + every stream) per file in node, best of N runs (default 9):
+// block decompression + every stream) per file in node, CPU time, best of N runs (default 9):
 //   node compare/bench_codecs_js.mjs [--runs N] file.glb [more files...]
 // Prints the block codec (zlib through node's native inflate as a browser's DecompressionStream,
 // or lzma through formats/js/mepack_lzma.js), the block decompression time alone, the whole
@@ -22,17 +22,21 @@ if (!args.length || !(runs >= 1)) {
   console.error('usage: bench_codecs_js.mjs [--runs N] file.glb [...]');
   process.exit(2);
 }
+// Best of `runs` of the process's CPU time (user + system, process.cpuUsage, milliseconds): on
+// the shared machine a wall-clock best of N is rarely undisturbed; CPU time is (it includes
+// node's GC helper threads).
 const best = async (f) => {
   let b = Infinity;
   for (let i = 0; i < runs; i++) {
-    const t = performance.now();
+    const t = process.cpuUsage();
     await f();
-    b = Math.min(b, performance.now() - t);
+    const d = process.cpuUsage(t);
+    b = Math.min(b, (d.user + d.system) / 1000);
   }
   return b;
 };
 console.log(`# command: node compare/bench_codecs_js.mjs --runs ${runs} ${args.join(' ')}`);
-console.log(`# node ${process.version}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
+console.log(`# node ${process.version}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, CPU ms (process.cpuUsage), best of ${runs}`);
 console.log('| file | block codec | compressed bytes | block bytes | decompress ms | geometry decode ms (all) | of which clustered normals ms |');
 console.log('|---|---|---:|---:|---:|---:|---:|');
 for (const file of args) {

@@ -16,7 +16,6 @@
 //   (DIR holds <name>.mepack.glb, <name>.draco7.glb, <name>.draco10.glb and <name>.peer.glb:
 //    compare/peer_check.sh build/mepack DIR, then build/bench_decode --dir DIR --write-draco)
 import fs from 'node:fs';
-import http from 'node:http';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -127,42 +126,25 @@ window.geometryBench = async (url, useDraco, runs) => {
 window.ready = true;
 </script></body></html>`;
 
-const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.wasm': 'application/wasm', '.glb': 'model/gltf-binary' };
-const server = http.createServer((req, res) => {
-  const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-  if (url === '/') {
-    res.writeHead(200, { 'content-type': 'text/html' });
-    return res.end(page);
-  }
-  let file = null;
-  if (url.startsWith('/models/')) file = path.join(dir, path.basename(url));
-  else if (url.startsWith('/formats/js/') || url.startsWith('/node_modules/three/')) file = path.join(root, url);
-  if (!file || !fs.existsSync(file)) {
-    res.writeHead(404);
-    return res.end();
-  }
-  res.writeHead(200, { 'content-type': types[path.extname(file)] || 'application/octet-stream' });
-  fs.createReadStream(file).pipe(res);
-});
-await new Promise((r) => server.listen(0, '127.0.0.1', r));
-const port = server.address().port;
-
+// The repository (three.js, formats/js/) and DIR (at /files/) through the viewer's static server;
+// the page itself is served by playwright's request routing.
+const { createStaticServer } = await import(path.join(root, 'viewer', 'serve.mjs'));
+const server = await createStaticServer({ port: 0, files: dir });
 const { chromium } = require('playwright-core');
-const userDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mepack-bench-chromium-'));
-const browser = await chromium.launchPersistentContext(userDir, {
+const browser = await chromium.launch({
   executablePath: '/usr/bin/chromium',
   headless: true,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync'],
+  args: ['--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking', '--disable-sync'],
 });
 try {
   const tab = await browser.newPage();
   const errors = [];
   tab.on('pageerror', (e) => errors.push(String(e)));
-  await tab.goto(`http://127.0.0.1:${port}/`);
+  await tab.route(`${server.url}/bench.html`, (route) => route.fulfill({ body: page, contentType: 'text/html' }));
+  await tab.goto(`${server.url}/bench.html`);
   await tab.waitForFunction(() => window.ready === true, null, { timeout: 60000 });
   console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs} ${dir}`);
-  console.log(`# ${browser.browser() ? browser.browser().version() : 'chromium'}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
+  console.log(`# chromium ${browser.version()}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
   const header = '| model | drawn triangles | ours ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer drawn triangles | peer ms | peer / ours |';
   const rule = '|---|---:|---:|---:|---:|---:|---:|---:|---:|';
   const geometryRows = [], loadRows = [];
@@ -170,7 +152,7 @@ try {
     const r = {}, g = {};
     for (const [kind, suffix] of kinds) {
       if (!fs.existsSync(path.join(dir, name + suffix))) continue;
-      const args = [`/models/${name}${suffix}`, kind !== 'ours', runs];
+      const args = [`/files/${name}${suffix}`, kind !== 'ours', runs];
       g[kind] = await tab.evaluate(([url, useDraco, n]) => window.geometryBench(url, useDraco, n), args);
       r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), args);
     }
@@ -188,6 +170,5 @@ try {
   console.log([header, rule, ...loadRows].join('\n'));
 } finally {
   await browser.close();
-  server.close();
-  fs.rmSync(userDir, { recursive: true, force: true });
+  await server.close();
 }
