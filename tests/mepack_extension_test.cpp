@@ -818,6 +818,47 @@ std::vector<json> jsNodeStreams(const test::TempDir& dir, const std::vector<std:
   return lines;
 }
 
+// The JavaScript decoder refuses what the C++ decoder refuses (cleanly) and decodes the rest to
+// the same table, bit for bit; returns how many probes both accepted.
+size_t expectJsDecodesNodeStreamsAsCpp(const std::vector<std::vector<uint8_t>>& probes, size_t count) {
+  test::TempDir dir;
+  std::vector<json> js = jsNodeStreams(dir, probes, count);
+  EXPECT_EQ(js.size(), probes.size());
+  if (js.size() != probes.size()) return 0;
+  size_t accepted = 0;
+  for (size_t k = 0; k < probes.size(); ++k) {
+    const json cpp = nodeStreamBits(probes[k], count);
+    if (cpp.is_null()) {
+      EXPECT_EQ(js[k]["ok"], false) << "probe " << k;
+      EXPECT_EQ(js[k]["clean"], true) << "probe " << k << ": " << js[k].dump();
+    } else {
+      ++accepted;
+      EXPECT_EQ(js[k]["ok"], true) << "probe " << k << ": " << js[k].dump();
+      EXPECT_EQ(js[k]["table"], cpp) << "probe " << k;
+    }
+  }
+  return accepted;
+}
+
+// `trials` copies of `stream` with one random bit flipped, each decoded in the document
+// `withStream` makes: an error is one line (or the table decodes); never a crash. Returns them.
+std::vector<std::vector<uint8_t>> expectBitFlipsFailCleanly(const std::vector<uint8_t>& stream, unsigned seed, int trials,
+                                                            const std::function<GltfDocument(const std::vector<uint8_t>&)>& withStream) {
+  std::mt19937 rng(seed);
+  std::vector<std::vector<uint8_t>> flipped;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<uint8_t> bad = stream;
+    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
+    GltfDocument d = withStream(bad);
+    Status s = decodeMepack(d);
+    if (!s.ok()) {
+      EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+    }
+    flipped.push_back(std::move(bad));
+  }
+  return flipped;
+}
+
 }  // namespace
 
 TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
@@ -993,16 +1034,7 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   for (size_t cut = 0; cut < stream.size(); ++cut) {
     expectError(withStream(std::vector<uint8_t>(stream.begin(), stream.begin() + long(cut))), "cut " + std::to_string(cut));
   }
-  std::mt19937 rng(5);
-  for (int t = 0; t < 300; ++t) {
-    std::vector<uint8_t> bad = stream;
-    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
-    GltfDocument d = withStream(bad);
-    Status s = decodeMepack(d);
-    if (!s.ok()) {
-      EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
-    }
-  }
+  const std::vector<std::vector<uint8_t>> flipped = expectBitFlipsFailCleanly(stream, 5, 300, withStream);
   // Hand-made headers: another version, unknown flags, counts far beyond the bytes, bad UTF-8,
   // a name past the string table, an exponent beyond 22, a non-finite number.
   auto header = [](std::vector<uint8_t> bytes) { return bytes; };
@@ -1046,27 +1078,8 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   std::vector<std::vector<uint8_t>> probes = crafted;
   probes.push_back(stream);
   for (size_t cut = 1; cut < stream.size(); cut += 3) probes.emplace_back(stream.begin(), stream.begin() + long(cut));
-  for (int t = 0; t < 60; ++t) {
-    std::vector<uint8_t> bad = stream;
-    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
-    probes.push_back(bad);
-  }
-  test::TempDir dir;
-  std::vector<json> js = jsNodeStreams(dir, probes, n);
-  ASSERT_EQ(js.size(), probes.size());
-  size_t accepted = 0;
-  for (size_t k = 0; k < probes.size(); ++k) {
-    const json cpp = nodeStreamBits(probes[k], n);
-    if (cpp.is_null()) {
-      EXPECT_EQ(js[k]["ok"], false) << "probe " << k;
-      EXPECT_EQ(js[k]["clean"], true) << "probe " << k << ": " << js[k].dump();
-    } else {
-      ++accepted;
-      EXPECT_EQ(js[k]["ok"], true) << "probe " << k << ": " << js[k].dump();
-      EXPECT_EQ(js[k]["table"], cpp) << "probe " << k;
-    }
-  }
-  EXPECT_GE(accepted, 1u);
+  probes.insert(probes.end(), flipped.begin(), flipped.begin() + 60);
+  EXPECT_GE(expectJsDecodesNodeStreamsAsCpp(probes, n), 1u);
   EXPECT_EQ(expanded["nodes"].size(), n);
 }
 
@@ -1144,17 +1157,8 @@ TEST(MepackExtension, HostileMeshTablesFailWithOneLineErrors) {
     EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << s.message();
     probes.push_back(std::move(part));
   }
-  std::mt19937 rng(11);
-  for (int t = 0; t < 200; ++t) {
-    std::vector<uint8_t> bad = stream;
-    bad[rng() % bad.size()] ^= uint8_t(1u << (rng() % 8));
-    GltfDocument d = withStream(bad);
-    Status s = decodeMepack(d);
-    if (!s.ok()) {
-      EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
-    }
-    if (t < 60) probes.push_back(std::move(bad));
-  }
+  const std::vector<std::vector<uint8_t>> flipped = expectBitFlipsFailCleanly(stream, 11, 200, withStream);
+  probes.insert(probes.end(), flipped.begin(), flipped.begin() + 60);
   // Crafted: header (version 1, n nodes, no bases, no strings, flag 4), then the mesh table.
   const uint8_t c = uint8_t(n);
   auto crafted = [&](std::vector<uint8_t> table_bytes) {
@@ -1176,19 +1180,7 @@ TEST(MepackExtension, HostileMeshTablesFailWithOneLineErrors) {
     EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << s.message();
     probes.push_back(hand[k]);
   }
-  test::TempDir dir;
-  std::vector<json> js = jsNodeStreams(dir, probes, n);
-  ASSERT_EQ(js.size(), probes.size());
-  for (size_t k = 0; k < probes.size(); ++k) {
-    const json cpp = nodeStreamBits(probes[k], n);
-    if (cpp.is_null()) {
-      EXPECT_EQ(js[k]["ok"], false) << "probe " << k;
-      EXPECT_EQ(js[k]["clean"], true) << "probe " << k << ": " << js[k].dump();
-    } else {
-      EXPECT_EQ(js[k]["ok"], true) << "probe " << k << ": " << js[k].dump();
-      EXPECT_EQ(js[k]["table"], cpp) << "probe " << k;
-    }
-  }
+  EXPECT_GE(expectJsDecodesNodeStreamsAsCpp(probes, n), 1u);
   EXPECT_TRUE(nodeStreamBits(stream, n)["meshes"].is_array());
 }
 
