@@ -61,9 +61,19 @@ enum StringCode : uint64_t {
                         // magnitude q * 10^(scale - k) + r (a float's text such as "478.499999999994")
   kGlobalIdV4 = 9,      // version 3: kGlobalIdV4 + t (t < 4), 15 bytes: a version-4 UUID's 122 free bits
   kBackReference3 = 13,
+  kSameAsType = 13,     // version 7: the value of the same slot in the type's previous record
+  kBackReference7 = 14,
 };
 
-uint64_t backReferenceBase(uint8_t version) { return version >= 3 ? kBackReference3 : kBackReference2; }
+uint64_t backReferenceBase(uint8_t version) {
+  return version >= 7 ? kBackReference7 : version >= 3 ? kBackReference3 : kBackReference2;
+}
+
+// Version 7: the fields in this order (typeName first: it names the record's type, whose previous
+// record then predicts the other fields and the property values; Revit and most exporters repeat
+// a type's class, predefined type, object type and property sets on every instance).
+constexpr int kFieldOrderV7[kFieldCount] = {4, 0, 1, 2, 3, 5};
+int fieldAt(uint8_t version, int i) { return version >= 7 ? kFieldOrderV7[i] : i; }
 
 // Version 5: a back-reference first names one of the column's kRecentStrings most recently used
 // strings (0 = the latest), then the seen table: Revit writes a value in two or more components
@@ -359,8 +369,16 @@ struct Encoder {
   }
 
   // `in_record`: a string of the component record being coded (kSameRecord may name it).
-  void string(EncodeColumn& c, const std::string& s, bool in_record = false) {
+  // `predicted` (version 7): the same slot's value in the previous record of this record's type.
+  void string(EncodeColumn& c, const std::string& s, bool in_record = false, const std::string* predicted = nullptr) {
     auto it = c.seen.find(s);
+    // Version 7: the type's previous value, unless the column's latest string is the same (rank
+    // 0 then: measured a few bytes smaller, as runs of one type keep the recency codes constant).
+    if (version >= 7 && predicted && *predicted == s && it != c.seen.end() && !(c.recent_count && c.recent[0] == it->second)) {
+      c.w.varint(kSameAsType);  // neither joins the seen table nor moves the recency list
+      finishRecordString(s, in_record);
+      return;
+    }
     if (it != c.seen.end()) {
       const uint32_t j = it->second;
       if (version >= 5) {
@@ -496,6 +514,24 @@ struct Encoder {
   }
 };
 
+// Version 7: what a component record leaves for the next record of its type (the same typeName,
+// or both without one): its fields, systems, resolved groups and per definition its values in
+// row order (Revit repeats some sets twice in a record: the k-th row of a definition is
+// predicted by the k-th row of that definition in the type's previous record).
+template <typename Text>
+struct TypeRecord {
+  std::array<bool, kFieldCount> has{};
+  std::array<Text, kFieldCount> fields{};
+  std::vector<Text> systems;
+  std::vector<std::pair<uint32_t, uint32_t>> groups;  // (layout, group number within the layout)
+  std::unordered_map<uint32_t, std::vector<Text>> values;
+};
+
+// The key under which a record's type is kept: its typeName, or one key for records without one.
+std::string typeKey(bool has_type_name, std::string_view type_name) {
+  return has_type_name ? "T" + std::string(type_name) : std::string("N");
+}
+
 // Rows split into runs of the same set: a property set of a component. Runs are what repeats
 // with identical values across components of the same type. With kWholeList one run of all rows.
 template <typename F>
@@ -544,6 +580,7 @@ struct Decoder {
   size_t decoded_bytes = 0;
   size_t rows_left = 0;
   std::string error;
+  std::unordered_map<std::string, TypeRecord<std::string_view>> types;  // version 7, as in the encoder
 
   bool fail(const std::string& message) {
     if (error.empty()) error = message;
@@ -555,16 +592,22 @@ struct Decoder {
     return decoded_bytes <= kMaxDecodedStringBytes || fail("decoded text exceeds 256 MiB");
   }
 
-  bool string(DecodeColumn& c, std::string_view& out, bool in_record = false) {
-    if (!stringCode(c, out, in_record)) return false;
+  // `predicted` (version 7): the slot's value in the type's previous record, or null.
+  bool string(DecodeColumn& c, std::string_view& out, bool in_record = false, const std::string_view* predicted = nullptr) {
+    if (!stringCode(c, out, in_record, predicted)) return false;
     if (in_record && version >= 3) record_strings.push_back(out);
     return true;
   }
 
-  bool stringCode(DecodeColumn& c, std::string_view& out, bool in_record) {
+  bool stringCode(DecodeColumn& c, std::string_view& out, bool in_record, const std::string_view* predicted) {
     ByteReader& r = c.r;
     uint64_t code = r.varint();
     if (r.failed()) return fail("truncated string");
+    if (version >= 7 && code == kSameAsType) {
+      if (!predicted) return fail("same-as-type reference without a value of the type's previous record");
+      out = *predicted;
+      return count(out.size());
+    }
     if (version >= 3 && code == kSameRecord) {
       uint64_t d = r.varint();
       if (r.failed() || !in_record || d == 0 || d > record_strings.size()) {
@@ -869,11 +912,27 @@ struct Decoder {
     if (s.failed()) return fail("truncated record");
     json m = json::object();
     record_strings.clear();
-    for (int f = 0; f < kFieldCount; ++f) {
+    const bool by_type = version >= 7;
+    TypeRecord<std::string_view> current;
+    const TypeRecord<std::string_view>* ref = nullptr;  // version 7: the type's previous record
+    if (by_type && !(mask & (1u << 4))) {
+      auto t = types.find(typeKey(false, {}));
+      if (t != types.end()) ref = &t->second;
+    }
+    for (int i = 0; i < kFieldCount; ++i) {
+      const int f = fieldAt(version, i);
       if (!(mask & (1u << f))) continue;
       std::string_view v;
-      if (!string(columns[kFieldBase + size_t(f)], v, true)) return false;
+      const std::string_view* predicted = ref && i > 0 && ref->has[size_t(f)] ? &ref->fields[size_t(f)] : nullptr;
+      if (!string(columns[kFieldBase + size_t(f)], v, true, predicted)) return false;
       m[kFieldKeys[f]] = std::string(v);
+      current.has[size_t(f)] = true;
+      current.fields[size_t(f)] = v;
+      if (by_type && i == 0) {
+        // typeName (first in version 7) names the type; records without one share a type.
+        auto t = types.find(typeKey(true, v));
+        if (t != types.end()) ref = &t->second;
+      }
     }
     if (mask & kSystemsBit) {
       uint64_t n = s.varint();
@@ -885,29 +944,52 @@ struct Decoder {
       a.reserve(size_t(n));
       for (uint64_t i = 0; i < n; ++i) {
         std::string_view v;
-        if (!string(c, v, true)) return false;
+        const size_t k = current.systems.size();
+        if (!string(c, v, true, ref && k < ref->systems.size() ? &ref->systems[k] : nullptr)) return false;
         a.emplace_back(std::string(v));
+        current.systems.push_back(v);
       }
     }
     if (mask & kPropertiesBit) {
       uint64_t group_count = s.varint();
-      if (s.failed() || group_count > s.remaining() / 2) return fail("group count past the end");
+      if (s.failed()) return fail("group count past the end");
+      // Version 7: 0 is "the groups of the type's previous record", n + 1 is n groups.
+      const bool as_type = by_type && group_count == 0;
+      if (as_type && !ref) return fail("groups of a type without a previous record");
+      if (by_type && !as_type) --group_count;
+      if (!as_type && group_count > s.remaining() / 2) return fail("group count past the end");
       // The group codes first (they are all in the structure section), so the row list is
       // allocated once: growing it row by row was a visible share of the decode time.
-      std::vector<std::pair<uint32_t, uint64_t>> codes(static_cast<size_t>(group_count));
+      std::vector<std::pair<uint32_t, uint64_t>> codes;
       size_t row_count = 0;
-      for (auto& [l, repeat] : codes) {
-        uint64_t layout = s.varint();
-        repeat = s.varint();
-        if (s.failed() || layout >= layouts.size()) return fail("group names a layout past the table");
-        l = uint32_t(layout);
-        row_count += layouts[l].size();
+      if (as_type) {
+        for (const auto& [l, g] : ref->groups) codes.emplace_back(l, uint64_t(g) + 1);
+        for (const auto& [l, g] : codes) row_count += layouts[l].size();
         if (row_count > rows_left) return fail("rows exceed the stream's bound");
+      } else {
+        codes.resize(static_cast<size_t>(group_count));
+        for (auto& [l, repeat] : codes) {
+          uint64_t layout = s.varint();
+          repeat = s.varint();
+          if (s.failed() || layout >= layouts.size()) return fail("group names a layout past the table");
+          l = uint32_t(layout);
+          row_count += layouts[l].size();
+          if (row_count > rows_left) return fail("rows exceed the stream's bound");
+        }
       }
       json& properties = m["properties"];
       properties = json::array();
       json::array_t& rows = properties.get_ref<json::array_t&>();
       rows.reserve(row_count);
+      std::unordered_map<uint32_t, uint32_t> occurrence;  // version 7: definition -> its rows so far
+      auto noteRow = [&](uint32_t d, std::string_view v) -> const std::string_view* {
+        if (!by_type) return nullptr;
+        const uint32_t o = occurrence[d]++;
+        current.values[d].push_back(v);
+        if (!ref) return nullptr;
+        auto p = ref->values.find(d);
+        return p != ref->values.end() && o < p->second.size() ? &p->second[o] : nullptr;
+      };
       for (const auto& [l, repeat] : codes) {
         const std::vector<uint32_t>& layout = layouts[l];
         std::vector<Group>& known = groups[l];
@@ -918,18 +1000,33 @@ struct Decoder {
           for (std::string_view v : group.values) bytes += v.size();
           if (!count(bytes) || !appendRows(layout, group.values, rows)) return false;
           if (version >= 3) record_strings.insert(record_strings.end(), group.values.begin(), group.values.end());
+          if (by_type) {
+            current.groups.emplace_back(l, uint32_t(repeat - 1));
+            for (size_t i = 0; i < layout.size(); ++i) noteRow(layout[i], group.values[i]);
+          }
           continue;
         }
         Group group;
         group.layout = l;
         group.values.resize(layout.size());
+        if (by_type) current.groups.emplace_back(l, uint32_t(known.size()));
         for (size_t i = 0; i < layout.size(); ++i) {
-          if (!string(columns[fixedSections(version) + layout[i]], group.values[i], true)) return false;
+          std::string_view& v = group.values[i];
+          // The prediction is looked up before the value is read (noteRow records the value after).
+          const std::string_view* predicted = nullptr;
+          if (by_type && ref) {
+            auto p = ref->values.find(layout[i]);
+            const uint32_t o = occurrence.count(layout[i]) ? occurrence[layout[i]] : 0;
+            if (p != ref->values.end() && o < p->second.size()) predicted = &p->second[o];
+          }
+          if (!string(columns[fixedSections(version) + layout[i]], v, true, predicted)) return false;
+          noteRow(layout[i], v);
         }
         if (!appendRows(layout, group.values, rows)) return false;
         known.push_back(std::move(group));
       }
     }
+    if (by_type) types[typeKey(current.has[4], current.fields[4])] = std::move(current);
     out = json::object();
     out["mepack"] = std::move(m);
     return true;
@@ -1095,6 +1192,7 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
 
   // Pass 2: the records.
   std::vector<std::unordered_map<std::string, uint32_t>> groups(layouts.size());
+  std::unordered_map<std::string, TypeRecord<std::string>> types;  // version 7
   ByteWriter& s = columns[kStructure].w;
   uint32_t previous = 0;
   for (size_t i = 0; i < records.size(); ++i) {
@@ -1115,20 +1213,44 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     if (m.contains("properties")) mask |= kPropertiesBit;
     s.u8(mask);
     enc.beginRecord();
-    for (int f = 0; f < kFieldCount; ++f) {
-      if (mask & (1u << f)) {
-        enc.string(columns[kFieldBase + size_t(f)], m[kFieldKeys[f]].get_ref<const std::string&>(), true);
-      }
+    const bool by_type = version >= 7;
+    TypeRecord<std::string> current;
+    const TypeRecord<std::string>* ref = nullptr;  // version 7: the type's previous record
+    if (by_type) {
+      auto t = types.find(typeKey(mask & (1u << 4), (mask & (1u << 4)) ? m["typeName"].get_ref<const std::string&>() : ""));
+      if (t != types.end()) ref = &t->second;
+    }
+    for (int i = 0; i < kFieldCount; ++i) {
+      const int f = fieldAt(version, i);
+      if (!(mask & (1u << f))) continue;
+      const std::string& v = m[kFieldKeys[f]].get_ref<const std::string&>();
+      enc.string(columns[kFieldBase + size_t(f)], v, true, ref && i > 0 && ref->has[size_t(f)] ? &ref->fields[size_t(f)] : nullptr);
+      current.has[size_t(f)] = true;
+      current.fields[size_t(f)] = v;
     }
     if (mask & kSystemsBit) {
       s.varint(m["systems"].size());
-      for (const json& name : m["systems"]) enc.string(columns[kSystems], name.get_ref<const std::string&>(), true);
+      for (const json& name : m["systems"]) {
+        const std::string& v = name.get_ref<const std::string&>();
+        const size_t k = current.systems.size();
+        enc.string(columns[kSystems], v, true, ref && k < ref->systems.size() ? &ref->systems[k] : nullptr);
+        current.systems.push_back(v);
+      }
     }
-    if (!(mask & kPropertiesBit)) continue;
+    auto finish = [&]() {
+      if (by_type) types[typeKey(current.has[4], current.fields[4])] = std::move(current);
+    };
+    if (!(mask & kPropertiesBit)) {
+      finish();
+      continue;
+    }
     const json& rows = m["properties"];
     std::vector<std::pair<size_t, size_t>> runs;
     forEachRun(rows, grouping, [&](size_t begin, size_t end) { runs.emplace_back(begin, end); });
-    s.varint(runs.size());
+    // Each run's layout and value key; version 7 sends "the groups of the type's previous record"
+    // as one code when every run repeats them in order.
+    std::vector<uint32_t> run_layouts;
+    std::vector<std::string> contents;
     for (const auto& [begin, end] : runs) {
       std::vector<uint32_t> layout;
       std::string content;
@@ -1139,20 +1261,66 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
         content += ':';
         content += v;
       }
-      uint32_t l = layout_index.at(layout);
+      run_layouts.push_back(layout_index.at(layout));
+      contents.push_back(std::move(content));
+    }
+    std::unordered_map<uint32_t, uint32_t> occurrence;  // definition -> rows of it so far in this record
+    auto noteRow = [&](uint32_t d, const std::string& v) -> const std::string* {
+      if (!by_type) return nullptr;
+      const uint32_t o = occurrence[d]++;
+      current.values[d].push_back(v);
+      if (!ref) return nullptr;
+      auto p = ref->values.find(d);
+      return p != ref->values.end() && o < p->second.size() ? &p->second[o] : nullptr;
+    };
+    if (by_type && ref && ref->groups.size() == runs.size()) {
+      bool same = true;
+      for (size_t g = 0; g < runs.size() && same; ++g) {
+        auto known = groups[run_layouts[g]].find(contents[g]);
+        same = run_layouts[g] == ref->groups[g].first && known != groups[run_layouts[g]].end() &&
+               known->second == ref->groups[g].second;
+      }
+      if (same) {
+        s.varint(0);
+        for (size_t g = 0; g < runs.size(); ++g) {
+          for (size_t k = runs[g].first; k < runs[g].second; ++k) {
+            const std::string& v = rows[k]["value"].get_ref<const std::string&>();
+            enc.noteRecordString(v);
+            noteRow(layouts[run_layouts[g]]->at(k - runs[g].first), v);
+          }
+        }
+        current.groups = ref->groups;
+        finish();
+        continue;
+      }
+    }
+    s.varint(runs.size() + (by_type ? 1 : 0));
+    for (size_t g = 0; g < runs.size(); ++g) {
+      const auto [begin, end] = runs[g];
+      const uint32_t l = run_layouts[g];
+      const std::vector<uint32_t>& layout = *layouts[l];
       s.varint(l);
-      auto known = groups[l].find(content);
+      auto known = groups[l].find(contents[g]);
       if (known != groups[l].end()) {
         s.varint(1 + uint64_t(known->second));
-        for (size_t k = begin; k < end; ++k) enc.noteRecordString(rows[k]["value"].get_ref<const std::string&>());
+        current.groups.emplace_back(l, known->second);
+        for (size_t k = begin; k < end; ++k) {
+          const std::string& v = rows[k]["value"].get_ref<const std::string&>();
+          enc.noteRecordString(v);
+          noteRow(layout[k - begin], v);
+        }
         continue;
       }
       s.varint(0);
-      groups[l].emplace(std::move(content), uint32_t(groups[l].size()));
+      current.groups.emplace_back(l, uint32_t(groups[l].size()));
+      groups[l].emplace(contents[g], uint32_t(groups[l].size()));
       for (size_t k = begin; k < end; ++k) {
-        enc.string(columns[fixed + layout[k - begin]], rows[k]["value"].get_ref<const std::string&>(), true);
+        const std::string& v = rows[k]["value"].get_ref<const std::string&>();
+        const std::string* predicted = noteRow(layout[k - begin], v);
+        enc.string(columns[fixed + layout[k - begin]], v, true, predicted);
       }
     }
+    finish();
   }
 
   ByteWriter w;
@@ -1177,7 +1345,7 @@ Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, s
   if (r.failed() || section_count < fixedSections(version) || section_count > r.remaining()) {
     return Status::error("property stream: bad section count");
   }
-  Decoder dec{dictionary, version, {}, {}, {}, {}, {}, {}, {}, 0, 0, {}};
+  Decoder dec{dictionary, version, {}, {}, {}, {}, {}, {}, {}, 0, 0, {}, {}};
   std::vector<uint64_t> lengths(static_cast<size_t>(section_count));
   for (uint64_t& length : lengths) {
     length = r.varint();

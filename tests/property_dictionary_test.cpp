@@ -725,6 +725,37 @@ TEST(PropertyColumns, HostileVersionFourLayoutsFailCleanly) {
 
 namespace {
 
+// Version 7: components of three types in a shuffled order (as a building's pipes, bends and
+// valves follow the network), each type with its own class, predefined type, object type and
+// property values, a Length of its own per component, and every fourth component of a type a
+// copy of that type's previous one.
+std::vector<PropertyRecord> typedRecords() {
+  std::mt19937 rng(7);
+  const char* names[3] = {"Pipe Types:Kupfer", "Bogen Kupfer:Allgemein", "Valve:DN15"};
+  const char* classes[3] = {"IfcPipeSegment", "IfcPipeFitting", "IfcValve"};
+  const char* predefined[3] = {"RIGIDSEGMENT", "BEND", "ISOLATING"};
+  std::vector<PropertyRecord> records;
+  int seen[3] = {0, 0, 0};
+  std::string last_length[3];
+  for (uint32_t c = 0; c < 150; ++c) {
+    const int t = int(rng() % 3);
+    const std::string length = seen[t] % 4 == 3 ? last_length[t] : std::to_string(200 + rng() % 5000) + "." + std::to_string(rng() % 1000);
+    last_length[t] = length;
+    ++seen[t];
+    nlohmann::json properties = nlohmann::json::array();
+    properties.push_back(row("Constraints", "Horizontal Justification", t == 1 ? "Left" : "Center"));
+    properties.push_back(row("Dimensions", "Size", "DN" + std::to_string(15 + 5 * t) + " mm"));
+    properties.push_back(row("Dimensions", "Length", length));
+    properties.push_back(row("Mechanical", "Material", t == 2 ? "Messing" : "Kupfer"));
+    properties.push_back(row("Other", "Family", std::string(names[t]) + " family"));
+    properties.push_back(row("Other", "Type", std::string(names[t]) + " type"));
+    records.push_back({c + 1, {{"mepack", {{"class", classes[t]}, {"predefinedType", predefined[t]},
+                                           {"objectType", std::string(names[t]) + ":" + std::to_string(1000 + t)},
+                                           {"typeName", names[t]}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
 // Components whose "Length" alternates between a few of many distinct values in pairs (as Revit
 // writes an element and its parts, or pairs of fittings), with a "Mark" of their own.
 std::vector<PropertyRecord> recentValueRecords() {
@@ -746,7 +777,10 @@ std::vector<PropertyRecord> recentValueRecords() {
 
 // A hand-made version-5 stream: one definition, and one component of one new group per value
 // code list in `values` (each a list of varints in the definition's value column).
-Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vector<std::vector<uint64_t>>& values) {
+// Version 7: `group_codes`, when given, is each component's group count code (0: the groups of
+// the type's previous record, n + 1: n groups) instead of one group.
+Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vector<std::vector<uint64_t>>& values,
+                                                 const std::vector<uint64_t>& group_codes = {}) {
   const PropertyDictionary& d = builtinPropertyDictionary();
   std::vector<ByteWriter> sections(19);
   sections[2].varint(1);
@@ -759,14 +793,17 @@ Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vec
   sections[7].varint(1);
   sections[7].varint(version >= 4 ? 2 : 1);
   sections[7].varint(0);
-  for (const auto& codes : values) {
+  for (size_t i = 0; i < values.size(); ++i) {
     sections[0].varint(1);
     sections[0].u8(1);
     sections[0].u8(0x80);
-    sections[0].varint(1);
-    sections[0].varint(0);
-    sections[0].varint(0);
-    for (uint64_t v : codes) sections[18].varint(v);
+    const uint64_t group_code = i < group_codes.size() ? group_codes[i] : version >= 7 ? 2 : 1;
+    sections[0].varint(group_code);
+    if (group_code != 0) {
+      sections[0].varint(0);
+      sections[0].varint(0);
+    }
+    for (uint64_t v : values[i]) sections[18].varint(v);
   }
   ByteWriter w;
   w.raw("MPKP", 4);
@@ -842,14 +879,15 @@ TEST(PropertyColumns, VersionFiveBackReferencesNameTheLatestStringsFirst) {
   EXPECT_NE(no_scale.error().find("decimal"), std::string::npos) << no_scale.error();
 }
 
-TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveAndSixStreamsAndCorruptions) {
+TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveToSevenStreamsAndCorruptions) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   const PropertyDictionary& d = builtinPropertyDictionary();
   std::vector<std::vector<uint8_t>> cases;
   std::mt19937 rng(17);
-  for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords()}) {
+  for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords(), typedRecords()}) {
     for (auto [version, grouping] : {std::pair{5, PropertyGrouping::kSetRuns}, std::pair{5, PropertyGrouping::kWholeList},
-                                     std::pair{6, PropertyGrouping::kSetRuns}, std::pair{6, PropertyGrouping::kWholeList}}) {
+                                     std::pair{6, PropertyGrouping::kSetRuns}, std::pair{6, PropertyGrouping::kWholeList},
+                                     std::pair{7, PropertyGrouping::kSetRuns}, std::pair{7, PropertyGrouping::kWholeList}}) {
       std::vector<uint8_t> stream = encodePropertyRecords(records, d, uint8_t(version), grouping);
       cases.push_back(stream);
       for (int trial = 0; trial < 25; ++trial) {
@@ -932,7 +970,7 @@ std::vector<PropertyRecord> dictionaryNameRecords() {
 TEST(PropertyColumns, NeighbouringDictionaryEntriesCostLessInVersionSixAndRoundTripExactly) {
   expectRoundTripAndFewerBytesThanTheVersionBefore(dictionaryNameRecords(), 6);
   expectRoundTrip(recentValueRecords(), 6, PropertyGrouping::kWholeList);
-  EXPECT_EQ(kPropertyStreamVersion, 6);
+  EXPECT_GE(kPropertyStreamVersion, 6);
 }
 
 TEST(PropertyColumns, VersionSixDictionaryDistancesOutsideTheDictionaryFailCleanly) {
@@ -961,4 +999,36 @@ TEST(PropertyColumns, VersionSixDictionaryDistancesOutsideTheDictionaryFailClean
   Result<std::vector<PropertyRecord>> v5 = recentStream(5, {{1, 10}, {1, 0}});
   ASSERT_TRUE(v5.ok()) << v5.error();
   EXPECT_EQ(valuesOf(v5.value()), (std::vector<std::string>{d.entries[10], d.entries[0]}));
+}
+
+// ---- version 7: the type's previous record predicts fields, values and groups ----
+
+TEST(PropertyColumns, InterleavedTypesCostLessInVersionSevenAndRoundTripExactly) {
+  expectRoundTripAndFewerBytesThanTheVersionBefore(typedRecords(), 7);
+  expectRoundTrip(recentValueRecords(), 7, PropertyGrouping::kWholeList);
+  EXPECT_EQ(kPropertyStreamVersion, 7);
+}
+
+TEST(PropertyColumns, VersionSevenTypeReferencesWithoutATypeRecordFailCleanly) {
+  const PropertyDictionary& d = builtinPropertyDictionary();
+  // Entry 5, then code 13 (the type's previous value: entry 5 again, the records have no
+  // typeName and share one type), then rank 0 (code 14), then a copy of the previous groups.
+  Result<std::vector<PropertyRecord>> ok = recentStream(7, {{1, 10}, {13}, {14}, {}}, {2, 2, 2, 0});
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(valuesOf(ok.value()), (std::vector<std::string>{d.entries[5], d.entries[5], d.entries[5], d.entries[5]}));
+  // In version 6, code 13 is a back-reference (rank 0) and 14 rank 1.
+  Result<std::vector<PropertyRecord>> v6 = recentStream(6, {{1, 10}, {1, 0}, {14}});
+  ASSERT_TRUE(v6.ok()) << v6.error();
+  EXPECT_EQ(valuesOf(v6.value()).back(), d.entries[5]);
+  for (const auto& [values, group_codes] : std::vector<std::pair<std::vector<std::vector<uint64_t>>, std::vector<uint64_t>>>{
+           {{{13}}, {}},                   // no record of the type yet
+           {{{}}, {0}},                    // the groups of a type without a previous record
+           {{{1, 10}, {15}}, {}},          // rank 1 with one string seen
+           {{{1, 10}, {1, 0}}, {2, 1 + (uint64_t(1) << 40)}},  // a huge group count
+       }) {
+    Result<std::vector<PropertyRecord>> back = recentStream(7, values, group_codes);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();
+  }
 }

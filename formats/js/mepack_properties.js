@@ -55,7 +55,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version >= 2 && version <= 6) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
+  if (version >= 2 && version <= 7) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -155,7 +155,7 @@ export function decodePropertyRecords(bytes, dictionary) {
 }
 
 
-// ---- versions 2 to 5: typed columns (formats/property_dictionary_columns.cpp) ----
+// ---- versions 2 to 7: typed columns (formats/property_dictionary_columns.cpp) ----
 
 const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
 // Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
@@ -261,7 +261,10 @@ function colVarint(c, message) {
 // Decodes the stream after magic and version.
 function decodePropertyColumns(bytes, dictionary, version) {
   const kFixedSections = fixedSections(version);
-  const backBase = version >= 3 ? 13 : 7;
+  const backBase = version >= 7 ? 14 : version >= 3 ? 13 : 7;
+  // Version 7: typeName first; the type's previous record predicts the other fields and values.
+  const fieldOrder = version >= 7 ? [4, 0, 1, 2, 3, 5] : [0, 1, 2, 3, 4, 5];
+  const types = new Map();
   const top = new Reader(bytes, 'property stream');
   const entries = top.varint('truncated header');
   if (entries !== dictionary.entries.length) {
@@ -307,14 +310,19 @@ function decodePropertyColumns(bytes, dictionary, version) {
     if (c.pos >= c.end) fail(message);
     return c.b[c.pos++];
   };
-  const readString = (c, inRecord) => {
-    const s = readStringCode(c, inRecord);
+  // predicted (version 7): the slot's value in the type's previous record, or undefined.
+  const readString = (c, inRecord, predicted) => {
+    const s = readStringCode(c, inRecord, predicted);
     if (inRecord && version >= 3) recordStrings.push(s);
     return s;
   };
-  const readStringCode = (c, inRecord) => {
+  const readStringCode = (c, inRecord, predicted) => {
     const code = colVarint(c, 'truncated string');
     let s;
+    if (version >= 7 && code === 13) {
+      if (predicted === undefined) fail("same-as-type reference without a value of the type's previous record");
+      return counted(predicted);
+    }
     if (version >= 3 && code === 7) {
       const d = colVarint(c, 'same-record reference past the record');
       if (!inRecord || d === 0 || d > recordStrings.length) fail('same-record reference past the record');
@@ -508,22 +516,63 @@ function decodePropertyColumns(bytes, dictionary, version) {
     const mask = u8(structure, 'truncated record');
     const m = {};
     recordStrings = [];
-    for (let f = 0; f < 6; f++) if (mask & (1 << f)) m[kFieldKeys[f]] = readString(columns[S.fields + f], true);
+    const byType = version >= 7;
+    // Version 7: what this record leaves for its type's next record (formats/property_dictionary_columns.cpp, TypeRecord).
+    const current = { fields: [], systems: [], groups: [], values: new Map() };
+    let ref = byType && !(mask & 16) ? types.get('N') : undefined;
+    for (let i = 0; i < 6; i++) {
+      const f = fieldOrder[i];
+      if (!(mask & (1 << f))) continue;
+      const v = readString(columns[S.fields + f], true, ref !== undefined && i > 0 ? ref.fields[f] : undefined);
+      m[kFieldKeys[f]] = v;
+      current.fields[f] = v;
+      if (byType && i === 0) ref = types.get('T' + v);
+    }
     if (mask & 64) {
       const sys = columns[S.systems];
       const n = colVarint(structure, 'systems count past the end');
       if (n > sys.end - sys.pos) fail('systems count past the end');
       const a = new Array(n);
-      for (let i = 0; i < n; i++) a[i] = readString(sys, true);
+      for (let i = 0; i < n; i++) {
+        a[i] = readString(sys, true, ref !== undefined ? ref.systems[i] : undefined);
+        current.systems.push(a[i]);
+      }
       m.systems = a;
     }
     if (mask & 128) {
-      const groupCount = colVarint(structure, 'group count past the end');
-      if (groupCount > (structure.end - structure.pos) / 2) fail('group count past the end');
+      let groupCount = colVarint(structure, 'group count past the end');
+      // Version 7: 0 is "the groups of the type's previous record", n + 1 is n groups.
+      const asType = byType && groupCount === 0;
+      if (asType && ref === undefined) fail("groups of a type without a previous record");
+      if (byType && !asType) groupCount--;
+      if (!asType && groupCount > (structure.end - structure.pos) / 2) fail('group count past the end');
+      let codes;
+      if (asType) {
+        codes = ref.groups.map(([l, g]) => [l, g + 1]);
+      } else {
+        codes = new Array(groupCount);
+        for (let g = 0; g < groupCount; g++) {
+          const l = colVarint(structure, 'truncated group'), repeat = colVarint(structure, 'truncated group');
+          if (l >= layoutCount) fail('group names a layout past the table');
+          codes[g] = [l, repeat];
+        }
+      }
       const rows = [];
-      for (let g = 0; g < groupCount; g++) {
-        const l = colVarint(structure, 'truncated group'), repeat = colVarint(structure, 'truncated group');
-        if (l >= layoutCount) fail('group names a layout past the table');
+      const occurrence = new Map();
+      const predictedOf = (d) => {
+        if (ref === undefined) return undefined;
+        const p = ref.values.get(d);
+        const o = occurrence.get(d) || 0;
+        return p !== undefined && o < p.length ? p[o] : undefined;
+      };
+      const noteRow = (d, v) => {
+        if (!byType) return;
+        occurrence.set(d, (occurrence.get(d) || 0) + 1);
+        const list = current.values.get(d);
+        if (list === undefined) current.values.set(d, [v]);
+        else list.push(v);
+      };
+      for (const [l, repeat] of codes) {
         const layout = layouts[l], known = groups[l];
         if (repeat > 0) {
           if (repeat - 1 >= known.length) fail('group repeat past the groups of its layout');
@@ -531,15 +580,24 @@ function decodePropertyColumns(bytes, dictionary, version) {
           for (const v of values) counted(v);
           appendRows(layout, values, rows);
           if (version >= 3) for (const v of values) recordStrings.push(v);
+          if (byType) {
+            current.groups.push([l, repeat - 1]);
+            for (let i = 0; i < layout.length; i++) noteRow(layout[i], values[i]);
+          }
           continue;
         }
+        if (byType) current.groups.push([l, known.length]);
         const values = new Array(layout.length);
-        for (let i = 0; i < layout.length; i++) values[i] = readString(columns[kFixedSections + layout[i]], true);
+        for (let i = 0; i < layout.length; i++) {
+          values[i] = readString(columns[kFixedSections + layout[i]], true, byType ? predictedOf(layout[i]) : undefined);
+          noteRow(layout[i], values[i]);
+        }
         appendRows(layout, values, rows);
         known.push(values);
       }
       m.properties = rows;
     }
+    if (byType) types.set(current.fields[4] !== undefined ? 'T' + current.fields[4] : 'N', current);
     return { mepack: m };
   };
 

@@ -123,6 +123,18 @@ int main(int argc, char** argv) {
   // Version 6: dictionary entries as distances within their column.
   save(dir / "property_stream" / "records_v6_dictionary.bin",
        encodePropertyRecords(recent, builtinPropertyDictionary(), 6, PropertyGrouping::kSetRuns));
+  // Version 7: two types interleaved (typeName first; fields, values and whole group lists
+  // predicted by the type's previous record).
+  std::vector<PropertyRecord> typed;
+  for (uint32_t c = 0; c < 12; ++c) {
+    nlohmann::json r = extras;
+    r["mepack"]["typeName"] = c % 3 == 1 ? "Bend" : "Pipe";
+    if (c % 3 == 1) r["mepack"]["class"] = "IfcPipeFitting";
+    if (c % 4 != 3) r["mepack"]["properties"][1]["value"] = std::to_string(c) + ".5";
+    typed.push_back({c + 1, r});
+  }
+  save(dir / "property_stream" / "records_v7_typed.bin",
+       encodePropertyRecords(typed, builtinPropertyDictionary(), 7, PropertyGrouping::kWholeList));
   save(dir / "property_stream" / "records_v1.bin",
        encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
