@@ -4,19 +4,27 @@
 #include <cmath>
 #include <string>
 
+// The corner-angle loop calls these for every corner; GCC stopped inlining angleOf once it had
+// two call sites (8 % of 2CylinderEngine's decode as a call, perf, session 7).
+#if defined(__GNUC__)
+#define MEPACK_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define MEPACK_ALWAYS_INLINE inline
+#endif
+
 namespace mepack {
 namespace {
 
 // atan(t) for t in [0, 1]: a fixed polynomial (error below 1e-5 rad) made of + and * only, so
 // that C++ and JavaScript (formats/js/mepack_decoder.js) compute the same bits; Math.atan and
 // std::atan may differ in the last place.
-double atanUnit(double t) {
+MEPACK_ALWAYS_INLINE double atanUnit(double t) {
   const double t2 = t * t;
   return t * (0.9998660 + t2 * (-0.3302995 + t2 * (0.1801410 + t2 * (-0.0851330 + t2 * 0.0208351))));
 }
 
 // The angle atan2(y, x) for y >= 0, in [0, pi].
-double angleOf(double y, double x) {
+MEPACK_ALWAYS_INLINE double angleOf(double y, double x) {
   const double ax = x < 0 ? -x : x;
   if (y == 0 && ax == 0) return 0;
   double a = ax >= y ? atanUnit(y / ax) : 1.5707963267948966 - atanUnit(ax / y);
@@ -43,8 +51,11 @@ void facesAndCornerAngles(const std::vector<float>& positions, const std::vector
       unit[t * 3 + 1] = ny / len;
       unit[t * 3 + 2] = nz / len;
     }
+    // Corner 0's edges are a and b, so its cross product is (nx, ny, nz) bit for bit (same
+    // operations, same order) and its length is len: one square root less per triangle.
+    corner_angle[t * 3] = angleOf(len, ax * bx + ay * by + az * bz);
     const float* p[3] = {p0, p1, p2};
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 1; k < 3; ++k) {
       const float* o = p[k];
       const float* e = p[(k + 1) % 3];
       const float* f = p[(k + 2) % 3];

@@ -68,8 +68,8 @@ void kMeans(FanScratch& s, int k, int max_iterations, std::vector<int>& labels, 
     sums.assign(size_t(k), Vec3{0, 0, 0});
     for (size_t i = 0; i < n; ++i) sums[size_t(labels[i])] = add(sums[size_t(labels[i])], scale(points[i], weights[i]));
     for (int c = 0; c < k; ++c) {
-      Vec3 m = normalized(sums[size_t(c)]);
-      if (length(m) > 0) centres[size_t(c)] = m;  // an empty or cancelling cluster keeps its centre
+      Vec3 m = fan_math::normalized(sums[size_t(c)]);
+      if (fan_math::length(m) > 0) centres[size_t(c)] = m;  // an empty or cancelling cluster keeps its centre
     }
   }
 }
@@ -85,6 +85,14 @@ bool clustersNarrowerThan(const std::vector<Vec3>& points, const std::vector<int
   return true;
 }
 
+// Is every point a unit vector (|p|^2 within 1e-9 of 1; false for NaN)? Face normals of finite
+// float positions always are.
+bool unitPoints(const std::vector<Vec3>& points) {
+  for (const Vec3& p : points)
+    if (!(std::fabs(dot(p, p) - 1.0) < 1e-9)) return false;
+  return true;
+}
+
 }  // namespace
 
 int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std::vector<int>& labels,
@@ -95,21 +103,35 @@ int clusterFanKMeansCos(const Fan& fan, double cos_beta, int max_iterations, std
   FanScratch& s = scratch ? *scratch : local;
   fanDistinctDirections(fan, s.points, s.weights, s.point_of, stats);
   if (s.points.size() > kMaxKMeansDirections) return clusterFanLeaderCos(fan, cos_beta, labels, stats, &s);
+  return clusterFanKMeansFromDirections(fan, s, cos_beta, max_iterations, 1, labels, stats);
+}
 
-  // k = 1 .. n; at k = n every cluster holds one direction, so the loop always ends.
+int clusterFanKMeansFromDirections(const Fan& fan, FanScratch& s, double cos_beta, int max_iterations, int first_k,
+                                   std::vector<int>& labels, FanClusterStats& stats) {
+  labels.resize(fan.normals.size());
+  // k = first_k .. n; at k = n every cluster holds one direction, so the loop always ends.
   std::vector<int>& point_labels = s.point_labels;
   const int n = int(s.points.size());
-  for (int k = 1; k <= n; ++k) {
+  point_labels.assign(s.points.size(), 0);
+  for (int k = first_k; k <= n; ++k) {
     ++stats.kmeans_rounds;
-    if (k == 1) {
-      point_labels.assign(s.points.size(), 0);
-    } else {
-      kMeans(s, k, max_iterations, point_labels, stats);
-    }
-    if (clustersNarrowerThan(s.points, point_labels, cos_beta, stats)) break;
-    if (k == n) {
+    if (k > 1 && k == n && unitPoints(s.points)) {
+      // k = n (a box corner's third direction, an edge's second): the run's outcome is known.
+      // The farthest-point seeds are all n directions (a seed is ~1e-16 from itself, any other
+      // direction at least 1 - kSameDirectionCos = 5e-11 away), so each direction is its own
+      // cluster: labels are a permutation of 0..n-1, which the renumbering below turns into the
+      // same labels as the identity; the first Lloyd pass changes every label, the second (the
+      // centres move by rounding only) none. Count the work of those steps and of the
+      // acceptance test (which passes: no two directions share a label) without doing them.
+      // Only for unit directions: a hostile stream's infinite positions make NaN normals, on
+      // which the Lloyd passes may run differently (and count other work).
+      const uint64_t passes = max_iterations >= 2 ? 2 : 1;
+      stats.work += uint64_t(n) * uint64_t(k - 1) + passes * uint64_t(n) * uint64_t(k) + uint64_t(n) * uint64_t(n) / 2;
       for (int i = 0; i < n; ++i) point_labels[size_t(i)] = i;
+      break;
     }
+    if (k > 1) kMeans(s, k, max_iterations, point_labels, stats);  // k = 1: every label 0
+    if (clustersNarrowerThan(s.points, point_labels, cos_beta, stats)) break;
   }
 
   // Number the clusters in order of first appearance in the fan; empty clusters vanish.

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "pipeline/normals_directions.h"
 #include "pipeline/parallel.h"
 #include "pipeline/weld.h"
 
@@ -316,8 +317,8 @@ int fanClusterNormals(const Fan& fan, const std::vector<int>& labels, int count,
   }
   int heaviest = 0;
   for (int c = 0; c < count; ++c) {
-    Vec3 n = normalized(sums[size_t(c)]);
-    if (length(n) == 0) {
+    Vec3 n = fan_math::normalized(sums[size_t(c)]);
+    if (fan_math::length(n) == 0) {
       // Opposite normals cancelled: take the heaviest member's own normal.
       double best = -1;
       for (size_t i = 0; i < fan.normals.size(); ++i)

@@ -16,6 +16,7 @@
 #include "formats/gltf_writer.h"
 #include "formats/mepack_extension.h"
 #include "formats/mesh_stream_codec.h"
+#include "formats/mesh_stream_codec_normals.h"
 #include "pipeline/mesh_geometry.h"
 #include "pipeline/regenerate_normals.h"
 #include "tests/test_support.h"
@@ -351,6 +352,112 @@ TEST(ClusteredNormals, FallbackAccessorsCarryTheNormalsADecoderMakes) {
     }
   }
   EXPECT_EQ(differing, 0u);
+}
+
+// The decoder's regeneration done the plain way: every fan built and clustered by clusterFanCos
+// (the decoder's shortcuts, startFan in formats/mesh_stream_codec_clustered_normals.cpp, skip
+// that for fans of one cluster and hand k-means its directions). Normals and work must match.
+struct PlainRegeneration {
+  std::vector<float> normals;  // per corner
+  uint64_t work = 0;
+};
+PlainRegeneration plainRegeneration(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
+                                    const ClusteredNormalsParams& params) {
+  std::vector<double> unit, angle;
+  streamFacesAndCornerAngles(positions, indices, unit, angle);
+  const size_t vertex_count = positions.size() / 3;
+  std::vector<std::vector<uint32_t>> fans(vertex_count);
+  for (size_t c = 0; c < indices.size(); ++c) {
+    const size_t t = c / 3;
+    if (unit[t * 3] != 0 || unit[t * 3 + 1] != 0 || unit[t * 3 + 2] != 0) fans[indices[c]].push_back(uint32_t(c));
+  }
+  const NormalMethod m = params.method == StreamNormalMethod::KMeans    ? NormalMethod::KMeans
+                         : params.method == StreamNormalMethod::Crease  ? NormalMethod::Crease
+                                                                        : NormalMethod::OnePass;
+  PlainRegeneration out;
+  out.normals.assign(indices.size() * 3, 0.f);
+  std::vector<Vec3> main(vertex_count, Vec3{0, 0, 1});
+  std::vector<char> covered(indices.size(), 0);
+  FanClusterStats stats;
+  for (size_t v = 0; v < vertex_count; ++v) {
+    if (fans[v].empty()) continue;
+    Fan fan;
+    for (uint32_t c : fans[v]) {
+      const size_t t = c / 3, k = c % 3;
+      fan.normals.push_back({unit[t * 3], unit[t * 3 + 1], unit[t * 3 + 2]});
+      fan.weights.push_back(std::max(angle[c], 1e-12));
+      fan.others.push_back({indices[t * 3 + (k + 1) % 3], indices[t * 3 + (k + 2) % 3]});
+    }
+    std::vector<int> labels;
+    const int count = clusterFanCos(m, fan, params.cos_beta, params.max_iterations, labels, stats);
+    std::vector<Vec3> normals;
+    const int heaviest = fanClusterNormals(fan, labels, count, normals);
+    main[v] = normals[size_t(heaviest)];
+    for (size_t i = 0; i < fans[v].size(); ++i) {
+      for (int a = 0; a < 3; ++a) out.normals[fans[v][i] * 3 + size_t(a)] = float(normals[size_t(labels[i])][size_t(a)]);
+      covered[fans[v][i]] = 1;
+    }
+  }
+  for (size_t c = 0; c < indices.size(); ++c) {
+    if (covered[c]) continue;
+    for (int a = 0; a < 3; ++a) out.normals[c * 3 + size_t(a)] = float(main[indices[c]][size_t(a)]);
+  }
+  out.work = stats.work;
+  return out;
+}
+
+TEST(ClusteredNormals, TheDecodersShortcutsGiveThePlainClusteringsNormalsAndWork) {
+  std::mt19937 rng(5);
+  std::vector<Primitive> shapes = {cappedCylinder(0.05f, 1.f, 24), cappedCylinder(0.1f, 0.5f, 40, 0.05f),
+                                   sphere(0.3f, 12, 20), box(1, 2, 3), cone(0.1f, 0.5f, 100, 0.f),
+                                   cone(0.1f, 0.3f, 300, 0.1f)};
+  // A bumpy grid: fans of one direction (flat cells), of several within beta and beyond it.
+  Primitive grid;
+  for (int y = 0; y < 12; ++y) {
+    for (int x = 0; x < 12; ++x) {
+      const float z = (x % 4 == 0 || y % 5 == 0) ? 0.f : float(rng() % 5) * 0.03f;
+      grid.positions.insert(grid.positions.end(), {float(x) * 0.1f, float(y) * 0.1f, z});
+    }
+  }
+  for (uint32_t y = 0; y + 1 < 12; ++y) {
+    for (uint32_t x = 0; x + 1 < 12; ++x) {
+      const uint32_t a = y * 12 + x;
+      grid.indices.insert(grid.indices.end(), {a, a + 1, a + 13, a, a + 13, a + 12});
+    }
+  }
+  grid.indices.insert(grid.indices.end(), {0, 0, 1});  // a degenerate triangle
+  shapes.push_back(grid);
+  size_t compared = 0;
+  for (const Primitive& shape : shapes) {
+    for (StreamNormalMethod m : {StreamNormalMethod::KMeans, StreamNormalMethod::OnePass, StreamNormalMethod::Crease}) {
+      for (double cos_beta : {0.5, 0.94, 0.9999, 1.0, -1.0}) {
+        for (int iterations : {0, 1, 2, 32}) {
+          ClusteredNormalsParams params;
+          params.method = m;
+          params.cos_beta = cos_beta;
+          params.max_iterations = iterations;
+          uint64_t work = 0;
+          Result<Primitive> r = regenerateClusteredNormals(shape.positions, shape.indices, params, &work);
+          const PlainRegeneration plain = plainRegeneration(shape.positions, shape.indices, params);
+          if (!r.ok()) {  // too costly: so must the plain way be
+            EXPECT_GT(plain.work, kClusterWorkBase + kClusterWorkPerCorner * shape.indices.size()) << r.error();
+            continue;
+          }
+          EXPECT_EQ(work, plain.work) << int(m) << " " << cos_beta << " " << iterations;
+          const Primitive& p = r.value();
+          ASSERT_EQ(p.indices.size(), shape.indices.size());
+          for (size_t c = 0; c < p.indices.size(); ++c) {
+            for (int a = 0; a < 3; ++a) {
+              ASSERT_EQ(p.normals[size_t(p.indices[c]) * 3 + size_t(a)], plain.normals[c * 3 + size_t(a)])
+                  << int(m) << " " << cos_beta << " " << iterations << " corner " << c;
+            }
+          }
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GE(compared, shapes.size() * 3 * 5 * 4 * 3 / 4);
 }
 
 TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {

@@ -217,8 +217,15 @@ function angleOf(y, x) {
 // Unit face normals (zero for a degenerate triangle) and the angle at every corner
 // (formats/mesh_stream_codec_normals.cpp, facesAndCornerAngles).
 function facesAndCornerAngles(positions, indices) {
+  const unit = new Float64Array(indices.length), cornerAngle = new Float64Array(indices.length);
+  facesAndCornerAnglesInto(positions, indices, unit, cornerAngle);
+  return { unit, cornerAngle };
+}
+
+// The same into given arrays (at least 3 * triangles long; the degenerate triangles' entries are
+// written as zeros).
+function facesAndCornerAnglesInto(positions, indices, unit, cornerAngle) {
   const triangleCount = indices.length / 3;
-  const unit = new Float64Array(triangleCount * 3), cornerAngle = new Float64Array(indices.length);
   const P = positions;
   for (let t = 0; t < triangleCount; t++) {
     const i0 = indices[t * 3] * 3, i1 = indices[t * 3 + 1] * 3, i2 = indices[t * 3 + 2] * 3;
@@ -230,17 +237,22 @@ function facesAndCornerAngles(positions, indices) {
       unit[t * 3] = nx / len;
       unit[t * 3 + 1] = ny / len;
       unit[t * 3 + 2] = nz / len;
+    } else {
+      unit[t * 3] = unit[t * 3 + 1] = unit[t * 3 + 2] = 0;
     }
-    const p = [i0, i1, i2];
-    for (let k = 0; k < 3; k++) {
-      const o = p[k], e = p[(k + 1) % 3], f = p[(k + 2) % 3];
-      const ux = P[e] - P[o], uy = P[e + 1] - P[o + 1], uz = P[e + 2] - P[o + 2];
-      const vx = P[f] - P[o], vy = P[f + 1] - P[o + 1], vz = P[f + 2] - P[o + 2];
-      const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-      cornerAngle[t * 3 + k] = angleOf(Math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
-    }
+    // Corner 0's edges are a and b: its cross product is (nx, ny, nz) and its length len.
+    cornerAngle[t * 3] = angleOf(len, ax * bx + ay * by + az * bz);
+    cornerAngle[t * 3 + 1] = cornerAngleAt(P, i1, i2, i0);
+    cornerAngle[t * 3 + 2] = cornerAngleAt(P, i2, i0, i1);
   }
-  return { unit, cornerAngle };
+}
+
+// The angle at corner o of the triangle (o, e, f) (offsets into P), as the C++ loop over k.
+function cornerAngleAt(P, o, e, f) {
+  const ux = P[e] - P[o], uy = P[e + 1] - P[o + 1], uz = P[e + 2] - P[o + 2];
+  const vx = P[f] - P[o], vy = P[f + 1] - P[o + 1], vz = P[f + 2] - P[o + 2];
+  const cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+  return angleOf(Math.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
 }
 
 // Version 3 normal prediction (formats/mesh_stream_codec_normals.cpp, predictNormalCodes).
@@ -378,6 +390,7 @@ function makeFanScratch() {
     parent: new Uint32Array(n),
     spokes: new Float64Array(2 * n),
     similarity: null,                        // complete linkage, grown on first use
+    directions: 0,                           // directions startFan found
   };
 }
 let fanScratch = null;
@@ -419,7 +432,7 @@ function kMeans(f, n, k, maxIterations, stats) {
   C[1] = P[3 * heaviest + 1];
   C[2] = P[3 * heaviest + 2];
   let centres = 1;
-  nearest.fill(2.0, 0, n);
+  for (let q = 0; q < n; q++) nearest[q] = 2.0;
   while (centres < k) {
     let far = 0, farDistance = -1;
     const lx = C[3 * centres - 3], ly = C[3 * centres - 2], lz = C[3 * centres - 1];
@@ -437,7 +450,7 @@ function kMeans(f, n, k, maxIterations, stats) {
     C[3 * centres + 2] = P[3 * far + 2];
     centres++;
   }
-  labels.fill(-1, 0, n);
+  for (let q = 0; q < n; q++) labels[q] = -1;
   const iterations = Math.max(1, maxIterations);
   for (let iteration = 0; iteration < iterations; iteration++) {
     let changed = false;
@@ -458,7 +471,7 @@ function kMeans(f, n, k, maxIterations, stats) {
     }
     stats.work += n * k;
     if (!changed) break;
-    S.fill(0, 0, 3 * k);
+    for (let q = 0; q < 3 * k; q++) S[q] = 0;
     for (let i = 0; i < n; i++) {
       const s = 3 * labels[i], w = W[i];
       S[s] = S[s] + P[3 * i] * w;
@@ -494,7 +507,7 @@ function clustersNarrowerThan(f, n, cosBeta, stats) {
 // f.labels from the cluster of each direction (f.pointLabels), numbered by first appearance.
 function renumberFan(f, clusters) {
   const renumber = f.renumber, pointOf = f.pointOf, clusterOf = f.pointLabels, labels = f.labels;
-  renumber.fill(-1, 0, clusters);
+  for (let q = 0; q < clusters; q++) renumber[q] = -1;
   let count = 0;
   for (let i = 0; i < f.count; i++) {
     const c = clusterOf[pointOf[i]];
@@ -542,16 +555,38 @@ function clusterFanLeaderCos(f, cosBeta, stats) {
   return renumberFan(f, n);
 }
 
+// Is every one of the n points a unit vector (as normals_kmeans.cpp, unitPoints)?
+function unitPoints(P, n) {
+  for (let i = 0; i < n; i++) {
+    const x = P[3 * i], y = P[3 * i + 1], z = P[3 * i + 2];
+    if (!(Math.abs(x * x + y * y + z * z - 1.0) < 1e-9)) return false;
+  }
+  return true;
+}
+
 function clusterFanKMeansCos(f, cosBeta, maxIterations, stats) {
   const n = distinctDirections(f, stats);
   if (n > kMaxKMeansDirections) return clusterFanLeaderCos(f, cosBeta, stats);
+  return kMeansFromDirections(f, n, cosBeta, maxIterations, 1, stats);
+}
+
+// clusterFanKMeansCos after its first step (pipeline/normals_directions.h,
+// clusterFanKMeansFromDirections): the n directions are in f.points, f.pointWeights, f.pointOf,
+// and the rounds before firstK were counted and failed.
+function kMeansFromDirections(f, n, cosBeta, maxIterations, firstK, stats) {
   const labels = f.pointLabels;
-  for (let k = 1; k <= n; k++) {
+  for (let q = 0; q < n; q++) labels[q] = 0;
+  for (let k = firstK; k <= n; k++) {
     stats.kmeansRounds++;
-    if (k === 1) labels.fill(0, 0, n);
-    else kMeans(f, n, k, maxIterations, stats);
+    if (k > 1 && k === n && unitPoints(f.points, n)) {
+      // Each direction its own cluster; the run's and the test's work counted without doing
+      // them (pipeline/normals_kmeans.cpp explains why the outcome is known).
+      stats.work += n * (k - 1) + (maxIterations >= 2 ? 2 : 1) * n * k + Math.floor((n * n) / 2);
+      for (let i = 0; i < n; i++) labels[i] = i;
+      break;
+    }
+    if (k > 1) kMeans(f, n, k, maxIterations, stats);  // k = 1: every label 0
     if (clustersNarrowerThan(f, n, cosBeta, stats)) break;
-    if (k === n) for (let i = 0; i < n; i++) labels[i] = i;
   }
   return renumberFan(f, n);
 }
@@ -570,7 +605,7 @@ function clusterFanOnePassCos(f, cosBeta, stats) {
       }
     }
     stats.work += Math.floor((n * n) / 2);
-    alive.fill(1, 0, n);
+    for (let q = 0; q < n; q++) alive[q] = 1;
     for (let i = 0; i < n; i++) clusterOf[i] = i;
     for (;;) {
       let best = -Infinity, bi = 0, bj = 0;
@@ -634,7 +669,7 @@ function clusterFanCreaseCos(f, cosBeta, stats) {
     a = b;
   }
   const renumber = f.renumber;
-  renumber.fill(-1, 0, n);
+  for (let q = 0; q < n; q++) renumber[q] = -1;
   let count = 0;
   for (let i = 0; i < n; i++) {
     const r = findRoot(parent, i);
@@ -654,8 +689,8 @@ function clusterFanCos(method, f, cosBeta, maxIterations, stats) {
 // Writes one normal per cluster to out at cluster `base` on; returns the heaviest cluster.
 function fanClusterNormals(f, count, out, base) {
   const N = f.normals, W = f.weights, labels = f.labels, S = f.sums, weight = f.clusterWeight;
-  S.fill(0, 0, 3 * count);
-  weight.fill(0, 0, count);
+  for (let q = 0; q < 3 * count; q++) S[q] = 0;
+  for (let q = 0; q < count; q++) weight[q] = 0;
   for (let i = 0; i < f.count; i++) {
     const s = 3 * labels[i], w = W[i];
     S[s] = S[s] + N[3 * i] * w;
@@ -694,41 +729,142 @@ function fanClusterNormals(f, count, out, base) {
   return heaviest;
 }
 
-// params: {method, maxIterations, cosBeta}. Returns the split geometry as regenerateStreamNormals.
+// How a fan starts (C++ startFan, formats/mesh_stream_codec_clustered_normals.cpp): its distinct
+// directions (into f.points, f.pointWeights, f.pointOf) and k-means's k = 1 test without
+// building the fan, with the operations and the work of the general path. Returns 0 (one
+// cluster: its normal written at cluster `at`), 1 (the test failed, work counted: k-means goes
+// on from k = 2) or 2 (nothing counted: the general clustering, for the one-pass method's second
+// direction or more directions than k-means takes).
+const kOneCluster = 0, kKMeansFromTwo = 1, kGeneral = 2;
+function startFan(unit, cornerAngle, fanCorners, begin, end, kmeans, cosBeta, f, stats, out, at) {
+  const P = f.points, W = f.pointWeights, pointOf = f.pointOf;
+  let n = 0, work = 0;
+  for (let i = begin; i < end; i++) {
+    const corner = fanCorners[i], t = 3 * ((corner / 3) | 0), a = cornerAngle[corner], w = a > 1e-12 ? a : 1e-12;
+    const x = unit[t], y = unit[t + 1], z = unit[t + 2];
+    let j = 0;
+    for (; j < n; j++) {
+      work++;
+      if (P[3 * j] * x + P[3 * j + 1] * y + P[3 * j + 2] * z > kSameDirectionCos) break;
+    }
+    pointOf[i - begin] = j;
+    if (j < n) {
+      W[j] += w;
+      continue;
+    }
+    if (n > 0 && (!kmeans || n === kMaxKMeansDirections)) return kGeneral;
+    P[3 * n] = x;
+    P[3 * n + 1] = y;
+    P[3 * n + 2] = z;
+    W[n] = w;
+    n++;
+  }
+  stats.work += work + Math.floor((n * n) / 2);
+  if (kmeans) stats.kmeansRounds++;
+  f.directions = n;
+  for (let a = 0; a < n; a++) {
+    const x = P[3 * a], y = P[3 * a + 1], z = P[3 * a + 2];
+    for (let b = a + 1; b < n; b++) {
+      if (!(x * P[3 * b] + y * P[3 * b + 1] + z * P[3 * b + 2] > cosBeta)) return kKMeansFromTwo;
+    }
+  }
+  let sx = 0, sy = 0, sz = 0;
+  for (let i = begin; i < end; i++) {
+    const corner = fanCorners[i], t = 3 * ((corner / 3) | 0), a = cornerAngle[corner], w = a > 1e-12 ? a : 1e-12;
+    sx = sx + unit[t] * w;
+    sy = sy + unit[t + 1] * w;
+    sz = sz + unit[t + 2] * w;
+  }
+  const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
+  let nx = 0, ny = 0, nz = 0;
+  if (l > 0) {
+    const inv = 1.0 / l;
+    nx = sx * inv;
+    ny = sy * inv;
+    nz = sz * inv;
+  }
+  if (Math.sqrt(nx * nx + ny * ny + nz * nz) === 0) {
+    let best = -1;
+    for (let i = begin; i < end; i++) {
+      const corner = fanCorners[i], t = 3 * ((corner / 3) | 0), a = cornerAngle[corner], w = a > 1e-12 ? a : 1e-12;
+      if (w > best) {
+        best = w;
+        nx = unit[t];
+        ny = unit[t + 1];
+        nz = unit[t + 2];
+      }
+    }
+  }
+  out[3 * at] = nx;
+  out[3 * at + 1] = ny;
+  out[3 * at + 2] = nz;
+  return kOneCluster;
+}
+
+// Working arrays of regenerateClusteredNormals, kept between calls and grown when a stream needs
+// more: a document has hundreds of small streams, and allocating (zero-filling) a dozen typed
+// arrays for each was a tenth of the decode in garbage collection (session 7, node --cpu-prof).
+// The decoder never runs two regenerations at once (no await inside), so one set serves all.
+const regenScratch = {};
+function scratchArray(name, Type, length) {
+  let a = regenScratch[name];
+  if (!a || a.length < length) a = regenScratch[name] = new Type(Math.max(length, 1024, a ? 2 * a.length : 0));
+  return a;
+}
+
 export function regenerateClusteredNormals(positions, indices, params) {
   const vertexCount = positions.length / 3, triangleCount = indices.length / 3;
-  const valence = new Uint32Array(vertexCount);
+  const valence = scratchArray('valence', Uint32Array, vertexCount);
+  valence.fill(0, 0, vertexCount);
   for (let c = 0; c < indices.length; c++) {
     if (++valence[indices[c]] > kMaxRegenerationValence) {
       throw new Error(`mesh stream: a position is used by more than ${kMaxRegenerationValence} corners, too many for regenerated normals`);
     }
   }
-  const { unit, cornerAngle } = facesAndCornerAngles(positions, indices);
+  const unit = scratchArray('unit', Float64Array, 3 * triangleCount);
+  const cornerAngle = scratchArray('cornerAngle', Float64Array, indices.length);
+  facesAndCornerAnglesInto(positions, indices, unit, cornerAngle);
   const degenerate = (t) => unit[t * 3] === 0 && unit[t * 3 + 1] === 0 && unit[t * 3 + 2] === 0;
-  const start = new Uint32Array(vertexCount + 1);
+  const start = scratchArray('start', Uint32Array, vertexCount + 1);
+  start.fill(0, 0, vertexCount + 1);
   for (let t = 0; t < triangleCount; t++) {
     if (degenerate(t)) continue;
     for (let k = 0; k < 3; k++) start[indices[t * 3 + k] + 1]++;
   }
   for (let v = 0; v < vertexCount; v++) start[v + 1] += start[v];
-  const fanCorners = new Uint32Array(start[vertexCount]);
-  const fill = start.slice(0, vertexCount);
+  const fanCorners = scratchArray('fanCorners', Uint32Array, start[vertexCount]);
+  const fill = scratchArray('fill', Uint32Array, vertexCount);
+  fill.set(start.subarray(0, vertexCount));
   for (let t = 0; t < triangleCount; t++) {
     if (degenerate(t)) continue;
     for (let k = 0; k < 3; k++) fanCorners[fill[indices[t * 3 + k]]++] = t * 3 + k;
   }
   const workLimit = kClusterWorkBase + kClusterWorkPerCorner * indices.length;
   // At most one cluster per fan corner, plus the fallback (0, 0, 1).
-  const clusterNormals = new Float64Array(3 * (fanCorners.length + 1));
+  const clusterNormals = scratchArray('clusterNormals', Float64Array, 3 * (start[vertexCount] + 1));
   let clusterCount = 0;
-  const cornerCluster = new Int32Array(indices.length).fill(-1);
-  const mainCluster = new Int32Array(vertexCount).fill(-1);
+  const cornerCluster = scratchArray('cornerCluster', Int32Array, indices.length);
+  cornerCluster.fill(-1, 0, indices.length);
+  const mainCluster = scratchArray('mainCluster', Int32Array, vertexCount);
+  mainCluster.fill(-1, 0, vertexCount);
   const stats = { work: 0, kmeansRounds: 0 };
   const f = fanScratch || (fanScratch = makeFanScratch());
   const N = f.normals, W = f.weights, O = f.others, labels = f.labels;
+  const crease = params.method === 2;
   for (let v = 0; v < vertexCount; v++) {
     const begin = start[v], end = start[v + 1];
     if (begin === end) continue;
+    const fanStart = crease ? kGeneral : startFan(unit, cornerAngle, fanCorners, begin, end, params.method === 0,
+                                                   params.cosBeta, f, stats, clusterNormals, clusterCount);
+    if (fanStart === kOneCluster) {
+      if (stats.work > workLimit) {
+        throw new Error(`mesh stream: regenerating its normals would take more than ${workLimit} steps`);
+      }
+      mainCluster[v] = clusterCount;
+      for (let i = begin; i < end; i++) cornerCluster[fanCorners[i]] = clusterCount;
+      clusterCount++;
+      continue;
+    }
     f.count = end - begin;
     for (let i = begin; i < end; i++) {
       const corner = fanCorners[i], t = (corner / 3) | 0, k = corner - 3 * t, o = i - begin;
@@ -737,10 +873,14 @@ export function regenerateClusteredNormals(positions, indices, params) {
       N[3 * o + 2] = unit[t * 3 + 2];
       const w = cornerAngle[corner];
       W[o] = w > 1e-12 ? w : 1e-12;
-      O[2 * o] = indices[t * 3 + ((k + 1) % 3)];
-      O[2 * o + 1] = indices[t * 3 + ((k + 2) % 3)];
+      if (crease) {  // only the crease method reads the other corners
+        O[2 * o] = indices[t * 3 + ((k + 1) % 3)];
+        O[2 * o + 1] = indices[t * 3 + ((k + 2) % 3)];
+      }
     }
-    const count = clusterFanCos(params.method, f, params.cosBeta, params.maxIterations, stats);
+    const count = fanStart === kKMeansFromTwo
+      ? kMeansFromDirections(f, f.directions, params.cosBeta, params.maxIterations, 2, stats)
+      : clusterFanCos(params.method, f, params.cosBeta, params.maxIterations, stats);
     if (stats.work > workLimit) {
       throw new Error(`mesh stream: regenerating its normals would take more than ${workLimit} steps`);
     }
@@ -749,25 +889,34 @@ export function regenerateClusteredNormals(positions, indices, params) {
     clusterCount += count;
     for (let i = begin; i < end; i++) cornerCluster[fanCorners[i]] = base + labels[i - begin];
   }
-  let fallback = -1;
+  // Every cluster has a corner, so it makes one vertex; the fallback one per position using it.
+  let vertices = clusterCount, fallback = -1;
   for (let c = 0; c < indices.length; c++) {
     if (cornerCluster[c] >= 0) continue;
     const v = indices[c];
     if (mainCluster[v] < 0) {
       if (fallback < 0) {
         fallback = clusterCount++;
+        clusterNormals[3 * fallback] = 0;
+        clusterNormals[3 * fallback + 1] = 0;
         clusterNormals[3 * fallback + 2] = 1;
       }
       mainCluster[v] = fallback;
+      vertices++;
     }
     cornerCluster[c] = mainCluster[v];
   }
   // One output vertex per (position, cluster) in corner order. Every cluster but the fallback
   // belongs to one position, so its vertex is found by cluster; the fallback's by position.
-  const clusterVertex = new Int32Array(clusterCount).fill(-1);
-  const fallbackVertex = fallback >= 0 ? new Int32Array(vertexCount).fill(-1) : null;
+  const clusterVertex = scratchArray('clusterVertex', Int32Array, clusterCount);
+  clusterVertex.fill(-1, 0, clusterCount);
+  let fallbackVertex = null;
+  if (fallback >= 0) {
+    fallbackVertex = scratchArray('fallbackVertex', Int32Array, vertexCount);
+    fallbackVertex.fill(-1, 0, vertexCount);
+  }
   const outIndices = new Uint32Array(indices.length);
-  const outPositions = new Float32Array(3 * indices.length), outNormals = new Float32Array(3 * indices.length);
+  const outPositions = new Float32Array(3 * vertices), outNormals = new Float32Array(3 * vertices);
   const P = positions;
   let n = 0;
   for (let c = 0; c < indices.length; c++) {
@@ -785,7 +934,7 @@ export function regenerateClusteredNormals(positions, indices, params) {
     }
     outIndices[c] = id;
   }
-  return { vertexCount: n, positions: outPositions.slice(0, 3 * n), normals: outNormals.slice(0, 3 * n), indices: outIndices };
+  return { vertexCount: n, positions: outPositions, normals: outNormals, indices: outIndices };
 }
 
 // The clustered-normals parameters after the crease cosine's place: method u8, iterations u8,
