@@ -16,7 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr uint8_t kNodeStreamVersion = 1;
+constexpr uint8_t kNodeStreamVersion = 2;  // written; 1 and 2 are read
 constexpr uint64_t kFlagNames = 1, kFlagMeshNames = 2, kFlagMeshTable = 4;
 // A mesh table row's bits: which of the optional fields follow its vertex count.
 constexpr uint64_t kRowIndices = 1, kRowTexcoord = 2, kRowColor = 4, kRowStream = 8, kRowMaterial = 16;
@@ -37,6 +37,22 @@ constexpr uint64_t kMinNodeBytes = 8, kMinBasisBytes = 18, kMinStringBytes = 1;
 
 uint64_t zigzag(int64_t v) { return v < 0 ? (uint64_t(-(v + 1)) << 1) | 1 : uint64_t(v) << 1; }
 int64_t unzigzag(uint64_t z) { return z & 1 ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }
+
+// Version 2: a string of the table as its text and its trailing decimal number, when it has one
+// that prints back the same (Revit names a component "Family:Type:ElementId" and numbers its
+// elements in creation order, so the suffix is the previous string's plus a small step). The
+// number has at most 15 digits, no leading zero (but "0"), and is then below 2^53.
+constexpr size_t kMaxSuffixDigits = 15;
+bool splitNumericSuffix(const std::string& s, size_t& text_length, uint64_t& suffix) {
+  size_t i = s.size();
+  while (i > 0 && s[i - 1] >= '0' && s[i - 1] <= '9') --i;
+  const size_t digits = s.size() - i;
+  if (digits == 0 || digits > kMaxSuffixDigits || (digits > 1 && s[i] == '0')) return false;
+  suffix = 0;
+  for (size_t k = i; k < s.size(); ++k) suffix = suffix * 10 + uint64_t(s[k] - '0');
+  text_length = i;
+  return true;
+}
 
 double decimalValue(int64_t mantissa, int exponent) {
   return exponent < 0 ? double(mantissa) / kPowersOfTen[-exponent] : double(mantissa) * kPowersOfTen[exponent];
@@ -170,7 +186,7 @@ bool writeMeshTable(ByteWriter& w, const json& column) {
 
 }  // namespace
 
-std::vector<uint8_t> encodeNodeStream(const json& table) {
+std::vector<uint8_t> encodeNodeStream(const json& table, uint8_t version) {
   try {
     if (!table.is_object() || !table.contains("count") || !isIndex(table["count"])) return {};
     const size_t n = table["count"].get<size_t>();
@@ -183,8 +199,9 @@ std::vector<uint8_t> encodeNodeStream(const json& table) {
         !basis.is_array() || !translation.is_array() || translation.size() != 3) {
       return {};
     }
+    if (version != 1 && version != 2) return {};
     ByteWriter w;
-    w.u8(kNodeStreamVersion);
+    w.u8(version);
     w.varint(n);
     w.varint(basis.size());
     // The string table: each name once, in first-use order.
@@ -211,14 +228,39 @@ std::vector<uint8_t> encodeNodeStream(const json& table) {
     const bool mesh_table = table.contains("meshes");
     w.varint(strings.size());
     w.varint((names ? kFlagNames : 0) | (mesh_names ? kFlagMeshNames : 0) | (mesh_table ? kFlagMeshTable : 0));
+    int64_t previous_suffix = 0;
     for (const std::string* s : strings) {
+      size_t text_length = s->size();
+      uint64_t suffix = 0;
+      if (version >= 2 && splitNumericSuffix(*s, text_length, suffix)) {
+        // Version 2: text length, text, 1 + zigzag(suffix - the previous string's suffix).
+        w.varint(text_length);
+        w.raw(s->data(), text_length);
+        w.varint(1 + zigzag(int64_t(suffix) - previous_suffix));
+        previous_suffix = int64_t(suffix);
+        continue;
+      }
       w.varint(s->size());
       w.raw(s->data(), s->size());
+      if (version >= 2) w.varint(0);
     }
-    for (uint64_t code : name_codes) w.varint(code);
+    // Version 2: 0 null, 1 the next string not used yet (the table is in first-use order), k + 2
+    // string k; version 1: 0 null, k + 1 string k.
+    uint64_t next_new = 0;
+    auto writeCode = [&](uint64_t code) {
+      if (version < 2 || code == 0) {
+        w.varint(code);
+      } else if (code - 1 == next_new) {
+        w.varint(1);
+        ++next_new;
+      } else {
+        w.varint(code + 1);
+      }
+    };
+    for (uint64_t code : name_codes) writeCode(code);
     if (mesh_names) {
       w.varint(mesh_name_codes.size());
-      for (uint64_t code : mesh_name_codes) w.varint(code);
+      for (uint64_t code : mesh_name_codes) writeCode(code);
     }
     if (mesh_table && !writeMeshTable(w, table["meshes"])) return {};
     for (const json& m : mesh) {
@@ -263,7 +305,7 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
   };
   const uint8_t version = r.u8();
   if (r.failed()) return fail("is empty");
-  if (version != kNodeStreamVersion) return fail("version " + std::to_string(version) + " is not 1");
+  if (version != 1 && version != kNodeStreamVersion) return fail("version " + std::to_string(version) + " is not 1 or 2");
   const uint64_t n = next(), bases = next(), string_count = next(), flags = next();
   if (r.failed() || too_large) return fail("header truncated or a count above 2^53");
   if (n != count) return fail("holds " + std::to_string(n) + " nodes, the table says " + std::to_string(count));
@@ -275,21 +317,48 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
   }
   std::vector<std::string> strings;
   strings.reserve(string_count);
+  int64_t previous_suffix = 0;
   for (uint64_t s = 0; s < string_count; ++s) {
     const uint64_t length = next();
     const uint8_t* bytes = too_large ? nullptr : r.take(length);
     if (!bytes) return fail("string " + std::to_string(s) + " truncated");
     if (!validUtf8(bytes, length)) return fail("string " + std::to_string(s) + " is not UTF-8");
     strings.emplace_back(reinterpret_cast<const char*>(bytes), length);
+    if (version >= 2) {
+      // 0: no suffix; 1 + zigzag(d): the decimal of previous + d, which must be in [0, 2^53).
+      const uint64_t z = next();
+      if (too_large || r.failed()) return fail("string " + std::to_string(s) + " truncated");
+      if (z == 0) continue;
+      const int64_t d = unzigzag(z - 1);  // |d| < 2^52: no overflow below
+      const int64_t suffix = previous_suffix + d;
+      if (suffix < 0 || suffix >= int64_t(kVarintLimit)) return fail("string " + std::to_string(s) + ": suffix outside 0..2^53");
+      strings.back() += std::to_string(suffix);
+      previous_suffix = suffix;
+    }
   }
+  // Version 2's name codes (see the encoder): the next new string, or k + 2 for string k.
+  uint64_t next_new = 0;
+  auto stringOf = [&](uint64_t code, bool& ok) -> json {
+    ok = true;
+    if (code == 0) return json(nullptr);
+    if (version < 2) {
+      if (code > strings.size()) ok = false;
+      return ok ? json(strings[code - 1]) : json();
+    }
+    const uint64_t k = code == 1 ? next_new++ : code - 2;
+    if (k >= strings.size()) ok = false;
+    return ok ? json(strings[k]) : json();
+  };
   json table = json::object();
   table["count"] = n;
   if (names) {
     json column = json::array();
     for (uint64_t i = 0; i < n; ++i) {
       const uint64_t code = next();
-      if (code > strings.size()) return fail("node " + std::to_string(i) + ": name " + std::to_string(code) + " not in the string table");
-      column.push_back(code ? json(strings[code - 1]) : json(nullptr));
+      bool ok = false;
+      json name = stringOf(code, ok);
+      if (!ok) return fail("node " + std::to_string(i) + ": name " + std::to_string(code) + " not in the string table");
+      column.push_back(std::move(name));
     }
     table["name"] = std::move(column);
   }
@@ -299,8 +368,10 @@ Result<json> decodeNodeStream(const uint8_t* data, size_t size, size_t count) {
     json column = json::array();
     for (uint64_t k = 0; k < meshes; ++k) {
       const uint64_t code = next();
-      if (code > strings.size()) return fail("mesh " + std::to_string(k) + ": name " + std::to_string(code) + " not in the string table");
-      column.push_back(code ? json(strings[code - 1]) : json(nullptr));
+      bool ok = false;
+      json name = stringOf(code, ok);
+      if (!ok) return fail("mesh " + std::to_string(k) + ": name " + std::to_string(code) + " not in the string table");
+      column.push_back(std::move(name));
     }
     table["meshName"] = std::move(column);
   }

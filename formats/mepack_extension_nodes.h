@@ -26,7 +26,9 @@ namespace mepack {
 // The stream of a JSON node table ({"count", "mesh", "name"?, "meshName"?, "basis", "basisIndex",
 // "translation"}), or empty when the table has a value the stream cannot carry exactly (the
 // caller then keeps the JSON table). The result decodes to a table equal to `table` (checked).
-std::vector<uint8_t> encodeNodeStream(const nlohmann::json& table);
+// `version` 2 (default): names as text and a numeric suffix delta-coded along the string table,
+// name codes with "the next new string" as one code; version 1 (session 5-6 files, for tests).
+std::vector<uint8_t> encodeNodeStream(const nlohmann::json& table, uint8_t version = 2);
 
 // The JSON node table of a stream made by encodeNodeStream; `count` is the document's
 // MEPACK_nodes "count". Untrusted bytes: every length is checked against the bytes left before

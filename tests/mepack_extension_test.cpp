@@ -15,6 +15,7 @@
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "formats/gltf_writer.h"
+#include "formats/lzma_stream.h"
 #include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
 #include "formats/model_io.h"
@@ -1285,4 +1286,88 @@ TEST(MepackExtension, AStreamStoredOnceIsNamedByTheSecondPrimitiveInTheStreamTab
   EXPECT_EQ(with_mesh_table.json["meshes"], doc.json["meshes"]);
   EXPECT_EQ(with_mesh_table.json["accessors"], doc.json["accessors"]);
   EXPECT_EQ(with_mesh_table.bin, doc.bin);
+}
+
+// ---- node stream version 2: numbered names ----
+
+namespace {
+
+// A node table named as Revit names its components ("Family:Type:ElementId", ids in creation
+// order, some types repeated, a few without a name or with a name used twice), meshes named by type.
+json numberedNameTable() {
+  const char* types[3] = {"Pipe Types:Kupfer - Hartgel\xC3\xB6tet:", "Bogen Kupfer:Allgemein:", "Valve:DN15:"};
+  const size_t n = 90;
+  json table = {{"count", n}, {"mesh", json::array()}, {"basisIndex", json::array()}, {"name", json::array()},
+                {"basis", {{1, 0, 0, 0, 1, 0, 0, 0, 1}}}, {"translation", json::array({json::array(), json::array(), json::array()})}};
+  uint64_t id = 912404;
+  for (size_t i = 0; i < n; ++i) {
+    id += 1 + (i * 7) % 3;
+    const size_t t = (i * i + i / 3) % 3;
+    table["mesh"].push_back(int64_t(t));
+    table["basisIndex"].push_back(0);
+    table["name"].push_back(i % 17 == 5 ? json(nullptr) : i % 13 == 7 ? table["name"][i - 2] : json(types[t] + std::to_string(id)));
+    for (size_t a = 0; a < 3; ++a) table["translation"][a].push_back(i % 4 ? json(double(i % 10) * 0.25 + double(a) + 0.125) : json(a));
+  }
+  // Suffixes that do not print back as a number stay text: a leading zero, 16 digits; "0" and a
+  // name that is only digits are numbers.
+  table["meshName"] = {"Pipe Types:007", "Bogen:1234567890123456", "0", "42", nullptr};
+  return table;
+}
+
+// A version-2 stream: one node named by string code `name_code`, S strings of text "a" with
+// suffix codes `suffix_codes` (0: none).
+std::vector<uint8_t> craftedNameStream(const std::vector<uint8_t>& suffix_codes, uint8_t name_code) {
+  std::vector<uint8_t> b = {2, 1, 0, uint8_t(suffix_codes.size()), 1};
+  for (uint8_t z : suffix_codes) {
+    b.push_back(1);
+    b.push_back('a');
+    b.push_back(z);
+  }
+  b.push_back(name_code);
+  for (int k = 0; k < 8; ++k) b.push_back(k < 2 ? 1 : 0);  // mesh 0, basis 0, three numbers 0e0
+  b.resize(b.size() - 6);
+  for (int k = 0; k < 3; ++k) {
+    b.push_back(1);
+    b.push_back(0);
+  }
+  return b;
+}
+
+}  // namespace
+
+TEST(MepackExtension, NodeStreamVersionTwoCodesNumberedNamesInFewerBytesAndVersionOneStillDecodes) {
+  const json table = numberedNameTable();
+  const size_t n = table["count"].get<size_t>();
+  const std::vector<uint8_t> v1 = encodeNodeStream(table, 1), v2 = encodeNodeStream(table);
+  ASSERT_FALSE(v1.empty());
+  ASSERT_FALSE(v2.empty());
+  EXPECT_EQ(v1[0], 1);
+  EXPECT_EQ(v2[0], 2);
+  for (const auto* stream : {&v1, &v2}) {
+    Result<json> back = decodeNodeStream(stream->data(), stream->size(), n);
+    ASSERT_TRUE(back.ok()) << back.error();
+    EXPECT_EQ(back.value().dump(), table.dump());
+  }
+  EXPECT_LT(lzmaBytes(v2.data(), v2.size()).size() + 40, lzmaBytes(v1.data(), v1.size()).size());
+  EXPECT_EQ(encodeNodeStream(table, 3), std::vector<uint8_t>());
+  // Hand-made version-2 streams: string "a" + suffix 5 (code 1 + zigzag(5)), then "a" + 5 - 2.
+  Result<json> ok = decodeNodeStream(craftedNameStream({11, 4}, 3).data(), craftedNameStream({11, 4}, 3).size(), 1);
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  EXPECT_EQ(ok.value()["name"][0], "a3");
+  std::vector<std::vector<uint8_t>> probes = {v1, v2, craftedNameStream({11, 4}, 3), craftedNameStream({0}, 1)};
+  for (const auto& bad : std::vector<std::vector<uint8_t>>{
+           craftedNameStream({2}, 1),        // suffix -1
+           craftedNameStream({11, 12}, 1),   // 5, then 5 - 6
+           craftedNameStream({0}, 3),        // string 1 of one
+           craftedNameStream({}, 1),         // the next new string of none
+       }) {
+    Result<json> back = decodeNodeStream(bad.data(), bad.size(), 1);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().rfind("MEPACK_nodes: node stream ", 0), 0u) << back.error();
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    probes.push_back(bad);
+  }
+  // The JavaScript decoder agrees on all of them (values, names and failures).
+  EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({v1, v2}, n), 2u);
+  EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({probes.begin() + 2, probes.end()}, 1), 2u);
 }

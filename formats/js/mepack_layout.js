@@ -151,7 +151,7 @@ function expandMeshTable(json, column) {
 
 // ---- the node stream (formats/mepack_extension_nodes.cpp) ----
 
-const kNodeStreamVersion = 1;
+const kNodeStreamVersion = 2;  // written by mepack; 1 and 2 are read
 const kFlagNames = 1, kFlagMeshNames = 2, kFlagMeshTable = 4;
 // A mesh table row's bits: which of the optional fields follow its vertex count.
 const kRowIndices = 1, kRowTexcoord = 2, kRowColor = 4, kRowStream = 8, kRowMaterial = 16;
@@ -179,7 +179,7 @@ export function decodeNodeStream(bytes, count) {
   };
   if (bytes.length < 1) fail('is empty');
   const version = r.u8();
-  if (version !== kNodeStreamVersion) fail(`version ${version} is not 1`);
+  if (version !== 1 && version !== kNodeStreamVersion) fail(`version ${version} is not 1 or 2`);
   let n, bases, stringCount, flags;
   try {
     n = r.varint(); bases = r.varint(); stringCount = r.varint(); flags = r.varint();
@@ -196,6 +196,7 @@ export function decodeNodeStream(bytes, count) {
     fail('is shorter than its counts need');
   }
   const strings = [];
+  let previousSuffix = 0;
   for (let s = 0; s < stringCount; s++) {
     const length = next();
     if (length > r.remaining()) fail(`string ${s} truncated`);
@@ -205,26 +206,37 @@ export function decodeNodeStream(bytes, count) {
     } catch (e) {
       fail(`string ${s} is not UTF-8`);
     }
+    if (version >= 2) {
+      // 0: no suffix; 1 + zigzag(d): the decimal of the previous suffix + d, in [0, 2^53).
+      if (r.remaining() < 1) fail(`string ${s} truncated`);
+      const z = next();
+      if (z === 0) continue;
+      const suffix = previousSuffix + unzigzag(z - 1);
+      if (suffix < 0 || suffix >= kVarintLimit) fail(`string ${s}: suffix outside 0..2^53`);
+      strings[s] += String(suffix);
+      previousSuffix = suffix;
+    }
   }
+  // Version 2's name codes: 0 null, 1 the next string not used yet, k + 2 string k (version 1:
+  // k + 1 string k).
+  let nextNew = 0;
+  const stringOf = (code, what) => {
+    if (code === 0) return null;
+    const k = version < 2 ? code - 1 : code === 1 ? nextNew++ : code - 2;
+    if (k >= strings.length) fail(`${what}: name ${code} not in the string table`);
+    return strings[k];
+  };
   const table = { count: n };
   if (names) {
     const column = new Array(n);
-    for (let i = 0; i < n; i++) {
-      const code = next();
-      if (code > strings.length) fail(`node ${i}: name ${code} not in the string table`);
-      column[i] = code ? strings[code - 1] : null;
-    }
+    for (let i = 0; i < n; i++) column[i] = stringOf(next(), `node ${i}`);
     table.name = column;
   }
   if (meshNames) {
     const meshes = next();
     if (meshes > r.remaining()) fail('mesh name column longer than the stream');
     const column = new Array(meshes);
-    for (let k = 0; k < meshes; k++) {
-      const code = next();
-      if (code > strings.length) fail(`mesh ${k}: name ${code} not in the string table`);
-      column[k] = code ? strings[code - 1] : null;
-    }
+    for (let k = 0; k < meshes; k++) column[k] = stringOf(next(), `mesh ${k}`);
     table.meshName = column;
   }
   if (flags & kFlagMeshTable) {
