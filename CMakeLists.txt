@@ -102,6 +102,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_connectivity.cpp
   formats/mesh_stream_codec_entropy.cpp
   formats/lzma_stream.cpp
+  formats/lzma_decoder.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/mesh_stream_codec_positions.cpp
   formats/mesh_stream_codec_clustered_normals.cpp
@@ -218,6 +219,9 @@ add_executable(bench_generate compare/bench_generate.cpp)
 target_compile_options(bench_generate PRIVATE -Wall -Wextra)
 target_link_libraries(bench_generate PRIVATE mepack_lib)
 
+# The WebAssembly decoder for the browser plugin (optional; sets MEPACK_WASM_DECODER).
+include(formats/wasm/wasm_decoder.cmake)
+
 if(MEPACK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -237,6 +241,8 @@ if(MEPACK_BUILD_TESTS)
     tests/mesh_stream_codec_connectivity_test.cpp
     tests/mesh_stream_codec_positions_test.cpp
     tests/lzma_stream_test.cpp
+    tests/lzma_decoder_test.cpp
+    tests/wasm_decoder_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp
     tests/shapes_test.cpp
@@ -267,6 +273,10 @@ if(MEPACK_BUILD_TESTS)
     MEPACK_CLI_PATH="$<TARGET_FILE:mepack>")
   target_link_libraries(mepack_tests PRIVATE mepack_lib GTest::gtest GTest::gtest_main)
   add_dependencies(mepack_tests mepack)
+  if(MEPACK_WASM_DECODER)  # tests/wasm_decoder_test.cpp (skips when the decoder is not built)
+    target_compile_definitions(mepack_tests PRIVATE MEPACK_WASM_DECODER_PATH="${MEPACK_WASM_DECODER}")
+    add_dependencies(mepack_tests mepack_decoder_wasm)
+  endif()
   include(GoogleTest)
   # Cross-check of the IFC import against web-ifc (compare/webifc_crosscheck.mjs): products with
   # geometry within 10 %, triangles within 25 %, for every IFC file in ../shared/models (skips when absent).

@@ -16,6 +16,8 @@ packages=(
   libifcplusplus-dev libboost-dev libtcmalloc-minimal4
   chromium
   clang libclang-rt-14-dev
+  # WebAssembly decoder (formats/wasm): clang --target=wasm32-wasi with wasm-ld, wasi-libc and libc++.
+  lld-14 wasi-libc libc++-14-dev-wasm32 libc++abi-14-dev-wasm32 libclang-rt-14-dev-wasm32
 )
 # Node.js may come from another Debian source that bundles npm; only add what is absent.
 command -v node >/dev/null 2>&1 || packages+=(nodejs)

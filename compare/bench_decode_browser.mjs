@@ -3,6 +3,8 @@
 // headless Chromium (Debian's /usr/bin/chromium, driven by playwright-core, as
 // formats/js/tests/browser_test.mjs) loads each model with three.js GLTFLoader
 //   - ours: the default `mepack optimize` output with our plugins (formats/js/MepackGLTFLoaderPlugin.js),
+//     with the pure-JS decoder ("ours JS") and, given --wasm build/wasm/mepack_decoder.wasm, with
+//     the WebAssembly build of the C++ decoder (formats/js/mepack_wasm.js, "ours wasm"),
 //   - Draco 7 / Draco 10: the same decoded document Draco-compressed (build/bench_decode --write-draco),
 //   - peer: gltf-transform optimize --compress draco of the model,
 // the last three with three.js's DRACOLoader (examples/jsm/libs/draco/gltf/, the wasm decoder, one
@@ -12,7 +14,7 @@
 // decoding and building the three.js scene). Wall milliseconds on bytes already in memory, best
 // of N runs after one warm-up run per file (which also compiles the Draco wasm).
 //
-//   node compare/bench_decode_browser.mjs [--runs N] DIR
+//   node compare/bench_decode_browser.mjs [--runs N] [--wasm build/wasm/mepack_decoder.wasm] DIR
 //   (DIR holds <name>.mepack.glb, <name>.draco7.glb, <name>.draco10.glb and <name>.peer.glb:
 //    compare/peer_check.sh build/mepack DIR, then build/bench_decode --dir DIR --write-draco)
 import fs from 'node:fs';
@@ -26,10 +28,15 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '..');
 
 const args = process.argv.slice(2);
-let runs = 9;
-if (args[0] === '--runs') {
-  runs = Number(args[1]);
+let runs = 9, wasmPath = null;
+while (args[0] === '--runs' || args[0] === '--wasm') {
+  if (args[0] === '--runs') runs = Number(args[1]);
+  else wasmPath = args[1];
   args.splice(0, 2);
+}
+if (wasmPath && !fs.existsSync(wasmPath)) {
+  console.error(`bench_decode_browser: ${wasmPath} not found`);
+  process.exit(2);
 }
 const dir = args[0];
 if (!dir || !(runs >= 1) || !fs.existsSync(dir)) {
@@ -41,7 +48,7 @@ if (!fs.existsSync('/usr/bin/chromium')) {
   process.exit(2);
 }
 const names = fs.readdirSync(dir).filter((n) => n.endsWith('.mepack.glb')).map((n) => n.slice(0, -'.mepack.glb'.length)).sort();
-const kinds = [['ours', '.mepack.glb'], ['draco7', '.draco7.glb'], ['draco10', '.draco10.glb'], ['peer', '.peer.glb']];
+const kinds = [['ours', '.mepack.glb'], ['wasm', '.mepack.glb'], ['draco7', '.draco7.glb'], ['draco10', '.draco10.glb'], ['peer', '.peer.glb']];
 
 const page = `<!doctype html><html><head><script type="importmap">
 {"imports": {"three": "/node_modules/three/build/three.module.js", "three/addons/": "/node_modules/three/examples/jsm/"}}
@@ -51,16 +58,22 @@ import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { registerMepack } from '/formats/js/MepackGLTFLoaderPlugin.js';
 import { decodeDocumentPrimitives } from '/formats/js/mepack_decoder.js';
 import { expandDocumentLayout } from '/formats/js/mepack_layout.js';
+import { loadMepackWasm } from '/formats/js/mepack_wasm.js';
 const draco = new DRACOLoader();
 draco.setDecoderPath('/node_modules/three/examples/jsm/libs/draco/gltf/');
 draco.setDecoderConfig({ type: 'wasm' });
 draco.setWorkerLimit(1);
-const ours = registerMepack(new GLTFLoader());
+const ours = registerMepack(new GLTFLoader(), undefined, { wasm: false });
+// The wasm decoder, compiled and instantiated once per page (as a viewer would).
+const wasm = ${wasmPath ? "await loadMepackWasm({ url: '/mepack_decoder.wasm' })" : 'null'};
+const oursWasm = wasm ? registerMepack(new GLTFLoader(), undefined, { wasm }) : null;
 const dracoLoader = new GLTFLoader();
 dracoLoader.setDRACOLoader(draco);
-window.bench = async (url, useDraco, runs) => {
+const loaders = { ours, wasm: oursWasm, draco: dracoLoader };
+window.bench = async (url, kind, runs) => {
   const bytes = await (await fetch(url)).arrayBuffer();
-  const loader = useDraco ? dracoLoader : ours;
+  const useDraco = kind === 'draco';
+  const loader = loaders[kind];
   let triangles = 0;
   const once = async () => {
     const t = performance.now();
@@ -81,7 +94,8 @@ window.bench = async (url, useDraco, runs) => {
 // are expanded, or DRACOLoader.decodeGeometry of every KHR_draco_mesh_compression primitive with
 // float attributes (as GLTFLoader asks for them), all primitives queued at once.
 const kThreeNames = { POSITION: 'position', NORMAL: 'normal', TEXCOORD_0: 'uv', COLOR_0: 'color' };
-window.geometryBench = async (url, useDraco, runs) => {
+window.geometryBench = async (url, kind, runs) => {
+  const useDraco = kind === 'draco';
   const bytes = new Uint8Array(await (await fetch(url)).arrayBuffer());
   const dv = new DataView(bytes.buffer);
   const jsonLength = dv.getUint32(12, true);
@@ -97,7 +111,7 @@ window.geometryBench = async (url, useDraco, runs) => {
     if (!useDraco) {
       await expandDocumentLayout(json, (i) => view(json, i));
       const t = performance.now();
-      await decodeDocumentPrimitives(json, async (i) => view(json, i));
+      await decodeDocumentPrimitives(json, async (i) => view(json, i), { wasm: kind === 'wasm' ? wasm : null });
       return performance.now() - t;
     }
     const inputs = [];
@@ -141,25 +155,34 @@ try {
   const errors = [];
   tab.on('pageerror', (e) => errors.push(String(e)));
   await tab.route(`${server.url}/bench.html`, (route) => route.fulfill({ body: page, contentType: 'text/html' }));
+  if (wasmPath) {
+    const wasmBytes = fs.readFileSync(wasmPath);
+    await tab.route(`${server.url}/mepack_decoder.wasm`, (route) => route.fulfill({ body: wasmBytes, contentType: 'application/wasm' }));
+  }
   await tab.goto(`${server.url}/bench.html`);
   await tab.waitForFunction(() => window.ready === true, null, { timeout: 60000 });
-  console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs} ${dir}`);
+  console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs}${wasmPath ? ' --wasm ' + wasmPath : ''} ${dir}`);
   console.log(`# chromium ${browser.version()}, load average ${os.loadavg().map((x) => x.toFixed(2)).join(' ')}, best of ${runs}`);
-  const header = '| model | drawn triangles | ours ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer drawn triangles | peer ms | peer / ours |';
-  const rule = '|---|---:|---:|---:|---:|---:|---:|---:|---:|';
+  // "ours": the wasm decoder when given (else the JS one); the ratios are Draco's time over ours.
+  const header = '| model | drawn triangles | ours JS ms | ours wasm ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer drawn triangles | peer ms | peer / ours |';
+  const rule = '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|';
   const geometryRows = [], loadRows = [];
   for (const name of names) {
     const r = {}, g = {};
     for (const [kind, suffix] of kinds) {
       if (!fs.existsSync(path.join(dir, name + suffix))) continue;
-      const args = [`/files/${name}${suffix}`, kind !== 'ours', runs];
+      if (kind === 'wasm' && !wasmPath) continue;
+      const args = [`/files/${name}${suffix}`, kind === 'ours' || kind === 'wasm' ? kind : 'draco', runs];
       g[kind] = await tab.evaluate(([url, useDraco, n]) => window.geometryBench(url, useDraco, n), args);
       r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), args);
     }
     if (errors.length) throw new Error(errors.join(' '));
     const f = (x) => (x ? x.ms.toFixed(2) : '-');
     const ratio = (a, b) => (a && b ? (a.ms / b.ms).toFixed(2) : '-');
-    const row = (x) => `| ${name} | ${r.ours ? r.ours.triangles : '-'} | ${f(x.ours)} | ${f(x.draco7)} | ${f(x.draco10)} | ${ratio(x.draco7, x.ours)} | ${r.peer ? r.peer.triangles : '-'} | ${f(x.peer)} | ${ratio(x.peer, x.ours)} |`;
+    const row = (x) => {
+      const best = x.wasm || x.ours;
+      return `| ${name} | ${r.ours ? r.ours.triangles : '-'} | ${f(x.ours)} | ${f(x.wasm)} | ${f(x.draco7)} | ${f(x.draco10)} | ${ratio(x.draco7, best)} | ${r.peer ? r.peer.triangles : '-'} | ${f(x.peer)} | ${ratio(x.peer, best)} |`;
+    };
     geometryRows.push(row(g));
     loadRows.push(row(r));
     console.error(`bench_decode_browser: ${name} done`);

@@ -5,6 +5,14 @@
 //   import { registerMepack } from './formats/js/MepackGLTFLoaderPlugin.js';
 //   const loader = new GLTFLoader();
 //   registerMepack(loader);             // all three extensions, with the built-in dictionary v1
+//   registerMepack(loader, undefined, { wasm: 'https://.../mepack_decoder.wasm' });
+//
+// Geometry is decoded by the WebAssembly build of the C++ decoder (mepack_wasm.js) when its
+// .wasm loads: by default mepack_decoder.wasm next to mepack_wasm.js (copy build/wasm/'s there),
+// else the URL given as options.wasm, or a MepackWasm / a promise of one; options.wasm = false
+// keeps the pure-JS decoder. When the .wasm cannot be loaded, the pure-JS decoder runs (same
+// results, slower), so the plugin works without a build step. parser.mepackDecoder says which
+// ran ('wasm' or 'js').
 //
 // or one by one: loader.register((parser) => new MepackMeshCompressionExtension(parser)).
 // Both work in beforeRoot(): they decode the streams and rewrite the parsed glTF JSON into plain
@@ -14,6 +22,7 @@ import { decodeDocumentPrimitives } from './mepack_decoder.js';
 import { expandDocumentLayout } from './mepack_layout.js';
 import { decodeDocumentProperties, makeDictionary } from './mepack_properties.js';
 import * as dictionaryModule from './mepack_dictionary_v2.js';
+import { loadMepackWasm } from './mepack_wasm.js';
 
 export const builtinDictionary = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
 
@@ -33,7 +42,9 @@ function addCachedView(parser, typedArray) {
   json.bufferViews = json.bufferViews || [];
   const index = json.bufferViews.length;
   json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: typedArray.byteLength });
-  const copy = typedArray.slice().buffer;
+  // The decoders' arrays are fresh and ours alone: serve their buffer without another copy.
+  const whole = typedArray.byteOffset === 0 && typedArray.byteLength === typedArray.buffer.byteLength;
+  const copy = whole ? typedArray.buffer : typedArray.slice().buffer;
   parser.cache.add('bufferView:' + index, Promise.resolve(copy));
   return index;
 }
@@ -66,17 +77,31 @@ export class MepackNodesExtension {
   }
 }
 
+// The wasm decoder per URL, loaded once per page; null when it cannot be loaded.
+const wasmLoads = new Map();
+function wasmDecoder(option) {
+  if (option === false || option === null) return Promise.resolve(null);
+  if (option !== undefined && typeof option !== 'string' && !(option instanceof URL)) return Promise.resolve(option);
+  const key = option === undefined ? '' : String(option);
+  if (!wasmLoads.has(key)) {
+    wasmLoads.set(key, loadMepackWasm(option === undefined ? {} : { url: option }).catch(() => null));
+  }
+  return wasmLoads.get(key);
+}
+
 export class MepackMeshCompressionExtension {
-  constructor(parser) {
+  constructor(parser, options = {}) {
     this.parser = parser;
     this.name = 'MEPACK_mesh_compression';
+    this.options = options;
   }
 
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    await expandLayout(parser);
-    const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser));
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser)]);
+    parser.mepackDecoder = wasm ? 'wasm' : 'js';
+    const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser), { wasm });
     for (const { primitive, geometry } of decoded) {
       const accessor = (data, type, count, componentType, extra = {}) => {
         json.accessors.push({ bufferView: addCachedView(parser, data), componentType, count, type, ...extra });
@@ -118,9 +143,10 @@ export class MepackPropertiesExtension {
 }
 
 // Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
-export function registerMepack(loader, dictionary = builtinDictionary) {
+// options.wasm: see the top of this file.
+export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
   loader.register((parser) => new MepackNodesExtension(parser));
-  loader.register((parser) => new MepackMeshCompressionExtension(parser));
+  loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
   loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
   return loader;
 }

@@ -1384,8 +1384,19 @@ export { crc32, makeDictionary, presetDictionaryBytes, decodePropertyRecords, de
 // Decodes every MEPACK_mesh_compression primitive of a glTF JSON; returns
 // [{primitive, geometry}] where geometry is what decodeMeshStream returns, after checking that
 // the primitive's accessors describe it. Blocks shared by several primitives are inflated once.
-export async function decodeDocumentPrimitives(json, viewBytes) {
+// options.wasm: a MepackWasm (mepack_wasm.js) that decodes the lzma blocks and the streams
+// instead (the same results); deflate blocks are still inflated here and copied into it.
+export async function decodeDocumentPrimitives(json, viewBytes, options = {}) {
+  const wasm = options.wasm ? await options.wasm.ready() : null;
   const blocks = new Map();
+  try {
+    return await decodePrimitives(json, viewBytes, wasm, blocks);
+  } finally {
+    if (wasm) for (const block of blocks.values()) block.then((b) => b.free(), () => {});
+  }
+}
+
+async function decodePrimitives(json, viewBytes, wasm, blocks) {
   // The root's MEPACK_mesh_compression object names the block compression: "lzma", else zlib.
   const root = json.extensions && json.extensions.MEPACK_mesh_compression;
   const compression = root && root.compression !== undefined ? root.compression : 'zlib';
@@ -1401,7 +1412,13 @@ export async function decodeDocumentPrimitives(json, viewBytes) {
       let block = blocks.get(ext.bufferView);
       if (!block) {
         const compressed = await viewBytes(ext.bufferView);
-        block = compression === 'lzma' ? Promise.resolve(unlzma(compressed, ext.blockLength)) : inflateAsync(compressed, ext.blockLength);
+        if (wasm) {
+          block = compression === 'lzma' ? Promise.resolve().then(() => wasm.lzmaBlock(compressed, ext.blockLength))
+                                         : inflateAsync(compressed, ext.blockLength).then((b) => wasm.copyBlock(b));
+        } else {
+          block = compression === 'lzma' ? Promise.resolve().then(() => unlzma(compressed, ext.blockLength))
+                                         : inflateAsync(compressed, ext.blockLength);
+        }
         blocks.set(ext.bufferView, block);
       }
       const bytes = await block;
@@ -1409,7 +1426,8 @@ export async function decodeDocumentPrimitives(json, viewBytes) {
       if (ext.byteOffset > bytes.length || ext.byteLength > bytes.length - ext.byteOffset) {
         throw new Error('MEPACK_mesh_compression: stream past the end of its block');
       }
-      const geometry = decodeMeshStream(bytes.subarray(ext.byteOffset, ext.byteOffset + ext.byteLength));
+      const geometry = wasm ? bytes.decodeStream(ext.byteOffset, ext.byteLength)
+                            : decodeMeshStream(bytes.subarray(ext.byteOffset, ext.byteOffset + ext.byteLength));
       const accessors = json.accessors || [];
       const check = (name, present, type) => {
         const index = primitive.attributes[name];

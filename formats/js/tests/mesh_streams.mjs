@@ -2,21 +2,46 @@
 // <name>.bin.js.out: the decoded positions, normals, uvs, colors (float32) and indices (uint32),
 // little-endian, one after the other; or "error: <message>" when the decoder refuses the
 // stream. tests/mesh_stream_codec_connectivity_test.cpp compares the files with the C++ decoder.
+// With MEPACK_WASM_DECODER=<mepack_decoder.wasm> in the environment (the test binary sets it when
+// the WebAssembly decoder is built), every stream is also decoded by it and must give the same
+// bytes, or an error where the JS decoder errs; the exit status is 1 otherwise.
 //   node formats/js/tests/mesh_streams.mjs <folder>
 import { readFileSync, readdirSync, writeFileSync } from 'node:fs';
 import { decodeMeshStream } from '../mepack_decoder.js';
+import { loadMepackWasm } from '../mepack_wasm.js';
 
 const dir = process.argv[2];
+const wasmPath = process.env.MEPACK_WASM_DECODER;
+const wasm = wasmPath ? await loadMepackWasm({ bytes: readFileSync(wasmPath) }) : null;
 const empty = new Float32Array(0);
+const flat = (g) => {
+  const parts = [g.positions, g.normals || empty, g.uvs || empty, g.colors || empty, Uint32Array.from(g.indices)];
+  return Buffer.concat(parts.map((p) => Buffer.from(p.buffer, p.byteOffset, p.byteLength)));
+};
+let mismatches = 0;
 for (const name of readdirSync(dir).filter((n) => n.endsWith('.bin'))) {
   const bytes = new Uint8Array(readFileSync(`${dir}/${name}`));
   let out;
   try {
-    const g = decodeMeshStream(bytes);
-    const parts = [g.positions, g.normals || empty, g.uvs || empty, g.colors || empty, Uint32Array.from(g.indices)];
-    out = Buffer.concat(parts.map((p) => Buffer.from(p.buffer, p.byteOffset, p.byteLength)));
+    out = flat(decodeMeshStream(bytes));
   } catch (e) {
     out = Buffer.from(`error: ${e.message}`);
   }
   writeFileSync(`${dir}/${name}.js.out`, out);
+  if (wasm) {
+    let w;
+    try {
+      w = flat(wasm.decodeMeshStream(bytes));
+    } catch (e) {
+      w = Buffer.from(`error: ${e.message}`);
+      await wasm.ready();
+    }
+    const jsError = out.subarray(0, 7).toString() === 'error: ', wasmError = w.subarray(0, 7).toString() === 'error: ';
+    const trapped = wasmError && w.toString().includes('wasm decoder failed');  // a trap is a bug, not a refusal
+    if (trapped || jsError !== wasmError || (!jsError && !out.equals(w))) {
+      mismatches++;
+      console.error(`${name}: JS ${jsError ? out.toString() : 'decodes'} / wasm ${wasmError ? w.toString() : jsError ? 'decodes' : 'decodes differently'}`);
+    }
+  }
 }
+process.exit(mismatches ? 1 : 0);

@@ -1,0 +1,30 @@
+// Our own decoder of the raw LZMA1 data of formats/lzma_stream.h, for the WebAssembly decoder
+// (formats/wasm/), where liblzma is not available. A port of formats/js/mepack_lzma.js (itself
+// after the LZMA SDK's reference decoder LzmaSpec.cpp), so the two refuse the same streams; the
+// native build keeps liblzma and tests/lzma_decoder_test.cpp checks this one against it.
+//
+// Untrusted input: the output is allocated once at the declared size (at most kMaxInflatedBytes),
+// every match distance is checked against the bytes made so far, reading past the input is an
+// error, and the stream must end with the end-of-payload marker exactly at the declared size.
+// The work is linear in the output size and the input size (no loop without progress).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "formats/result.h"
+
+namespace mepack {
+
+// A block of lzmaBytes / lzmaBytesWith: the properties byte, then the raw data; it must decode to
+// exactly `expected_size` bytes. Accepts and refuses what unlzmaBytes does.
+Result<std::vector<uint8_t>> lzmaDecodeBlock(const uint8_t* data, size_t size, size_t expected_size);
+// The same into out[0, expected_size) (the WebAssembly decoder's own allocation).
+Status lzmaDecodeBlockInto(const uint8_t* data, size_t size, uint8_t* out, size_t expected_size);
+
+// A stream of lzmaBytesWithPreset: the window starts holding `preset` (properties byte lc only).
+Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t size, size_t expected_size,
+                                                  const uint8_t* preset, size_t preset_size);
+
+}  // namespace mepack
