@@ -12,6 +12,7 @@
 
 #include "formats/lzma_stream.h"
 #include "formats/mesh_stream_codec.h"
+#include "formats/zlib_stream.h"
 #include "primitive_fixtures.h"
 #include "tests/test_support.h"
 
@@ -35,7 +36,9 @@ bool agree(const std::vector<uint8_t>& x, size_t size, const std::string& what) 
   Result<std::vector<uint8_t>> ours = lzmaDecodeBlock(x.data(), x.size(), size);
   EXPECT_EQ(ref.ok(), ours.ok()) << what << ": liblzma " << (ref.ok() ? "ok" : ref.error()) << " / ours "
                                  << (ours.ok() ? "ok" : ours.error());
-  if (ref.ok() && ours.ok()) EXPECT_TRUE(ref.value() == ours.value()) << what << " decodes differently";
+  if (ref.ok() && ours.ok()) {
+    EXPECT_TRUE(ref.value() == ours.value()) << what << " decodes differently";
+  }
   return ref.ok() && ours.ok();
 }
 
@@ -137,7 +140,9 @@ TEST(LzmaDecoder, PresetDictionaryStreamsDecodeAsWithLiblzma) {
                                      << (ours.ok() ? "ok" : ours.error());
       if (ref.ok()) {
         EXPECT_TRUE(ref.value() == ours.value()) << "trial " << trial;
-        if (trial < 0) EXPECT_TRUE(ours.value() == data);
+        if (trial < 0) {
+          EXPECT_TRUE(ours.value() == data);
+        }
       }
     }
   }

@@ -35,9 +35,9 @@ TEST(WasmDecoder, RealModelsDecodeAsTheJsAndCppDecodersAndHostileInputFails) {
   if (kWasm.empty()) GTEST_SKIP() << "the WebAssembly decoder is not built (no wasm32-wasi toolchain)";
   ASSERT_TRUE(std::filesystem::exists(kWasm)) << kWasm;
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
-  // An LZMA-block IFC model and the zlib-block glTF engine (many primitives, clustered normals).
-  const char* models[] = {"bim2sim/Elektro_080729.ifc", "gltf-2cylinderengine/2CylinderEngine.gltf",
-                          "buildingsmart-duplex/Duplex_Electrical_20121207.ifc"};
+  // An IFC model and the glTF engine (many primitives, clustered normals); Duplex goes through
+  // the wasm in Chromium (BrowserDefaultOutput), a zlib block too (MepackExtension's browser test).
+  const char* models[] = {"bim2sim/Elektro_080729.ifc", "gltf-2cylinderengine/2CylinderEngine.gltf"};
   test::TempDir dir;
   std::string args;
   for (const char* relative : models) {

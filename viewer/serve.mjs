@@ -8,7 +8,7 @@
 //   http://127.0.0.1:8080/viewer/?left=/files/model.glb&right=/files/model.mepack.glb
 // Used by tests/browser/render_test.mjs through createStaticServer().
 import { createServer } from 'node:http';
-import { createReadStream, promises as fs } from 'node:fs';
+import { createReadStream, existsSync, promises as fs } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -45,6 +45,12 @@ function resolvePath(urlPath, root, files) {
   }
   const full = path.resolve(base, '.' + path.posix.normalize(decoded));
   if (full !== base && !full.startsWith(base + path.sep)) return null;
+  // The plugin looks for the WebAssembly decoder next to formats/js/mepack_wasm.js; unless one
+  // was copied there, serve the build's (build/wasm/, CMake target mepack_decoder_wasm).
+  if (base === root && decoded === '/formats/js/mepack_decoder.wasm' && !existsSync(full)) {
+    const built = path.join(root, 'build', 'wasm', 'mepack_decoder.wasm');
+    if (existsSync(built)) return built;
+  }
   return full;
 }
 

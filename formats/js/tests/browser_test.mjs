@@ -4,6 +4,10 @@
 // three.js GLTFLoader and our plugins (formats/js/), and the decoded
 // geometry (hashes of every primitive's positions, normals and indices) and node extras must
 // equal the C++ decoder's plain output.
+// With MEPACK_WASM_DECODER=<mepack_decoder.wasm> in the environment (the test binary sets it when
+// the WebAssembly decoder is built) the page loads the file twice: with the pure-JS decoder and
+// with the wasm one, which the plugin finds at its default URL (next to formats/js/mepack_wasm.js);
+// both must equal the C++ output, and the second must have used the wasm.
 //   node formats/js/tests/browser_test.mjs encoded.glb plain-from-cpp.glb
 import fs from 'node:fs';
 import http from 'node:http';
@@ -17,6 +21,8 @@ const require = createRequire(import.meta.url);
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../../..');  // repository root: formats/js and node_modules/three
 const [encodedPath, plainPath] = process.argv.slice(2);
+const wasmPath = process.env.MEPACK_WASM_DECODER;
+const modes = wasmPath ? ['js', 'wasm'] : ['default'];
 
 const page = `<!doctype html><html><head><script type="importmap">
 {"imports": {"three": "/node_modules/three/build/three.module.js", "three/addons/": "/node_modules/three/examples/jsm/"}}
@@ -38,8 +44,8 @@ function hash(array, asFloat) {
   for (let i = 0; i < bytes.length; i++) h = Math.imul(h ^ bytes[i], 0x01000193) >>> 0;
   return h.toString(16);
 }
-window.result = (async () => {
-  const loader = registerMepack(new GLTFLoader());
+window.result = (async (mode) => {
+  const loader = registerMepack(new GLTFLoader(), undefined, mode === 'js' ? { wasm: false } : {});
   loader.setMeshoptDecoder(MeshoptDecoder);  // EXT_meshopt_compression (the decoder three.js ships)
   const t0 = performance.now();
   const gltf = await loader.loadAsync('/model.glb');
@@ -60,16 +66,22 @@ window.result = (async () => {
   // Every node object, scene or not, in index order (GLTFLoader caches them).
   const nodes = await gltf.parser.getDependencies('node');
   nodes.forEach((o, i) => { if (Object.keys(o.userData).length) extras[i] = o.userData; });
-  return { ms, prims, extras, nodeCount: nodes.length, sceneRoots: gltf.scene.children.length };
-})().catch((e) => ({ error: String(e && e.stack || e) }));
+  return { ms, prims, extras, nodeCount: nodes.length, sceneRoots: gltf.scene.children.length, decoder: gltf.parser.mepackDecoder };
+});
+window.results = (async () => {
+  const out = [];
+  for (const mode of ${JSON.stringify(modes)}) out.push(await window.result(mode).catch((e) => ({ error: String(e && e.stack || e) })));
+  return out;
+})();
 </script></body></html>`;
 
-const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html', '.glb': 'model/gltf-binary' };
+const types = { '.wasm': 'application/wasm', '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
   const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
   let file = null;
   if (url === '/') file = null;
   else if (url === '/model.glb') file = encodedPath;
+  else if (url === '/formats/js/mepack_decoder.wasm' && wasmPath) file = wasmPath;
   else if (url.startsWith('/formats/js/') || url.startsWith('/node_modules/three/')) file = path.join(root, url);
   if (url === '/') {
     res.writeHead(200, { 'content-type': 'text/html' });
@@ -100,37 +112,46 @@ try {
   const consoleErrors = [];
   tab.on('pageerror', (e) => consoleErrors.push(String(e)));
   await tab.goto(`http://127.0.0.1:${port}/`);
-  const result = await tab.evaluate(() => window.result);
-  if (result.error) throw new Error('page: ' + result.error + ' ' + consoleErrors.join(' '));
+  const results = await tab.evaluate(() => window.results);
   const plain = readGlb(plainPath);
   const failures = [];
-  for (const p of result.prims) {
-    const prim = plain.json.meshes[p.mesh].primitives[p.primitive];
-    const want = {
-      position: hashValues(accessorValues(plain, prim.attributes.POSITION), true),
-      normal: prim.attributes.NORMAL !== undefined ? hashValues(accessorValues(plain, prim.attributes.NORMAL), true) : null,
-      index: prim.indices !== undefined ? hashValues(accessorValues(plain, prim.indices), false) : null,
-    };
-    for (const k of ['position', 'normal', 'index']) {
-      if (want[k] !== p[k]) failures.push(`mesh ${p.mesh} primitive ${p.primitive} ${k}: ${p[k]} vs ${want[k]}`);
+  const summary = [];
+  for (let r = 0; r < results.length; r++) {
+    const result = results[r];
+    if (result.error) throw new Error('page: ' + result.error + ' ' + consoleErrors.join(' '));
+    const usesMesh = (readGlb(encodedPath).json.extensionsUsed || []).includes('MEPACK_mesh_compression');
+    if (usesMesh && modes[r] === 'wasm' && result.decoder !== 'wasm') failures.push(`the plugin did not use the wasm decoder (${result.decoder})`);
+    if (usesMesh && modes[r] === 'js' && result.decoder !== 'js') failures.push(`the plugin did not use the JS decoder (${result.decoder})`);
+    for (const p of result.prims) {
+      const prim = plain.json.meshes[p.mesh].primitives[p.primitive];
+      const want = {
+        position: hashValues(accessorValues(plain, prim.attributes.POSITION), true),
+        normal: prim.attributes.NORMAL !== undefined ? hashValues(accessorValues(plain, prim.attributes.NORMAL), true) : null,
+        index: prim.indices !== undefined ? hashValues(accessorValues(plain, prim.indices), false) : null,
+      };
+      for (const k of ['position', 'normal', 'index']) {
+        if (want[k] !== p[k]) failures.push(`${modes[r]}: mesh ${p.mesh} primitive ${p.primitive} ${k}: ${p[k]} vs ${want[k]}`);
+      }
     }
+    // Every node is there (MEPACK_nodes builds them from its table), the scene's roots too.
+    const plainNodes = (plain.json.nodes || []).length;
+    if (result.nodeCount !== plainNodes) failures.push(`nodes: ${result.nodeCount} vs ${plainNodes}`);
+    const plainRoots = plain.json.scenes && plain.json.scenes[plain.json.scene || 0].nodes ? plain.json.scenes[plain.json.scene || 0].nodes.length : 0;
+    if (result.sceneRoots !== plainRoots) failures.push(`scene roots: ${result.sceneRoots} vs ${plainRoots}`);
+    let nodesWithExtras = 0;
+    for (let n = 0; n < (plain.json.nodes || []).length; n++) {
+      const want = plain.json.nodes[n].extras;
+      if (want === undefined) continue;
+      nodesWithExtras++;
+      // GLTFLoader copies a node's name into the userData of an InstancedMesh it builds.
+      if (result.extras[n] && want.name === undefined) delete result.extras[n].name;
+      if (!jsonEqual(result.extras[n], want)) failures.push(`node ${n}: userData ${JSON.stringify(result.extras[n])} differs from extras ${JSON.stringify(want)}`);
+    }
+    summary.push({ decoder: result.decoder, primitives: result.prims.length, nodesWithExtras, loadMs: Math.round(result.ms) });
+    if (result.prims.length === 0) failures.push(`${modes[r]}: no primitives`);
   }
-  // Every node is there (MEPACK_nodes builds them from its table), the scene's roots too.
-  const plainNodes = (plain.json.nodes || []).length;
-  if (result.nodeCount !== plainNodes) failures.push(`nodes: ${result.nodeCount} vs ${plainNodes}`);
-  const plainRoots = plain.json.scenes && plain.json.scenes[plain.json.scene || 0].nodes ? plain.json.scenes[plain.json.scene || 0].nodes.length : 0;
-  if (result.sceneRoots !== plainRoots) failures.push(`scene roots: ${result.sceneRoots} vs ${plainRoots}`);
-  let nodesWithExtras = 0;
-  for (let n = 0; n < (plain.json.nodes || []).length; n++) {
-    const want = plain.json.nodes[n].extras;
-    if (want === undefined) continue;
-    nodesWithExtras++;
-    // GLTFLoader copies a node's name into the userData of an InstancedMesh it builds.
-    if (result.extras[n] && want.name === undefined) delete result.extras[n].name;
-    if (!jsonEqual(result.extras[n], want)) failures.push(`node ${n}: userData ${JSON.stringify(result.extras[n])} differs from extras ${JSON.stringify(want)}`);
-  }
-  console.log(JSON.stringify({ primitives: result.prims.length, nodesWithExtras, loadMs: Math.round(result.ms), failures: failures.slice(0, 10) }));
-  exitCode = failures.length || result.prims.length === 0 ? 1 : 0;
+  console.log(JSON.stringify({ runs: summary, failures: failures.slice(0, 10) }));
+  exitCode = failures.length ? 1 : 0;
 } finally {
   await browser.close();
   server.close();
