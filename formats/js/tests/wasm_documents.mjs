@@ -142,6 +142,16 @@ let hostile = 0, refused = 0;
     refused++;
   }
 }
+// A trap (here: a stream address past the module's memory) becomes an Error naming the wasm
+// decoder, and ready() replaces the retired instance.
+try {
+  wasm.decodeAt(0xfffffff0, 64);
+  failures.push('a stream past the memory decoded');
+} catch (e) {
+  if (!String(e.message).includes('wasm decoder failed')) failures.push(`a trap gave an unclear error: ${e.message}`);
+  if (!wasm.broken) failures.push('the instance was not retired after a trap');
+}
+await wasm.ready();
 // Still decodes after all that.
 const again = await decodedWith(files[0], { wasm });
 if (again.decoded.length === 0) failures.push('the wasm decoder no longer decodes');
