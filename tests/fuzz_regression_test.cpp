@@ -25,6 +25,9 @@
 #define LLVMFuzzerTestOneInput mepackFuzzGltfDecode
 #include "tests/fuzz/fuzz_gltf_decode.cpp"
 #undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput mepackFuzzLzmaDecoder
+#include "tests/fuzz/fuzz_lzma_decoder.cpp"
+#undef LLVMFuzzerTestOneInput
 #define LLVMFuzzerTestOneInput mepackFuzzGltfReader
 #include "tests/fuzz/fuzz_gltf_reader.cpp"
 #undef LLVMFuzzerTestOneInput
@@ -42,7 +45,8 @@ using FuzzTarget = int (*)(const uint8_t*, size_t);
 const std::map<std::string, FuzzTarget>& targets() {
   static const std::map<std::string, FuzzTarget> kTargets = {
       {"mesh_stream", &mepackFuzzMeshStream}, {"property_stream", &mepackFuzzPropertyStream},
-      {"gltf_decode", &mepackFuzzGltfDecode}, {"gltf_reader", &mepackFuzzGltfReader},
+      {"gltf_decode", &mepackFuzzGltfDecode}, {"lzma_decoder", &mepackFuzzLzmaDecoder},
+      {"gltf_reader", &mepackFuzzGltfReader},
       {"obj_reader", &mepackFuzzObjReader},   {"ifc_reader", &mepackFuzzIfcReader}};
   return kTargets;
 }

@@ -1,5 +1,5 @@
 // Writes the seed corpus of the fuzz targets: tests/fuzz/make_seeds <corpus folder>
-// (mesh_stream/, property_stream/, gltf_decode/ inside it), from small generated inputs.
+// (mesh_stream/, property_stream/, gltf_decode/, lzma_decoder/ inside it), from small generated inputs.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -165,6 +165,23 @@ int main(int argc, char** argv) {
     encodeMepack(doc, o);
     const char* name = fallback ? "fallback.glb" : variant == 3 ? "required_json_nodes.glb" : variant == 4 ? "required_json_meshes.glb" : "required.glb";
     save(dir / "gltf_decode" / name, serializeGlb(doc));
+  }
+  {
+    // lzma_decoder (tests/fuzz/fuzz_lzma_decoder.cpp): 3 bytes of size, 1 byte plain/preset, the block.
+    // A mesh stream (binary with repeats) and a text with the preset's words.
+    const std::vector<uint8_t> mesh = encodeMeshStream(p, MeshStreamOptions{});
+    const std::string text = "IfcPipeSegment Pset_PipeSegmentTypeCommon NominalDiameter 0.025 Length 1.5 IfcPipeFitting";
+    const std::string preset = "IfcPipeSegment Pset_PipeSegmentTypeCommon NominalDiameter Length";
+    auto framed = [](size_t n, int kind, const std::vector<uint8_t>& block) {
+      std::vector<uint8_t> out = {uint8_t(n), uint8_t(n >> 8), uint8_t(n >> 16), uint8_t(kind)};
+      out.insert(out.end(), block.begin(), block.end());
+      return out;
+    };
+    save(dir / "lzma_decoder" / "mesh.bin", framed(mesh.size(), 0, lzmaBytes(mesh.data(), mesh.size())));
+    save(dir / "lzma_decoder" / "mesh_lc0_pb0.bin", framed(mesh.size(), 0, lzmaBytesWith(mesh.data(), mesh.size(), 0, 0, 0)));
+    const auto* t = reinterpret_cast<const uint8_t*>(text.data());
+    save(dir / "lzma_decoder" / "text.bin", framed(text.size(), 0, lzmaBytes(t, text.size())));
+    save(dir / "lzma_decoder" / "text_preset.bin", framed(text.size(), 1, lzmaBytesWithPreset(t, text.size(), preset, 3)));
   }
   std::printf("seeds written under %s\n", dir.string().c_str());
   return 0;
