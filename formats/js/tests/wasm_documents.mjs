@@ -3,8 +3,11 @@
 // positions, normals, uvs, colours and indices must equal, bit for bit, the pure-JS decoder's
 // and the C++ decoder's plain output (`mepack decode`); then corrupted blocks and streams must
 // throw an Error through the wasm (never hang or crash), and the decoder must still work after.
+// The first file is also decoded with its LZMA blocks re-packed as zlib blocks (the deflate path:
+// inflated in JS, then copied into the wasm).
 //   node formats/js/tests/wasm_documents.mjs mepack_decoder.wasm encoded.glb plain-from-cpp.glb [...pairs]
 import { readFileSync } from 'node:fs';
+import { deflateSync } from 'node:zlib';
 import { decodeDocumentPrimitives, decodeMeshStream, inflateSync, unlzma } from '../mepack_decoder.js';
 import { expandDocumentLayout } from '../mepack_layout.js';
 import { loadMepackWasm } from '../mepack_wasm.js';
@@ -24,18 +27,43 @@ function sameBits(what, a, b) {
   for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) return failures.push(`${what}[${i}]: ${a[i]} vs ${b[i]}`);
 }
 
-async function decodedWith(path, options) {
+// zlib: the document's LZMA geometry blocks re-packed as zlib blocks first.
+async function decodedWith(path, options, zlib = false) {
   const doc = readGlb(path);
   await expandDocumentLayout(doc.json, (i) => viewBytes(doc, i));
-  const decoded = await decodeDocumentPrimitives(doc.json, (i) => viewBytes(doc, i), options);
+  const replaced = new Map();
+  if (zlib) {
+    const root = doc.json.extensions && doc.json.extensions.MEPACK_mesh_compression;
+    if (!root || root.compression !== 'lzma') return null;
+    for (const mesh of doc.json.meshes) {
+      for (const primitive of mesh.primitives) {
+        const ext = primitive.extensions && primitive.extensions.MEPACK_mesh_compression;
+        if (ext && !replaced.has(ext.bufferView)) {
+          replaced.set(ext.bufferView, new Uint8Array(deflateSync(unlzma(viewBytes(doc, ext.bufferView), ext.blockLength))));
+        }
+      }
+    }
+    root.compression = 'zlib';
+  }
+  const bytesOf = (i) => replaced.get(i) || viewBytes(doc, i);
+  const decoded = await decodeDocumentPrimitives(doc.json, bytesOf, options);
   return { doc, decoded };
 }
 
-let primitives = 0;
+let primitives = 0, zlibPrimitives = 0;
 for (let f = 0; f + 1 < files.length; f += 2) {
   const [encodedPath, plainPath] = [files[f], files[f + 1]];
   const js = await decodedWith(encodedPath, {});
   const ws = await decodedWith(encodedPath, { wasm });
+  if (f === 0) {
+    const wz = await decodedWith(encodedPath, { wasm }, true);
+    if (wz) {
+      for (let i = 0; i < wz.decoded.length; i++) {
+        for (const key of ['positions', 'normals', 'uvs', 'colors']) sameBits(`zlib blocks primitive ${i} ${key}`, ws.decoded[i].geometry[key], wz.decoded[i].geometry[key]);
+        zlibPrimitives++;
+      }
+    }
+  }
   const plain = readGlb(plainPath);
   if (js.decoded.length !== ws.decoded.length || js.decoded.length === 0) {
     failures.push(`${encodedPath}: ${js.decoded.length} primitives in JS, ${ws.decoded.length} in wasm`);
@@ -156,5 +184,5 @@ await wasm.ready();
 const again = await decodedWith(files[0], { wasm });
 if (again.decoded.length === 0) failures.push('the wasm decoder no longer decodes');
 
-console.log(JSON.stringify({ primitives, hostile, refused, failures: failures.slice(0, 10) }));
+console.log(JSON.stringify({ primitives, zlibPrimitives, hostile, refused, failures: failures.slice(0, 10) }));
 process.exit(failures.length || primitives === 0 ? 1 : 0);
