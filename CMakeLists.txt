@@ -104,6 +104,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/lzma_stream.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/mesh_stream_codec_positions.cpp
+  formats/mesh_stream_codec_decimal.cpp
   formats/mesh_stream_codec_clustered_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
@@ -236,6 +237,7 @@ if(MEPACK_BUILD_TESTS)
     tests/mesh_stream_clustered_normals_test.cpp
     tests/mesh_stream_codec_connectivity_test.cpp
     tests/mesh_stream_codec_positions_test.cpp
+    tests/mesh_stream_codec_decimal_test.cpp
     tests/lzma_stream_test.cpp
     tests/property_dictionary_test.cpp
     tests/mepack_extension_test.cpp

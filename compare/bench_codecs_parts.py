@@ -58,25 +58,54 @@ def stored_streams(path):
     return out
 
 
+def varint(data, pos):
+    """Unsigned LEB128 at pos: (value, position after it)."""
+    value = shift = 0
+    while True:
+        byte = data[pos]
+        pos += 1
+        value |= (byte & 127) << shift
+        shift += 7
+        if not byte & 128:
+            return value, pos
+
+
 def split(stream):
-    """Parts of a version-3 stream (docs/extensions/MEPACK_mesh_compression.md); other versions
-    count as 'other'."""
+    """Parts of a version-3 or version-5 stream (docs/extensions/MEPACK_mesh_compression.md);
+    other versions count as 'other'."""
     parts = dict.fromkeys(PARTS, b'')
-    if stream[4] != 3:
+    version, flags = stream[4], stream[5]
+    if version == 3:
+        vertices, indices = struct.unpack('<II', stream[8:16])
+        bits = list(stream[16:19])
+        pos = 44 + (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
+        counts = list(struct.unpack('<IIII', stream[pos:pos + 16]))
+        pos += 16
+        if flags & 64:
+            counts += struct.unpack('<II', stream[pos:pos + 8])
+            pos += 8
+        if flags & 128:
+            pos += 2  # predictor modes (u16)
+    elif version == 5:
+        vertices, pos = varint(stream, 7)
+        indices, pos = varint(stream, pos)
+        bits = list(stream[pos:pos + 3])
+        pos += 3
+        for axis in range(3):  # decimal lower bound; with bits, extent and interval gap
+            for _ in range(3 if bits[axis] else 1):
+                _, pos = varint(stream, pos)
+        pos += (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
+        counts = []
+        for _ in range(6 if flags & 64 else 4):
+            value, pos = varint(stream, pos)
+            counts.append(value)
+        if flags & 128:
+            _, pos = varint(stream, pos)  # predictor modes
+    else:
         parts['other'] = stream
         return parts, 0, 0
-    flags = stream[5]
-    vertices, indices = struct.unpack('<II', stream[8:16])
-    bits = list(stream[16:19])
-    pos = 44 + (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
-    symbols, operands, _, extra_bytes = struct.unpack('<IIII', stream[pos:pos + 16])
-    pos += 16
-    copies = copy_bytes = 0
-    if flags & 64:
-        copies, copy_bytes = struct.unpack('<II', stream[pos:pos + 8])
-        pos += 8
-    if flags & 128:
-        pos += 2  # predictor modes (u16)
+    symbols, operands, _, extra_bytes = counts[:4]
+    copies, copy_bytes = counts[4:6] if flags & 64 else (0, 0)
     parts['header'] = stream[:pos]
     for name, length in (('symbols', symbols), ('operands', operands), ('extras', extra_bytes), ('copies', copy_bytes)):
         parts[name] = stream[pos:pos + length]

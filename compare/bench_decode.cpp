@@ -154,7 +154,7 @@ struct NormalsInput {
   ClusteredNormalsParams params;
 };
 
-// The regeneration's inputs of the clustered-normals streams (version 3; header offsets in
+// The regeneration's inputs of the clustered-normals streams (versions 3 and 5; header layouts in
 // docs/extensions/MEPACK_mesh_compression.md): decoded positions welded by exact value.
 std::vector<NormalsInput> normalsInputs(const OurGeometry& g, const Decoded& d) {
   std::vector<NormalsInput> out;
@@ -166,13 +166,27 @@ std::vector<NormalsInput> normalsInputs(const OurGeometry& g, const Decoded& d) 
   }
   for (size_t k = 0; k < g.streams.size(); ++k) {
     const Stream& s = g.streams[k];
-    if (blocks[s.block].size() < s.offset + 54) continue;
+    if (blocks[s.block].size() < s.offset + 20) continue;
     const uint8_t* h = blocks[s.block].data() + s.offset;
-    if (h[4] != 3 || !(h[5] & 0x20)) continue;
+    if ((h[4] != 3 && h[4] != 5) || !(h[5] & 0x20)) continue;
+    if (h[4] == 3 && blocks[s.block].size() < s.offset + 54) continue;
+    size_t at = 44;  // version 3: the clustered-normal parameters follow the fixed header
+    if (h[4] == 5) {  // version 5: varint counts and grid before them
+      ByteReader r(h, blocks[s.block].size() - s.offset);
+      r.take(7);
+      r.varint();
+      r.varint();
+      const uint8_t* bits = r.take(3);
+      for (int a = 0; bits && a < 3; ++a) {
+        for (int k = 0; k < (bits[a] ? 3 : 1); ++k) r.varint();
+      }
+      if (r.failed() || r.remaining() < 10) continue;
+      at = r.position();
+    }
     NormalsInput in;
-    in.params.method = StreamNormalMethod(h[44]);
-    in.params.max_iterations = h[45];
-    std::memcpy(&in.params.cos_beta, h + 46, 8);
+    in.params.method = StreamNormalMethod(h[at]);
+    in.params.max_iterations = h[at + 1];
+    std::memcpy(&in.params.cos_beta, h + at + 2, 8);
     const Primitive& p = d.primitives[k];
     std::map<std::array<uint32_t, 3>, uint32_t> ids;
     for (uint32_t v : p.indices) {

@@ -11,6 +11,8 @@
 
 #include "formats/byte_io.h"
 #include "formats/mesh_stream_codec_connectivity.h"
+#include "formats/mesh_stream_codec_decimal.h"
+#include "formats/lzma_stream.h"
 #include "formats/mesh_stream_codec_entropy.h"
 #include "formats/mesh_stream_codec_clustered_normals.h"
 #include "formats/mesh_stream_codec_normals.h"
@@ -35,6 +37,12 @@ constexpr uint8_t kPositionModes = 128;
 // Duplex, hvac and AC11: thresholds of 4, 12 and 18 bits gave larger blocks, docs/codecs.md).
 constexpr int kMinCopyBits = 1;
 constexpr int kMaxPositionBits = 24;
+// Version 5: how far (in steps) a grid bound may move to a shorter decimal, enough to reach the
+// CAD value under float noise (0.0399997 -> 0.04, 1.7e-7 -> 0). Below half a step a moved grid
+// still covers the vertices within half a step (the extent's move changes the step by 2 share /
+// intervals); the error is measured against the tolerance afterwards. A quarter gave the
+// smallest blocks of 1/16, 1/4, 0.35 and 0.45 (docs/codecs.md, session 7).
+constexpr double kDecimalSnapShare = 0.25;
 
 uint32_t zigzagWrap(uint32_t value, uint32_t previous, int bits) {
   // Delta modulo 2^bits, read as a signed bits-wide number, zigzagged into bits bits.
@@ -828,14 +836,25 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   // every referenced vertex still is (CAD vertices share coordinates, so it often is).
   int bits[3];
   float step[3];
+  // Version 5 (decimal grid bounds, formats/mesh_stream_codec_decimal.h): each bound moves by
+  // at most this share of the step to the shortest decimal near it; 0 after a try that broke
+  // the tolerance (the bounds then stay where they are, to about 2^-36).
+  const bool decimal = options.stream_version == 5 && options.reorder && !input.indices.empty();
+  double decimal_share = options.position_bits > 0 ? 0.0 : kDecimalSnapShare;
+  DecimalAxis decimal_axes[3];
+  bool decimal_failed = false;  // a bound has no decimal within 2^48 / 10^15
+  // The grid as the decoder sees it: code q decodes to float(origin + q dstep) (versions 2-4:
+  // the float32 bounds and steps; version 5: the decimal ones).
+  double origin[3] = {0, 0, 0}, dstep[3] = {0, 0, 0};
   std::vector<std::vector<uint32_t>> q(3, std::vector<uint32_t>(vertex_count));
-  auto decodeAxis = [&](uint32_t code, int a) { return float(double(lo[a]) + double(code) * double(step[a])); };
+  auto decodeAxis = [&](uint32_t code, int a) { return float(origin[a] + double(code) * dstep[a]); };
   // Quantises with the steps of `scale` x the guaranteed step (scale 0: the grid
   // extent / (2^bits - 1) with options.position_bits, or the fewest bits within tolerance) and
   // returns the largest squared error over the referenced vertices.
   auto quantize = [&](double scale) {
     for (int a = 0; a < 3; ++a) {
       const double extent = double(hi[a]) - double(lo[a]);
+      uint32_t axis_intervals = 0;  // version 5: the extent in steps
       if (!(extent > 0)) {
         bits[a] = 0;
         step[a] = 0.f;
@@ -843,6 +862,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
         bits[a] = options.position_bits > 0 ? std::min(kMaxPositionBits, options.position_bits)
                                             : bitsForExtent(extent, options.position_tolerance / std::sqrt(3.0));
         step[a] = float(extent / double((1u << bits[a]) - 1));
+        axis_intervals = (1u << bits[a]) - 1;
       } else {
         // extent an integer number of steps, so that both bounds stay on the grid (box-like
         // parts then predict exactly)
@@ -850,6 +870,20 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
         const double intervals = std::min(std::ceil(extent / wanted), double((1u << kMaxPositionBits) - 1));
         bits[a] = std::max(1, int(std::ceil(std::log2(intervals + 1))));
         step[a] = float(extent / intervals);
+        axis_intervals = uint32_t(intervals);
+      }
+      origin[a] = lo[a];
+      dstep[a] = step[a];
+      if (decimal) {
+        // An axis without bits moves by at most the share of the widest step the tolerance allows.
+        const double unit = axis_intervals ? double(step[a]) : 2 * options.position_tolerance / std::sqrt(3.0);
+        decimal_axes[a] = decimalAxis(lo[a], hi[a], axis_intervals, decimal_share * unit);
+        if (decimal_axes[a].lo_d < 0) {
+          decimal_failed = true;  // written as version 3 below
+        } else {
+          origin[a] = decimal_axes[a].lo();
+          dstep[a] = decimal_axes[a].step();
+        }
       }
     }
     double worst2 = 0;
@@ -858,8 +892,8 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
       for (int a = 0; a < 3; ++a) {
         double x = input.positions[v * 3 + a];
         uint32_t code = 0;
-        if (bits[a]) {
-          double c = std::round((x - lo[a]) / double(step[a]));
+        if (bits[a] && dstep[a] > 0) {
+          double c = std::round((x - origin[a]) / dstep[a]);
           code = uint32_t(std::max(0.0, std::min(double((1u << bits[a]) - 1), c)));
         }
         q[a][v] = code;
@@ -871,8 +905,9 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     return worst2;
   };
   double max_error2 = 0;
+  double scale = 0;
   if (!exact || options.position_bits > 0 || !(options.position_tolerance > 0)) {
-    max_error2 = quantize(0.0);
+    max_error2 = quantize(scale);
   } else {
     // Largest scale in [1, sqrt 3] (sqrt 3: one axis alone may then take the whole tolerance)
     // whose measured error is within the tolerance; a few bisection steps, then the best found.
@@ -882,7 +917,13 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
       const double mid = 0.5 * (good + bad);
       if (quantize(mid) <= tolerance2) good = mid; else bad = mid;
     }
-    max_error2 = quantize(good);
+    max_error2 = quantize(scale = good);
+  }
+  // The moved bounds broke the tolerance: move them less, at last not at all (long decimals).
+  while (decimal && decimal_share > 0 && options.position_tolerance > 0 &&
+         max_error2 > options.position_tolerance * options.position_tolerance) {
+    decimal_share = decimal_share > kDecimalSnapShare / 16 ? decimal_share / 2 : 0.0;
+    max_error2 = quantize(scale);
   }
 
   // The vertex data to send: per vertex the codes and the attributes (index into the input).
@@ -892,7 +933,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   float crease_cos = 0;
   bool regenerate = false;
   // Version 3 (traversal-coded connectivity) unless the caller keeps the vertex order.
-  bool v3 = options.reorder && options.stream_version >= 3 && !input.indices.empty();
+  bool v3 = options.reorder && options.stream_version >= 3 && !input.indices.empty();  // also 4 and 5
   EncodedConnectivity conn;
   bool have_conn = false;
   bool clustered = false;
@@ -1032,6 +1073,13 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     }
   }
   if (v3 && !have_conn) v3 = encodeConnectivity(indices, vertex_count, conn);
+  if (decimal && (!v3 || decimal_failed)) {
+    // Version 5 is version 3 with another header: where the traversal or a decimal bound fails,
+    // write version 3 (or its version 2 fallback) on the float grid.
+    MeshStreamOptions old = options;
+    old.stream_version = 3;
+    return encodeMeshStreamOnGrid(input, old, stats, exact, made_method);
+  }
 
   if (v3) {
     std::vector<uint32_t> stream_source(conn.vertex_source.size());
@@ -1056,19 +1104,27 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
 
   ByteWriter w;
   w.raw(kMagic, 4);
-  w.u8(v3 ? 3 : 2);
+  w.u8(decimal ? 5 : v3 ? 3 : 2);
   const bool predict_normals = v3 && has_normals && options.normal_codec != NormalCodec::Spherical8;
   w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0) |
                (regenerate ? kRegenerateNormals : 0) | (predict_normals ? kPredictNormals : 0) |
                (clustered ? kClusteredNormals : 0)));
   w.u8(uint8_t(options.normal_codec));
-  w.u8(0);
-  w.u32(uint32_t(vertex_count));
-  w.u32(uint32_t(indices.size()));
+  // Version 5: varint counts, no padding, the decimal grid; the connectivity counts below too.
+  auto count = [&](size_t n) {
+    if (decimal) w.varint(n); else w.u32(uint32_t(n));
+  };
+  if (!decimal) w.u8(0);
+  count(vertex_count);
+  count(indices.size());
   for (int a = 0; a < 3; ++a) w.u8(uint8_t(bits[a]));
-  w.u8(0);
-  for (float x : lo) w.f32(x);
-  for (float s : step) w.f32(s);
+  if (decimal) {
+    writeDecimalAxes(w, bits, decimal_axes);
+  } else {
+    w.u8(0);
+    for (double x : origin) w.f32(float(x));  // float32 values already (no decimal grid)
+    for (double s : dstep) w.f32(float(s));
+  }
   if (regenerate) w.f32(crease_cos);
   if (clustered) writeClusteredParams(w, clustered_params);
 
@@ -1083,7 +1139,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     // connectivity decoder says (vertex order = creation order), in the modes that suit them
     // (version 3 only: version 4 predicts every parallelogram vertex by a + b - c).
     const uint16_t modes =
-        options.position_modes && options.stream_version == 3 ? choosePositionModes(sq, conn.decoded.predictors, bits) : 0;
+        options.position_modes && options.stream_version != 4 ? choosePositionModes(sq, conn.decoded.predictors, bits) : 0;
     for (size_t v = 0; v < vertex_count; ++v) {
       const VertexPredictor& p = conn.decoded.predictors[v];
       for (int x = 0; x < 3; ++x) {
@@ -1093,7 +1149,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     // Repeated positions as copies (version 3 only: version 4 codes every residual).
     uint32_t copy_count = 0;
     std::vector<uint8_t> copy_bytes;
-    if (options.position_copies && options.stream_version == 3 && vertex_count > 0) {
+    if (options.position_copies && options.stream_version != 4 && vertex_count > 0) {
       copied = choosePositionCopies(sq, residual, kMinCopyBits);
       copy_bytes = writePositionCopies(copied, copy_count);
       if (copy_count == 0) copied.clear();
@@ -1101,15 +1157,17 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     if (copy_count) w.bytes()[5] |= kPositionCopies;
     if (modes) w.bytes()[5] |= kPositionModes;
     const ConnectivityStreams& cs = conn.streams;
-    w.u32(uint32_t(cs.symbols.size()));
-    w.u32(uint32_t(cs.operands.size()));
-    w.u32(cs.extra_triangles);
-    w.u32(uint32_t(cs.extras.size()));
+    count(cs.symbols.size());
+    count(cs.operands.size());
+    count(cs.extra_triangles);
+    count(cs.extras.size());
     if (copy_count) {
-      w.u32(copy_count);
-      w.u32(uint32_t(copy_bytes.size()));
+      count(copy_count);
+      count(copy_bytes.size());
     }
-    if (modes) {  // little-endian u16
+    if (modes && decimal) {
+      w.varint(modes);
+    } else if (modes) {  // little-endian u16
       w.u8(uint8_t(modes & 0xff));
       w.u8(uint8_t(modes >> 8));
     }
@@ -1191,8 +1249,8 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     for (size_t c = 0; has_colors && c < 4; ++c) writeFloatPlanes(w, colors.data(), vertex_count, 4, c);
   }
 
-  int version = v3 ? 3 : 2;
-  if (v3 && options.stream_version >= 4) {
+  int version = decimal ? 5 : v3 ? 3 : 2;
+  if (v3 && options.stream_version == 4) {
     V4Content c;
     c.flags = w.bytes()[5];
     c.codec = uint8_t(options.normal_codec);
@@ -1200,8 +1258,8 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     c.index_count = uint32_t(indices.size());
     for (int a = 0; a < 3; ++a) {
       c.bits[a] = bits[a];
-      c.lo[a] = lo[a];
-      c.step[a] = step[a];
+      c.lo[a] = float(origin[a]);  // float32 values (version 4 has no decimal grid)
+      c.step[a] = float(dstep[a]);
     }
     c.crease_cos = crease_cos;
     c.clustered = clustered_params;
@@ -1247,12 +1305,16 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   // version 3 stream deflates smaller on its own (level 6: a proxy for its share of the block);
   // deciding on version 3 for version 4 too keeps both versions' contents equal.
   MeshStreamOptions v3 = options;
-  v3.stream_version = std::min(options.stream_version, 3);
+  v3.stream_version = options.stream_version == 4 ? 3 : options.stream_version;
   MeshStreamStats fixed_stats, exact_stats;
   std::vector<uint8_t> fixed = encodeMeshStreamOnGrid(input, v3, &fixed_stats, false, made_method);
   std::vector<uint8_t> exact = encodeMeshStreamOnGrid(input, v3, &exact_stats, true, made_method);
+  // Version 5 decides by LZMA (the block codec of every real model) alone: measured smaller
+  // blocks than deflate's choice on all five models tried (docs/codecs.md, session 7).
   const bool pick_exact =
-      deflateBytes(exact.data(), exact.size(), 6).size() < deflateBytes(fixed.data(), fixed.size(), 6).size();
+      v3.stream_version == 5
+          ? lzmaBytes(exact.data(), exact.size()).size() < lzmaBytes(fixed.data(), fixed.size()).size()
+          : deflateBytes(exact.data(), exact.size(), 6).size() < deflateBytes(fixed.data(), fixed.size(), 6).size();
   if (v3.stream_version != options.stream_version) {
     return encodeMeshStreamOnGrid(input, options, stats, pick_exact, made_method);
   }
@@ -1267,17 +1329,27 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint8_t version = r.u8();
   if (version == 1) return decodeMeshStreamV1(r);
   if (version == 4) return decodeMeshStreamV4(r);
-  if (version != 2 && version != 3) {
+  if (version != 2 && version != 3 && version != 5) {
     return Status::error("mesh stream: unsupported version " + std::to_string(version));
   }
+  // Version 5 is version 3 with varint counts, no padding and the decimal grid.
+  const bool v5 = version == 5;
+  bool count_overflow = false;
+  auto count = [&]() -> uint32_t {
+    if (!v5) return r.u32();
+    const uint64_t n = r.varint();
+    if (n > 0xFFFFFFFFu) count_overflow = true;
+    return uint32_t(n);
+  };
   uint8_t flags = r.u8();
   uint8_t codec = r.u8();
-  r.u8();
-  uint32_t vertex_count = r.u32();
-  uint32_t index_count = r.u32();
+  if (!v5) r.u8();
+  uint32_t vertex_count = count();
+  uint32_t index_count = count();
   if (r.failed()) return Status::error("mesh stream: truncated header");
+  if (count_overflow) return Status::error("mesh stream: count above 2^32");
   const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kClusteredNormals |
-                                (version == 3 ? kPredictNormals | kPositionCopies | kPositionModes : 0));
+                                (version != 2 ? kPredictNormals | kPositionCopies | kPositionModes : 0));
   if (flags & ~known) return Status::error("mesh stream: unknown flags");
   const bool clustered = flags & kClusteredNormals;
   if (clustered && (flags & uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kPredictNormals))) {
@@ -1294,8 +1366,22 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
   if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
   int bits[3];
-  float lo[3], step[3];
-  if (Status st = readPositionQuantization(r, bits, lo, step); !st.ok()) return st;
+  double lo[3], step[3];  // code q decodes to float(lo + q step)
+  if (v5) {
+    for (int a = 0; a < 3; ++a) {
+      bits[a] = r.u8();
+      if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
+    }
+    if (r.failed()) return Status::error("mesh stream: truncated header");
+    if (Status st = readDecimalAxes(r, bits, lo, step); !st.ok()) return st;
+  } else {
+    float lo32[3], step32[3];
+    if (Status st = readPositionQuantization(r, bits, lo32, step32); !st.ok()) return st;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = lo32[a];
+      step[a] = step32[a];
+    }
+  }
   float crease_cos = regenerate ? r.f32() : 0.f;
   if (r.failed()) return Status::error("mesh stream: truncated header");
   if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
@@ -1313,16 +1399,21 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (has_colors) planes += 16;
   std::vector<uint32_t> indices;
   std::vector<std::vector<uint32_t>> q(3);
-  if (version == 3) {
-    const uint32_t symbol_count = r.u32(), operand_bytes = r.u32(), extra_triangles = r.u32(), extra_bytes = r.u32();
+  if (version != 2) {
+    const uint32_t symbol_count = count(), operand_bytes = count(), extra_triangles = count(), extra_bytes = count();
     const bool copies = flags & kPositionCopies;
-    const uint32_t copy_count = copies ? r.u32() : 0, copy_bytes = copies ? r.u32() : 0;
+    const uint32_t copy_count = copies ? count() : 0, copy_bytes = copies ? count() : 0;
     uint16_t modes = 0;
-    if (flags & kPositionModes) {
+    if ((flags & kPositionModes) && v5) {
+      const uint64_t m = r.varint();
+      if (m > 0xFFFF) return Status::error("mesh stream: reserved position predictor mode bits set");
+      modes = uint16_t(m);
+    } else if (flags & kPositionModes) {
       modes = r.u8();
       modes = uint16_t(modes | (r.u8() << 8));
     }
     if (r.failed()) return Status::error("mesh stream: truncated connectivity header");
+    if (count_overflow) return Status::error("mesh stream: count above 2^32");
     if (reservedPositionModes(modes)) return Status::error("mesh stream: reserved position predictor mode bits set");
     if (copies && (copy_count == 0 || copy_count > vertex_count)) {
       return Status::error("mesh stream: position copy count outside 1..vertices");
@@ -1414,7 +1505,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   prim.positions.resize(size_t(vertex_count) * 3);
   for (int a = 0; a < 3; ++a) {
     for (size_t v = 0; v < vertex_count; ++v) {
-      prim.positions[v * 3 + a] = float(double(lo[a]) + double(q[a][v]) * double(step[a]));
+      prim.positions[v * 3 + a] = float(lo[a] + double(q[a][v]) * step[a]);
     }
   }
   if (regenerate) return regenerateStreamNormals(prim.positions, indices, crease_cos);

@@ -65,10 +65,11 @@ void expectSameDecoding(const std::vector<uint8_t>& x, const std::vector<uint8_t
 
 TEST(MeshStreamPositions, BoxesArePredictedFromAGateVertexAndDecodeToTheSamePositions) {
   const Primitive p = test::boxes(12);
-  MeshStreamOptions without;
+  MeshStreamOptions with, without;
+  with.stream_version = without.stream_version = 3;  // modesOffset reads version 3's header
   without.position_modes = false;
   MeshStreamStats with_stats, without_stats;
-  const std::vector<uint8_t> a = encodeMeshStream(p, {}, &with_stats);
+  const std::vector<uint8_t> a = encodeMeshStream(p, with, &with_stats);
   const std::vector<uint8_t> b = encodeMeshStream(p, without, &without_stats);
   ASSERT_EQ(with_stats.version, 3);
   ASSERT_TRUE(a[5] & kPositionModesFlag);
@@ -90,7 +91,9 @@ TEST(MeshStreamPositions, PredictorModesAreNotWrittenForVersion4) {
 }
 
 TEST(MeshStreamPositions, HostilePredictorModesFailWithAMessage) {
-  const std::vector<uint8_t> bytes = encodeMeshStream(test::boxes(6), {});
+  MeshStreamOptions v3;
+  v3.stream_version = 3;  // modesOffset reads version 3's header (version 5: JS == C++ test)
+  const std::vector<uint8_t> bytes = encodeMeshStream(test::boxes(6), v3);
   ASSERT_TRUE(bytes[5] & kPositionModesFlag);
   const size_t at = modesOffset(bytes);
   // Bits 12-15, or the reserved choice 3 of an axis's a == b != c class.
@@ -131,7 +134,7 @@ TEST(MeshStreamPositions, RepeatedPositionsAreSentAsCopiesAndDecodeToTheSamePosi
   MeshStreamStats with_stats, without_stats;
   const std::vector<uint8_t> with = encodeMeshStream(p, sentNormals(true), &with_stats);
   const std::vector<uint8_t> without = encodeMeshStream(p, sentNormals(false), &without_stats);
-  ASSERT_EQ(with_stats.version, 3);
+  ASSERT_EQ(with_stats.version, 5);  // version 3's body with the compact header
   EXPECT_TRUE(with[5] & kPositionCopiesFlag);
   EXPECT_FALSE(without[5] & kPositionCopiesFlag);
   EXPECT_LT(with.size(), without.size());

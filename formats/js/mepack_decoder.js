@@ -1097,14 +1097,19 @@ function copiedPositions(r, copied, copyCount, dc, vertexCount, bits, lo, step, 
   return positions;
 }
 
-function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals, clusteredParams) {
-  const symbolCount = r.u32('truncated connectivity header'), operandBytes = r.u32('truncated connectivity header');
-  const extraTriangles = r.u32('truncated connectivity header'), extraBytes = r.u32('truncated connectivity header');
+function decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals, clusteredParams, v5 = false) {
+  // Version 5: the counts are varints (each below 2^32), the predictor modes a varint.
+  const count = () => (v5 ? readCount(r, 'truncated connectivity header') : r.u32('truncated connectivity header'));
+  const symbolCount = count(), operandBytes = count();
+  const extraTriangles = count(), extraBytes = count();
   const copies = (flags & 64) !== 0;
-  const copyCount = copies ? r.u32('truncated connectivity header') : 0;
-  const copyBytes = copies ? r.u32('truncated connectivity header') : 0;
+  const copyCount = copies ? count() : 0;
+  const copyBytes = copies ? count() : 0;
   let modes = 0;
-  if (flags & 128) {
+  if (flags & 128 && v5) {
+    modes = r.varint('truncated connectivity header');
+    if (modes > 0xffff) r.fail('reserved position predictor mode bits set');
+  } else if (flags & 128) {
     modes = r.u8('truncated connectivity header');
     modes |= r.u8('truncated connectivity header') << 8;
   }
@@ -1262,6 +1267,36 @@ function decodeMeshStreamV4(r) {
   return out;
 }
 
+// ---- stream version 5: version 3 with a compact header (formats/mesh_stream_codec_decimal.cpp) ----
+const kPow10 = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+const kMaxGridVarint = 2 ** 53 - 1;
+
+// A count of version 5: a varint below 2^32.
+function readCount(r, message) {
+  const n = r.varint(message);
+  if (n > 0xffffffff) r.fail('count above 2^32');
+  return n;
+}
+
+// The decimal grid of version 5: per axis zigzag(k) * 16 + d for the lower bound k / 10^d; with
+// bits, the extent k * 16 + d and (2^bits - 1) - intervals. Fills lo and step (doubles).
+function readDecimalAxes(r, bits, lo, step) {
+  for (let a = 0; a < 3; a++) {
+    const loCode = r.varint('truncated position grid');
+    if (loCode > kMaxGridVarint) r.fail('position grid value above 2^53');
+    const z = Math.floor(loCode / 16);
+    lo[a] = (z % 2 ? -(z + 1) / 2 : z / 2) / kPow10[loCode % 16];
+    step[a] = 0;
+    if (bits[a]) {
+      const extentCode = r.varint('truncated position grid'), gap = r.varint('truncated position grid');
+      if (extentCode > kMaxGridVarint) r.fail('position grid value above 2^53');
+      const top = 2 ** bits[a] - 1;
+      if (gap >= top) r.fail('position grid with no interval');
+      step[a] = Math.floor(extentCode / 16) / kPow10[extentCode % 16] / (top - gap);
+    }
+  }
+}
+
 // Decodes one stream: {vertexCount, positions, normals?, uvs?, colors?, indices} as typed arrays.
 export function decodeMeshStream(bytes) {
   const r = new Reader(bytes, 'mesh stream');
@@ -1270,11 +1305,13 @@ export function decodeMeshStream(bytes) {
   const version = r.u8();
   if (version === 1) return decodeMeshStreamV1(r);
   if (version === 4) return decodeMeshStreamV4(r);
-  if (version !== 2 && version !== 3) r.fail(`unsupported version ${version}`);
+  if (version !== 2 && version !== 3 && version !== 5) r.fail(`unsupported version ${version}`);
+  const v5 = version === 5;
   const flags = r.u8(), codec = r.u8();
-  r.u8();
-  const vertexCount = r.u32('truncated header'), indexCount = r.u32('truncated header');
-  if (flags & ~(version === 3 ? 63 | 64 | 128 : 47)) r.fail('unknown flags');
+  if (!v5) r.u8();
+  const vertexCount = v5 ? readCount(r, 'truncated header') : r.u32('truncated header');
+  const indexCount = v5 ? readCount(r, 'truncated header') : r.u32('truncated header');
+  if (flags & ~(version !== 2 ? 63 | 64 | 128 : 47)) r.fail('unknown flags');
   if (flags & 32 && flags & 31) r.fail('clustered normals with other attributes');
   const predictedNormals = (flags & 16) !== 0;
   if (predictedNormals && (!(flags & 1) || codec === 0)) r.fail('predicted normals need octahedral normals');
@@ -1284,15 +1321,20 @@ export function decodeMeshStream(bytes) {
   if (indexCount % 3) r.fail('index count is not a multiple of 3');
   const bits = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
   if (bits.some((b) => b > kMaxPositionBits)) r.fail('position bits above 24');
-  r.u8('truncated header');
-  const lo = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
-  const step = [r.f32('truncated header'), r.f32('truncated header'), r.f32('truncated header')];
+  const lo = [0, 0, 0], step = [0, 0, 0];
+  if (v5) {
+    readDecimalAxes(r, bits, lo, step);
+  } else {
+    r.u8('truncated header');
+    for (let a = 0; a < 3; a++) lo[a] = r.f32('truncated header');
+    for (let a = 0; a < 3; a++) step[a] = r.f32('truncated header');
+  }
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
   if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
   const clusteredParams = flags & 32 ? readClusteredParams(r) : null;
-  if (version === 3) {
+  if (version !== 2) {
     return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals,
-                              clusteredParams);
+                              clusteredParams, v5);
   }
   const indexBytes = r.u32('index block past the end');
   if (indexBytes > r.remaining()) r.fail('index block past the end');
