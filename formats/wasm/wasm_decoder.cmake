@@ -47,6 +47,7 @@ set(MEPACK_WASM_SOURCES
   formats/mesh_stream_codec_entropy.cpp
   formats/mesh_stream_codec_normals.cpp
   formats/mesh_stream_codec_positions.cpp
+  formats/mesh_stream_codec_decimal.cpp
   formats/mesh_stream_codec_clustered_normals.cpp
   pipeline/model.cpp
   pipeline/mesh_geometry.cpp
