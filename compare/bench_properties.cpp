@@ -64,11 +64,12 @@ std::string breakdown(const std::vector<uint8_t>& stream) {
   size_t count = size_t(readVarint(stream, at));
   std::vector<size_t> lengths(count);
   for (size_t& l : lengths) l = size_t(readVarint(stream, at));
-  const size_t fixed = version >= 3 ? 18 : 15;
+  const size_t fixed = version >= 8 ? 19 : version >= 3 ? 18 : 15;
   // structure, generic, definitions, layouts, fields, systems, text, numbers, ids, values
   std::vector<std::vector<uint8_t>> parts(10);
   for (size_t i = 0; i < count; ++i) {
-    size_t g = i == 0 ? 0 : i == 1 ? 1 : i <= 6 ? 2 : i == 7 ? 3 : i <= 13 ? 4 : i == 14 ? 5 : i < fixed ? i - 9 : 9;
+    // Version 8's section 18 (the GlobalIds' high bits) counts with the ids.
+    size_t g = i == 0 ? 0 : i == 1 ? 1 : i <= 6 ? 2 : i == 7 ? 3 : i <= 13 ? 4 : i == 14 ? 5 : i < fixed ? std::min<size_t>(i - 9, 8) : 9;
     parts[g].insert(parts[g].end(), stream.begin() + long(at), stream.begin() + long(at + lengths[i]));
     at += lengths[i];
   }

@@ -338,7 +338,7 @@ std::vector<uint8_t> encodePropertyRecords(const std::vector<PropertyRecord>& re
                                            PropertyGrouping grouping) {
   ByteWriter w;
   w.raw(kMagic, 4);
-  if (version >= 2 && version <= 7) {
+  if (version >= 2 && version <= 8) {
     w.u8(version);
     std::vector<uint8_t> body = encodePropertyColumns(records, dictionary, grouping, version);
     w.raw(body.data(), body.size());
@@ -363,7 +363,7 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
   const uint8_t* magic = r.take(4);
   if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("property stream: bad magic (not MPKP)");
   uint8_t version = r.u8();
-  if (!r.failed() && version >= 2 && version <= 7) return decodePropertyColumns(data + 5, size - 5, dictionary, version);
+  if (!r.failed() && version >= 2 && version <= 8) return decodePropertyColumns(data + 5, size - 5, dictionary, version);
   if (version != 1) {
     return Status::error("property stream: unsupported version " + std::to_string(version));
   }

@@ -44,7 +44,7 @@ struct PropertyRecord {
   nlohmann::json value;
 };
 
-constexpr uint8_t kPropertyStreamVersion = 7;  // what the encoder writes; the decoder reads 1 to 7
+constexpr uint8_t kPropertyStreamVersion = 8;  // what the encoder writes; the decoder reads 1 to 8
 
 // How version 2 groups a component's property rows (the decoder reads either): runs of equal set
 // name (a repeated property set is then a reference), or the whole list as one group (fewer

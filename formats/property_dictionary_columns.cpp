@@ -37,9 +37,13 @@ enum Section : size_t {
   kNumbers,                  // version 3: the varints of decimals (codes 4 and 8)
   kIds,                      // version 3: the bytes of GlobalIds and UUIDs (codes 3, 5, 6, 9-12)
   kFixedSectionsV3,
+  kIdBits = kFixedSectionsV3,  // version 8: the two high bits of every version-4 GlobalId, four a byte
+  kFixedSectionsV8,
 };
 
-size_t fixedSections(uint8_t version) { return version >= 3 ? kFixedSectionsV3 : kFixedSectionsV2; }
+size_t fixedSections(uint8_t version) {
+  return version >= 8 ? kFixedSectionsV8 : version >= 3 ? kFixedSectionsV3 : kFixedSectionsV2;
+}
 
 enum RecordKind : uint8_t { kGenericRecord = 0, kComponentRecord = 1 };
 
@@ -333,6 +337,7 @@ struct Encoder {
   ByteWriter* text = nullptr;
   ByteWriter* numbers = nullptr;
   ByteWriter* ids = nullptr;
+  std::vector<uint8_t> id_bits;  // version 8: the GlobalIds' two high bits, in order
   // Version 3: the strings of the current component record (fields, systems, values) -> the
   // position of their latest occurrence, and how many there were.
   std::unordered_map<std::string, uint32_t> record_strings;
@@ -359,7 +364,14 @@ struct Encoder {
     // version-4 one in 122 bits.
     if (version >= 3 && code == kGlobalId && leading_zeros < 8 && isVersion4(id)) {
       U128 bits = freeBitsOfVersion4(id);
-      c.w.varint(kGlobalIdV4 + uint64_t(bits >> 120));
+      if (version >= 8) {
+        // Version 8: the two high bits packed in their own section (random: about 4 bits each as
+        // part of the code byte under LZMA, 2 bits here).
+        c.w.varint(kGlobalIdV4);
+        id_bits.push_back(uint8_t(bits >> 120));
+      } else {
+        c.w.varint(kGlobalIdV4 + uint64_t(bits >> 120));
+      }
       for (int i = 14; i >= 0; --i) (ids ? *ids : c.w).u8(uint8_t(bits >> (8 * i)));
     } else {
       c.w.varint(code);
@@ -581,6 +593,8 @@ struct Decoder {
   size_t rows_left = 0;
   std::string error;
   std::unordered_map<std::string, TypeRecord<std::string_view>> types;  // version 7, as in the encoder
+  size_t id_bits_read = 0;    // version 8: GlobalId bit pairs read from kIdBits
+  uint8_t id_bits_byte = 0;   // and the byte they come from
 
   bool fail(const std::string& message) {
     if (error.empty()) error = message;
@@ -619,10 +633,20 @@ struct Decoder {
     }
     ByteReader& numbers = version >= 3 ? columns[kNumbers].r : r;
     ByteReader& ids = version >= 3 ? columns[kIds].r : r;
-    if (version >= 3 && code >= kGlobalIdV4 && code < kGlobalIdV4 + 4) {
+    if (version >= 3 && code >= kGlobalIdV4 && code < kGlobalIdV4 + (version >= 8 ? 1 : 4)) {
       const uint8_t* b = ids.take(15);
       if (!b) return fail("truncated GlobalId");
       U128 bits = U128(code - kGlobalIdV4);
+      if (version >= 8) {
+        // Two bits of the id-bits section, most significant first within each byte.
+        ByteReader& top = columns[kIdBits].r;
+        if (id_bits_read % 4 == 0) {
+          id_bits_byte = top.u8();
+          if (top.failed()) return fail("truncated GlobalId bits");
+        }
+        bits = U128((id_bits_byte >> (6 - 2 * (id_bits_read % 4))) & 3);
+        ++id_bits_read;
+      }
       for (int i = 0; i < 15; ++i) bits = (bits << 8) | b[i];
       version4FromFreeBits(bits, c.last_id);
       made.push_back(unpackGlobalId(c.last_id));
@@ -1137,7 +1161,7 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
 
   const size_t fixed = fixedSections(version);
   std::vector<EncodeColumn> columns(fixed + definition_rows.size());
-  Encoder enc{dictionary, version, {}, nullptr, nullptr, nullptr, {}, 0};
+  Encoder enc{dictionary, version, {}, nullptr, nullptr, nullptr, {}, {}, 0};
   if (version >= 3) {
     enc.text = &columns[kText].w;
     enc.numbers = &columns[kNumbers].w;
@@ -1323,6 +1347,14 @@ std::vector<uint8_t> encodePropertyColumns(const std::vector<PropertyRecord>& re
     finish();
   }
 
+  if (version >= 8) {
+    ByteWriter& top = columns[kIdBits].w;
+    for (size_t i = 0; i < enc.id_bits.size(); i += 4) {
+      uint8_t b = 0;
+      for (size_t k = 0; k < 4; ++k) b |= uint8_t((i + k < enc.id_bits.size() ? enc.id_bits[i + k] : 0) << (6 - 2 * k));
+      top.u8(b);
+    }
+  }
   ByteWriter w;
   w.varint(dictionary.entries.size());
   w.varint(records.size());
@@ -1388,6 +1420,10 @@ Result<std::vector<PropertyRecord>> decodePropertyColumns(const uint8_t* data, s
     if (dec.columns[i].r.remaining() != 0) {
       return Status::error("property stream: trailing bytes in section " + std::to_string(i));
     }
+  }
+  // Version 8: the bits after the last GlobalId's pair are zero (one stream per record list).
+  if (version >= 8 && dec.id_bits_read % 4 != 0 && (dec.id_bits_byte & ((1u << (8 - 2 * (dec.id_bits_read % 4))) - 1)) != 0) {
+    return Status::error("property stream: GlobalId bits after the last GlobalId are not zero");
   }
   return records;
 }

@@ -725,6 +725,32 @@ TEST(PropertyColumns, HostileVersionFourLayoutsFailCleanly) {
 
 namespace {
 
+// Version 8: components with random version-4 GlobalIds (as most exporters write them) and
+// one consecutive pair (Revit), under two types.
+std::vector<PropertyRecord> randomIdRecords() {
+  std::mt19937_64 rng(8);
+  const char* alphabet = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_$";
+  std::vector<PropertyRecord> records;
+  for (uint32_t c = 0; c < 80; ++c) {
+    uint8_t id[16];
+    for (uint8_t& b : id) b = uint8_t(rng());
+    id[6] = uint8_t(0x40 | (id[6] & 0x0F));
+    id[8] = uint8_t(0x80 | (id[8] & 0x3F));
+    std::string text(22, '0');
+    unsigned __int128 v = 0;
+    for (uint8_t b : id) v = (v << 8) | b;
+    for (int i = 21; i >= 0; --i) {
+      text[size_t(i)] = alphabet[size_t(v & (i == 0 ? 3 : 63))];
+      v >>= 6;
+    }
+    if (c == 60) text = records.back().value["mepack"]["id"].get<std::string>().substr(0, 21) + "Z";
+    nlohmann::json properties = nlohmann::json::array({row("Pset", "GUID", text)});
+    records.push_back({c + 1, {{"mepack", {{"id", text}, {"class", c % 2 ? "IfcFlowTerminal" : "IfcFlowController"},
+                                           {"typeName", c % 2 ? "LF1461" : "S11301"}, {"properties", properties}}}}});
+  }
+  return records;
+}
+
 // Version 7: components of three types in a shuffled order (as a building's pipes, bends and
 // valves follow the network), each type with its own class, predefined type, object type and
 // property values, a Length of its own per component, and every fourth component of a type a
@@ -779,10 +805,16 @@ std::vector<PropertyRecord> recentValueRecords() {
 // code list in `values` (each a list of varints in the definition's value column).
 // Version 7: `group_codes`, when given, is each component's group count code (0: the groups of
 // the type's previous record, n + 1: n groups) instead of one group.
+// Version 8: `ids` and `id_bits` are the ids and id-bits sections (the value column is then
+// section 19).
 Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vector<std::vector<uint64_t>>& values,
-                                                 const std::vector<uint64_t>& group_codes = {}) {
+                                                 const std::vector<uint64_t>& group_codes = {},
+                                                 const std::vector<uint8_t>& ids = {}, const std::vector<uint8_t>& id_bits = {}) {
   const PropertyDictionary& d = builtinPropertyDictionary();
-  std::vector<ByteWriter> sections(19);
+  const size_t column = version >= 8 ? 19 : 18;
+  std::vector<ByteWriter> sections(column + 1);
+  sections[17].raw(ids.data(), ids.size());
+  if (version >= 8) sections[18].raw(id_bits.data(), id_bits.size());
   sections[2].varint(1);
   sections[2].u8(0);
   for (int c : {3, 4}) {
@@ -803,7 +835,7 @@ Result<std::vector<PropertyRecord>> recentStream(uint8_t version, const std::vec
       sections[0].varint(0);
       sections[0].varint(0);
     }
-    for (uint64_t v : values[i]) sections[18].varint(v);
+    for (uint64_t v : values[i]) sections[column].varint(v);
   }
   ByteWriter w;
   w.raw("MPKP", 4);
@@ -884,10 +916,11 @@ TEST(PropertyColumns, JavaScriptDecoderEqualsTheCppDecoderOnVersionFiveToSevenSt
   const PropertyDictionary& d = builtinPropertyDictionary();
   std::vector<std::vector<uint8_t>> cases;
   std::mt19937 rng(17);
-  for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords(), typedRecords()}) {
+  for (const auto& records : {recentValueRecords(), columnRecords(), shuffledSetRecords(), typedRecords(), randomIdRecords()}) {
     for (auto [version, grouping] : {std::pair{5, PropertyGrouping::kSetRuns}, std::pair{5, PropertyGrouping::kWholeList},
                                      std::pair{6, PropertyGrouping::kSetRuns}, std::pair{6, PropertyGrouping::kWholeList},
-                                     std::pair{7, PropertyGrouping::kSetRuns}, std::pair{7, PropertyGrouping::kWholeList}}) {
+                                     std::pair{7, PropertyGrouping::kSetRuns}, std::pair{7, PropertyGrouping::kWholeList},
+                                     std::pair{8, PropertyGrouping::kSetRuns}, std::pair{8, PropertyGrouping::kWholeList}}) {
       std::vector<uint8_t> stream = encodePropertyRecords(records, d, uint8_t(version), grouping);
       cases.push_back(stream);
       for (int trial = 0; trial < 25; ++trial) {
@@ -1006,7 +1039,7 @@ TEST(PropertyColumns, VersionSixDictionaryDistancesOutsideTheDictionaryFailClean
 TEST(PropertyColumns, InterleavedTypesCostLessInVersionSevenAndRoundTripExactly) {
   expectRoundTripAndFewerBytesThanTheVersionBefore(typedRecords(), 7);
   expectRoundTrip(recentValueRecords(), 7, PropertyGrouping::kWholeList);
-  EXPECT_EQ(kPropertyStreamVersion, 7);
+  EXPECT_GE(kPropertyStreamVersion, 7);
 }
 
 TEST(PropertyColumns, VersionSevenTypeReferencesWithoutATypeRecordFailCleanly) {
@@ -1027,6 +1060,40 @@ TEST(PropertyColumns, VersionSevenTypeReferencesWithoutATypeRecordFailCleanly) {
            {{{1, 10}, {1, 0}}, {2, 1 + (uint64_t(1) << 40)}},  // a huge group count
        }) {
     Result<std::vector<PropertyRecord>> back = recentStream(7, values, group_codes);
+    ASSERT_FALSE(back.ok());
+    EXPECT_EQ(back.error().find('\n'), std::string::npos);
+    EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();
+  }
+}
+
+// ---- version 8: the GlobalIds' two high bits packed in their own section ----
+
+TEST(PropertyColumns, RandomGlobalIdsCostLessInVersionEightAndRoundTripExactly) {
+  expectRoundTripAndFewerBytesThanTheVersionBefore(randomIdRecords(), 8);
+  expectRoundTrip(typedRecords(), 8, PropertyGrouping::kWholeList);
+  EXPECT_EQ(kPropertyStreamVersion, 8);
+}
+
+TEST(PropertyColumns, VersionEightGlobalIdBitsFailCleanlyWhenMissingOrPadded) {
+  const std::vector<uint8_t> id15(15, 0x5A);
+  // Two GlobalIds (code 9): high bits 3 and 1 from one byte 0b11010000.
+  Result<std::vector<PropertyRecord>> ok = recentStream(8, {{9}, {9}}, {}, [&] {
+    std::vector<uint8_t> ids = id15;
+    ids.insert(ids.end(), id15.begin(), id15.end());
+    return ids;
+  }(), {0xD0});
+  ASSERT_TRUE(ok.ok()) << ok.error();
+  const std::vector<std::string> values = valuesOf(ok.value());
+  EXPECT_EQ(values[0].size(), 22u);
+  EXPECT_EQ(values[0][0], '3');
+  EXPECT_EQ(values[1][0], '1');
+  for (const auto& [codes, bits] : std::vector<std::pair<std::vector<std::vector<uint64_t>>, std::vector<uint8_t>>>{
+           {{{9}}, {}},            // no id-bits byte
+           {{{9}}, {0xC1}},        // padding bits not zero
+           {{{9}}, {0xC0, 0x00}},  // a byte too many
+           {{{10}}, {0xC0}},       // codes 10-12 are version 3-7's
+       }) {
+    Result<std::vector<PropertyRecord>> back = recentStream(8, codes, {}, id15, bits);
     ASSERT_FALSE(back.ok());
     EXPECT_EQ(back.error().find('\n'), std::string::npos);
     EXPECT_EQ(back.error().rfind("property stream: ", 0), 0u) << back.error();

@@ -55,7 +55,7 @@ export function decodePropertyRecords(bytes, dictionary) {
   const magic = r.take(4, 'bad magic (not MPKP)');
   if (String.fromCharCode(...magic) !== 'MPKP') r.fail('bad magic (not MPKP)');
   const version = r.u8();
-  if (version >= 2 && version <= 7) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
+  if (version >= 2 && version <= 8) return decodePropertyColumns(bytes.subarray(5), dictionary, version);
   if (version !== 1) r.fail(`unsupported version ${version}`);
   const entries = r.varint();
   if (entries !== dictionary.entries.length) {
@@ -155,14 +155,14 @@ export function decodePropertyRecords(bytes, dictionary) {
 }
 
 
-// ---- versions 2 to 7: typed columns (formats/property_dictionary_columns.cpp) ----
+// ---- versions 2 to 8: typed columns (formats/property_dictionary_columns.cpp) ----
 
 const kFieldKeys = ['id', 'class', 'predefinedType', 'objectType', 'typeName', 'storey'];
 // Sections: structure, generic, definitions, definition set/name/unit/type, layouts, the six
 // fields, systems, (version 3) the literal text, the decimals' varints, the ids' bytes; then one
 // value column per definition.
-const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15, numbers: 16, ids: 17 };
-const fixedSections = (version) => (version >= 3 ? 18 : 15);
+const S = { structure: 0, generic: 1, definitions: 2, dset: 3, dname: 4, dunit: 5, dtype: 6, layouts: 7, fields: 8, systems: 14, text: 15, numbers: 16, ids: 17, idBits: 18 };
+const fixedSections = (version) => (version >= 8 ? 19 : version >= 3 ? 18 : 15);
 const kMaxPermutedLayout = 64;  // version 4: longer layouts are not sent as permutations
 const kMaxNoisyStepDigits = 18;
 const kMaxDecimalScale = 64;
@@ -251,6 +251,8 @@ function colVarint(c, message) {
   for (let i = 0; i < 10; i++) {
     if (c.pos >= c.end) fail(message);
     const b = c.b[c.pos++];
+    // As the C++ ByteReader: a tenth byte may only hold bit 63 (a corrupted stream found this).
+    if (i === 9 && (b & 0x7e)) fail('overlong varint');
     v += (b & 0x7f) * scale;
     if (!(b & 0x80)) return v;
     scale *= 128;
@@ -295,6 +297,7 @@ function decodePropertyColumns(bytes, dictionary, version) {
   const numbersOf = (c) => (version >= 3 ? columns[S.numbers] : c);
   const idsOf = (c) => (version >= 3 ? columns[S.ids] : c);
   let recordStrings = null;  // version 3: the current component record's strings
+  let idBitsRead = 0, idBitsByte = 0;  // version 8: GlobalId bit pairs read, and their byte
   const structure = columns[S.structure];
   if (recordCount > (structure.end - structure.pos) / 2) fail('record count past the end');
   const dictEntries = dictionary.entries;
@@ -330,12 +333,18 @@ function decodePropertyColumns(bytes, dictionary, version) {
       join(c, s);
       return counted(s);
     }
-    if (version >= 3 && code >= 9 && code < 13) {
-      // A version-4 GlobalId: 2 bits in the code, 120 in 15 bytes; the version nibble (4) and the
-      // variant bits (10) put back.
+    if (version >= 3 && code >= 9 && code < (version >= 8 ? 10 : 13)) {
+      // A version-4 GlobalId: 2 bits in the code (version 8: in the id-bits section), 120 in 15
+      // bytes; the version nibble (4) and the variant bits (10) put back.
       const ids = idsOf(c);
       if (15 > ids.end - ids.pos) fail('truncated GlobalId');
       let bits = BigInt(code - 9);
+      if (version >= 8) {
+        const top = columns[S.idBits];
+        if (idBitsRead % 4 === 0) idBitsByte = u8(top, 'truncated GlobalId bits');
+        bits = BigInt((idBitsByte >> (6 - 2 * (idBitsRead % 4))) & 3);
+        idBitsRead++;
+      }
       for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(ids.b[ids.pos + i]);
       ids.pos += 15;
       const mask62 = (1n << 62n) - 1n;
@@ -676,6 +685,9 @@ function decodePropertyColumns(bytes, dictionary, version) {
   }
   for (let i = 0; i < columns.length; i++) {
     if (columns[i].pos !== columns[i].end) fail(`trailing bytes in section ${i}`);
+  }
+  if (version >= 8 && idBitsRead % 4 !== 0 && (idBitsByte & ((1 << (8 - 2 * (idBitsRead % 4))) - 1)) !== 0) {
+    fail('GlobalId bits after the last GlobalId are not zero');
   }
   return records;
 }

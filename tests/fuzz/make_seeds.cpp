@@ -135,6 +135,15 @@ int main(int argc, char** argv) {
   }
   save(dir / "property_stream" / "records_v7_typed.bin",
        encodePropertyRecords(typed, builtinPropertyDictionary(), 7, PropertyGrouping::kWholeList));
+  // Version 8: random version-4 GlobalIds, their high bits in the id-bits section.
+  std::vector<PropertyRecord> ids;
+  for (const char* id : {"0r3eY2g8155PA4i5qZV_s2", "2EW54m6Nj2TBtb7hU2u4Fh", "1pZ1GXRsTDBfqhznRrCvcj", "3xi8QtVufBkh7PAKlTrXjn", "3o$ZSOHnvAaAcrWucSPlK9"}) {
+    nlohmann::json r = extras;
+    r["mepack"]["id"] = id;
+    ids.push_back({uint32_t(ids.size() + 1), r});
+  }
+  save(dir / "property_stream" / "records_v8_ids.bin",
+       encodePropertyRecords(ids, builtinPropertyDictionary(), 8, PropertyGrouping::kWholeList));
   save(dir / "property_stream" / "records_v1.bin",
        encodePropertyRecords({{0, {{"a", 1}}}, {1, extras}, {3, extras}}, builtinPropertyDictionary(), 1));
   std::vector<uint8_t> z = deflateBytes(tokens.data(), tokens.size());
