@@ -226,20 +226,20 @@ Result<std::vector<uint8_t>> lzmaDecodeBlock(const uint8_t* data, size_t size, s
   return out;
 }
 
-Status lzmaDecodeBlockInto(const uint8_t* data, size_t size, uint8_t* out, size_t expected_size) {
+Result<LzmaProperties> checkLzmaBlockHeader(const uint8_t* data, size_t size, size_t expected_size) {
   if (expected_size > kMaxInflatedBytes) {
     return Status::error("compressed block declares " + std::to_string(expected_size) +
                          " bytes, more than the 1 GiB limit");
   }
   if (size < 1) return Status::error("lzma block is empty");
   const uint32_t props = data[0];
-  const uint32_t lc = props % 9, lp = props / 9 % 5, pb = props / 45;
-  if (props >= 9 * 5 * 5 || lc + lp > 4) return Status::error("lzma block has bad properties");
-  return decodeInto(data, size, out, expected_size, 0, lc, lp, pb, "lzma block");
+  const LzmaProperties p{props % 9, props / 9 % 5, props / 45};
+  if (props >= 9 * 5 * 5 || p.lc + p.lp > 4) return Status::error("lzma block has bad properties");
+  return p;
 }
 
-Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t size, size_t expected_size,
-                                                  const uint8_t* preset, size_t preset_size) {
+Result<LzmaProperties> checkLzmaPresetHeader(const uint8_t* data, size_t size, size_t expected_size,
+                                             size_t preset_size) {
   if (expected_size > kMaxInflatedBytes) {
     return Status::error("lzma stream declares " + std::to_string(expected_size) + " bytes, more than the 1 GiB limit");
   }
@@ -247,6 +247,20 @@ Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t si
   if (size < 1) return Status::error("lzma stream is empty");
   const uint32_t props = data[0];
   if (props > 4) return Status::error("lzma stream with a preset dictionary has bad properties (lc > 4, lp or pb not 0)");
+  return LzmaProperties{props, 0, 0};
+}
+
+Status lzmaDecodeBlockInto(const uint8_t* data, size_t size, uint8_t* out, size_t expected_size) {
+  Result<LzmaProperties> p = checkLzmaBlockHeader(data, size, expected_size);
+  if (!p.ok()) return p.status();
+  return decodeInto(data, size, out, expected_size, 0, p.value().lc, p.value().lp, p.value().pb, "lzma block");
+}
+
+Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t size, size_t expected_size,
+                                                  const uint8_t* preset, size_t preset_size) {
+  Result<LzmaProperties> p = checkLzmaPresetHeader(data, size, expected_size, preset_size);
+  if (!p.ok()) return p.status();
+  const uint32_t props = p.value().lc;
   std::vector<uint8_t> window(preset_size + expected_size);
   if (preset_size) std::memcpy(window.data(), preset, preset_size);
   MEPACK_RETURN_IF_ERROR(decodeInto(data, size, window.data(), window.size(), preset_size, props, 0, 0, "lzma stream"));

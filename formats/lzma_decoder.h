@@ -17,6 +17,17 @@
 
 namespace mepack {
 
+// The header checks made before any decoding, shared with liblzma's wrapper (formats/lzma_stream.cpp)
+// so that both refuse the same blocks with the same words: the declared size against
+// kMaxInflatedBytes, then the properties byte (lc + 9 lp + 45 pb with lc + lp <= 4; with a preset
+// window lc alone, lp = pb = 0).
+struct LzmaProperties {
+  uint32_t lc = 0, lp = 0, pb = 0;
+};
+Result<LzmaProperties> checkLzmaBlockHeader(const uint8_t* data, size_t size, size_t expected_size);
+Result<LzmaProperties> checkLzmaPresetHeader(const uint8_t* data, size_t size, size_t expected_size,
+                                             size_t preset_size);
+
 // A block of lzmaBytes / lzmaBytesWith: the properties byte, then the raw data; it must decode to
 // exactly `expected_size` bytes. Accepts and refuses what unlzmaBytes does.
 Result<std::vector<uint8_t>> lzmaDecodeBlock(const uint8_t* data, size_t size, size_t expected_size);

@@ -5,6 +5,7 @@
 
 #include <lzma.h>
 
+#include "formats/lzma_decoder.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -103,15 +104,10 @@ std::vector<uint8_t> lzmaBytesWith(const uint8_t* data, size_t size, uint32_t lc
 }
 
 Result<std::vector<uint8_t>> unlzmaBytes(const uint8_t* data, size_t size, size_t expected_size) {
-  if (expected_size > kMaxInflatedBytes) {
-    return Status::error("compressed block declares " + std::to_string(expected_size) +
-                         " bytes, more than the 1 GiB limit");
-  }
-  if (size < 1) return Status::error("lzma block is empty");
-  const uint32_t props = data[0];
-  const uint32_t lc = props % 9, lp = props / 9 % 5, pb = props / 45;
-  if (props >= 9 * 5 * 5 || lc + lp > 4) return Status::error("lzma block has bad properties");
-  return decodeRaw(data, size, expected_size, blockOptions(lc, lp, pb, expected_size), "compressed block", "lzma block");
+  Result<LzmaProperties> p = checkLzmaBlockHeader(data, size, expected_size);
+  if (!p.ok()) return p.status();
+  return decodeRaw(data, size, expected_size, blockOptions(p.value().lc, p.value().lp, p.value().pb, expected_size),
+                   "compressed block", "lzma block");
 }
 
 // ---- with a preset dictionary (MEPACK_properties "compression": "lzma"): lp = pb = 0 ----
@@ -130,13 +126,9 @@ std::vector<uint8_t> lzmaBytesWithPreset(const uint8_t* data, size_t size, const
 
 Result<std::vector<uint8_t>> unlzmaBytesWithPreset(const uint8_t* data, size_t size, size_t expected_size,
                                                    const std::string& preset) {
-  if (expected_size > kMaxInflatedBytes) {
-    return Status::error("lzma stream declares " + std::to_string(expected_size) + " bytes, more than the 1 GiB limit");
-  }
-  if (preset.size() > kMaxInflatedBytes) return Status::error("lzma preset dictionary too large");
-  if (size < 1) return Status::error("lzma stream is empty");
-  const uint32_t props = data[0];
-  if (props > 4) return Status::error("lzma stream with a preset dictionary has bad properties (lc > 4, lp or pb not 0)");
+  Result<LzmaProperties> p = checkLzmaPresetHeader(data, size, expected_size, preset.size());
+  if (!p.ok()) return p.status();
+  const uint32_t props = p.value().lc;
   lzma_options_lzma opt = blockOptions(props, 0, 0, expected_size + preset.size());
   if (!preset.empty()) {
     opt.preset_dict = reinterpret_cast<const uint8_t*>(preset.data());

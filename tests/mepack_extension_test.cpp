@@ -803,7 +803,7 @@ std::vector<json> jsNodeStreams(const test::TempDir& dir, const std::vector<std:
     const std::string file = dir.file("stream" + std::to_string(k) + ".bin");
     FILE* f = std::fopen(file.c_str(), "wb");
     if (!f) return {};
-    std::fwrite(streams[k].data(), 1, streams[k].size(), f);
+    if (!streams[k].empty()) std::fwrite(streams[k].data(), 1, streams[k].size(), f);  // data() may be null
     std::fclose(f);
     command += " '" + file + "'";
   }

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool with_preset = data[3] & 1;
   const uint8_t* block = data + 4;
   const size_t block_size = size - 4;
-  // A short preset standing in for the property dictionary's window.
+  // A short preset standing in for the property dictionary's window (make_seeds.cpp writes its
+  // preset-window seeds with the same text).
   static const std::string kPreset = "IfcPipeSegment Pset_PipeSegmentTypeCommon NominalDiameter Length";
   if (with_preset) {
     auto ours = mepack::lzmaDecodeWithPreset(block, block_size, expected,
