@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Where the geometry bytes of a MEPACK output go: per model, the stream parts of every stored
-geometry stream (version 3: header, connectivity symbols / operands / extra triangles, position
+geometry stream (versions 3, 5 and 6: header, connectivity symbols / operands / extra triangles, position
 copies, the position byte planes per axis, other attributes), each part's raw bytes, its LZMA size
 on its own, and its marginal LZMA size in the block (the block's LZMA size minus that of the block
 without the part), LZMA with the writer's settings (raw LZMA1, preset 9e, lc 2 lp 0 pb 0, the
@@ -71,7 +71,7 @@ def varint(data, pos):
 
 
 def split(stream):
-    """Parts of a version-3 or version-5 stream (docs/extensions/MEPACK_mesh_compression.md);
+    """Parts of a version-3, -5 or -6 stream (docs/extensions/MEPACK_mesh_compression.md);
     other versions count as 'other'."""
     parts = dict.fromkeys(PARTS, b'')
     version, flags = stream[4], stream[5]
@@ -86,15 +86,21 @@ def split(stream):
             pos += 8
         if flags & 128:
             pos += 2  # predictor modes (u16)
-    elif version == 5:
+    elif version in (5, 6):
         vertices, pos = varint(stream, 7)
-        indices, pos = varint(stream, pos)
-        bits = list(stream[pos:pos + 3])
+        indices = None
+        if version == 5:
+            indices, pos = varint(stream, pos)
+        bit_bytes = list(stream[pos:pos + 3])
+        bits = [b & 31 for b in bit_bytes] if version == 6 else bit_bytes
         pos += 3
-        for axis in range(3):  # decimal lower bound; with bits, extent and interval gap
-            for _ in range(3 if bits[axis] else 1):
+        for axis in range(3):  # decimal lower bound (not of a centred v6 axis); with bits, extent and interval gap
+            centred = version == 6 and bit_bytes[axis] & 128
+            for _ in range((3 if bits[axis] else 1) - (1 if centred else 0)):
                 _, pos = varint(stream, pos)
-        pos += (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
+        pos += 4 if flags & 8 else 0
+        if flags & 32:  # clustered-normal parameters; version 6: codes 3 and 4 are one-byte presets
+            pos += 1 if version == 6 and stream[pos] in (3, 4) else 10
         counts = []
         for _ in range(6 if flags & 64 else 4):
             value, pos = varint(stream, pos)
@@ -115,6 +121,8 @@ def split(stream):
         parts[name] = stream[pos:pos + length]
         pos += length
     parts['other'] = stream[pos:]
+    if indices is None:  # version 6: the triangles the connectivity makes (symbols that are not D-filled, plus extras)
+        return parts, vertices, None
     return parts, vertices, indices // 3
 
 
@@ -129,7 +137,8 @@ def main(paths):
         block = b''.join(streams)
         block_lzma = lzma_size(block)
         row = [os.path.basename(path).replace('.mepack.glb', '').replace('.glb', ''), str(len(streams)),
-               str(sum(s[1] for s in split_streams)), str(sum(s[2] for s in split_streams)),
+               str(sum(s[1] for s in split_streams)),
+               str(sum(s[2] for s in split_streams)) if all(s[2] is not None for s in split_streams) else '-',
                '%d -> %d' % (len(block), block_lzma)]
         for name in PARTS:
             alone = b''.join(s[0][name] for s in split_streams)

@@ -380,15 +380,53 @@ uint32_t maxValence(const std::vector<uint32_t>& indices, size_t vertex_count) {
   return *std::max_element(count.begin(), count.end());
 }
 
-// The clustered-normals parameters (flag bit 5): method u8, iterations u8, cos beta f64.
-void writeClusteredParams(ByteWriter& w, const ClusteredNormalsParams& p) {
+// Version 6: the clustered-normal parameters of the pipeline's default (k-means, 32 iterations,
+// cos 60 degrees) and of its flat method (one-pass, cos 0.1 degrees) as one byte: every stream of
+// a model repeats them (10 bytes, 16-61 LZMA bytes of a block, docs/codecs.md session 7). The
+// cosines are given as bit patterns, so that every decoder has the same doubles.
+struct ClusteredPreset {
+  uint8_t code;
+  StreamNormalMethod method;
+  int iterations;
+  uint64_t cos_bits;
+};
+constexpr ClusteredPreset kClusteredPresets[] = {{3, StreamNormalMethod::KMeans, 32, 0x3FE0000000000001ull},
+                                                 {4, StreamNormalMethod::OnePass, 32, 0x3FEFFFFCCE4C8E64ull}};
+
+double doubleOfBits(uint64_t bits) {
+  double d;
+  std::memcpy(&d, &bits, 8);
+  return d;
+}
+
+// The clustered-normals parameters (flag bit 5): method u8, iterations u8, cos beta f64; in
+// version 6 a preset code (3 or 4) instead where the parameters are a preset's.
+void writeClusteredParams(ByteWriter& w, const ClusteredNormalsParams& p, bool presets = false) {
+  for (const ClusteredPreset& c : kClusteredPresets) {
+    uint64_t bits;
+    std::memcpy(&bits, &p.cos_beta, 8);
+    if (presets && p.method == c.method && p.max_iterations == c.iterations && bits == c.cos_bits) {
+      w.u8(c.code);
+      return;
+    }
+  }
   w.u8(uint8_t(p.method));
   w.u8(uint8_t(p.max_iterations));
   w.f64(p.cos_beta);
 }
 
-Status readClusteredParams(ByteReader& r, ClusteredNormalsParams& p) {
-  const uint8_t method = r.u8(), iterations = r.u8();
+Status readClusteredParams(ByteReader& r, ClusteredNormalsParams& p, bool presets = false) {
+  const uint8_t method = r.u8();
+  if (r.failed()) return Status::error("mesh stream: truncated header");
+  for (const ClusteredPreset& c : kClusteredPresets) {
+    if (presets && method == c.code) {
+      p.method = c.method;
+      p.max_iterations = c.iterations;
+      p.cos_beta = doubleOfBits(c.cos_bits);
+      return Status();
+    }
+  }
+  const uint8_t iterations = r.u8();
   const double cos_beta = r.f64();
   if (r.failed()) return Status::error("mesh stream: truncated header");
   if (method > kMaxStreamNormalMethod) return Status::error("mesh stream: unknown normal regeneration method");
@@ -839,7 +877,10 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   // Version 5 (decimal grid bounds, formats/mesh_stream_codec_decimal.h): each bound moves by
   // at most this share of the step to the shortest decimal near it; 0 after a try that broke
   // the tolerance (the bounds then stay where they are, to about 2^-36).
-  const bool decimal = options.stream_version == 5 && options.reorder && !input.indices.empty();
+  const bool decimal = (options.stream_version == 5 || options.stream_version == 6) && options.reorder && !input.indices.empty();
+  // Version 6: a compact header (no index count, centred axes without a lower bound, the common
+  // clustered-normal parameters as one byte); otherwise version 5.
+  const bool v6 = decimal && options.stream_version == 6;
   double decimal_share = options.position_bits > 0 ? 0.0 : kDecimalSnapShare;
   DecimalAxis decimal_axes[3];
   bool decimal_failed = false;  // a bound has no decimal within 2^48 / 10^15
@@ -878,6 +919,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
         // An axis without bits moves by at most the share of the widest step the tolerance allows.
         const double unit = axis_intervals ? double(step[a]) : 2 * options.position_tolerance / std::sqrt(3.0);
         decimal_axes[a] = decimalAxis(lo[a], hi[a], axis_intervals, decimal_share * unit);
+        decimal_axes[a].centered = v6 && centeredDecimal(decimal_axes[a]);
         if (decimal_axes[a].lo_d < 0) {
           decimal_failed = true;  // written as version 3 below
         } else {
@@ -1104,7 +1146,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
 
   ByteWriter w;
   w.raw(kMagic, 4);
-  w.u8(decimal ? 5 : v3 ? 3 : 2);
+  w.u8(v6 ? 6 : decimal ? 5 : v3 ? 3 : 2);
   const bool predict_normals = v3 && has_normals && options.normal_codec != NormalCodec::Spherical8;
   w.u8(uint8_t((has_normals ? kHasNormals : 0) | (has_uvs ? kHasUvs : 0) | (has_colors ? kHasColors : 0) |
                (regenerate ? kRegenerateNormals : 0) | (predict_normals ? kPredictNormals : 0) |
@@ -1116,17 +1158,20 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
   };
   if (!decimal) w.u8(0);
   count(vertex_count);
-  count(indices.size());
-  for (int a = 0; a < 3; ++a) w.u8(uint8_t(bits[a]));
-  if (decimal) {
+  if (!v6) count(indices.size());  // version 6: 3 x the triangles the connectivity makes
+  if (v6) {
+    writeBitsAndDecimalAxesV6(w, bits, decimal_axes);
+  } else if (decimal) {
+    for (int a = 0; a < 3; ++a) w.u8(uint8_t(bits[a]));
     writeDecimalAxes(w, bits, decimal_axes);
   } else {
+    for (int a = 0; a < 3; ++a) w.u8(uint8_t(bits[a]));
     w.u8(0);
     for (double x : origin) w.f32(float(x));  // float32 values already (no decimal grid)
     for (double s : dstep) w.f32(float(s));
   }
   if (regenerate) w.f32(crease_cos);
-  if (clustered) writeClusteredParams(w, clustered_params);
+  if (clustered) writeClusteredParams(w, clustered_params, v6);
 
   std::vector<std::vector<uint32_t>> sq(3, std::vector<uint32_t>(vertex_count));
   for (int a = 0; a < 3; ++a) {
@@ -1249,7 +1294,7 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
     for (size_t c = 0; has_colors && c < 4; ++c) writeFloatPlanes(w, colors.data(), vertex_count, 4, c);
   }
 
-  int version = decimal ? 5 : v3 ? 3 : 2;
+  int version = v6 ? 6 : decimal ? 5 : v3 ? 3 : 2;
   if (v3 && options.stream_version == 4) {
     V4Content c;
     c.flags = w.bytes()[5];
@@ -1312,7 +1357,7 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   // Version 5 decides by LZMA (the block codec of every real model) alone: measured smaller
   // blocks than deflate's choice on all five models tried (docs/codecs.md, session 7).
   const bool pick_exact =
-      v3.stream_version == 5
+      v3.stream_version >= 5
           ? lzmaBytes(exact.data(), exact.size()).size() < lzmaBytes(fixed.data(), fixed.size()).size()
           : deflateBytes(exact.data(), exact.size(), 6).size() < deflateBytes(fixed.data(), fixed.size(), 6).size();
   if (v3.stream_version != options.stream_version) {
@@ -1329,11 +1374,13 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint8_t version = r.u8();
   if (version == 1) return decodeMeshStreamV1(r);
   if (version == 4) return decodeMeshStreamV4(r);
-  if (version != 2 && version != 3 && version != 5) {
+  if (version != 2 && version != 3 && version != 5 && version != 6) {
     return Status::error("mesh stream: unsupported version " + std::to_string(version));
   }
-  // Version 5 is version 3 with varint counts, no padding and the decimal grid.
-  const bool v5 = version == 5;
+  // Version 5 is version 3 with varint counts, no padding and the decimal grid; version 6 is
+  // version 5 without the index count (the connectivity's), with centred axes and presets.
+  const bool v6 = version == 6;
+  const bool v5 = version == 5 || v6;
   bool count_overflow = false;
   auto count = [&]() -> uint32_t {
     if (!v5) return r.u32();
@@ -1345,7 +1392,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   uint8_t codec = r.u8();
   if (!v5) r.u8();
   uint32_t vertex_count = count();
-  uint32_t index_count = count();
+  uint32_t index_count = v6 ? 0 : count();
   if (r.failed()) return Status::error("mesh stream: truncated header");
   if (count_overflow) return Status::error("mesh stream: count above 2^32");
   const uint8_t known = uint8_t(kHasNormals | kHasUvs | kHasColors | kRegenerateNormals | kClusteredNormals |
@@ -1367,7 +1414,9 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (index_count % 3) return Status::error("mesh stream: index count is not a multiple of 3");
   int bits[3];
   double lo[3], step[3];  // code q decodes to float(lo + q step)
-  if (v5) {
+  if (v6) {
+    if (Status st = readBitsAndDecimalAxesV6(r, bits, lo, step); !st.ok()) return st;
+  } else if (v5) {
     for (int a = 0; a < 3; ++a) {
       bits[a] = r.u8();
       if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
@@ -1387,7 +1436,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   if (!std::isfinite(crease_cos)) return Status::error("mesh stream: crease cosine is not finite");
   ClusteredNormalsParams clustered_params;
   if (clustered) {
-    if (Status st = readClusteredParams(r, clustered_params); !st.ok()) return st;
+    if (Status st = readClusteredParams(r, clustered_params, v6); !st.ok()) return st;
   }
 
   const bool has_normals = flags & kHasNormals, has_uvs = flags & kHasUvs, has_colors = flags & kHasColors;
@@ -1431,7 +1480,7 @@ Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
     const uint8_t* copy_data = r.take(copy_bytes);
     DecodedConnectivity dc;
     if (Status st = decodeConnectivity(symbols, symbol_count, operands, operand_bytes, extras, extra_bytes,
-                                       extra_triangles, vertex_count, index_count, dc);
+                                       extra_triangles, vertex_count, index_count, dc, !v6);
         !st.ok()) {
       return st;
     }

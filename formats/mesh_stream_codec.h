@@ -58,7 +58,10 @@ struct MeshStreamOptions {
   // perpendicular to the axis); false: a + b - c everywhere, as before.
   bool position_modes = true;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
-  // 5 (the default): version 3 with a smaller header - varint counts and each axis's grid as
+  // 6 (the default, session 8): version 5 without the index count (the connectivity's), with
+  // centred axes sending no lower bound and the pipeline's clustered-normal parameters as a
+  // one-byte preset; falls back to 3 where version 5 does.
+  // 5: version 3 with a smaller header - varint counts and each axis's grid as
   // decimal bounds (formats/mesh_stream_codec_decimal.h), the bounds moved by at most a 16th of
   // a step to a short decimal; falls back to 3 where the traversal or a decimal fails.
   // 4: the contents of version 3, entropy-coded by an adaptive range coder
@@ -69,7 +72,7 @@ struct MeshStreamOptions {
   // order; 2: varint indices after a vertex-cache reordering. Versions 3 and 4 fall back to 2
   // for primitives the traversal cannot take (work bound) and when `reorder` is false; 4 falls
   // back to 3 where a count would exceed what its payload may declare.
-  int stream_version = 5;
+  int stream_version = 6;
 };
 
 struct MeshStreamStats {
@@ -94,6 +97,6 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStre
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
 
 // Current stream version (first byte after the magic).
-constexpr uint8_t kMeshStreamVersion = 5;  // the default; versions 1 to 4 decode too
+constexpr uint8_t kMeshStreamVersion = 6;  // the default; versions 1 to 5 decode too
 
 }  // namespace mepack

@@ -24,9 +24,11 @@ inline uint32_t zigzag(int64_t s) { return uint32_t(s >= 0 ? uint64_t(s) * 2 : u
 
 Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uint8_t* operands, size_t operand_bytes,
                           const uint8_t* extras, size_t extra_bytes, uint32_t extra_triangles, uint32_t vertex_count,
-                          uint32_t index_count, DecodedConnectivity& out) {
+                          uint32_t index_count, DecodedConnectivity& out, bool known_index_count) {
   out.indices.clear();
   out.predictors.clear();
+  // Unknown (version 6): as many as the symbols and extra triangles make, fewer than 2^32.
+  if (!known_index_count) index_count = uint32_t(std::min<uint64_t>(0xFFFFFFFCu, 3 * (uint64_t(symbol_count) + extra_triangles)));
   // Every vertex is made by a symbol (at most three each) or by an extra index (one byte at
   // least); every index by a symbol or an extra triangle: check before allocating.
   if (uint64_t(extra_triangles) * 3 > extra_bytes) return Status::error("mesh stream: extra triangle count past the end");
@@ -259,7 +261,9 @@ Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uin
   }
   if (ex.pos != extra_bytes) return Status::error("mesh stream: trailing bytes after the extra triangles");
   if (made != vertex_count) return Status::error("mesh stream: connectivity makes fewer vertices than the header says");
-  if (out.indices.size() != index_count) return Status::error("mesh stream: connectivity makes fewer indices than the header says");
+  if (known_index_count && out.indices.size() != index_count) {
+    return Status::error("mesh stream: connectivity makes fewer indices than the header says");
+  }
   return {};
 }
 

@@ -70,11 +70,12 @@ struct EncodedConnectivity {
 bool encodeConnectivity(const std::vector<uint32_t>& indices, size_t vertex_count, EncodedConnectivity& out);
 
 // Decodes the connectivity; `vertex_count` and `index_count` are the stream header's, which the
-// result must match. Untrusted input: every operand is checked, the work is bounded by
-// kConnectivityWorkPerSymbol per symbol, memory by the stream sizes.
+// result must match (with known_index_count false, version 6, index_count is ignored and the
+// connectivity says how many indices there are, below 2^32). Untrusted input: every operand is
+// checked, the work is bounded by kConnectivityWorkPerSymbol per symbol, memory by the stream sizes.
 Status decodeConnectivity(const uint8_t* symbols, size_t symbol_count, const uint8_t* operands, size_t operand_bytes,
                           const uint8_t* extras, size_t extra_bytes, uint32_t extra_triangles, uint32_t vertex_count,
-                          uint32_t index_count, DecodedConnectivity& out);
+                          uint32_t index_count, DecodedConnectivity& out, bool known_index_count = true);
 
 // Loop steps the decoder may walk for S and M offsets: this many per symbol plus
 // kConnectivityWorkSlack in all.

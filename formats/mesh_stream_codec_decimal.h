@@ -29,6 +29,9 @@ struct DecimalAxis {
   int64_t extent_k = 0;   // extent extent_k / 10^extent_d (>= 0), only when the axis has bits
   int extent_d = 0;
   uint32_t intervals = 0; // the extent in steps, 1 .. 2^bits - 1 (0 with 0 bits)
+  // Version 6: the lower bound is minus half the extent (a part centred on its origin, as most
+  // fittings and boxes are drawn), which the stream then leaves out; lo() is -extent / 2.
+  bool centered = false;
   double lo() const;
   double step() const;  // extent / intervals, 0 with 0 intervals
 };
@@ -44,6 +47,18 @@ bool nearestShortDecimal(double v, double delta, int64_t& k, int& d);
 // steps (0: the axis has no bits, only lo counts): lo and the extent each moved by at most
 // `delta` to a short decimal (delta 0: as close as the decimals allow, about 2^-36 relative).
 DecimalAxis decimalAxis(double lo, double hi, uint32_t intervals, double delta);
+
+// Whether lo_k / 10^lo_d equals minus half of extent_k / 10^extent_d exactly (as rationals, so
+// that -extent / 2 in double precision is the same double as the decimal lower bound).
+bool centeredDecimal(const DecimalAxis& axis);
+
+// Version 6 (docs/extensions/MEPACK_mesh_compression.md, "Bit-stream layout (version 6)"): the
+// three position-bits bytes carry kCenteredAxis on an axis with bits whose lower bound is minus
+// half its extent; such an axis sends no lower bound. Otherwise as version 5.
+constexpr uint8_t kCenteredAxis = 0x80;
+void writeBitsAndDecimalAxesV6(ByteWriter& w, const int bits[3], const DecimalAxis axes[3]);
+// Reads the bits bytes and the grid that writeBitsAndDecimalAxesV6 wrote; checks the ranges.
+Status readBitsAndDecimalAxesV6(ByteReader& r, int bits[3], double lo[3], double step[3]);
 
 // Per axis: varint zigzag(lo_k) * 16 + lo_d; with bits: varint extent_k * 16 + extent_d, then
 // varint (2^bits - 1) - intervals.

@@ -226,7 +226,7 @@ TEST(ClusteredNormals, StreamsAreSmallerThanWithSentNormals) {
 TEST(ClusteredNormals, EveryTruncationFailsCleanly) {
   const NormalOptions options = method(NormalMethod::KMeans);
   const Primitive made = pipelineNormals(cappedCylinder(0.05f, 1.f, 12), options);
-  for (int version : {2, 3, 4}) {
+  for (int version : {2, 3, 4, 6}) {
     MeshStreamStats stats;
     const std::vector<uint8_t> stream = encodeMeshStream(made, madeBy(options, version), &stats);
     ASSERT_TRUE(stats.clustered_normals);
@@ -257,6 +257,66 @@ TEST(ClusteredNormals, HostileParametersAreRejectedWithAMessage) {
   EXPECT_EQ(decodeWith(5, {32 | 1}), "mesh stream: clustered normals with other attributes");
   EXPECT_EQ(decodeWith(5, {32 | 8}), "mesh stream: clustered normals with other attributes");
   EXPECT_EQ(decodeWith(kClusteredParamsOffset, {0}), "ok");
+}
+
+// Offset of the clustered-normals field in a version 6 stream without the crease flag: after
+// magic, version, flags, codec, V, the bits bytes and the decimal grid (varints).
+size_t clusteredOffsetV6(const std::vector<uint8_t>& s) {
+  size_t pos = 7;
+  auto skipVarint = [&]() {
+    while (s[pos] & 0x80) ++pos;
+    ++pos;
+  };
+  skipVarint();  // V
+  const size_t bits_at = pos;
+  pos += 3;
+  for (size_t a = 0; a < 3; ++a) {
+    const int bits = s[bits_at + a] & 0x1f;
+    const bool centred = s[bits_at + a] & 0x80;
+    for (int k = centred ? 1 : 0; k < (bits ? 3 : 1); ++k) skipVarint();
+  }
+  return pos;
+}
+
+TEST(ClusteredNormals, Version6SendsThePipelinesParametersAsAPresetByte) {
+  // The pipeline's default (k-means, 32 iterations, 60 degrees) and its flat method (a faceted
+  // box) are one byte each; other parameters keep version 5's ten bytes.
+  struct Case {
+    NormalOptions options;
+    Primitive shape;
+    uint8_t code;
+  };
+  const Case cases[] = {{method(NormalMethod::KMeans), cappedCylinder(0.05f, 1.f, 12), 3},
+                        {method(NormalMethod::Flat), box(1, 2, 3), 4},
+                        {method(NormalMethod::KMeans, 20.0), cappedCylinder(0.05f, 1.f, 12), 0}};
+  for (const Case& c : cases) {
+    const Primitive made = pipelineNormals(c.shape, c.options);
+    MeshStreamStats s6, s5;
+    const std::vector<uint8_t> v6 = encodeMeshStream(made, madeBy(c.options, 6), &s6);
+    const std::vector<uint8_t> v5 = encodeMeshStream(made, madeBy(c.options, 5), &s5);
+    ASSERT_TRUE(s6.clustered_normals && s5.clustered_normals);
+    ASSERT_EQ(s6.version, 6);
+    ASSERT_EQ(v6[5] & 32, 32);
+    const size_t at = clusteredOffsetV6(v6);
+    EXPECT_EQ(v6[at], c.code);
+    Result<Primitive> d6 = decodeMeshStream(v6.data(), v6.size()), d5 = decodeMeshStream(v5.data(), v5.size());
+    ASSERT_TRUE(d6.ok()) << d6.error();
+    ASSERT_TRUE(d5.ok()) << d5.error();
+    EXPECT_EQ(d6.value().normals, d5.value().normals);
+    EXPECT_EQ(d6.value().positions, d5.value().positions);
+    if (c.code == 3) {
+      auto withCode = [&](uint8_t code) {
+        std::vector<uint8_t> bad = v6;
+        bad[at] = code;
+        Result<Primitive> r = decodeMeshStream(bad.data(), bad.size());
+        return r.ok() ? std::string("ok") : r.error();
+      };
+      EXPECT_EQ(withCode(5), "mesh stream: unknown normal regeneration method");
+      EXPECT_EQ(withCode(255), "mesh stream: unknown normal regeneration method");
+      EXPECT_EQ(withCode(4), "ok");  // the other preset: the same triangles, other normals
+      EXPECT_NE(withCode(0), "ok");  // explicit: nine more bytes than there are
+    }
+  }
 }
 
 TEST(ClusteredNormals, FansTooCostlyToClusterEndInAnErrorAndTheEncoderSendsTheirNormals) {
@@ -484,7 +544,7 @@ TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {
       for (double degrees : {20.0, 60.0}) {
         NormalOptions options = method(m, degrees);
         const Primitive made = pipelineNormals(shape, options);
-        for (int version : {2, 3, 4}) {
+        for (int version : {2, 3, 4, 6}) {
           MeshStreamStats stats;
           streams.push_back(encodeMeshStream(made, madeBy(options, version), &stats));
           if (stats.clustered_normals) ++clustered;

@@ -249,7 +249,7 @@ std::string readFile(const std::string& path) { return test::readText(path, "(mi
 
 }  // namespace
 
-TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5Streams) {
+TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To6Streams) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   // Meshes that exercise every symbol: a torus (merge), soups with borders, flips, repeats,
   // degenerate triangles and parts touching at points (copies); with sent and regenerated
@@ -282,7 +282,7 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
       if (shape % 4 == 3) p.uvs.insert(p.uvs.end(), {float(v) * 0.01f, 0.5f});
     }
     p.indices = idx;
-    for (int version : {3, 4, 5}) {
+    for (int version : {3, 4, 5, 6}) {
       for (bool regenerate : {false, true}) {
         MeshStreamOptions options;
         options.stream_version = version;
@@ -362,11 +362,12 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
       std::vector<uint8_t> bad = streams[i];
       // Past the header (version 3: 60 bytes; version 4: at least 36): the connectivity and the
       // vertex data.
-      const size_t header = std::min<size_t>(bad[4] == 4 ? 36 : bad[4] == 5 ? 20 : 60, bad.size() - 1);
+      const size_t header = std::min<size_t>(bad[4] == 4 ? 36 : bad[4] >= 5 ? 20 : 60, bad.size() - 1);
       for (int k = 0; k < 2; ++k) bad[header + rng() % (bad.size() - header)] = uint8_t(rng());
       streams.push_back(bad);
-      if (streams[i][4] == 5 && trial < 10) {
-        // Version 5's varint header (counts, decimal grid): one byte of its first 30 changed.
+      if (streams[i][4] >= 5 && trial < 10) {
+        // Version 5's and 6's varint header (counts, decimal grid, centred axes, presets): one
+        // byte of its first 30 changed.
         std::vector<uint8_t> head = streams[i];
         head[5 + rng() % std::min<size_t>(30, head.size() - 5)] = uint8_t(rng());
         streams.push_back(head);

@@ -75,18 +75,24 @@ TEST(MeshStreamDecimal, AxisGridCoversTheBoundsWithinTheMove) {
   EXPECT_EQ(axis.extent_d, 3);
 }
 
-TEST(MeshStreamDecimal, Version5IsTheDefaultSmallerThanVersion3AndWithinTheTolerance) {
+TEST(MeshStreamDecimal, Version6IsTheDefaultSmallerThanVersions5And3AndWithinTheTolerance) {
   const Primitive box = noisyBox();
   MeshStreamOptions o;
   MeshStreamStats stats;
+  const std::vector<uint8_t> v6 = encodeMeshStream(box, o, &stats);
+  ASSERT_EQ(v6[4], 6);
+  EXPECT_EQ(stats.version, 6);
+  o.stream_version = 5;
   const std::vector<uint8_t> v5 = encodeMeshStream(box, o, &stats);
   ASSERT_EQ(v5[4], 5);
   EXPECT_EQ(stats.version, 5);
+  // No index count (1 byte) and the z axis (-0.1 .. 0.1) centred: no lower bound (1 byte).
+  EXPECT_EQ(v6.size() + 2, v5.size());
   o.stream_version = 3;
   const std::vector<uint8_t> v3 = encodeMeshStream(box, o);
   ASSERT_EQ(v3[4], 3);
   EXPECT_LT(v5.size() + 20, v3.size());  // 13 bytes of counts and padding, 24 of floats
-  for (const std::vector<uint8_t>* s : {&v5, &v3}) {
+  for (const std::vector<uint8_t>* s : {&v6, &v5, &v3}) {
     Result<Primitive> d = decodeMeshStream(s->data(), s->size());
     ASSERT_TRUE(d.ok()) << d.error();
     EXPECT_EQ(d.value().triangleCount(), box.triangleCount());
@@ -108,7 +114,7 @@ TEST(MeshStreamDecimal, MeasuredErrorStaysWithinTheToleranceOnRandomParts) {
     o.regenerate_normals = false;
     MeshStreamStats stats;
     const std::vector<uint8_t> s = encodeMeshStream(p, o, &stats);
-    EXPECT_EQ(s[4], 5);
+    EXPECT_EQ(s[4], 6);
     Result<Primitive> d = decodeMeshStream(s.data(), s.size());
     ASSERT_TRUE(d.ok()) << d.error();
     EXPECT_LE(stats.max_position_error, o.position_tolerance);
@@ -116,17 +122,23 @@ TEST(MeshStreamDecimal, MeasuredErrorStaysWithinTheToleranceOnRandomParts) {
   }
 }
 
-TEST(MeshStreamDecimal, HostileGridsAndCountsAreRejected) {
+class MeshStreamDecimalHostile : public ::testing::TestWithParam<int> {};
+
+TEST_P(MeshStreamDecimalHostile, GridsAndCountsAreRejected) {
+  const int version = GetParam();
   const Primitive box = noisyBox();
   MeshStreamOptions o;
+  o.stream_version = version;
   const std::vector<uint8_t> good = encodeMeshStream(box, o);
-  ASSERT_EQ(good[4], 5);
+  ASSERT_EQ(good[4], version);
   ASSERT_TRUE(decodeMeshStream(good.data(), good.size()).ok());
-  // Header: magic, version, flags, codec, V and I (one byte each here), bits at 9..11, then the
-  // x axis: lower bound, extent, interval gap.
+  // Header: magic, version, flags, codec, V and (version 5) I, one byte each here; bits at 9..11
+  // (version 6: 8..10); then the x axis: lower bound, extent, interval gap.
   ASSERT_LT(good[7], 128);
   ASSERT_LT(good[8], 128);
-  const size_t x_lo = 12;
+  const size_t bits_at = version == 6 ? 8 : 9;
+  const size_t x_lo = bits_at + 3;
+  ASSERT_EQ(good[bits_at] & 0x80, 0);  // the x axis is not centred
   auto decodeError = [](std::vector<uint8_t> s) {
     Result<Primitive> d = decodeMeshStream(s.data(), s.size());
     return d.ok() ? std::string("ok") : d.error();
@@ -145,7 +157,7 @@ TEST(MeshStreamDecimal, HostileGridsAndCountsAreRejected) {
     const size_t gap = ++pos;
     while (good[pos] & 0x80) ++pos;  // the gap
     std::vector<uint8_t> bad(good.begin(), good.begin() + long(gap));
-    uint64_t top = (uint64_t(1) << good[9]) - 1;
+    uint64_t top = (uint64_t(1) << good[bits_at]) - 1;
     while (top >= 0x80) {
       bad.push_back(uint8_t(top | 0x80));
       top >>= 7;
@@ -161,6 +173,20 @@ TEST(MeshStreamDecimal, HostileGridsAndCountsAreRejected) {
     s.insert(s.end(), good.begin() + 8, good.end());
     EXPECT_EQ(decodeError(s), "mesh stream: count above 2^32");
   }
+  if (version == 6) {
+    auto withBits = [&](size_t axis, uint8_t value) {
+      std::vector<uint8_t> s = good;
+      s[bits_at + axis] = value;
+      return decodeError(s);
+    };
+    EXPECT_EQ(withBits(0, uint8_t(good[bits_at] | 0x20)), "mesh stream: reserved position bits set");
+    EXPECT_EQ(withBits(0, uint8_t(good[bits_at] | 0x40)), "mesh stream: reserved position bits set");
+    EXPECT_EQ(withBits(0, 25), "mesh stream: position bits above 24");
+    EXPECT_EQ(withBits(0, 0x80), "mesh stream: centred axis without bits");
+    ASSERT_EQ(good[bits_at + 2] & 0x80, 0x80);  // z (-0.1 .. 0.1) is centred
+    // Centring x as well makes its lower bound the extent: the grid no longer parses as written.
+    EXPECT_NE(withBits(0, uint8_t(good[bits_at] | 0x80)), "ok");
+  }
   for (size_t n = 0; n < good.size(); ++n) {
     std::vector<uint8_t> cut(good.begin(), good.begin() + long(n));
     EXPECT_FALSE(decodeMeshStream(cut.data(), cut.size()).ok()) << n << " bytes";
@@ -174,6 +200,56 @@ TEST(MeshStreamDecimal, HostileGridsAndCountsAreRejected) {
       for (uint32_t i : d.value().indices) ASSERT_LT(i, d.value().vertexCount());
     }
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Versions5And6, MeshStreamDecimalHostile, ::testing::Values(5, 6));
+
+TEST(MeshStreamDecimal, CentredDecimalsAreExactRationals) {
+  DecimalAxis a;
+  a.intervals = 7;
+  a.lo_k = -39, a.lo_d = 3, a.extent_k = 78, a.extent_d = 3;  // -0.039, 0.078
+  EXPECT_TRUE(centeredDecimal(a));
+  a.lo_k = -395, a.lo_d = 4, a.extent_k = 79;  // -0.0395, 0.079
+  EXPECT_TRUE(centeredDecimal(a));
+  a.centered = true;
+  EXPECT_EQ(a.lo(), decimalValue(-395, 4));  // the same double either way
+  a.lo_k = -394;
+  EXPECT_FALSE(centeredDecimal(a));
+  a.lo_k = 0, a.extent_k = 0;  // not centred: lower bound 0
+  EXPECT_FALSE(centeredDecimal(a));
+  a.lo_k = -(int64_t(1) << 47), a.lo_d = 0, a.extent_k = 1, a.extent_d = 15;  // no overflow
+  EXPECT_FALSE(centeredDecimal(a));
+}
+
+TEST(MeshStreamDecimal, Version6DecodesToExactlyWhatVersion5Decodes) {
+  // Same grid, same traversal and residuals: only the header differs, so the decoded primitives
+  // are equal bit for bit (centred axes included: -extent / 2 is the decimal lower bound's double).
+  std::vector<Primitive> shapes = {noisyBox(), test::cappedTube(0.05f, 2.f, 16), test::boxes(7)};
+  for (int trial = 0; trial < 3; ++trial) {
+    Primitive p = test::cappedTube(0.0125f * float(trial + 1), 0.4f, 8 + 4 * trial);
+    for (size_t v = 0; v < p.vertexCount(); ++v) p.positions[v * 3 + 2] -= 0.2f;  // centred along its axis
+    shapes.push_back(p);
+  }
+  int centred = 0;
+  for (const Primitive& p : shapes) {
+    MeshStreamOptions o;
+    o.regenerate_normals = false;
+    const std::vector<uint8_t> v6 = encodeMeshStream(p, o);
+    o.stream_version = 5;
+    const std::vector<uint8_t> v5 = encodeMeshStream(p, o);
+    ASSERT_EQ(v6[4], 6);
+    ASSERT_EQ(v5[4], 5);
+    EXPECT_LT(v6.size(), v5.size());
+    const size_t bits_at = (v6[7] & 0x80) ? 9 : 8;  // after V (one or two bytes here)
+    for (size_t a = 0; a < 3; ++a) centred += (v6[bits_at + a] & 0x80) ? 1 : 0;
+    Result<Primitive> d6 = decodeMeshStream(v6.data(), v6.size()), d5 = decodeMeshStream(v5.data(), v5.size());
+    ASSERT_TRUE(d6.ok()) << d6.error();
+    ASSERT_TRUE(d5.ok()) << d5.error();
+    EXPECT_EQ(d6.value().positions, d5.value().positions);
+    EXPECT_EQ(d6.value().normals, d5.value().normals);
+    EXPECT_EQ(d6.value().indices, d5.value().indices);
+  }
+  EXPECT_GE(centred, 3);
 }
 
 TEST(MeshStreamDecimal, Version3StreamsStillDecodeAlike) {

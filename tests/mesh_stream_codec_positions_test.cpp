@@ -134,7 +134,7 @@ TEST(MeshStreamPositions, RepeatedPositionsAreSentAsCopiesAndDecodeToTheSamePosi
   MeshStreamStats with_stats, without_stats;
   const std::vector<uint8_t> with = encodeMeshStream(p, sentNormals(true), &with_stats);
   const std::vector<uint8_t> without = encodeMeshStream(p, sentNormals(false), &without_stats);
-  ASSERT_EQ(with_stats.version, 5);  // version 3's body with the compact header
+  ASSERT_EQ(with_stats.version, 6);  // version 3's body with the compact header
   EXPECT_TRUE(with[5] & kPositionCopiesFlag);
   EXPECT_FALSE(without[5] & kPositionCopiesFlag);
   EXPECT_LT(with.size(), without.size());

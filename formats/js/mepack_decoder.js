@@ -939,8 +939,19 @@ export function regenerateClusteredNormals(positions, indices, params) {
 
 // The clustered-normals parameters after the crease cosine's place: method u8, iterations u8,
 // cos beta f64 (formats/mesh_stream_codec.cpp readClusteredParams).
-function readClusteredParams(r) {
-  const method = r.u8('truncated header'), maxIterations = r.u8('truncated header'), cosBeta = r.f64('truncated header');
+// Version 6: codes 3 and 4 are the presets of readClusteredParams in formats/mesh_stream_codec.cpp
+// (k-means, 32 iterations, cos 60 degrees; one-pass, 32, cos 0.1 degrees), the cosines as bits.
+const kClusteredPresets = new Map([[3, [0, 32, 0x3fe00000, 0x00000001]], [4, [1, 32, 0x3feffffc, 0xce4c8e64]]]);
+function readClusteredParams(r, presets = false) {
+  const method = r.u8('truncated header');
+  if (presets && kClusteredPresets.has(method)) {
+    const [m, maxIterations, high, low] = kClusteredPresets.get(method);
+    const view = new DataView(new ArrayBuffer(8));
+    view.setUint32(0, high);
+    view.setUint32(4, low);
+    return { method: m, maxIterations, cosBeta: view.getFloat64(0) };
+  }
+  const maxIterations = r.u8('truncated header'), cosBeta = r.f64('truncated header');
   if (method > 2) r.fail('unknown normal regeneration method');
   if (maxIterations > kMaxStreamKMeansIterations) r.fail('more than 64 k-means iterations');
   if (!(cosBeta >= -1.0 && cosBeta <= 1.0)) r.fail('cos beta outside [-1, 1]');
@@ -981,11 +992,14 @@ function varint32(bytes, state, message) {
 const unzigzag = (c) => (c % 2 ? -((c + 1) / 2) : c / 2);
 
 // Returns {indices, kind, pa, pb, pc}: triangles and per-vertex position predictors.
+// indexCount -1 (version 6): as many indices as the connectivity makes.
 export function decodeConnectivity(symbols, operands, extras, extraTriangles, vertexCount, indexCount) {
   const fail = (m) => {
     throw new Error(`mesh stream: ${m}`);
   };
   const symbolCount = symbols.length;
+  const knownIndexCount = indexCount >= 0;
+  if (!knownIndexCount) indexCount = Math.min(0xfffffffc, 3 * (symbolCount + extraTriangles));
   if (extraTriangles * 3 > extras.length) fail('extra triangle count past the end');
   if (indexCount > 3 * symbolCount + 3 * extraTriangles) fail('index count exceeds what the connectivity can make');
   if (vertexCount > 3 * symbolCount + extras.length) fail('vertex count exceeds what the connectivity can make');
@@ -1148,8 +1162,8 @@ export function decodeConnectivity(symbols, operands, extras, extraTriangles, ve
   }
   if (ex.pos !== extras.length) fail('trailing bytes after the extra triangles');
   if (made !== vertexCount) fail('connectivity makes fewer vertices than the header says');
-  if (ni !== indexCount) fail('connectivity makes fewer indices than the header says');
-  return { indices, kind, pa, pb, pc };
+  if (knownIndexCount && ni !== indexCount) fail('connectivity makes fewer indices than the header says');
+  return { indices: knownIndexCount ? indices : indices.slice(0, ni), kind, pa, pb, pc };
 }
 
 // Flag 7 (formats/mesh_stream_codec.cpp, predictAxisMode): the prediction of a parallelogram
@@ -1429,19 +1443,24 @@ function readCount(r, message) {
 
 // The decimal grid of version 5: per axis zigzag(k) * 16 + d for the lower bound k / 10^d; with
 // bits, the extent k * 16 + d and (2^bits - 1) - intervals. Fills lo and step (doubles).
-function readDecimalAxes(r, bits, lo, step) {
+// Version 6: a centred axis has no lower bound; it is minus half the extent.
+function readDecimalAxes(r, bits, lo, step, centered = [false, false, false]) {
   for (let a = 0; a < 3; a++) {
-    const loCode = r.varint('truncated position grid');
-    if (loCode > kMaxGridVarint) r.fail('position grid value above 2^53');
-    const z = Math.floor(loCode / 16);
-    lo[a] = (z % 2 ? -(z + 1) / 2 : z / 2) / kPow10[loCode % 16];
+    if (!centered[a]) {
+      const loCode = r.varint('truncated position grid');
+      if (loCode > kMaxGridVarint) r.fail('position grid value above 2^53');
+      const z = Math.floor(loCode / 16);
+      lo[a] = (z % 2 ? -(z + 1) / 2 : z / 2) / kPow10[loCode % 16];
+    }
     step[a] = 0;
     if (bits[a]) {
       const extentCode = r.varint('truncated position grid'), gap = r.varint('truncated position grid');
       if (extentCode > kMaxGridVarint) r.fail('position grid value above 2^53');
       const top = 2 ** bits[a] - 1;
       if (gap >= top) r.fail('position grid with no interval');
-      step[a] = Math.floor(extentCode / 16) / kPow10[extentCode % 16] / (top - gap);
+      const extent = Math.floor(extentCode / 16) / kPow10[extentCode % 16];
+      if (centered[a]) lo[a] = -(extent * 0.5);
+      step[a] = extent / (top - gap);
     }
   }
 }
@@ -1454,12 +1473,14 @@ export function decodeMeshStream(bytes) {
   const version = r.u8();
   if (version === 1) return decodeMeshStreamV1(r);
   if (version === 4) return decodeMeshStreamV4(r);
-  if (version !== 2 && version !== 3 && version !== 5) r.fail(`unsupported version ${version}`);
-  const v5 = version === 5;
+  if (version !== 2 && version !== 3 && version !== 5 && version !== 6) r.fail(`unsupported version ${version}`);
+  // Version 6: version 5 without the index count (-1: the connectivity's), centred axes, presets.
+  const v6 = version === 6;
+  const v5 = version === 5 || v6;
   const flags = r.u8(), codec = r.u8();
   if (!v5) r.u8();
   const vertexCount = v5 ? readCount(r, 'truncated header') : r.u32('truncated header');
-  const indexCount = v5 ? readCount(r, 'truncated header') : r.u32('truncated header');
+  const indexCount = v6 ? -1 : v5 ? readCount(r, 'truncated header') : r.u32('truncated header');
   if (flags & ~(version !== 2 ? 63 | 64 | 128 : 47)) r.fail('unknown flags');
   if (flags & 32 && flags & 31) r.fail('clustered normals with other attributes');
   const predictedNormals = (flags & 16) !== 0;
@@ -1467,12 +1488,16 @@ export function decodeMeshStream(bytes) {
   const regenerate = (flags & 8) !== 0;
   if (regenerate && flags & 7) r.fail('regenerated normals with other attributes');
   if (codec > 2) r.fail('unknown normal codec');
-  if (indexCount % 3) r.fail('index count is not a multiple of 3');
-  const bits = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
+  if (!v6 && indexCount % 3) r.fail('index count is not a multiple of 3');
+  const bitBytes = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
+  const bits = v6 ? bitBytes.map((b) => b & 0x1f) : bitBytes;
+  const centered = bitBytes.map((b) => v6 && (b & 0x80) !== 0);
   if (bits.some((b) => b > kMaxPositionBits)) r.fail('position bits above 24');
+  if (v6 && bitBytes.some((b) => b & 0x60)) r.fail('reserved position bits set');
+  if (centered.some((c, a) => c && !bits[a])) r.fail('centred axis without bits');
   const lo = [0, 0, 0], step = [0, 0, 0];
   if (v5) {
-    readDecimalAxes(r, bits, lo, step);
+    readDecimalAxes(r, bits, lo, step, centered);
   } else {
     r.u8('truncated header');
     for (let a = 0; a < 3; a++) lo[a] = r.f32('truncated header');
@@ -1480,7 +1505,7 @@ export function decodeMeshStream(bytes) {
   }
   const creaseCos = regenerate ? r.f32('truncated header') : 0;
   if (!Number.isFinite(creaseCos)) r.fail('crease cosine is not finite');
-  const clusteredParams = flags & 32 ? readClusteredParams(r) : null;
+  const clusteredParams = flags & 32 ? readClusteredParams(r, v6) : null;
   if (version !== 2) {
     return decodeMeshStreamV3(r, flags, codec, vertexCount, indexCount, bits, lo, step, regenerate, creaseCos, predictedNormals,
                               clusteredParams, v5);
