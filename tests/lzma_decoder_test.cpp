@@ -11,24 +11,13 @@
 #include <gtest/gtest.h>
 
 #include "formats/lzma_stream.h"
-#include "formats/mesh_stream_codec.h"
 #include "formats/zlib_stream.h"
-#include "primitive_fixtures.h"
+#include "mesh_block_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;
 
 namespace {
-
-std::vector<uint8_t> tubeBlock() {
-  std::vector<uint8_t> block;
-  for (int k = 0; k < 6; ++k) {
-    Primitive p = test::openTube(0.02f + 0.01f * float(k), 1.0f + float(k), 12 + 4 * k);
-    std::vector<uint8_t> s = encodeMeshStream(p, {});
-    block.insert(block.end(), s.begin(), s.end());
-  }
-  return block;
-}
 
 // Both decoders on one block: same verdict, same bytes. Returns whether it decoded.
 bool agree(const std::vector<uint8_t>& x, size_t size, const std::string& what) {
@@ -45,7 +34,7 @@ bool agree(const std::vector<uint8_t>& x, size_t size, const std::string& what) 
 std::vector<std::vector<uint8_t>> inputs() {
   std::mt19937 rng(11);
   std::vector<std::vector<uint8_t>> in;
-  in.push_back(tubeBlock());
+  in.push_back(test::tubeBlock());
   std::vector<uint8_t> noise(20000);
   for (uint8_t& b : noise) b = uint8_t(rng());
   in.push_back(noise);

@@ -6,9 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "formats/mesh_stream_codec.h"
 #include "formats/zlib_stream.h"
-#include "primitive_fixtures.h"
+#include "mesh_block_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;
@@ -16,16 +15,6 @@ using namespace mepack;
 namespace {
 
 // Geometry streams of a few tubes, concatenated as the extension puts them in a block.
-std::vector<uint8_t> tubeBlock() {
-  std::vector<uint8_t> block;
-  for (int k = 0; k < 6; ++k) {
-    Primitive p = test::openTube(0.02f + 0.01f * float(k), 1.0f + float(k), 12 + 4 * k);
-    std::vector<uint8_t> s = encodeMeshStream(p, {});
-    block.insert(block.end(), s.begin(), s.end());
-  }
-  return block;
-}
-
 std::string readFile(const std::string& path) { return test::readText(path, "(missing)"); }
 
 void writeFile(const std::string& path, const void* data, size_t size) {
@@ -38,7 +27,7 @@ void writeFile(const std::string& path, const void* data, size_t size) {
 }  // namespace
 
 TEST(LzmaStream, GeometryBlockRoundTripsExactlyAndIsSmallerThanDeflate) {
-  std::vector<uint8_t> block = tubeBlock();
+  std::vector<uint8_t> block = test::tubeBlock();
   std::vector<uint8_t> x = lzmaBytes(block.data(), block.size());
   ASSERT_FALSE(x.empty());
   Result<std::vector<uint8_t>> back = unlzmaBytes(x.data(), x.size(), block.size());
@@ -48,7 +37,7 @@ TEST(LzmaStream, GeometryBlockRoundTripsExactlyAndIsSmallerThanDeflate) {
 }
 
 TEST(LzmaStream, OtherDeclaredSizesTruncationsAndTrailingBytesFail) {
-  std::vector<uint8_t> block = tubeBlock();
+  std::vector<uint8_t> block = test::tubeBlock();
   std::vector<uint8_t> x = lzmaBytes(block.data(), block.size());
   Result<std::vector<uint8_t>> more = unlzmaBytes(x.data(), x.size(), block.size() - 1);
   ASSERT_FALSE(more.ok());
@@ -72,7 +61,7 @@ TEST(LzmaStream, JavaScriptDecoderEqualsLiblzmaOnBlocksAndCorruptedBlocks) {
     size_t size;
   };
   std::vector<Case> cases;
-  std::vector<uint8_t> block = tubeBlock();
+  std::vector<uint8_t> block = test::tubeBlock();
   std::vector<uint8_t> text;
   for (int i = 0; i < 3000; ++i) text.push_back(uint8_t("MEPACK pipe segment "[i % 20] ^ (i % 97 == 0 ? 1 : 0)));
   std::vector<uint8_t> noise(5000);

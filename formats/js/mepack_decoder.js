@@ -700,33 +700,46 @@ function fanClusterNormals(f, count, out, base) {
   }
   let heaviest = 0;
   for (let c = 0; c < count; c++) {
-    const sx = S[3 * c], sy = S[3 * c + 1], sz = S[3 * c + 2];
-    const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
-    let nx = 0, ny = 0, nz = 0;
-    if (l > 0) {
-      const inv = 1.0 / l;
-      nx = sx * inv;
-      ny = sy * inv;
-      nz = sz * inv;
-    }
-    if (Math.sqrt(nx * nx + ny * ny + nz * nz) === 0) {
-      // Opposite normals cancelled: the heaviest member's own normal.
-      let best = -1;
+    if (!writeNormalizedSum(out, base + c, S[3 * c], S[3 * c + 1], S[3 * c + 2])) {
+      // Opposite normals cancelled: the heaviest member's own normal (zero for an empty cluster).
+      let best = -1, member = -1;
       for (let i = 0; i < f.count; i++) {
         if (labels[i] === c && W[i] > best) {
           best = W[i];
-          nx = N[3 * i];
-          ny = N[3 * i + 1];
-          nz = N[3 * i + 2];
+          member = i;
         }
       }
+      writeNormal(out, base + c, member < 0 ? null : N, 3 * member);
     }
-    out[3 * (base + c)] = nx;
-    out[3 * (base + c) + 1] = ny;
-    out[3 * (base + c) + 2] = nz;
     if (weight[c] > weight[heaviest]) heaviest = c;
   }
   return heaviest;
+}
+
+// Writes s / |s| as normal `at` of out and returns true, or returns false without writing when
+// that is the zero vector (the C++ decoder's normalized() gives zero there too), so that the
+// caller can fall back to a member's own normal.
+function writeNormalizedSum(out, at, sx, sy, sz) {
+  const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
+  let nx = 0, ny = 0, nz = 0;
+  if (l > 0) {
+    const inv = 1.0 / l;
+    nx = sx * inv;
+    ny = sy * inv;
+    nz = sz * inv;
+  }
+  if (Math.sqrt(nx * nx + ny * ny + nz * nz) === 0) return false;
+  out[3 * at] = nx;
+  out[3 * at + 1] = ny;
+  out[3 * at + 2] = nz;
+  return true;
+}
+
+// Copies the normal at `from` of source to normal `at` of out; zero when source is null.
+function writeNormal(out, at, source, from) {
+  out[3 * at] = source ? source[from] : 0;
+  out[3 * at + 1] = source ? source[from + 1] : 0;
+  out[3 * at + 2] = source ? source[from + 2] : 0;
 }
 
 // How a fan starts (C++ startFan, formats/mesh_stream_codec_clustered_normals.cpp): its distinct
@@ -775,29 +788,17 @@ function startFan(unit, cornerAngle, fanCorners, begin, end, kmeans, cosBeta, f,
     sy = sy + unit[t + 1] * w;
     sz = sz + unit[t + 2] * w;
   }
-  const l = Math.sqrt(sx * sx + sy * sy + sz * sz);
-  let nx = 0, ny = 0, nz = 0;
-  if (l > 0) {
-    const inv = 1.0 / l;
-    nx = sx * inv;
-    ny = sy * inv;
-    nz = sz * inv;
-  }
-  if (Math.sqrt(nx * nx + ny * ny + nz * nz) === 0) {
-    let best = -1;
+  if (!writeNormalizedSum(out, at, sx, sy, sz)) {
+    let best = -1, face = -1;
     for (let i = begin; i < end; i++) {
       const corner = fanCorners[i], t = 3 * ((corner / 3) | 0), a = cornerAngle[corner], w = a > 1e-12 ? a : 1e-12;
       if (w > best) {
         best = w;
-        nx = unit[t];
-        ny = unit[t + 1];
-        nz = unit[t + 2];
+        face = t;
       }
     }
+    writeNormal(out, at, face < 0 ? null : unit, face);
   }
-  out[3 * at] = nx;
-  out[3 * at + 1] = ny;
-  out[3 * at + 2] = nz;
   return kOneCluster;
 }
 

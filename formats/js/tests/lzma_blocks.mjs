@@ -7,36 +7,16 @@
 //   node formats/js/tests/lzma_blocks.mjs <folder>
 import { readFileSync, readdirSync, writeFileSync } from 'node:fs';
 import { unlzma } from '../mepack_lzma.js';
-import { loadMepackWasm } from '../mepack_wasm.js';
+import { disagree, outcome, wasmFromEnvironment, wasmOutcome } from './decoder_agreement.mjs';
 
 const dir = process.argv[2];
-const wasmPath = process.env.MEPACK_WASM_DECODER;
-const wasm = wasmPath ? await loadMepackWasm({ bytes: readFileSync(wasmPath) }) : null;
+const wasm = await wasmFromEnvironment();
 let mismatches = 0;
 for (const name of readdirSync(dir).filter((n) => n.endsWith('.lzma'))) {
   const bytes = new Uint8Array(readFileSync(`${dir}/${name}`));
   const size = Number(readFileSync(`${dir}/${name.slice(0, -5)}.size`, 'utf8'));
-  let out;
-  try {
-    out = Buffer.from(unlzma(bytes, size));
-  } catch (e) {
-    out = Buffer.from(`error: ${e.message}`);
-  }
+  const out = outcome(() => Buffer.from(unlzma(bytes, size)));
   writeFileSync(`${dir}/${name}.js.out`, out);
-  if (wasm) {
-    let w;
-    try {
-      w = Buffer.from(wasm.unlzma(bytes, size));
-    } catch (e) {
-      w = Buffer.from(`error: ${e.message}`);
-      await wasm.ready();
-    }
-    const jsError = out.subarray(0, 7).toString() === 'error: ', wasmError = w.subarray(0, 7).toString() === 'error: ';
-    const trapped = wasmError && w.toString().includes('wasm decoder failed');  // a trap is a bug, not a refusal
-    if (trapped || jsError !== wasmError || (!jsError && !out.equals(w))) {
-      mismatches++;
-      console.error(`${name}: JS ${jsError ? out.toString() : 'decodes'} / wasm ${wasmError ? w.toString() : 'decodes'}`);
-    }
-  }
+  if (wasm && disagree(name, out, await wasmOutcome(wasm, () => Buffer.from(wasm.unlzma(bytes, size))))) mismatches++;
 }
 process.exit(mismatches ? 1 : 0);

@@ -8,11 +8,10 @@
 //   node formats/js/tests/mesh_streams.mjs <folder>
 import { readFileSync, readdirSync, writeFileSync } from 'node:fs';
 import { decodeMeshStream } from '../mepack_decoder.js';
-import { loadMepackWasm } from '../mepack_wasm.js';
+import { disagree, outcome, wasmFromEnvironment, wasmOutcome } from './decoder_agreement.mjs';
 
 const dir = process.argv[2];
-const wasmPath = process.env.MEPACK_WASM_DECODER;
-const wasm = wasmPath ? await loadMepackWasm({ bytes: readFileSync(wasmPath) }) : null;
+const wasm = await wasmFromEnvironment();
 const empty = new Float32Array(0);
 const flat = (g) => {
   const parts = [g.positions, g.normals || empty, g.uvs || empty, g.colors || empty, Uint32Array.from(g.indices)];
@@ -21,27 +20,8 @@ const flat = (g) => {
 let mismatches = 0;
 for (const name of readdirSync(dir).filter((n) => n.endsWith('.bin'))) {
   const bytes = new Uint8Array(readFileSync(`${dir}/${name}`));
-  let out;
-  try {
-    out = flat(decodeMeshStream(bytes));
-  } catch (e) {
-    out = Buffer.from(`error: ${e.message}`);
-  }
+  const out = outcome(() => flat(decodeMeshStream(bytes)));
   writeFileSync(`${dir}/${name}.js.out`, out);
-  if (wasm) {
-    let w;
-    try {
-      w = flat(wasm.decodeMeshStream(bytes));
-    } catch (e) {
-      w = Buffer.from(`error: ${e.message}`);
-      await wasm.ready();
-    }
-    const jsError = out.subarray(0, 7).toString() === 'error: ', wasmError = w.subarray(0, 7).toString() === 'error: ';
-    const trapped = wasmError && w.toString().includes('wasm decoder failed');  // a trap is a bug, not a refusal
-    if (trapped || jsError !== wasmError || (!jsError && !out.equals(w))) {
-      mismatches++;
-      console.error(`${name}: JS ${jsError ? out.toString() : 'decodes'} / wasm ${wasmError ? w.toString() : jsError ? 'decodes' : 'decodes differently'}`);
-    }
-  }
+  if (wasm && disagree(name, out, await wasmOutcome(wasm, () => flat(wasm.decodeMeshStream(bytes))))) mismatches++;
 }
 process.exit(mismatches ? 1 : 0);
