@@ -12,7 +12,7 @@
 
 #include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
-#include "mesh_block_fixtures.h"
+#include "mesh_stream_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;

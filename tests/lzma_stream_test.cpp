@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "formats/zlib_stream.h"
-#include "mesh_block_fixtures.h"
+#include "mesh_stream_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;

@@ -19,6 +19,7 @@
 #include "formats/mesh_stream_codec_normals.h"
 #include "pipeline/mesh_geometry.h"
 #include "pipeline/regenerate_normals.h"
+#include "mesh_stream_fixtures.h"
 #include "tests/test_support.h"
 
 namespace mepack {
@@ -123,20 +124,6 @@ NormalOptions method(NormalMethod m, double degrees = 60.0) {
 Vec3 cornerNormal(const Primitive& p, size_t c) {
   const float* n = &p.normals[size_t(p.indices[c]) * 3];
   return {n[0], n[1], n[2]};
-}
-
-std::string cppDecoded(const std::vector<uint8_t>& bytes) {
-  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
-  if (!r.ok()) return "error: " + r.error();
-  const Primitive& p = r.value();
-  std::string out;
-  auto add = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
-  add(p.positions.data(), p.positions.size() * 4);
-  add(p.normals.data(), p.normals.size() * 4);
-  add(p.uvs.data(), p.uvs.size() * 4);
-  add(p.colors.data(), p.colors.size() * 4);
-  add(p.indices.data(), p.indices.size() * 4);
-  return out;
 }
 
 // Offset of the clustered-normals parameters in a version 2 or 3 stream without the crease flag.
@@ -513,7 +500,7 @@ TEST(ClusteredNormals, JavaScriptDecoderEqualsTheCppDecoder) {
   ASSERT_EQ(test::runCommand(command), 0) << command;
   size_t decoded = 0;
   for (size_t i = 0; i < streams.size(); ++i) {
-    const std::string cpp = cppDecoded(streams[i]);
+    const std::string cpp = test::cppDecoded(streams[i]);
     const std::string js = test::readText(dir.file("s" + std::to_string(i) + ".bin.js.out"), "(missing)");
     const bool cpp_error = cpp.rfind("error: ", 0) == 0, js_error = js.rfind("error: ", 0) == 0;
     ASSERT_EQ(cpp_error, js_error) << "stream " << i << ": C++ " << cpp.substr(0, 120) << " / JS " << js.substr(0, 120);

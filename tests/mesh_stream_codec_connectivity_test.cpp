@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "formats/mesh_stream_codec.h"
-#include "primitive_fixtures.h"
+#include "mesh_stream_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;
@@ -230,21 +230,6 @@ TEST(MeshStreamConnectivity, Version3IsSmallerThanVersion2OnASmoothTorus) {
 
 namespace {
 
-// What the node script writes for a stream: the decoded arrays, or "error: ...".
-std::string cppDecoded(const std::vector<uint8_t>& bytes) {
-  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
-  if (!r.ok()) return "error: " + r.error();
-  const Primitive& p = r.value();
-  std::string out;
-  auto add = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
-  add(p.positions.data(), p.positions.size() * 4);
-  add(p.normals.data(), p.normals.size() * 4);
-  add(p.uvs.data(), p.uvs.size() * 4);
-  add(p.colors.data(), p.colors.size() * 4);
-  add(p.indices.data(), p.indices.size() * 4);
-  return out;
-}
-
 std::string readFile(const std::string& path) { return test::readText(path, "(missing)"); }
 
 }  // namespace
@@ -384,7 +369,7 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
   ASSERT_EQ(test::runCommand(command), 0) << command;
   size_t decoded = 0;
   for (size_t i = 0; i < streams.size(); ++i) {
-    const std::string cpp = cppDecoded(streams[i]);
+    const std::string cpp = test::cppDecoded(streams[i]);
     const std::string js = readFile(dir.file("s" + std::to_string(i) + ".bin.js.out"));
     const bool cpp_error = cpp.rfind("error: ", 0) == 0, js_error = js.rfind("error: ", 0) == 0;
     ASSERT_EQ(cpp_error, js_error) << "stream " << i << ": C++ " << cpp.substr(0, 120) << " / JS " << js.substr(0, 120);
