@@ -48,11 +48,16 @@ def stored_streams(path):
         view = doc['bufferViews'][block['bufferView']]
         start = bin_start + view.get('byteOffset', 0)
         raw = data[start:start + view['byteLength']]
-        lengths = ext['streams'][k:k + block['streams']]
-        k += block['streams']
-        inflated = unlzma(raw, sum(lengths)) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
+        if 'streams' in ext:
+            lengths = ext['streams'][k:k + block['streams']]
+            k += block['streams']
+            size = sum(lengths)
+        else:  # session 8: no stream lengths; every stream's header states its length
+            lengths, size = None, block['byteLength']
+        inflated = unlzma(raw, size) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
         offset = 0
-        for length in lengths:
+        for n in range(block['streams']):
+            length = lengths[n] if lengths else stream_length(inflated, offset)
             out.append(inflated[offset:offset + length])
             offset += length
     return out
@@ -68,6 +73,12 @@ def varint(data, pos):
         shift += 7
         if not byte & 128:
             return value, pos
+
+
+def stream_length(block, offset):
+    """Length of the version-5 or -6 stream at block[offset:] from its header (split's parser)."""
+    parts, _, _ = split(block[offset:])
+    return sum(len(parts[n]) for n in PARTS)
 
 
 def split(stream):
@@ -120,7 +131,9 @@ def split(stream):
         length = (vertices - copies) * ((bits[axis] + 7) // 8)
         parts[name] = stream[pos:pos + length]
         pos += length
-    parts['other'] = stream[pos:]
+    codec = stream[6]
+    other_planes = (2 * (2 if codec == 2 else 1) if flags & 1 else 0) + (8 if flags & 2 else 0) + (16 if flags & 4 else 0)
+    parts['other'] = stream[pos:pos + vertices * other_planes]  # normals, uvs, colours: the stream's end
     if indices is None:  # version 6: the triangles the connectivity makes (symbols that are not D-filled, plus extras)
         return parts, vertices, None
     return parts, vertices, indices // 3
