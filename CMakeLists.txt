@@ -57,6 +57,7 @@ set(MEPACK_PIPELINE_SOURCES
   pipeline/mesh_geometry.cpp
   pipeline/error_budget.cpp
   pipeline/error_budget_levels.cpp
+  pipeline/error_budget_quantization.cpp
   pipeline/pipeline.cpp
   pipeline/weld.cpp
   pipeline/surface_division.cpp
@@ -266,6 +267,7 @@ if(MEPACK_BUILD_TESTS)
     tests/batch_optimize_test.cpp
     tests/gltf_extras_split_test.cpp
     tests/error_budget_test.cpp
+    tests/error_budget_quantization_test.cpp
   )
   add_executable(mepack_tests ${MEPACK_TEST_SOURCES})
   target_compile_options(mepack_tests PRIVATE -Wall -Wextra)

@@ -312,6 +312,10 @@ int runOptimize(int argc, char** argv) {
   bool no_budget_verify = false;
   args.flag("--no-budget-verify", &no_budget_verify,
             "trust the simplification guard instead of measuring every simplified mesh against its input");
+  bool no_budget_measure = false;
+  args.flag("--no-budget-measure", &no_budget_measure,
+            "mepack codec: keep each mesh's quantization at the composed bound instead of widening it while the "
+            "decoded mesh, measured against its input, stays within --max-error");
   // Stage options go here, one group per stage, in pipeline order (weld, instance, simplify,
   // normals, encode), e.g. args.group("Instancing"); args.flag("-mi", &write.gpu_instancing, ...).
   args.group("Weld (pipeline/weld.h)");
@@ -431,6 +435,10 @@ int runOptimize(int argc, char** argv) {
     return kExitUsage;
   }
   write.encode.mepack.mesh.position_bits = position_bits;
+  // Only MEPACK_* takes per-mesh tolerances; its stream options decide the grids measured.
+  pipeline.budget.measure_quantization =
+      !no_budget_measure && write.encode.codec == OutputCodec::Mepack && position_bits == 0;
+  pipeline.quantization_measure.stream = write.encode.mepack.mesh;
   if (position_bits) write.encode.draco.position_bits = position_bits;
   write.encode.quantize.position_bits = std::min(position_bits, 16);  // KHR_mesh_quantization, meshopt
   write.encode.quantize.position_tolerance = write.encode.mepack.mesh.position_tolerance;

@@ -1367,6 +1367,20 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   return pick_exact ? exact : fixed;
 }
 
+std::vector<Primitive> decodedOnEveryGrid(const Primitive& input, const MeshStreamOptions& options) {
+  const NormalMethod made_method = madeNormalsMethod(input, options);
+  const bool both = options.exact_step && options.position_bits == 0 && options.position_tolerance > 0;
+  std::vector<Primitive> out;
+  for (bool exact : {false, true}) {
+    if (exact && !both) break;
+    const std::vector<uint8_t> stream = encodeMeshStreamOnGrid(input, options, nullptr, exact, made_method);
+    Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());
+    if (!decoded.ok()) return {};
+    out.push_back(decoded.take());
+  }
+  return out;
+}
+
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   ByteReader r(data, size);
   const uint8_t* magic = r.take(4);

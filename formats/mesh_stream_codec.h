@@ -92,6 +92,13 @@ struct MeshStreamStats {
 std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStreamOptions& options,
                                       MeshStreamStats* stats = nullptr);
 
+// The primitive as the decoder would give it back on each grid that encodeMeshStream may choose
+// for it under `options` (one, or two with exact_step: which one the encoder keeps depends on
+// the stream's compressed size, and so on vertex order and the other attributes). A caller that
+// measures what the quantization does to the surface (pipeline/error_budget_quantization.h) checks
+// every one. Empty when a stream fails to decode (it never should).
+std::vector<Primitive> decodedOnEveryGrid(const Primitive& primitive, const MeshStreamOptions& options);
+
 // Decodes a stream made by encodeMeshStream. Untrusted input: every count and length is
 // checked against the stream size before anything is allocated. The material is left at -1.
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);

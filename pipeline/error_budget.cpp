@@ -118,8 +118,8 @@ double boundsDiagonal(const Mesh& mesh) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-// Symmetric Hausdorff distance between two versions of a mesh in its own units, by dense
-// area-uniform sampling of both plus their vertices (compare/surface_distance.h).
+}  // namespace
+
 double meshDeviation(const Mesh& a, const Mesh& b, const ErrorBudgetOptions& options) {
   SurfaceDistanceOptions o;
   o.samples = std::clamp<size_t>(4 * std::max(a.triangleCount(), b.triangleCount()), options.min_verify_samples,
@@ -129,8 +129,6 @@ double meshDeviation(const Mesh& a, const Mesh& b, const ErrorBudgetOptions& opt
   if (!d.valid) return a.triangleCount() == 0 && b.triangleCount() == 0 ? 0.0 : std::numeric_limits<double>::infinity();
   return d.hausdorff;
 }
-
-}  // namespace
 
 SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<Mesh>& before,
                                                 const std::vector<double>& share, const std::vector<double>& world_scale,
@@ -249,7 +247,8 @@ SimplifyBudgetCheck enforceSimplificationBudget(Model& model, const std::vector<
 
 ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
                               const std::vector<double>& mesh_simplify_deviation,
-                              const std::vector<double>& mesh_position_tolerance) {
+                              const std::vector<double>& mesh_position_tolerance,
+                              const std::vector<double>* mesh_measured_deviation) {
   ComponentBound b;
   for (size_t i = 0; i < model.components.size(); ++i) {
     const Component& c = model.components[i];
@@ -261,7 +260,11 @@ ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split,
         (size_t(c.mesh) < mesh_simplify_deviation.size() ? mesh_simplify_deviation[size_t(c.mesh)] : 0.0) * stretch;
     const double quantization =
         size_t(c.mesh) < mesh_position_tolerance.size() ? mesh_position_tolerance[size_t(c.mesh)] : 0.0;
-    const double bound = split.weld + split.translation + instance + simplify + quantization * stretch;
+    const double measured = mesh_measured_deviation != nullptr && size_t(c.mesh) < mesh_measured_deviation->size()
+                                ? (*mesh_measured_deviation)[size_t(c.mesh)]
+                                : -1.0;
+    const double surface = measured >= 0 ? measured * stretch : simplify + quantization * stretch;
+    const double bound = split.weld + split.translation + instance + surface;
     b.largest = std::max(b.largest, bound);
     b.largest_instance = std::max(b.largest_instance, instance);
     b.largest_simplify = std::max(b.largest_simplify, simplify);

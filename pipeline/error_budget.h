@@ -89,6 +89,12 @@ struct ErrorBudgetOptions {
   // every bit of position precision it takes from the quantization that comes after. Needs the
   // split (enforceSimplificationBudget's `split`); off: the stage's result is kept.
   bool choose_by_bytes = true;
+  // Let a mesh's quantization take more than its bound-based tolerance where the measured
+  // deviation of the decoded mesh from the stage input allows it (pipeline/error_budget_quantization.h):
+  // the composition adds worst cases (every vertex moved by the full Euclidean bound, at the
+  // place where simplification deviated most), which the surface rarely meets. Only MEPACK_*
+  // takes per-mesh tolerances (adaptive_quantization).
+  bool measure_quantization = true;
 };
 
 // The budget in metres, stage by stage.
@@ -125,6 +131,11 @@ std::vector<double> meshWorldScale(const Model& model);
 // from InstanceStats, indexed like model.components; may be empty).
 std::vector<double> meshInstanceDeviation(const Model& model, const std::vector<double>& component_deviation);
 
+// Symmetric Hausdorff distance between two versions of a mesh in its own units, by dense
+// area-uniform sampling of both plus their vertices (compare/surface_distance.h), with the
+// sample counts of `options` (min/max_verify_samples). Infinity when it cannot be measured.
+double meshDeviation(const Mesh& a, const Mesh& b, const ErrorBudgetOptions& options);
+
 // What the dense check after simplification found and did.
 struct SimplifyBudgetCheck {
   size_t meshes_measured = 0;     // simplified meshes measured against their input
@@ -158,10 +169,13 @@ struct ComponentBound {
   double largest_instance = 0;
   double largest_simplify = 0;  // world, stretch applied
 };
-// mesh_position_tolerance: the encoder's tolerance per mesh (mesh units).
+// mesh_position_tolerance: the encoder's tolerance per mesh (mesh units). mesh_measured_deviation
+// (optional, mesh units): where a value is >= 0, the measured deviation of the decoded mesh from
+// its stage input (pipeline/error_budget_quantization.h) replaces simplification + quantization.
 ComponentBound componentBound(const Model& model, const ErrorBudgetSplit& split, const std::vector<double>& component_deviation,
                               const std::vector<double>& mesh_simplify_deviation,
-                              const std::vector<double>& mesh_position_tolerance);
+                              const std::vector<double>& mesh_position_tolerance,
+                              const std::vector<double>* mesh_measured_deviation = nullptr);
 
 // The position tolerance to hand the encoder, in mesh units: split.quantization divided by the
 // largest stretch of any component transform (quantization works in each mesh's own frame).

@@ -125,6 +125,9 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
   std::vector<double> component_deviation;     // instance deviation per component (metres, world)
   std::vector<double> mesh_simplify_deviation; // measured simplification deviation per mesh (metres, world)
   StoredGeometryInputs stored;                 // for the report's stored_geometry breakdown
+  // The meshes as simplification received them, for the measured quantization (empty: unchanged).
+  std::vector<Mesh> simplify_input;
+  const bool measure_quantization = split.enabled && options.budget.adaptive_quantization && options.budget.measure_quantization;
 
   if (options.weld.enabled)
     runStage(report, model, options, "weld", [&](const ProgressCallback&) {
@@ -160,6 +163,7 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
       stored.simplify_share = share;
       std::vector<Mesh> before;
       if (options.budget.verify_simplification) before = model.meshes;
+      if (measure_quantization) simplify_input = model.meshes;
       json j = simplifyStatsJson(simplifyModel(model, o));
       double smallest = share.empty() ? 0.0 : *std::min_element(share.begin(), share.end());
       double largest = share.empty() ? 0.0 : *std::max_element(share.begin(), share.end());
@@ -201,12 +205,26 @@ PipelineReport runPipeline(Model& model, const PipelineOptions& options) {
     report.encoder_position_tolerance = encoderPositionTolerance(model, split);
     report.translation_tolerance = split.translation;
     std::vector<double> mesh_tolerance(model.meshes.size(), report.encoder_position_tolerance);
+    std::vector<double> measured_deviation;  // per mesh, mesh units; -1 where not measured
     if (options.budget.adaptive_quantization) {
       mesh_tolerance = meshQuantizationTolerance(model, split, component_deviation, mesh_simplify_deviation,
                                                  report.encoder_position_tolerance);
+      if (measure_quantization) {
+        QuantizationMeasureOptions o = options.quantization_measure;
+        if (o.threads == 0) o.threads = options.threads;
+        const QuantizationMeasureStats q = widenQuantizationByMeasurement(
+            model, simplify_input.empty() ? model.meshes : simplify_input, split, component_deviation, options.budget, o,
+            mesh_tolerance);
+        measured_deviation = q.mesh_deviation;
+        budget["quantization_measured"] = {{"meshes_measured", q.meshes_measured},
+                                           {"meshes_widened", q.meshes_widened},
+                                           {"meshes_sharing_geometry", q.meshes_shared},
+                                           {"largest_deviation", q.largest_deviation}};
+      }
       report.gltf_mesh_position_tolerance = gltfMeshValues(model, mesh_tolerance);
     }
-    ComponentBound bound = componentBound(model, split, component_deviation, mesh_simplify_deviation, mesh_tolerance);
+    ComponentBound bound = componentBound(model, split, component_deviation, mesh_simplify_deviation, mesh_tolerance,
+                                          measured_deviation.empty() ? nullptr : &measured_deviation);
     budget["encoder_position_tolerance"] = report.encoder_position_tolerance;
     budget["adaptive_quantization"] = options.budget.adaptive_quantization;
     if (!mesh_tolerance.empty()) {

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/error_budget.h"
+#include "pipeline/error_budget_quantization.h"
 #include "pipeline/instance.h"
 #include "pipeline/model.h"
 #include "pipeline/regenerate_normals.h"
@@ -48,6 +49,9 @@ struct PipelineOptions {
   }();
   SimplifyOptions simplify;  // pipeline/simplify.h
   NormalOptions normals;  // display normals, after simplification (paper section 4.3.2)
+  // The measured quantization (budget.measure_quantization, pipeline/error_budget_quantization.h);
+  // its `stream` must be the MEPACK writer's mesh-stream options, since they decide the grids.
+  QuantizationMeasureOptions quantization_measure;
   int threads = 0;  // worker threads for stages that use parallelFor; 0 = all cores
   // Reports progress per stage ("weld", 0.5); may be empty.
   std::function<void(const std::string& stage, double fraction)> progress;

@@ -210,6 +210,7 @@ double largestDecodedDeviation(const Model& original, const PipelineOptions& opt
   write.encode.codec = OutputCodec::Mepack;
   write.encode.mepack.mesh.position_tolerance =
       report->encoder_position_tolerance > 0 ? report->encoder_position_tolerance : fallback_tolerance;
+  write.encode.mepack.mesh_position_tolerance = report->gltf_mesh_position_tolerance;  // as mepack optimize
   const std::string path = dir.file("out.glb");
   EXPECT_TRUE(writeEncodedModel(model, path, write).ok());
   Result<Model> decoded = readModel(path);
