@@ -106,6 +106,7 @@ set(MEPACK_FORMATS_SOURCES
   formats/mesh_stream_codec_normals.cpp
   formats/mesh_stream_codec_positions.cpp
   formats/mesh_stream_codec_decimal.cpp
+  formats/mesh_block_layout.cpp
   formats/mesh_stream_codec_clustered_normals.cpp
   formats/output_encoding_meshopt.cpp
   formats/property_dictionary.cpp
@@ -242,6 +243,7 @@ if(MEPACK_BUILD_TESTS)
     tests/mesh_stream_codec_connectivity_test.cpp
     tests/mesh_stream_codec_positions_test.cpp
     tests/mesh_stream_codec_decimal_test.cpp
+    tests/mesh_block_layout_test.cpp
     tests/lzma_stream_test.cpp
     tests/lzma_decoder_test.cpp
     tests/wasm_decoder_test.cpp

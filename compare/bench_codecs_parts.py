@@ -9,6 +9,8 @@ block as the dictionary).
   python3 compare/bench_codecs_parts.py out1.mepack.glb [out2.mepack.glb ...]
 
 Input: default `mepack optimize` outputs (required mode, stream table). Prints a Markdown table.
+Part-major blocks (session 8, formats/mesh_block_layout.h) are put back together first, so the
+"block" measured is always the streams back to back (the file's own block is part-major).
 """
 import json
 import lzma
@@ -48,16 +50,15 @@ def stored_streams(path):
         view = doc['bufferViews'][block['bufferView']]
         start = bin_start + view.get('byteOffset', 0)
         raw = data[start:start + view['byteLength']]
-        if 'streams' in ext:
-            lengths = ext['streams'][k:k + block['streams']]
-            k += block['streams']
-            size = sum(lengths)
-        else:  # session 8: no stream lengths; every stream's header states its length
-            lengths, size = None, block['byteLength']
-        inflated = unlzma(raw, size) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
+        if 'streams' not in ext:  # session 8: a part-major block, no stream lengths
+            inflated = unlzma(raw, block['byteLength']) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
+            out += streams_of_part_major(inflated, block['streams'])
+            continue
+        lengths = ext['streams'][k:k + block['streams']]
+        k += block['streams']
+        inflated = unlzma(raw, sum(lengths)) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
         offset = 0
-        for n in range(block['streams']):
-            length = lengths[n] if lengths else stream_length(inflated, offset)
+        for length in lengths:
             out.append(inflated[offset:offset + length])
             offset += length
     return out
@@ -75,10 +76,50 @@ def varint(data, pos):
             return value, pos
 
 
-def stream_length(block, offset):
-    """Length of the version-5 or -6 stream at block[offset:] from its header (split's parser)."""
-    parts, _, _ = split(block[offset:])
-    return sum(len(parts[n]) for n in PARTS)
+def header_parts(data, pos):
+    """Lengths of the parts (header, symbols, operands, extra bytes, copy bytes, vertex data) of the
+    version-5 or -6 stream whose header starts at data[pos] (formats/mesh_block_layout.cpp)."""
+    start, version, flags, codec = pos, data[pos + 4], data[pos + 5], data[pos + 6]
+    vertices, pos = varint(data, pos + 7)
+    if version == 5:
+        _, pos = varint(data, pos)
+    bit_bytes = list(data[pos:pos + 3])
+    bits = [b & 31 for b in bit_bytes] if version == 6 else bit_bytes
+    pos += 3
+    for axis in range(3):
+        centred = version == 6 and bit_bytes[axis] & 128
+        for _ in range((3 if bits[axis] else 1) - (1 if centred else 0)):
+            _, pos = varint(data, pos)
+    pos += 4 if flags & 8 else 0
+    if flags & 32:
+        pos += 1 if version == 6 and data[pos] in (3, 4) else 10
+    counts = [0] * 6
+    for n in range(6 if flags & 64 else 4):
+        counts[n], pos = varint(data, pos)
+    if flags & 128:
+        _, pos = varint(data, pos)
+    planes = sum((b + 7) // 8 for b in bits)
+    other = (2 * (2 if codec == 2 else 1) if flags & 1 else 0) + (8 if flags & 2 else 0) + (16 if flags & 4 else 0)
+    return [pos - start, counts[0], counts[1], counts[3], counts[5], (vertices - counts[4]) * planes + vertices * other]
+
+
+def streams_of_part_major(block, count):
+    """The streams of a part-major block (every header, every stream's symbols, operands, extra bytes,
+    copy bytes, then each stream's vertex data), each back in one piece."""
+    parts, pos = [], 0
+    for _ in range(count):
+        parts.append(header_parts(block, pos))
+        pos += parts[-1][0]
+    region = [sum(p[k] for p in parts) for k in range(6)]
+    cursor = [sum(region[:k]) for k in range(6)]
+    out = []
+    for p in parts:
+        stream = b''
+        for k in range(6):
+            stream += block[cursor[k]:cursor[k] + p[k]]
+            cursor[k] += p[k]
+        out.append(stream)
+    return out
 
 
 def split(stream):

@@ -47,6 +47,7 @@
 #include "formats/gltf_decode.h"
 #include "formats/gltf_document.h"
 #include "formats/lzma_stream.h"
+#include "formats/mesh_block_layout.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/mesh_stream_codec_clustered_normals.h"
 #include "formats/zlib_stream.h"
@@ -92,8 +93,21 @@ struct Stream {
 struct OurGeometry {
   bool lzma = false;
   std::vector<std::pair<std::vector<uint8_t>, size_t>> blocks;  // compressed bytes, decompressed length
+  std::vector<size_t> part_major;  // per block: its stream count when part-major (session 8), else 0
   std::vector<Stream> streams;
 };
+
+// The decompressed block b of g, its streams back to back (a part-major block put back together).
+Result<std::vector<uint8_t>> blockStreams(const OurGeometry& g, size_t b) {
+  const auto& [bytes, length] = g.blocks[b];
+  Result<std::vector<uint8_t>> raw = g.lzma ? unlzmaBytes(bytes.data(), bytes.size(), length)
+                                            : inflateBytes(bytes.data(), bytes.size(), length);
+  if (!raw.ok() || !g.part_major[b]) return raw;
+  std::vector<uint8_t> streams;
+  std::vector<std::pair<size_t, size_t>> locations;
+  MEPACK_RETURN_IF_ERROR(streamsOfPartMajorBlock(raw.value().data(), raw.value().size(), g.part_major[b], streams, locations));
+  return streams;
+}
 
 // The document's mesh blocks and streams (after the stream table is expanded).
 Result<OurGeometry> ourGeometry(GltfDocument doc) {
@@ -102,6 +116,7 @@ Result<OurGeometry> ourGeometry(GltfDocument doc) {
   const json& root = doc.json["extensions"]["MEPACK_mesh_compression"];
   g.lzma = root.is_object() && root.value("compression", "zlib") == "lzma";
   std::map<size_t, size_t> block_of_view;
+  std::map<size_t, std::vector<std::pair<size_t, size_t>>> walked;  // blocks without stream lengths
   for (const json& mesh : doc.json["meshes"]) {
     for (const json& prim : mesh["primitives"]) {
       if (!prim.contains("extensions") || !prim["extensions"].contains("MEPACK_mesh_compression")) continue;
@@ -114,7 +129,27 @@ Result<OurGeometry> ourGeometry(GltfDocument doc) {
         if (off > doc.bin.size() || len > doc.bin.size() - off) return Status::error("bufferView past the end");
         g.blocks.push_back({std::vector<uint8_t>(doc.bin.begin() + long(off), doc.bin.begin() + long(off + len)),
                             ext["blockLength"].get<size_t>()});
+        g.part_major.push_back(ext.contains("blockStreams") ? ext["blockStreams"].get<size_t>() : 0);
         it = block_of_view.emplace(view, g.blocks.size() - 1).first;
+      }
+      if (ext.contains("blockStream")) {
+        // A part-major block: the streams' locations once its parts are put back together (the
+        // timed decode below does that again, blockStreams).
+        auto w = walked.find(view);
+        if (w == walked.end()) {
+          const auto& [bytes, length] = g.blocks[it->second];
+          Result<std::vector<uint8_t>> b = g.lzma ? unlzmaBytes(bytes.data(), bytes.size(), length)
+                                                  : inflateBytes(bytes.data(), bytes.size(), length);
+          if (!b.ok()) return Status::error(b.error());
+          std::vector<uint8_t> streams;
+          std::vector<std::pair<size_t, size_t>> locations;
+          MEPACK_RETURN_IF_ERROR(streamsOfPartMajorBlock(b.value().data(), b.value().size(), ext["blockStreams"].get<size_t>(),
+                                                         streams, locations));
+          w = walked.emplace(view, std::move(locations)).first;
+        }
+        const auto& [offset, length] = w->second.at(ext["blockStream"].get<size_t>());
+        g.streams.push_back({it->second, offset, length});
+        continue;
       }
       g.streams.push_back({it->second, ext["byteOffset"].get<size_t>(), ext["byteLength"].get<size_t>()});
     }
@@ -129,11 +164,10 @@ struct Decoded {
 
 Result<Decoded> decodeOurs(const OurGeometry& g) {
   std::vector<std::vector<uint8_t>> blocks;
-  for (const auto& [bytes, length] : g.blocks) {
-    Result<std::vector<uint8_t>> b = g.lzma ? unlzmaBytes(bytes.data(), bytes.size(), length)
-                                            : inflateBytes(bytes.data(), bytes.size(), length);
-    if (!b.ok()) return Status::error(b.error());
-    blocks.push_back(b.take());
+  for (size_t b = 0; b < g.blocks.size(); ++b) {
+    Result<std::vector<uint8_t>> streams = blockStreams(g, b);
+    if (!streams.ok()) return Status::error(streams.error());
+    blocks.push_back(streams.take());
   }
   Decoded d;
   for (const Stream& s : g.streams) {
@@ -159,34 +193,47 @@ struct NormalsInput {
 std::vector<NormalsInput> normalsInputs(const OurGeometry& g, const Decoded& d) {
   std::vector<NormalsInput> out;
   std::vector<std::vector<uint8_t>> blocks;
-  for (const auto& [bytes, length] : g.blocks) {
-    Result<std::vector<uint8_t>> b = g.lzma ? unlzmaBytes(bytes.data(), bytes.size(), length)
-                                            : inflateBytes(bytes.data(), bytes.size(), length);
-    blocks.push_back(b.ok() ? b.take() : std::vector<uint8_t>());
+  for (size_t b = 0; b < g.blocks.size(); ++b) {
+    Result<std::vector<uint8_t>> streams = blockStreams(g, b);
+    blocks.push_back(streams.ok() ? streams.take() : std::vector<uint8_t>());
   }
   for (size_t k = 0; k < g.streams.size(); ++k) {
     const Stream& s = g.streams[k];
     if (blocks[s.block].size() < s.offset + 20) continue;
     const uint8_t* h = blocks[s.block].data() + s.offset;
-    if ((h[4] != 3 && h[4] != 5) || !(h[5] & 0x20)) continue;
+    if ((h[4] != 3 && h[4] != 5 && h[4] != 6) || !(h[5] & 0x20)) continue;
     if (h[4] == 3 && blocks[s.block].size() < s.offset + 54) continue;
     size_t at = 44;  // version 3: the clustered-normal parameters follow the fixed header
-    if (h[4] == 5) {  // version 5: varint counts and grid before them
+    NormalsInput in;
+    bool preset = false;
+    if (h[4] >= 5) {  // versions 5 and 6: varint counts and grid before them
       ByteReader r(h, blocks[s.block].size() - s.offset);
       r.take(7);
       r.varint();
-      r.varint();
+      if (h[4] == 5) r.varint();  // version 6 has no index count
       const uint8_t* bits = r.take(3);
       for (int a = 0; bits && a < 3; ++a) {
-        for (int k = 0; k < (bits[a] ? 3 : 1); ++k) r.varint();
+        const int b = bits[a] & 0x1f;
+        const bool centred = h[4] == 6 && (bits[a] & 0x80);  // no lower bound
+        for (int k = centred ? 1 : 0; k < (b ? 3 : 1); ++k) r.varint();
       }
-      if (r.failed() || r.remaining() < 10) continue;
+      if (h[4] == 6 && !r.failed() && r.remaining() > 0 && (h[r.position()] == 3 || h[r.position()] == 4)) {
+        // Version 6's presets (docs/extensions/MEPACK_mesh_compression.md, version 6).
+        const bool kmeans = h[r.position()] == 3;
+        in.params.method = kmeans ? StreamNormalMethod::KMeans : StreamNormalMethod::OnePass;
+        in.params.max_iterations = 32;
+        const uint64_t cos_bits = kmeans ? 0x3FE0000000000001ull : 0x3FEFFFFCCE4C8E64ull;
+        std::memcpy(&in.params.cos_beta, &cos_bits, 8);
+        preset = true;
+      }
+      if (r.failed() || (!preset && r.remaining() < 10)) continue;
       at = r.position();
     }
-    NormalsInput in;
-    in.params.method = StreamNormalMethod(h[at]);
-    in.params.max_iterations = h[at + 1];
-    std::memcpy(&in.params.cos_beta, h + at + 2, 8);
+    if (!preset) {
+      in.params.method = StreamNormalMethod(h[at]);
+      in.params.max_iterations = h[at + 1];
+      std::memcpy(&in.params.cos_beta, h + at + 2, 8);
+    }
     const Primitive& p = d.primitives[k];
     std::map<std::array<uint32_t, 3>, uint32_t> ids;
     for (uint32_t v : p.indices) {

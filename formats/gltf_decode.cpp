@@ -7,6 +7,7 @@
 #include "formats/mepack_extension.h"
 #include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
+#include "formats/mesh_block_layout.h"
 #include "formats/mesh_stream_codec.h"
 #include "formats/lzma_stream.h"
 #include "formats/zlib_stream.h"
@@ -241,16 +242,36 @@ Status expandStreamTable(json& doc) {
     size_t view, block_length, offset, length;
   };
   std::vector<Location> streams;
+  // Part-major blocks (no stream lengths): per block its view, length, stream count and first
+  // stream; a primitive's stream is found in its block when that is decoded (decodePrimitive).
+  // Kept per block, not per stream, so that memory stays bounded by the JSON.
+  struct PartMajorBlock {
+    size_t view, block_length, count, first;
+  };
+  std::vector<PartMajorBlock> part_major;
+  size_t stream_count = 0;
   if (table) {
+    // Without "streams" (session 8) every block states its length and its streams state theirs.
+    const bool self_delimited = table->is_object() && !table->contains("streams");
     if (!table->is_object() || !table->contains("blocks") || !(*table)["blocks"].is_array() ||
-        !table->contains("streams") || !(*table)["streams"].is_array()) {
+        (!self_delimited && !(*table)["streams"].is_array())) {
       return Status::error(std::string(what) + ": stream table without \"blocks\" and \"streams\"");
     }
-    const json& lengths = (*table)["streams"];
+    const json lengths = self_delimited ? json::array() : (*table)["streams"];
     size_t next = 0;
     for (const json& block : (*table)["blocks"]) {
       if (!block.is_object()) return Status::error(std::string(what) + ": a block is not an object");
       size_t view = getSize(block, "bufferView", what), count = getSize(block, "streams", what);
+      if (self_delimited) {
+        if (!block.contains("byteLength")) return Status::error(std::string(what) + ": a block without \"byteLength\" and no stream lengths");
+        const size_t length = getSize(block, "byteLength", what);
+        if (length > kMaxInflatedBytes) return Status::error(std::string(what) + ": stream length bad or block above 1 GiB");
+        if (count > length) return Status::error(std::string(what) + ": more streams than bytes in a block");
+        part_major.push_back({view, length, count, stream_count});
+        stream_count += count;
+        continue;
+      }
+      if (block.contains("byteLength")) return Status::error(std::string(what) + ": a block length besides the stream lengths");
       if (count > lengths.size() - next) return Status::error(std::string(what) + ": blocks hold more streams than the table");
       size_t total = 0;
       for (size_t k = next; k < next + count; ++k) {
@@ -266,6 +287,7 @@ Status expandStreamTable(json& doc) {
       next += count;
     }
     if (next != lengths.size()) return Status::error(std::string(what) + ": streams outside every block");
+    if (!self_delimited) stream_count = streams.size();
   }
   size_t implicit = 0;
   if (!doc.contains("meshes")) return Status();
@@ -281,7 +303,13 @@ Status expandStreamTable(json& doc) {
       if (ext.contains("bufferView")) continue;  // the location is in the primitive (older files, fallback mode)
       if (!table) return Status::error(std::string(what) + ": primitive without a stream and no stream table");
       size_t k = ext.contains("stream") ? getSize(ext, "stream", what) : implicit++;
-      if (k >= streams.size()) return Status::error(std::string(what) + ": stream " + std::to_string(k) + " not in the table");
+      if (k >= stream_count) return Status::error(std::string(what) + ": stream " + std::to_string(k) + " not in the table");
+      if (!part_major.empty()) {
+        const PartMajorBlock* b = &part_major.front();
+        while (k >= b->first + b->count) ++b;  // k < stream_count: some block holds it
+        ext = {{"bufferView", b->view}, {"blockLength", b->block_length}, {"blockStreams", b->count}, {"blockStream", k - b->first}};
+        continue;
+      }
       const Location& l = streams[k];
       ext = {{"bufferView", l.view}, {"blockLength", l.block_length}, {"byteOffset", l.offset}, {"byteLength", l.length}};
     }
@@ -290,12 +318,16 @@ Status expandStreamTable(json& doc) {
 }
 
 // lzma: the document's blocks are LZMA (formats/lzma_stream.h), else zlib.
-Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks, bool lzma) {
+// walked: per bufferView, the stream locations found in a block without stream lengths.
+Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vector<uint8_t>>& blocks,
+                       std::map<size_t, std::vector<std::pair<size_t, size_t>>>& walked, bool lzma) {
   const json ext = prim["extensions"][kMepackMeshCompression];
   const char* what = "MEPACK_mesh_compression";
   size_t view = getSize(ext, "bufferView", what);
   size_t block_length = getSize(ext, "blockLength", what);
-  size_t offset = getSize(ext, "byteOffset", what), length = getSize(ext, "byteLength", what);
+  // Without stream lengths (expandStreamTable): the stream's index among the block's streams.
+  const bool in_block = ext.contains("blockStream");
+  size_t offset = in_block ? 0 : getSize(ext, "byteOffset", what), length = in_block ? 0 : getSize(ext, "byteLength", what);
   auto it = blocks.find(view);
   if (it == blocks.end()) {
     Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
@@ -308,6 +340,23 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
   }
   const std::vector<uint8_t>& block = it->second;
   if (block.size() != block_length) return Status::error(std::string(what) + ": primitives disagree on blockLength");
+  if (in_block) {
+    const size_t count = getSize(ext, "blockStreams", what), k = getSize(ext, "blockStream", what);
+    auto w = walked.find(view);
+    if (w == walked.end()) {
+      // A part-major block (formats/mesh_block_layout.h): its streams put back together once.
+      std::vector<uint8_t> streams;
+      std::vector<std::pair<size_t, size_t>> locations;
+      if (Status st = streamsOfPartMajorBlock(block.data(), block.size(), count, streams, locations); !st.ok()) {
+        return Status::error(std::string(what) + ": " + st.message());
+      }
+      it->second.swap(streams);
+      w = walked.emplace(view, std::move(locations)).first;
+    }
+    if (k >= w->second.size() || w->second.size() != count) return Status::error(std::string(what) + ": blocks disagree on their streams");
+    offset = w->second[k].first;
+    length = w->second[k].second;
+  }
   if (offset > block.size() || length > block.size() - offset) {
     return Status::error(std::string(what) + ": stream past the end of its block");
   }
@@ -437,6 +486,7 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
       MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats, records, derive_names));
     }
     std::map<size_t, std::vector<uint8_t>> blocks;
+    std::map<size_t, std::vector<std::pair<size_t, size_t>>> walked;
     // The root's MEPACK_mesh_compression object names the block compression of the document:
     // "compression": "lzma", else zlib.
     bool lzma = false;
@@ -456,7 +506,7 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
         if (!mesh.is_object() || !mesh.contains("primitives")) continue;
         for (json& prim : mesh["primitives"]) {
           if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].contains(kMepackMeshCompression)) continue;
-          MEPACK_RETURN_IF_ERROR(decodePrimitive(doc, prim, blocks, lzma));
+          MEPACK_RETURN_IF_ERROR(decodePrimitive(doc, prim, blocks, walked, lzma));
           ++stats.primitives;
         }
       }

@@ -9,6 +9,7 @@
 #include "formats/lzma_stream.h"
 #include "formats/mepack_extension_meshes.h"
 #include "formats/mepack_extension_nodes.h"
+#include "formats/mesh_block_layout.h"
 #include "formats/zlib_stream.h"
 
 namespace mepack {
@@ -372,6 +373,19 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         }
       }
     }
+    // Required mode with the stream table: where every stored stream is of version 5 or 6 (whose
+    // headers state their parts' lengths), the blocks are stored part-major
+    // (formats/mesh_block_layout.h) and the table lists no stream lengths.
+    bool part_major = options.compact_json && !options.fallback && options.self_delimited_streams && !blocks.empty();
+    std::vector<std::vector<uint8_t>> part_major_blocks;
+    for (size_t b = 0, k = 0; part_major && b < blocks.size(); ++b) {
+      std::vector<size_t> lengths;
+      for (; k < stored.size() && stored[k].first == b; ++k) lengths.push_back(stored[k].second);
+      Result<std::vector<uint8_t>> rearranged = partMajorBlock(blocks[b], lengths);
+      part_major = rearranged.ok();
+      if (part_major) part_major_blocks.push_back(rearranged.take());
+    }
+    if (part_major) blocks.swap(part_major_blocks);
     // Deflate each block into a bufferView, or compress every block with LZMA where that is
     // smaller in all (one codec per document, named in the root's extension object).
     std::vector<int> block_views;
@@ -495,10 +509,14 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
         lengths.push_back(length);
         ++per_block[block];
       }
-      for (size_t b = 0; b < blocks.size(); ++b) table_blocks.push_back({{"bufferView", block_views[b]}, {"streams", per_block[b]}});
+      // Part-major blocks: their headers give the streams' lengths; the block's is listed instead.
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        table_blocks.push_back({{"bufferView", block_views[b]}, {"streams", per_block[b]}});
+        if (part_major) table_blocks.back()["byteLength"] = blocks[b].size();
+      }
       json& root = doc.json["extensions"][kMepackMeshCompression];
       root["blocks"] = std::move(table_blocks);
-      root["streams"] = std::move(lengths);
+      if (!part_major) root["streams"] = std::move(lengths);
     }
     if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);
 

@@ -55,6 +55,11 @@ struct MepackEncodeOptions {
   // locations move from each primitive into one table in the root
   // extensions.MEPACK_mesh_compression object.
   bool compact_json = true;
+  // ... and, when every stored stream is version 5 or 6 (their headers state their parts'
+  // lengths), the blocks part-major (formats/mesh_block_layout.h) with each block's length in
+  // the table instead of every stream's ("Stream table" in the mesh spec; session 8); false:
+  // the streams back to back and their lengths listed.
+  bool self_delimited_streams = true;
   // Required mode, compact_json: when every node is a plain scene root (only name, mesh,
   // matrix), the nodes and the scene become one column table, MEPACK_nodes, that the decoder
   // turns back into the same nodes (docs/extensions/MEPACK_nodes.md).

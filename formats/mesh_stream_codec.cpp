@@ -1367,6 +1367,61 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOp
   return pick_exact ? exact : fixed;
 }
 
+Result<MeshStreamParts> meshStreamParts(const uint8_t* data, size_t size) {
+  // The header of version 5 or 6 (as decodeMeshStream reads it), then the sizes it states.
+  ByteReader r(data, size);
+  const uint8_t* magic = r.take(4);
+  if (!magic || std::memcmp(magic, kMagic, 4) != 0) return Status::error("mesh stream: bad magic (not MPKM)");
+  const uint8_t version = r.u8();
+  if (version != 5 && version != 6) {
+    return Status::error("mesh stream: version " + std::to_string(version) + " in a block without stream lengths");
+  }
+  const uint8_t flags = r.u8(), codec = r.u8();
+  const uint64_t vertex_count = r.varint();
+  if (version == 5) r.varint();  // the index count
+  if (r.failed()) return Status::error("mesh stream: truncated header");
+  if (codec > uint8_t(NormalCodec::Oct12)) return Status::error("mesh stream: unknown normal codec");
+  if (vertex_count > kMaxV2Vertices) return Status::error("mesh stream: more than 2^26 vertices");
+  int bits[3];
+  double lo[3], step[3];
+  if (version == 6) {
+    if (Status st = readBitsAndDecimalAxesV6(r, bits, lo, step); !st.ok()) return st;
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      bits[a] = r.u8();
+      if (bits[a] > kMaxPositionBits) return Status::error("mesh stream: position bits above 24");
+    }
+    if (r.failed()) return Status::error("mesh stream: truncated header");
+    if (Status st = readDecimalAxes(r, bits, lo, step); !st.ok()) return st;
+  }
+  if (flags & kRegenerateNormals) r.f32();
+  ClusteredNormalsParams clustered;
+  if (flags & kClusteredNormals) {
+    if (Status st = readClusteredParams(r, clustered, version == 6); !st.ok()) return st;
+  }
+  uint64_t counts[6] = {0, 0, 0, 0, 0, 0};  // S, O, X, B, K, C
+  for (int k = 0; k < ((flags & kPositionCopies) ? 6 : 4); ++k) counts[k] = r.varint();
+  if (flags & kPositionModes) r.varint();
+  if (r.failed()) return Status::error("mesh stream: truncated connectivity header");
+  for (uint64_t n : counts) {
+    if (n > 0xFFFFFFFFu) return Status::error("mesh stream: count above 2^32");
+  }
+  if (counts[4] > vertex_count) return Status::error("mesh stream: position copy count outside 1..vertices");
+  const uint64_t position_planes = uint64_t(planesFor(bits[0]) + planesFor(bits[1]) + planesFor(bits[2]));
+  uint64_t other_planes = 0;
+  if (flags & kHasNormals) other_planes += 2 * uint64_t(planesFor(normalCodecBits(NormalCodec(codec))));
+  if (flags & kHasUvs) other_planes += 8;
+  if (flags & kHasColors) other_planes += 16;
+  MeshStreamParts parts;
+  parts.header = r.position();
+  parts.symbols = counts[0];
+  parts.operands = counts[1];
+  parts.extras = counts[3];
+  parts.copies = counts[5];
+  parts.body = (vertex_count - counts[4]) * position_planes + vertex_count * other_planes;
+  return parts;
+}
+
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size) {
   ByteReader r(data, size);
   const uint8_t* magic = r.take(4);

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "formats/normal_codec.h"
@@ -95,6 +96,17 @@ std::vector<uint8_t> encodeMeshStream(const Primitive& primitive, const MeshStre
 // Decodes a stream made by encodeMeshStream. Untrusted input: every count and length is
 // checked against the stream size before anything is allocated. The material is left at -1.
 Result<Primitive> decodeMeshStream(const uint8_t* data, size_t size);
+
+// The parts of a version 5 or 6 stream as its header states them (the header must lie in
+// [data, data + size); the other parts are not looked at): header, symbols, operands, extra
+// bytes, copy bytes, and the vertex data after them (positions, normals, uvs, colours); what a
+// part-major block (formats/mesh_block_layout.h) needs to find its streams. Untrusted input: an
+// error for another version or a bad header; the stream is checked when it is decoded.
+struct MeshStreamParts {
+  uint64_t header = 0, symbols = 0, operands = 0, extras = 0, copies = 0, body = 0;
+  uint64_t total() const { return header + symbols + operands + extras + copies + body; }
+};
+Result<MeshStreamParts> meshStreamParts(const uint8_t* data, size_t size);
 
 // Current stream version (first byte after the magic).
 constexpr uint8_t kMeshStreamVersion = 6;  // the default; versions 1 to 5 decode too

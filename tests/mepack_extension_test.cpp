@@ -110,7 +110,9 @@ TEST(MepackExtension, RequiredModeIsValidSmallerAndHasNoGeometryOutsideTheExtens
   // The nodes are one table (no extras any more); the primitives' stream locations another.
   EXPECT_FALSE(doc.json.contains("nodes"));
   EXPECT_EQ(doc.json["extensions"][kMepackNodes]["count"], 3);
-  EXPECT_EQ(doc.json["extensions"][kMepackMeshCompression]["streams"].size(), 2u);
+  // One part-major block of two streams (session 8): its length instead of the streams'.
+  EXPECT_FALSE(doc.json["extensions"][kMepackMeshCompression].contains("streams"));
+  EXPECT_EQ(doc.json["extensions"][kMepackMeshCompression]["blocks"][0]["streams"], 2);
   EXPECT_LT(serializeGlb(doc).size(), plain_size);
   ASSERT_TRUE(writeGltfDocument(doc, dir.file("required.glb")).ok());
   std::string report;
@@ -724,8 +726,11 @@ TEST(MepackExtension, NodesThatAreNotPlainSceneRootsStayInTheJson) {
 
 TEST(MepackExtension, HostileNodeAndStreamTablesFailWithOneLineErrors) {
   GltfDocument good = placedPlainDocument();
+  GltfDocument part_major = good;
   MepackEncodeOptions json_table;
   json_table.node_stream = false;  // hostile node streams: HostileNodeStreamsFailWithOneLineErrors
+  ASSERT_TRUE(encodeMepack(part_major, json_table).ok());
+  json_table.self_delimited_streams = false;  // the listed stream lengths (part-major blocks below)
   ASSERT_TRUE(encodeMepack(good, json_table).ok());
   auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
   auto streams = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackMeshCompression]; };
@@ -752,14 +757,48 @@ TEST(MepackExtension, HostileNodeAndStreamTablesFailWithOneLineErrors) {
        }},
       {"MEPACK_mesh_compression", [&](GltfDocument& d) { streams(d)["streams"][0] = 3; }},
   };
+  // Part-major blocks (formats/mesh_block_layout.h): the block's length instead of the streams'.
+  const size_t part_major_cases = cases.size();
+  ASSERT_FALSE(streams(part_major).contains("streams"));
+  ASSERT_TRUE(streams(part_major)["blocks"][0].contains("byteLength"));
+  for (auto change : std::vector<std::function<void(GltfDocument&)>>{
+           [&](GltfDocument& d) { streams(d)["blocks"][0].erase("byteLength"); },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["byteLength"] = size_t(1) << 31; },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["byteLength"] = "x"; },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["byteLength"] = streams(d)["blocks"][0]["byteLength"].get<size_t>() + 1; },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["streams"] = streams(d)["blocks"][0]["streams"].get<size_t>() + 1; },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["streams"] = 1; },
+           [&](GltfDocument& d) { streams(d)["blocks"][0]["streams"] = size_t(1) << 40; },
+           [&](GltfDocument& d) { streams(d)["streams"] = json::array({10, 20}); },
+       }) {
+    cases.push_back({"MEPACK_mesh_compression", change});
+  }
   for (size_t i = 0; i < cases.size(); ++i) {
-    GltfDocument bad = good;
+    GltfDocument bad = i < part_major_cases ? good : part_major;
     cases[i].second(bad);
     Status s = decodeMepack(bad);
     ASSERT_FALSE(s.ok()) << "case " << i;
     EXPECT_NE(s.message().find(cases[i].first), std::string::npos) << "case " << i << ": " << s.message();
     EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
   }
+}
+
+TEST(MepackExtension, PartMajorBlocksDecodeAsListedStreamsDo) {
+  // The default (part-major blocks, no stream lengths) and the listed form hold the same streams:
+  // both decode to the same document.
+  GltfDocument part_major = placedPlainDocument(), listed = part_major;
+  MepackEncodeOptions options;
+  ASSERT_TRUE(encodeMepack(part_major, options).ok());
+  options.self_delimited_streams = false;
+  ASSERT_TRUE(encodeMepack(listed, options).ok());
+  const json& root = part_major.json["extensions"][kMepackMeshCompression];
+  EXPECT_FALSE(root.contains("streams"));
+  EXPECT_TRUE(listed.json["extensions"][kMepackMeshCompression].contains("streams"));
+  EXPECT_LT(part_major.json.dump().size(), listed.json.dump().size());
+  ASSERT_TRUE(decodeMepack(part_major).ok());
+  ASSERT_TRUE(decodeMepack(listed).ok());
+  EXPECT_EQ(part_major.json, listed.json);
+  EXPECT_EQ(part_major.bin, listed.bin);
 }
 
 // The default (the node stream) and the JSON table decode to the same nodes, value for value,
@@ -1270,7 +1309,7 @@ TEST(MepackExtension, AStreamStoredOnceIsNamedByTheSecondPrimitiveInTheStreamTab
   ASSERT_TRUE(encodeMepack(with_mesh_table, {}).ok());
   EXPECT_FALSE(with_mesh_table.json.contains("meshes"));
   const json& root = doc.json["extensions"][kMepackMeshCompression];
-  EXPECT_EQ(root["streams"].size(), 2u);  // three primitives, two stored streams
+  EXPECT_EQ(root["blocks"][0]["streams"], 2);  // three primitives, two stored streams
   EXPECT_EQ(doc.json["meshes"][0]["primitives"][0]["extensions"][kMepackMeshCompression], json::object());
   EXPECT_EQ(doc.json["meshes"][1]["primitives"][0]["extensions"][kMepackMeshCompression], json::object());
   EXPECT_EQ(doc.json["meshes"][2]["primitives"][0]["extensions"][kMepackMeshCompression], json({{"stream", 0}}));

@@ -1466,6 +1466,82 @@ function readDecimalAxes(r, bits, lo, step, centered = [false, false, false]) {
   }
 }
 
+// The parts of the version 5 or 6 stream whose header starts at bytes[offset] as the header
+// states them (formats/mesh_stream_codec.cpp meshStreamParts): [header, symbols, operands, extra
+// bytes, copy bytes, vertex data] lengths, for part-major blocks (formats/mesh_block_layout.h).
+export function meshStreamParts(bytes, offset) {
+  const r = new Reader(bytes.subarray(offset), 'mesh stream');
+  const magic = r.take(4, 'bad magic (not MPKM)');
+  if (String.fromCharCode(...magic) !== 'MPKM') r.fail('bad magic (not MPKM)');
+  const version = r.u8('truncated header');
+  if (version !== 5 && version !== 6) r.fail(`version ${version} in a block without stream lengths`);
+  const flags = r.u8('truncated header'), codec = r.u8('truncated header');
+  const vertexCount = r.varint('truncated header');
+  if (version === 5) r.varint('truncated header');
+  if (codec > 2) r.fail('unknown normal codec');
+  if (vertexCount > kMaxV2Vertices) r.fail('more than 2^26 vertices');
+  const bitBytes = [r.u8('truncated header'), r.u8('truncated header'), r.u8('truncated header')];
+  const v6 = version === 6;
+  const bits = v6 ? bitBytes.map((b) => b & 0x1f) : bitBytes;
+  if (bits.some((b) => b > kMaxPositionBits)) r.fail('position bits above 24');
+  if (v6 && bitBytes.some((b) => b & 0x60)) r.fail('reserved position bits set');
+  const centered = bitBytes.map((b) => v6 && (b & 0x80) !== 0);
+  if (centered.some((c, a) => c && !bits[a])) r.fail('centred axis without bits');
+  readDecimalAxes(r, bits, [0, 0, 0], [0, 0, 0], centered);
+  if (flags & 8) r.f32('truncated header');
+  if (flags & 32) readClusteredParams(r, v6);
+  const m = 'truncated connectivity header';
+  const counts = [0, 0, 0, 0, 0, 0];  // S, O, X, B, K, C
+  for (let k = 0; k < (flags & 64 ? 6 : 4); k++) counts[k] = r.varint(m);
+  if (flags & 128) r.varint(m);
+  if (counts.some((n) => n > 0xffffffff)) r.fail('count above 2^32');
+  if (counts[4] > vertexCount) r.fail('position copy count outside 1..vertices');
+  const positionPlanes = bits.reduce((s, b) => s + ((b + 7) >> 3), 0);
+  let otherPlanes = 0;
+  if (flags & 1) otherPlanes += 2 * ((normalCodecBits(codec) + 7) >> 3);
+  if (flags & 2) otherPlanes += 8;
+  if (flags & 4) otherPlanes += 16;
+  return [r.pos, counts[0], counts[1], counts[3], counts[5], (vertexCount - counts[4]) * positionPlanes + vertexCount * otherPlanes];
+}
+
+// A part-major block of `count` streams (every header, then every stream's symbols, operands,
+// extra bytes and copy bytes, then each one's vertex data) put back together: {streams, locations}
+// with the streams back to back and [offset, length] of each (formats/mesh_block_layout.cpp).
+export function streamsOfPartMajorBlock(bytes, count) {
+  const size = bytes.length;
+  if (count > size) throw new Error('mesh block: more streams than bytes');
+  const parts = [];
+  const region = [0, 0, 0, 0, 0, 0];
+  for (let s = 0; s < count; s++) {
+    let p;
+    try {
+      p = meshStreamParts(bytes, region[0]);
+    } catch (e) {
+      throw new Error(`${e.message} (stream ${s} of its block)`);
+    }
+    parts.push(p);
+    for (let k = 0; k < 6; k++) {
+      region[k] += p[k];
+      if (region[k] > size) throw new Error("mesh block: the streams' parts do not fill their block");
+    }
+  }
+  if (region.reduce((a, b) => a + b, 0) !== size) throw new Error("mesh block: the streams' parts do not fill their block");
+  const cursor = [0];
+  for (let k = 1; k < 6; k++) cursor.push(cursor[k - 1] + region[k - 1]);
+  const streams = new Uint8Array(size), locations = [];
+  let at = 0;
+  for (const p of parts) {
+    const start = at;
+    for (let k = 0; k < 6; k++) {
+      streams.set(bytes.subarray(cursor[k], cursor[k] + p[k]), at);
+      cursor[k] += p[k];
+      at += p[k];
+    }
+    locations.push([start, at - start]);
+  }
+  return { streams, locations };
+}
+
 // Decodes one stream: {vertexCount, positions, normals?, uvs?, colors?, indices} as typed arrays.
 export function decodeMeshStream(bytes) {
   const r = new Reader(bytes, 'mesh stream');
@@ -1619,11 +1695,13 @@ async function decodePrimitives(json, viewBytes, wasm, blocks) {
   const compression = root && root.compression !== undefined ? root.compression : 'zlib';
   if (compression !== 'zlib' && compression !== 'lzma') throw new Error('MEPACK_mesh_compression: unknown block compression');
   const results = [];
+  const walked = new Map();  // bufferView -> {locations, bytes} of a part-major block's streams
   for (const mesh of json.meshes || []) {
     for (const primitive of mesh.primitives || []) {
       const ext = primitive.extensions && primitive.extensions.MEPACK_mesh_compression;
       if (!ext) continue;
-      for (const key of ['bufferView', 'blockLength', 'byteOffset', 'byteLength']) {
+      const inBlock = ext.blockStream !== undefined;
+      for (const key of ['bufferView', 'blockLength', ...(inBlock ? ['blockStreams', 'blockStream'] : ['byteOffset', 'byteLength'])]) {
         if (!Number.isInteger(ext[key]) || ext[key] < 0) throw new Error(`MEPACK_mesh_compression: missing or bad "${key}"`);
       }
       let block = blocks.get(ext.bufferView);
@@ -1640,11 +1718,37 @@ async function decodePrimitives(json, viewBytes, wasm, blocks) {
       }
       const bytes = await block;
       if (bytes.length !== ext.blockLength) throw new Error('MEPACK_mesh_compression: primitives disagree on blockLength');
-      if (ext.byteOffset > bytes.length || ext.byteLength > bytes.length - ext.byteOffset) {
+      let byteOffset = ext.byteOffset, byteLength = ext.byteLength, streamBytes = bytes;
+      if (inBlock) {
+        // A part-major block (formats/mesh_block_layout.h): its streams put back together once
+        // (for the wasm decoder in a block of its own, freed with the others).
+        let walk = walked.get(ext.bufferView);
+        if (!walk) {
+          let parts;
+          try {
+            parts = streamsOfPartMajorBlock(wasm ? bytes.bytes() : bytes, ext.blockStreams);
+          } catch (e) {
+            throw new Error(`MEPACK_mesh_compression: ${e.message}`);
+          }
+          walk = { locations: parts.locations, bytes: parts.streams };
+          if (wasm) {
+            const copy = Promise.resolve().then(() => wasm.copyBlock(parts.streams));
+            blocks.set(`parts ${ext.bufferView}`, copy);
+            walk.bytes = await copy;
+          }
+          walked.set(ext.bufferView, walk);
+        }
+        if (ext.blockStream >= walk.locations.length || walk.locations.length !== ext.blockStreams) {
+          throw new Error('MEPACK_mesh_compression: blocks disagree on their streams');
+        }
+        [byteOffset, byteLength] = walk.locations[ext.blockStream];
+        streamBytes = walk.bytes;
+      }
+      if (byteOffset > streamBytes.length || byteLength > streamBytes.length - byteOffset) {
         throw new Error('MEPACK_mesh_compression: stream past the end of its block');
       }
-      const geometry = wasm ? bytes.decodeStream(ext.byteOffset, ext.byteLength)
-                            : decodeMeshStream(bytes.subarray(ext.byteOffset, ext.byteOffset + ext.byteLength));
+      const geometry = wasm ? streamBytes.decodeStream(byteOffset, byteLength)
+                            : decodeMeshStream(streamBytes.subarray(byteOffset, byteOffset + byteLength));
       const accessors = json.accessors || [];
       const check = (name, present, type) => {
         const index = primitive.attributes[name];

@@ -339,8 +339,13 @@ function takeStreamTable(json) {
 export function expandStreamTable(json) {
   const table = takeStreamTable(json);
   const streams = [];
+  const partMajor = [];
+  let partMajorStreams = 0, selfDelimited = false;
   if (table !== undefined) {
-    if (!table || !Array.isArray(table.blocks) || !Array.isArray(table.streams)) {
+    // Without "streams" (session 8) every block states its length and its streams state theirs:
+    // a primitive gets its stream's index in the block, found when the block is decoded.
+    selfDelimited = table && table.streams === undefined;
+    if (!table || !Array.isArray(table.blocks) || (!selfDelimited && !Array.isArray(table.streams))) {
       throw new Error('MEPACK_mesh_compression: stream table without "blocks" and "streams"');
     }
     let next = 0;
@@ -348,6 +353,16 @@ export function expandStreamTable(json) {
       if (!block || typeof block !== 'object') throw new Error('MEPACK_mesh_compression: a block is not an object');
       const { bufferView, streams: count } = block;
       if (!isIndex(bufferView) || !isIndex(count)) throw new Error('MEPACK_mesh_compression: missing or bad "bufferView" or "streams" in a block');
+      if (selfDelimited) {
+        if (block.byteLength === undefined) throw new Error('MEPACK_mesh_compression: a block without "byteLength" and no stream lengths');
+        if (!isIndex(block.byteLength) || block.byteLength > kMaxInflatedBytes) throw new Error('MEPACK_mesh_compression: stream length bad or block above 1 GiB');
+        if (count > block.byteLength) throw new Error('MEPACK_mesh_compression: more streams than bytes in a block');
+        // Kept per block, not per stream, so that memory stays bounded by the JSON.
+        partMajor.push({ bufferView, blockLength: block.byteLength, count, first: partMajorStreams });
+        partMajorStreams += count;
+        continue;
+      }
+      if (block.byteLength !== undefined) throw new Error('MEPACK_mesh_compression: a block length besides the stream lengths');
       if (count > table.streams.length - next) throw new Error('MEPACK_mesh_compression: blocks hold more streams than the table');
       let total = 0;
       for (let k = next; k < next + count; k++) {
@@ -361,7 +376,7 @@ export function expandStreamTable(json) {
       }
       next += count;
     }
-    if (next !== table.streams.length) throw new Error('MEPACK_mesh_compression: streams outside every block');
+    if (!selfDelimited && next !== table.streams.length) throw new Error('MEPACK_mesh_compression: streams outside every block');
   }
   let implicit = 0;
   for (const mesh of json.meshes || []) {
@@ -378,7 +393,12 @@ export function expandStreamTable(json) {
       } else {
         k = implicit++;
       }
-      if (k >= streams.length) throw new Error(`MEPACK_mesh_compression: stream ${k} not in the table`);
+      if (k >= (selfDelimited ? partMajorStreams : streams.length)) throw new Error(`MEPACK_mesh_compression: stream ${k} not in the table`);
+      if (selfDelimited) {  // found in its part-major block when that is decoded (decodePrimitives)
+        const b = partMajor.find((x) => k < x.first + x.count);
+        primitive.extensions.MEPACK_mesh_compression = { bufferView: b.bufferView, blockLength: b.blockLength, blockStreams: b.count, blockStream: k - b.first };
+        continue;
+      }
       primitive.extensions.MEPACK_mesh_compression = { ...streams[k] };
     }
   }

@@ -181,6 +181,12 @@ export class WasmBlock {
     this.length = length;
   }
 
+  // A view of the block's bytes (valid until the module's memory grows: read it at once).
+  bytes() {
+    if (this.ptr === 0 || this.instance !== this.wasm.instance) throw new Error('MEPACK_mesh_compression: wasm block already freed');
+    return new Uint8Array(this.instance.exports.memory.buffer, this.ptr, this.length);
+  }
+
   decodeStream(offset, length) {
     if (this.ptr === 0 || this.instance !== this.wasm.instance) throw new Error('MEPACK_mesh_compression: wasm block already freed');
     if (!(offset >= 0 && length >= 0 && offset + length <= this.length)) {

@@ -79,10 +79,18 @@ for (let m = 0; m < plain.json.meshes.length; m++) {
       cases.push((j) => { j.accessors = [{}]; });
     }
   }
-  if (raw.extensions && raw.extensions.MEPACK_mesh_compression) {
+  if (raw.extensions && raw.extensions.MEPACK_mesh_compression && raw.extensions.MEPACK_mesh_compression.streams) {
     cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams.push(1); });
     cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].streams += 1; });
     cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams[0] = 2 ** 31; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].byteLength = 10; });
+    cases.push((j) => { delete j.extensions.MEPACK_mesh_compression; });
+  } else if (raw.extensions && raw.extensions.MEPACK_mesh_compression) {  // part-major blocks (session 8)
+    cases.push((j) => { delete j.extensions.MEPACK_mesh_compression.blocks[0].byteLength; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].byteLength = 2 ** 31; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].byteLength = 'x'; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.blocks[0].streams = 2 ** 40; });
+    cases.push((j) => { j.extensions.MEPACK_mesh_compression.streams = [10, 20]; });
     cases.push((j) => { delete j.extensions.MEPACK_mesh_compression; });
   }
   for (const [i, change] of cases.entries()) {
