@@ -12,7 +12,10 @@
 // decodeDocumentPrimitives, which the plugin runs; Draco: DRACOLoader.decodeGeometry of every
 // Draco primitive, as GLTFLoader asks for it) and the whole GLTFLoader.parseAsync (parsing,
 // decoding and building the three.js scene). Wall milliseconds on bytes already in memory, best
-// of N runs after one warm-up run per file (which also compiles the Draco wasm).
+// of N runs after one warm-up run per file (which also compiles the Draco wasm). A third table
+// gives the renderer process's CPU time per whole parse over N more runs (CDP Performance.getMetrics
+// ProcessTime, all threads: Draco's worker counts): on the shared, loaded machine wall times of one
+// build vary by 2x between runs, CPU times much less.
 //
 //   node compare/bench_decode_browser.mjs [--runs N] [--wasm build/wasm/mepack_decoder.wasm] DIR
 //   (DIR holds <name>.mepack.glb, <name>.draco7.glb, <name>.draco10.glb and <name>.peer.glb:
@@ -90,6 +93,11 @@ window.bench = async (url, kind, runs) => {
   for (let i = 0; i < runs; i++) best = Math.min(best, await once());
   return { ms: best, triangles };
 };
+// The CPU table: n more parses of one file, timed from outside by the renderer's CPU clock.
+window.repeat = async (url, kind, n) => {
+  const bytes = await (await fetch(url)).arrayBuffer();
+  for (let i = 0; i < n; i++) await loaders[kind].parseAsync(bytes.slice(0), '');
+};
 // Geometry only: our decodeDocumentPrimitives (the plugin's decoder) after the document tables
 // are expanded, or DRACOLoader.decodeGeometry of every KHR_draco_mesh_compression primitive with
 // float attributes (as GLTFLoader asks for them), all primitives queued at once.
@@ -159,6 +167,9 @@ try {
     const wasmBytes = fs.readFileSync(wasmPath);
     await tab.route(`${server.url}/mepack_decoder.wasm`, (route) => route.fulfill({ body: wasmBytes, contentType: 'application/wasm' }));
   }
+  const cdp = await tab.context().newCDPSession(tab);
+  await cdp.send('Performance.enable');
+  const processTime = async () => (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'ProcessTime').value;
   await tab.goto(`${server.url}/bench.html`);
   await tab.waitForFunction(() => window.ready === true, null, { timeout: 60000 });
   console.log(`# command: node compare/bench_decode_browser.mjs --runs ${runs}${wasmPath ? ' --wasm ' + wasmPath : ''} ${dir}`);
@@ -166,15 +177,21 @@ try {
   // "ours": the wasm decoder when given (else the JS one); the ratios are Draco's time over ours.
   const header = '| model | drawn triangles | ours JS ms | ours wasm ms | Draco 7 ms | Draco 10 ms | Draco 7 / ours | peer drawn triangles | peer ms | peer / ours |';
   const rule = '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|';
-  const geometryRows = [], loadRows = [];
+  const geometryRows = [], loadRows = [], cpuRows = [];
   for (const name of names) {
-    const r = {}, g = {};
+    const r = {}, g = {}, c = {};
     for (const [kind, suffix] of kinds) {
       if (!fs.existsSync(path.join(dir, name + suffix))) continue;
       if (kind === 'wasm' && !wasmPath) continue;
       const args = [`/files/${name}${suffix}`, kind === 'ours' || kind === 'wasm' ? kind : 'draco', runs];
       g[kind] = await tab.evaluate(([url, useDraco, n]) => window.geometryBench(url, useDraco, n), args);
       r[kind] = await tab.evaluate(([url, useDraco, n]) => window.bench(url, useDraco, n), args);
+      // CPU of the renderer process (all its threads: the page's and Draco's worker) per parse.
+      // At least 400 ms of parses (ProcessTime moves in 10 ms steps).
+      const n = Math.max(runs, Math.ceil(400 / Math.max(r[kind].ms, 0.1)));
+      const before = await processTime();
+      await tab.evaluate(([url, k, count]) => window.repeat(url, k, count), [args[0], args[1], n]);
+      c[kind] = { ms: ((await processTime()) - before) * 1000 / n };
     }
     if (errors.length) throw new Error(errors.join(' '));
     const f = (x) => (x ? x.ms.toFixed(2) : '-');
@@ -185,12 +202,15 @@ try {
     };
     geometryRows.push(row(g));
     loadRows.push(row(r));
+    cpuRows.push(row(c));
     console.error(`bench_decode_browser: ${name} done`);
   }
   console.log('\nGeometry decode only (ours: decodeDocumentPrimitives; Draco: DRACOLoader.decodeGeometry, one worker):\n');
   console.log([header, rule, ...geometryRows].join('\n'));
   console.log('\nWhole GLTFLoader.parseAsync (decode plus the three.js scene; every node of ours and of Draco 7/10 is an object, the peer merges them):\n');
   console.log([header, rule, ...loadRows].join('\n'));
+  console.log(`\nWhole GLTFLoader.parseAsync, CPU ms of the renderer process per parse (all its threads, Draco's worker included; Performance.getMetrics ProcessTime, in 10 ms steps, over at least ${runs} parses and 400 ms; the mean, not the best):\n`);
+  console.log([header.replace(/ ms/g, ' CPU ms'), rule, ...cpuRows].join('\n'));
 } finally {
   await browser.close();
   await server.close();

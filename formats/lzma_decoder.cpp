@@ -260,12 +260,18 @@ Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t si
                                                   const uint8_t* preset, size_t preset_size) {
   Result<LzmaProperties> p = checkLzmaPresetHeader(data, size, expected_size, preset_size);
   if (!p.ok()) return p.status();
-  const uint32_t props = p.value().lc;
   std::vector<uint8_t> window(preset_size + expected_size);
   if (preset_size) std::memcpy(window.data(), preset, preset_size);
-  MEPACK_RETURN_IF_ERROR(decodeInto(data, size, window.data(), window.size(), preset_size, props, 0, 0, "lzma stream"));
+  MEPACK_RETURN_IF_ERROR(lzmaDecodeWithPresetInto(data, size, window.data(), preset_size, expected_size));
   if (preset_size) window.erase(window.begin(), window.begin() + std::ptrdiff_t(preset_size));
   return window;
+}
+
+Status lzmaDecodeWithPresetInto(const uint8_t* data, size_t size, uint8_t* window, size_t preset_size,
+                                size_t expected_size) {
+  Result<LzmaProperties> p = checkLzmaPresetHeader(data, size, expected_size, preset_size);
+  if (!p.ok()) return p.status();
+  return decodeInto(data, size, window, preset_size + expected_size, preset_size, p.value().lc, 0, 0, "lzma stream");
 }
 
 }  // namespace mepack

@@ -37,5 +37,9 @@ Status lzmaDecodeBlockInto(const uint8_t* data, size_t size, uint8_t* out, size_
 // A stream of lzmaBytesWithPreset: the window starts holding `preset` (properties byte lc only).
 Result<std::vector<uint8_t>> lzmaDecodeWithPreset(const uint8_t* data, size_t size, size_t expected_size,
                                                   const uint8_t* preset, size_t preset_size);
+// The same in place (the WebAssembly decoder): window[0, preset_size) holds the preset, the
+// output goes to window[preset_size, preset_size + expected_size).
+Status lzmaDecodeWithPresetInto(const uint8_t* data, size_t size, uint8_t* window, size_t preset_size,
+                                size_t expected_size);
 
 }  // namespace mepack

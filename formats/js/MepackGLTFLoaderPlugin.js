@@ -128,17 +128,19 @@ export class MepackMeshCompressionExtension {
 }
 
 export class MepackPropertiesExtension {
-  constructor(parser, dictionary = builtinDictionary) {
+  constructor(parser, dictionary = builtinDictionary, options = {}) {
     this.parser = parser;
     this.name = 'MEPACK_properties';
     this.dictionary = dictionary;
+    this.options = options;
   }
 
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    await expandLayout(this.parser);
-    await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
+    // The wasm decoder (when it loads) also decodes the stream's LZMA: 2-4x faster than mepack_lzma.js.
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser)]);
+    await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary, { wasm });
   }
 }
 
@@ -147,6 +149,6 @@ export class MepackPropertiesExtension {
 export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
   loader.register((parser) => new MepackNodesExtension(parser));
   loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
-  loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
+  loader.register((parser) => new MepackPropertiesExtension(parser, dictionary, options));
   return loader;
 }

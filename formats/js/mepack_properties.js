@@ -33,7 +33,18 @@ export function makeDictionary(id, entries) {
 }
 
 // The zlib preset dictionary of a dictionary (most frequent entries last, at most 32 KiB).
+// Made once per dictionary object (0.1 ms each time, a tenth of a small model's whole decode);
+// callers only read it.
+const presetCache = new WeakMap();
 export function presetDictionaryBytes(dictionary) {
+  let bytes = presetCache.get(dictionary);
+  if (bytes === undefined || bytes.entries !== dictionary.entries) {
+    bytes = { entries: dictionary.entries, bytes: makePresetBytes(dictionary) };
+    presetCache.set(dictionary, bytes);
+  }
+  return bytes.bytes;
+}
+function makePresetBytes(dictionary) {
   let text = '';
   for (let i = dictionary.entries.length - 1; i >= 0; i--) text += dictionary.entries[i] + '\n';
   const bytes = new TextEncoder().encode(text);
@@ -698,7 +709,9 @@ const kAbsentCell = {};
 
 // Decodes the MEPACK_properties of a glTF JSON into node/asset extras, in place.
 // viewBytes(index) returns (a promise of) the Uint8Array of a bufferView.
-export async function decodeDocumentProperties(json, viewBytes, dictionary) {
+// options.wasm: a MepackWasm (mepack_wasm.js) to decode an "lzma" stream with (the C++ decoder,
+// faster than mepack_lzma.js; the same bytes or an error where that one refuses).
+export async function decodeDocumentProperties(json, viewBytes, dictionary, options = {}) {
   const ext = json.asset && json.asset.extensions && json.asset.extensions.MEPACK_properties;
   if (!ext) return 0;
   if (ext.dictionary !== dictionary.id || ext.dictionaryHash !== dictionary.hash) {
@@ -710,7 +723,10 @@ export async function decodeDocumentProperties(json, viewBytes, dictionary) {
   // "compression": "lzma" (docs/extensions/MEPACK_properties.md): LZMA with the preset as window.
   let raw;
   const compression = ext.compression === undefined ? 'deflate' : ext.compression;
-  if (compression === 'lzma') {
+  if (compression === 'lzma' && options.wasm) {
+    const wasm = await options.wasm.ready();
+    raw = wasm.unlzmaPreset(compressed, ext.byteLength, preset || new Uint8Array(0));
+  } else if (compression === 'lzma') {
     try {
       raw = unlzma(compressed, ext.byteLength, preset || new Uint8Array(0));
     } catch (e) {

@@ -48,7 +48,7 @@ async function wasmModule({ url, bytes, module } = {}) {
 // An instance with its C++ globals constructed (_initialize: the WASI "reactor" start).
 async function instantiate(module) {
   const instance = await WebAssembly.instantiate(module, wasiStubs());
-  for (const name of ['memory', '_initialize', 'mp_alloc', 'mp_free', 'mp_error', 'mp_unlzma', 'mp_decode_stream', 'mp_release']) {
+  for (const name of ['memory', '_initialize', 'mp_alloc', 'mp_free', 'mp_error', 'mp_unlzma', 'mp_unlzma_preset', 'mp_decode_stream', 'mp_release']) {
     if (!(name in instance.exports)) throw new Error(`MEPACK wasm decoder: the module lacks ${name}`);
   }
   instance.exports._initialize();
@@ -149,6 +149,33 @@ export class MepackWasm {
       out.indices = indexCount ? new Uint32Array(buffer, f[6], indexCount).slice() : new Uint32Array(0);
       x.mp_release();
       return out;
+    });
+  }
+
+  // A MEPACK_properties "lzma" stream (formats/lzma_decoder.h, lzmaDecodeWithPresetInto): the
+  // window starts with `preset`; returns the expectedSize decoded bytes as a JS Uint8Array. Errors
+  // are the C++ decoder's ("MEPACK_properties: lzma stream ...").
+  unlzmaPreset(compressed, expectedSize, preset) {
+    if (!Number.isInteger(expectedSize) || expectedSize < 0 || expectedSize > kMaxBlockBytes) {
+      throw new Error('MEPACK_properties: lzma stream declares too many bytes');
+    }
+    return this.call('properties lzma', (x) => {
+      const input = this.alloc(x, compressed.length);
+      let window = 0;
+      try {
+        new Uint8Array(x.memory.buffer, input, compressed.length).set(compressed);
+        window = this.alloc(x, preset.length + expectedSize);
+        new Uint8Array(x.memory.buffer, window, preset.length).set(preset);
+        if (!x.mp_unlzma_preset(input, compressed.length, window, preset.length, expectedSize)) {
+          throw new Error(`MEPACK_properties: ${this.error(x)}`);
+        }
+        return new Uint8Array(x.memory.buffer, window + preset.length, expectedSize).slice();
+      } finally {
+        if (!this.broken) {
+          x.mp_free(input);
+          if (window) x.mp_free(window);
+        }
+      }
     });
   }
 

@@ -43,6 +43,17 @@ MP_EXPORT(mp_unlzma) int mp_unlzma(const uint8_t* data, uint32_t size, uint8_t* 
   return 0;
 }
 
+// Decodes a MEPACK_properties "lzma" stream in place: window[0, preset_size) holds the preset
+// window (copied in by the caller, who keeps it there between documents), the output goes to
+// window[preset_size, preset_size + expected); 1 on success, else 0 (mp_error).
+MP_EXPORT(mp_unlzma_preset) int mp_unlzma_preset(const uint8_t* data, uint32_t size, uint8_t* window,
+                                                 uint32_t preset_size, uint32_t expected) {
+  mepack::Status status = mepack::lzmaDecodeWithPresetInto(data, size, window, preset_size, expected);
+  if (status.ok()) return 1;
+  g_error = status.message();
+  return 0;
+}
+
 // Decodes one mesh stream; returns the address of g_result (valid until the next decode or
 // mp_release), or 0 (mp_error).
 MP_EXPORT(mp_decode_stream) const uint32_t* mp_decode_stream(const uint8_t* data, uint32_t size) {
