@@ -34,6 +34,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -73,13 +74,16 @@ double bestCpu(int runs, const std::function<void()>& f) {
   return best;
 }
 
-// Smallest CPU time of f on `runs` copies of doc (made before the timing).
+// Smallest CPU time of f on `runs` copies of doc, each made right before its run and destroyed
+// right after, both outside the timing. (Until session 8 all copies were made first and kept to
+// the end: every decoded document then lived on, and the runs paid for fresh pages and a growing
+// heap, 1.2_Boiler 17.9 ms against 4.5 ms this way.)
 double bestCpuOnCopies(int runs, const GltfDocument& doc, const std::function<void(GltfDocument&)>& f) {
-  std::vector<GltfDocument> copies(size_t(runs), doc);
   double best = std::numeric_limits<double>::infinity();
-  for (GltfDocument& d : copies) {
+  for (int i = 0; i < runs; ++i) {
+    auto copy = std::make_unique<GltfDocument>(doc);
     const double t = cpuMilliseconds();
-    f(d);
+    f(*copy);
     best = std::min(best, cpuMilliseconds() - t);
   }
   return best;

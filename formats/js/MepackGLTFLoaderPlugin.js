@@ -10,7 +10,9 @@
 // Geometry is decoded by the WebAssembly build of the C++ decoder (mepack_wasm.js) when its
 // .wasm loads: by default mepack_decoder.wasm next to mepack_wasm.js (copy build/wasm/'s there),
 // else the URL given as options.wasm, or a MepackWasm / a promise of one; options.wasm = false
-// keeps the pure-JS decoder. When the .wasm cannot be loaded, the pure-JS decoder runs (same
+// keeps the pure-JS decoder. The same module also decodes the LZMA of the property stream and of
+// the node stream (the JS LZMA decoder is 3x slower warm, far more on a first load). When the
+// .wasm cannot be loaded, the pure-JS decoder runs (same
 // results, slower), so the plugin works without a build step. parser.mepackDecoder says which
 // ran ('wasm' or 'js').
 //
@@ -36,16 +38,20 @@ function viewBytesOf(parser) {
   };
 }
 
-// Adds a bufferView whose bytes are served from the parser cache; returns its index.
-function addCachedView(parser, typedArray) {
-  const json = parser.json;
-  json.bufferViews = json.bufferViews || [];
-  const index = json.bufferViews.length;
-  json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: typedArray.byteLength });
-  // The decoders' arrays are fresh and ours alone: serve their buffer without another copy.
-  const whole = typedArray.byteOffset === 0 && typedArray.byteLength === typedArray.buffer.byteLength;
-  const copy = whole ? typedArray.buffer : typedArray.slice().buffer;
-  parser.cache.add('bufferView:' + index, Promise.resolve(copy));
+// The index of a bufferView whose bytes (all of `buffer`) are served from the parser cache, added
+// once per buffer (`views`: buffer -> index). The decoders' arrays are fresh and ours alone (the
+// wasm decoder's arrays of one stream share one buffer): served without another copy, each
+// accessor at its array's byteOffset.
+function cachedView(parser, views, buffer) {
+  let index = views.get(buffer);
+  if (index === undefined) {
+    const json = parser.json;
+    json.bufferViews = json.bufferViews || [];
+    index = json.bufferViews.length;
+    json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: buffer.byteLength });
+    parser.cache.add('bufferView:' + index, Promise.resolve(buffer));
+    views.set(buffer, index);
+  }
   return index;
 }
 
@@ -55,9 +61,12 @@ function addCachedView(parser, typedArray) {
 // they are counted here: a mesh used by several nodes is then cloned as usual.
 // The plugins' beforeRoot calls run side by side (GLTFLoader starts them all, then waits for
 // all); each awaits this one promise before it reads nodes or primitives.
-function expandLayout(parser) {
+// The node stream's LZMA goes through the wasm decoder too when it loads (options.wasm of the
+// first plugin that asks).
+function expandLayout(parser, options = {}) {
   if (!parser.mepackLayout) {
-    parser.mepackLayout = expandDocumentLayout(parser.json, viewBytesOf(parser)).then((meshes) => {
+    const expand = (wasm) => expandDocumentLayout(parser.json, viewBytesOf(parser), { wasm });
+    parser.mepackLayout = wasmDecoder(options.wasm).then(expand).then((meshes) => {
       if (meshes && typeof parser._addNodeRef === 'function') {
         for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
       }
@@ -67,13 +76,14 @@ function expandLayout(parser) {
 }
 
 export class MepackNodesExtension {
-  constructor(parser) {
+  constructor(parser, options = {}) {
     this.parser = parser;
     this.name = 'MEPACK_nodes';
+    this.options = options;
   }
 
   beforeRoot() {
-    return expandLayout(this.parser);
+    return expandLayout(this.parser, this.options);
   }
 }
 
@@ -99,12 +109,14 @@ export class MepackMeshCompressionExtension {
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser)]);
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser, this.options)]);
     parser.mepackDecoder = wasm ? 'wasm' : 'js';
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser), { wasm });
+    const views = new Map();
     for (const { primitive, geometry } of decoded) {
       const accessor = (data, type, count, componentType, extra = {}) => {
-        json.accessors.push({ bufferView: addCachedView(parser, data), componentType, count, type, ...extra });
+        const view = cachedView(parser, views, data.buffer);
+        json.accessors.push({ bufferView: view, byteOffset: data.byteOffset, componentType, count, type, ...extra });
         return json.accessors.length - 1;
       };
       const n = geometry.vertexCount;
@@ -139,7 +151,7 @@ export class MepackPropertiesExtension {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
     // The wasm decoder (when it loads) also decodes the stream's LZMA: 2-4x faster than mepack_lzma.js.
-    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser)]);
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser, this.options)]);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary, { wasm });
   }
 }
@@ -147,7 +159,7 @@ export class MepackPropertiesExtension {
 // Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
 // options.wasm: see the top of this file.
 export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
-  loader.register((parser) => new MepackNodesExtension(parser));
+  loader.register((parser) => new MepackNodesExtension(parser, options));
   loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
   loader.register((parser) => new MepackPropertiesExtension(parser, dictionary, options));
   return loader;

@@ -296,8 +296,9 @@ export function decodeNodeStream(bytes, count) {
 }
 
 // MEPACK_nodes in its binary form ({count, bufferView, byteLength, compression?}) back into the
-// JSON table, in place; a JSON table is left as it is.
-export async function expandNodeStream(json, viewBytes) {
+// JSON table, in place; a JSON table is left as it is. options.wasm: a MepackWasm (mepack_wasm.js)
+// for "lzma" streams (the C++ decoder: the same bytes or an error where mepack_lzma.js refuses).
+export async function expandNodeStream(json, viewBytes, options = {}) {
   const table = json.extensions && typeof json.extensions === 'object' ? json.extensions.MEPACK_nodes : undefined;
   if (!table || typeof table !== 'object' || Array.isArray(table) || table.bufferView === undefined) return;
   const fail = (message) => { throw new Error(`MEPACK_nodes: ${message}`); };
@@ -312,8 +313,10 @@ export async function expandNodeStream(json, viewBytes) {
   if (table.bufferView >= views.length) fail(`bufferView ${table.bufferView} out of range`);
   const stored = await viewBytes(table.bufferView);
   let bytes = stored;
+  const wasm = compression === 'lzma' && options.wasm ? await options.wasm.ready() : null;
   try {
-    if (compression === 'lzma') bytes = unlzma(stored, table.byteLength);
+    if (wasm) bytes = wasm.unlzma(stored, table.byteLength);
+    else if (compression === 'lzma') bytes = unlzma(stored, table.byteLength);
     else if (compression === 'zlib') bytes = inflateSync(stored, table.byteLength);
   } catch (e) {
     fail(e.message);
@@ -386,8 +389,8 @@ export function expandStreamTable(json) {
 
 // Both tables; resolves to the mesh indices of the nodes made (null when there was no node
 // table). viewBytes is needed only for a node stream.
-export async function expandDocumentLayout(json, viewBytes) {
-  await expandNodeStream(json, viewBytes);
+export async function expandDocumentLayout(json, viewBytes, options = {}) {
+  await expandNodeStream(json, viewBytes, options);
   const meshes = expandNodeTable(json);
   expandStreamTable(json);
   return meshes;

@@ -526,6 +526,9 @@ function decodePropertyColumns(bytes, dictionary, version) {
     if (t.unit === undefined) return t.type === undefined ? { name: t.name, set: t.set, value } : { name: t.name, set: t.set, type: t.type, value };
     return t.type === undefined ? { name: t.name, set: t.set, unit: t.unit, value } : { name: t.name, set: t.set, type: t.type, unit: t.unit, value };
   };
+  // Version 7 row occurrences per definition (see component()).
+  const occurrences = new Int32Array(defCount), occurrenceRecord = new Int32Array(defCount);
+  let recordSerial = 0;
   const appendRows = (layout, values, rows) => {
     if (layout.length > rowsLeft) fail("rows exceed the stream's bound");
     rowsLeft -= layout.length;
@@ -537,7 +540,8 @@ function decodePropertyColumns(bytes, dictionary, version) {
     const m = {};
     recordStrings = [];
     const byType = version >= 7;
-    // Version 7: what this record leaves for its type's next record (formats/property_dictionary_columns.cpp, TypeRecord).
+    // Version 7: what this record leaves for its type's next record (formats/property_dictionary_columns.cpp,
+    // TypeRecord); groups as flat (layout, index) pairs.
     const current = { fields: [], systems: [], groups: [], values: new Map() };
     let ref = byType && !(mask & 16) ? types.get('N') : undefined;
     for (let i = 0; i < 6; i++) {
@@ -566,51 +570,77 @@ function decodePropertyColumns(bytes, dictionary, version) {
       if (asType && ref === undefined) fail("groups of a type without a previous record");
       if (byType && !asType) groupCount--;
       if (!asType && groupCount > (structure.end - structure.pos) / 2) fail('group count past the end');
+      // Group codes as flat (layout, repeat) pairs; index loops, not for-of and destructuring
+      // (the iterator protocol is slow before the optimizing compiler takes over, which on a
+      // first load it has not).
       let codes;
       if (asType) {
-        codes = ref.groups.map(([l, g]) => [l, g + 1]);
+        const from = ref.groups;
+        codes = new Array(from.length);
+        for (let g = 0; g < from.length; g += 2) {
+          codes[g] = from[g];
+          codes[g + 1] = from[g + 1] + 1;
+        }
       } else {
-        codes = new Array(groupCount);
-        for (let g = 0; g < groupCount; g++) {
+        codes = new Array(2 * groupCount);
+        for (let g = 0; g < 2 * groupCount; g += 2) {
           const l = colVarint(structure, 'truncated group'), repeat = colVarint(structure, 'truncated group');
           if (l >= layoutCount) fail('group names a layout past the table');
-          codes[g] = [l, repeat];
+          codes[g] = l;
+          codes[g + 1] = repeat;
         }
       }
       const rows = [];
-      const occurrence = new Map();
-      const predictedOf = (d) => {
+      // Version 7: the k-th row of a definition is predicted by the k-th row of that definition
+      // in the type's previous record. k counts in occurrences[] (valid where occurrenceRecord[]
+      // is this record); a record's values per definition are a string, or an array when the
+      // definition has several rows.
+      const record = ++recordSerial;
+      const seenBefore = (d) => (occurrenceRecord[d] === record ? occurrences[d] : 0);
+      const noteRow = (d, o, v) => {
+        occurrenceRecord[d] = record;
+        occurrences[d] = o + 1;
+        if (o === 0) {
+          current.values.set(d, v);
+        } else {
+          const list = current.values.get(d);
+          if (typeof list === 'string') current.values.set(d, [list, v]);
+          else list.push(v);
+        }
+      };
+      const predictedOf = (d, o) => {
         if (ref === undefined) return undefined;
         const p = ref.values.get(d);
-        const o = occurrence.get(d) || 0;
-        return p !== undefined && o < p.length ? p[o] : undefined;
+        if (p === undefined) return undefined;
+        if (typeof p === 'string') return o === 0 ? p : undefined;
+        return o < p.length ? p[o] : undefined;
       };
-      const noteRow = (d, v) => {
-        if (!byType) return;
-        occurrence.set(d, (occurrence.get(d) || 0) + 1);
-        const list = current.values.get(d);
-        if (list === undefined) current.values.set(d, [v]);
-        else list.push(v);
-      };
-      for (const [l, repeat] of codes) {
+      for (let g = 0; g < codes.length; g += 2) {
+        const l = codes[g], repeat = codes[g + 1];
         const layout = layouts[l], known = groups[l];
         if (repeat > 0) {
           if (repeat - 1 >= known.length) fail('group repeat past the groups of its layout');
           const values = known[repeat - 1];
-          for (const v of values) counted(v);
+          for (let i = 0; i < values.length; i++) counted(values[i]);
           appendRows(layout, values, rows);
-          if (version >= 3) for (const v of values) recordStrings.push(v);
+          if (version >= 3) for (let i = 0; i < values.length; i++) recordStrings.push(values[i]);
           if (byType) {
-            current.groups.push([l, repeat - 1]);
-            for (let i = 0; i < layout.length; i++) noteRow(layout[i], values[i]);
+            current.groups.push(l, repeat - 1);
+            for (let i = 0; i < layout.length; i++) noteRow(layout[i], seenBefore(layout[i]), values[i]);
           }
           continue;
         }
-        if (byType) current.groups.push([l, known.length]);
+        if (byType) current.groups.push(l, known.length);
         const values = new Array(layout.length);
         for (let i = 0; i < layout.length; i++) {
-          values[i] = readString(columns[kFixedSections + layout[i]], true, byType ? predictedOf(layout[i]) : undefined);
-          noteRow(layout[i], values[i]);
+          const d = layout[i];
+          if (byType) {
+            const o = seenBefore(d);
+            values[i] = readString(columns[kFixedSections + d], true, predictedOf(d, o));
+            noteRow(d, o, values[i]);
+          } else {
+            values[i] = readString(columns[kFixedSections + d], true, undefined);
+          }
         }
         appendRows(layout, values, rows);
         known.push(values);

@@ -1,12 +1,15 @@
 #!/usr/bin/env node
 // JavaScript round trip: decodes a MEPACK-compressed GLB with formats/js/mepack_decoder.js and
 // checks that every primitive's positions, normals and indices and every node's extras equal
-// those of the C++ decoder's plain output; then checks that corrupted streams throw errors.
+// those of the C++ decoder's plain output; then checks that corrupted streams throw errors (and,
+// with MEPACK_WASM_DECODER set, that the wasm decoder's LZMA for the node and property streams
+// restores and refuses as the JS one does).
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
 import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary, unlzma } from '../mepack_decoder.js';
 import * as dictionaryModule from '../mepack_dictionary_v2.js';
 import { decodeNodeStream, expandDocumentLayout, expandNodeStream } from '../mepack_layout.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
+import { wasmFromEnvironment } from './decoder_agreement.mjs';
 
 const [encodedPath, plainPath] = process.argv.slice(2);
 const encoded = readGlb(encodedPath), plain = readGlb(plainPath);
@@ -202,5 +205,49 @@ if (propExt) {
   }
 }
 
-console.log(JSON.stringify({ primitives: p, records, decodeMs: Math.round(ms), nodeStreamTrials, corruptTrials: trials, corruptThrown: thrown, failures: failures.slice(0, 10) }));
+// With MEPACK_WASM_DECODER: the node stream and the property stream through the wasm decoder's
+// LZMA (what the plugin does when the .wasm loads) restore the same document as the JS decoder,
+// and their compressed bytes truncated or bit-flipped fail (or decode) as with the JS decoder,
+// with a one-line MEPACK_nodes / MEPACK_properties error.
+const wasm = await wasmFromEnvironment();
+let wasmTrials = 0;
+if (wasm) {
+  const outcomeOf = async (doc, bytesOf, withWasm) => {
+    const j = JSON.parse(JSON.stringify(doc.json));
+    try {
+      await expandDocumentLayout(j, bytesOf, { wasm: withWasm ? wasm : null });
+      await decodeDocumentProperties(j, bytesOf, dictionary, { wasm: withWasm ? wasm : null });
+      return JSON.stringify([j.nodes, j.asset]);
+    } catch (e) {
+      if (withWasm) await wasm.ready();
+      if (!(e instanceof Error) || /\n/.test(e.message) || !/^MEPACK_(nodes|properties|mesh_compression): /.test(e.message)) {
+        failures.push(`${withWasm ? 'wasm' : 'JS'}: unexpected ${e}`);
+      }
+      return 'error';
+    }
+  };
+  const doc = readGlb(encodedPath);
+  const whole = (i) => viewBytes(doc, i);
+  if ((await outcomeOf(doc, whole, true)) !== (await outcomeOf(doc, whole, false))) failures.push('wasm: the document differs from the JS decoder\'s');
+  const targets = [];
+  const nodes = doc.json.extensions && doc.json.extensions.MEPACK_nodes;
+  if (nodes && nodes.compression === 'lzma') targets.push(nodes.bufferView);
+  const props = doc.json.asset.extensions && doc.json.asset.extensions.MEPACK_properties;
+  if (props && props.compression === 'lzma') targets.push(props.bufferView);
+  let seed = 5;
+  const rand = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0);
+  for (const view of targets) {
+    const stored = viewBytes(doc, view);
+    for (let t = 0; t < 24; t++) {
+      const bad = t % 2 ? stored.slice(0, rand() % stored.length) : stored.slice();
+      if (t % 2 === 0) bad[rand() % bad.length] ^= 1 << (rand() % 8);
+      const bytesOf = (i) => (i === view ? bad : viewBytes(doc, i));
+      const [w, js] = [await outcomeOf(doc, bytesOf, true), await outcomeOf(doc, bytesOf, false)];
+      if (w !== js) failures.push(`wasm: bufferView ${view} corruption ${t}: ${w === 'error' ? 'refused' : 'decoded'} where JS ${js === 'error' ? 'refused' : 'decoded'}`);
+      wasmTrials++;
+    }
+  }
+}
+
+console.log(JSON.stringify({ primitives: p, records, decodeMs: Math.round(ms), nodeStreamTrials, corruptTrials: trials, corruptThrown: thrown, wasmTrials, failures: failures.slice(0, 10) }));
 process.exit(failures.length || p === 0 ? 1 : 0);
