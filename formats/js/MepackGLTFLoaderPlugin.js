@@ -38,20 +38,16 @@ function viewBytesOf(parser) {
   };
 }
 
-// The index of a bufferView whose bytes (all of `buffer`) are served from the parser cache, added
-// once per buffer (`views`: buffer -> index). The decoders' arrays are fresh and ours alone (the
-// wasm decoder's arrays of one stream share one buffer): served without another copy, each
-// accessor at its array's byteOffset.
-function cachedView(parser, views, buffer) {
-  let index = views.get(buffer);
-  if (index === undefined) {
-    const json = parser.json;
-    json.bufferViews = json.bufferViews || [];
-    index = json.bufferViews.length;
-    json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: buffer.byteLength });
-    parser.cache.add('bufferView:' + index, Promise.resolve(buffer));
-    views.set(buffer, index);
-  }
+// Adds a bufferView whose bytes are served from the parser cache; returns its index.
+function addCachedView(parser, typedArray) {
+  const json = parser.json;
+  json.bufferViews = json.bufferViews || [];
+  const index = json.bufferViews.length;
+  json.bufferViews.push({ buffer: 0, byteOffset: 0, byteLength: typedArray.byteLength });
+  // The decoders' arrays are fresh and ours alone: serve their buffer without another copy.
+  const whole = typedArray.byteOffset === 0 && typedArray.byteLength === typedArray.buffer.byteLength;
+  const copy = whole ? typedArray.buffer : typedArray.slice().buffer;
+  parser.cache.add('bufferView:' + index, Promise.resolve(copy));
   return index;
 }
 
@@ -112,11 +108,9 @@ export class MepackMeshCompressionExtension {
     const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser, this.options)]);
     parser.mepackDecoder = wasm ? 'wasm' : 'js';
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser), { wasm });
-    const views = new Map();
     for (const { primitive, geometry } of decoded) {
       const accessor = (data, type, count, componentType, extra = {}) => {
-        const view = cachedView(parser, views, data.buffer);
-        json.accessors.push({ bufferView: view, byteOffset: data.byteOffset, componentType, count, type, ...extra });
+        json.accessors.push({ bufferView: addCachedView(parser, data), componentType, count, type, ...extra });
         return json.accessors.length - 1;
       };
       const n = geometry.vertexCount;

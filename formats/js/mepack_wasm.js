@@ -133,7 +133,7 @@ export class MepackWasm {
   }
 
   // Decodes one stream at [ptr, ptr + length) of the module's memory: what decodeMeshStream
-  // returns (typed arrays owned by JS: views of one ArrayBuffer per stream).
+  // returns (typed arrays owned by JS).
   decodeAt(ptr, length) {
     return this.call('decode', (x) => {
       const r = x.mp_decode_stream(ptr, length);
@@ -141,24 +141,41 @@ export class MepackWasm {
       const buffer = x.memory.buffer;
       const f = new Uint32Array(buffer, r, 7);
       const vertexCount = f[0], indexCount = f[1];
-      // One fresh ArrayBuffer per stream holds all its arrays, one after the other (three or four
-      // separate copies cost 17 % of 1.2_Boiler's geometry decode in Chromium: the allocations).
-      const floatCount = vertexCount * (3 + (f[3] ? 3 : 0) + (f[4] ? 2 : 0) + (f[5] ? 4 : 0));
-      const whole = new ArrayBuffer(4 * (floatCount + indexCount));
-      let at = 0;
-      const copy = (Type, from, count) => {
-        const a = new Type(whole, at, count);
-        a.set(new Type(buffer, from, count));
-        at += 4 * count;
-        return a;
-      };
-      const out = { vertexCount, positions: copy(Float32Array, f[2], vertexCount * 3) };
-      if (f[3]) out.normals = copy(Float32Array, f[3], vertexCount * 3);
-      if (f[4]) out.uvs = copy(Float32Array, f[4], vertexCount * 2);
-      if (f[5]) out.colors = copy(Float32Array, f[5], vertexCount * 4);
-      out.indices = copy(Uint32Array, f[6], indexCount);
+      const floats = (at, width) => new Float32Array(buffer, at, vertexCount * width).slice();
+      const out = { vertexCount, positions: floats(f[2], 3) };
+      if (f[3]) out.normals = floats(f[3], 3);
+      if (f[4]) out.uvs = floats(f[4], 2);
+      if (f[5]) out.colors = floats(f[5], 4);
+      out.indices = indexCount ? new Uint32Array(buffer, f[6], indexCount).slice() : new Uint32Array(0);
       x.mp_release();
       return out;
+    });
+  }
+
+  // A MEPACK_properties "lzma" stream (formats/lzma_decoder.h, lzmaDecodeWithPresetInto): the
+  // window starts with `preset`; returns the expectedSize decoded bytes as a JS Uint8Array. Errors
+  // are the C++ decoder's ("MEPACK_properties: lzma stream ...").
+  unlzmaPreset(compressed, expectedSize, preset) {
+    if (!Number.isInteger(expectedSize) || expectedSize < 0 || expectedSize > kMaxBlockBytes) {
+      throw new Error('MEPACK_properties: lzma stream declares too many bytes');
+    }
+    return this.call('properties lzma', (x) => {
+      const input = this.alloc(x, compressed.length);
+      let window = 0;
+      try {
+        new Uint8Array(x.memory.buffer, input, compressed.length).set(compressed);
+        window = this.alloc(x, preset.length + expectedSize);
+        new Uint8Array(x.memory.buffer, window, preset.length).set(preset);
+        if (!x.mp_unlzma_preset(input, compressed.length, window, preset.length, expectedSize)) {
+          throw new Error(`MEPACK_properties: ${this.error(x)}`);
+        }
+        return new Uint8Array(x.memory.buffer, window + preset.length, expectedSize).slice();
+      } finally {
+        if (!this.broken) {
+          x.mp_free(input);
+          if (window) x.mp_free(window);
+        }
+      }
     });
   }
 
