@@ -188,6 +188,26 @@ function unxor(b, o, last) {
   return out;
 }
 
+// The 16 bytes of a version-4 id from its 122 free bits: top2 (2 bits), then b[o..o+15) (120
+// bits), most significant first. The id is free bits 0-47, the version nibble 0100, free bits
+// 48-59, the variant bits 10, free bits 60-121 (formats/property_dictionary_columns.cpp,
+// version4FromFreeBits). Byte arithmetic: the BigInt version cost a third of a decode of
+// AC11's 700 GlobalIds, most of it in the garbage collector.
+function version4Id(top2, b, o) {
+  // f[k]: free bits 8k to 8k + 7 (f[15] holds the last two in its top bits).
+  const f = new Uint8Array(16);
+  f[0] = (top2 << 6) | (b[o] >> 2);
+  for (let k = 1; k < 15; k++) f[k] = ((b[o + k - 1] & 3) << 6) | (b[o + k] >> 2);
+  f[15] = (b[o + 14] & 3) << 6;
+  const id = new Uint8Array(16);
+  for (let k = 0; k < 6; k++) id[k] = f[k];
+  id[6] = 0x40 | (f[6] >> 4);
+  id[7] = ((f[6] & 15) << 4) | (f[7] >> 4);
+  id[8] = 0x80 | ((f[7] & 15) << 2) | (f[8] >> 6);
+  for (let k = 9; k < 16; k++) id[k] = ((f[k - 1] & 63) << 2) | (f[k] >> 6);
+  return id;
+}
+
 function unpackGlobalId(b, o) {
   let s = kGlobalIdAlphabet[b[o] >> 6];
   // 21 characters of 6 bits each from bit 2 on, most significant first.
@@ -349,26 +369,16 @@ function decodePropertyColumns(bytes, dictionary, version) {
       // bytes; the version nibble (4) and the variant bits (10) put back.
       const ids = idsOf(c);
       if (15 > ids.end - ids.pos) fail('truncated GlobalId');
-      let bits = BigInt(code - 9);
+      let top2 = code - 9;
       if (version >= 8) {
         const top = columns[S.idBits];
         if (idBitsRead % 4 === 0) idBitsByte = u8(top, 'truncated GlobalId bits');
-        bits = BigInt((idBitsByte >> (6 - 2 * (idBitsRead % 4))) & 3);
+        top2 = (idBitsByte >> (6 - 2 * (idBitsRead % 4))) & 3;
         idBitsRead++;
       }
-      for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(ids.b[ids.pos + i]);
+      c.lastId = version4Id(top2, ids.b, ids.pos);
       ids.pos += 15;
-      const mask62 = (1n << 62n) - 1n;
-      const hiFree = bits >> 62n, loFree = bits & mask62;
-      const hi = ((hiFree >> 12n) << 16n) | (4n << 12n) | (hiFree & 0xfffn);
-      const lo = (2n << 62n) | loFree;
-      const id = new Uint8Array(16);
-      for (let i = 0; i < 8; i++) {
-        id[i] = Number((hi >> BigInt(56 - 8 * i)) & 0xffn);
-        id[8 + i] = Number((lo >> BigInt(56 - 8 * i)) & 0xffn);
-      }
-      c.lastId = id;
-      s = unpackGlobalId(id, 0);
+      s = unpackGlobalId(c.lastId, 0);
       join(c, s);
       return counted(s);
     }
