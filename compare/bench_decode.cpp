@@ -17,7 +17,8 @@
 //   normals and uint32 indices; what a viewer's decoder does before it uploads.
 // - of which normals: regenerateClusteredNormals alone on the same streams' inputs (the decoded
 //   positions welded back by exact value, which the encoder's welding makes the decoder's input,
-//   and the parameters from the stream header).
+//   and the parameters from the stream header; "-" for version-6 streams, whose header this
+//   benchmark does not parse).
 // - Draco 7 / Draco 10, same geometry: our decoded geometry (positions + normals + indices) of
 //   every primitive encoded with Draco at level 7 and 10 (14-bit positions, 10-bit normals, as
 //   glTF-Transform), decoded by draco::Decoder to float attributes and uint32 indices.
@@ -158,7 +159,7 @@ struct NormalsInput {
   ClusteredNormalsParams params;
 };
 
-// The regeneration's inputs of the clustered-normals streams (versions 3 and 5; header layouts in
+// The regeneration's inputs of the clustered-normals streams (versions 3 and 5, not 6; header layouts in
 // docs/extensions/MEPACK_mesh_compression.md): decoded positions welded by exact value.
 std::vector<NormalsInput> normalsInputs(const OurGeometry& g, const Decoded& d) {
   std::vector<NormalsInput> out;
@@ -332,9 +333,13 @@ int main(int argc, char** argv) {
     const double normals_ms = bestCpu(runs, [&] {
       for (const NormalsInput& in : inputs) regenerateClusteredNormals(in.positions, in.indices, in.params);
     });
+    // "-" when no stream's header was read (version 6 streams, whose parameters are a preset, are
+    // not parsed here).
+    char normals[32] = "-";
+    if (!inputs.empty()) std::snprintf(normals, sizeof normals, "%.2f", normals_ms);
     if (ours_only) {
-      std::printf("| %s | %zu | %.2f | %.2f | - | - | - | - | - | - | - | - |\n", name.c_str(), decoded.value().triangles, ours_ms,
-                  normals_ms);
+      std::printf("| %s | %zu | %.2f | %s | - | - | - | - | - | - | - | - |\n", name.c_str(), decoded.value().triangles, ours_ms,
+                  normals);
       continue;
     }
     const double ours_doc_ms = bestCpuOnCopies(runs, ours.value(), [](GltfDocument& d) { decodeMepack(d); });
@@ -379,8 +384,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr, "bench_decode: %s: %s\n", peer_path.c_str(), peer.error().c_str());
     }
-    std::printf("| %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %zu | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
-                decoded.value().triangles, ours_ms, normals_ms, draco_ms[0], draco_ms[1], draco_ms[0] / ours_ms,
+    std::printf("| %s | %zu | %.2f | %s | %.2f | %.2f | %.2f | %zu | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
+                decoded.value().triangles, ours_ms, normals, draco_ms[0], draco_ms[1], draco_ms[0] / ours_ms,
                 peer_triangles, peer_ms, peer_ms / ours_ms, ours_doc_ms, draco_doc_ms);
     std::fflush(stdout);
   }
