@@ -144,7 +144,7 @@ export class MepackPropertiesExtension {
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    // The wasm decoder (when it loads) also decodes the stream's LZMA: 2-4x faster than mepack_lzma.js.
+    // The wasm decoder (when it loads) also decodes the stream's LZMA: about 3x faster than mepack_lzma.js warm.
     const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser, this.options)]);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary, { wasm });
   }

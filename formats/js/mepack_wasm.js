@@ -179,33 +179,6 @@ export class MepackWasm {
     });
   }
 
-  // A MEPACK_properties "lzma" stream (formats/lzma_decoder.h, lzmaDecodeWithPresetInto): the
-  // window starts with `preset`; returns the expectedSize decoded bytes as a JS Uint8Array. Errors
-  // are the C++ decoder's ("MEPACK_properties: lzma stream ...").
-  unlzmaPreset(compressed, expectedSize, preset) {
-    if (!Number.isInteger(expectedSize) || expectedSize < 0 || expectedSize > kMaxBlockBytes) {
-      throw new Error('MEPACK_properties: lzma stream declares too many bytes');
-    }
-    return this.call('properties lzma', (x) => {
-      const input = this.alloc(x, compressed.length);
-      let window = 0;
-      try {
-        new Uint8Array(x.memory.buffer, input, compressed.length).set(compressed);
-        window = this.alloc(x, preset.length + expectedSize);
-        new Uint8Array(x.memory.buffer, window, preset.length).set(preset);
-        if (!x.mp_unlzma_preset(input, compressed.length, window, preset.length, expectedSize)) {
-          throw new Error(`MEPACK_properties: ${this.error(x)}`);
-        }
-        return new Uint8Array(x.memory.buffer, window + preset.length, expectedSize).slice();
-      } finally {
-        if (!this.broken) {
-          x.mp_free(input);
-          if (window) x.mp_free(window);
-        }
-      }
-    });
-  }
-
   // One stream given as bytes (tests): copied in, decoded, freed.
   decodeMeshStream(bytes) {
     const block = this.copyBlock(bytes);
