@@ -17,8 +17,8 @@
 //   normals and uint32 indices; what a viewer's decoder does before it uploads.
 // - of which normals: regenerateClusteredNormals alone on the same streams' inputs (the decoded
 //   positions welded back by exact value, which the encoder's welding makes the decoder's input,
-//   and the parameters from the stream header; "-" for version-6 streams, whose header this
-//   benchmark does not parse).
+//   and the parameters from the stream header, version 6's presets included; "-" when no stream
+//   has clustered normals).
 // - Draco 7 / Draco 10, same geometry: our decoded geometry (positions + normals + indices) of
 //   every primitive encoded with Draco at level 7 and 10 (14-bit positions, 10-bit normals, as
 //   glTF-Transform), decoded by draco::Decoder to float attributes and uint32 indices.
@@ -193,7 +193,7 @@ struct NormalsInput {
   ClusteredNormalsParams params;
 };
 
-// The regeneration's inputs of the clustered-normals streams (versions 3 and 5, not 6; header layouts in
+// The regeneration's inputs of the clustered-normals streams (versions 3, 5 and 6; header layouts in
 // docs/extensions/MEPACK_mesh_compression.md): decoded positions welded by exact value.
 std::vector<NormalsInput> normalsInputs(const OurGeometry& g, const Decoded& d) {
   std::vector<NormalsInput> out;
@@ -380,8 +380,7 @@ int main(int argc, char** argv) {
     const double normals_ms = bestCpu(runs, [&] {
       for (const NormalsInput& in : inputs) regenerateClusteredNormals(in.positions, in.indices, in.params);
     });
-    // "-" when no stream's header was read (version 6 streams, whose parameters are a preset, are
-    // not parsed here).
+    // "-" when no stream has clustered normals.
     char normals[32] = "-";
     if (!inputs.empty()) std::snprintf(normals, sizeof normals, "%.2f", normals_ms);
     if (ours_only) {
