@@ -17,6 +17,58 @@ using nlohmann::json;
 
 namespace {
 
+// The last bytes of the block that a candidate stream is compressed after, to judge what it adds
+// to the LZMA block (32 KiB: the whole block of most building models).
+constexpr size_t kTriangleOrderContext = 32 * 1024;
+
+// Encoder only (docs/codecs.md, session 8): the traversal's start decides which gate predicts
+// which vertex, and on the pipeline's simplified, irregular meshes some starts predict better and
+// repeat earlier streams' residuals more. Tries options.triangle_order_tries triangle order
+// variants (MeshStreamOptions::triangle_order_variant) and keeps the one whose LZMA after the
+// current block's last kTriangleOrderContext bytes is shortest (ties: the lower variant); a
+// candidate equal to a stream already in the current block is taken at once (it costs nothing).
+// Without LZMA blocks, or with one try, the input order.
+std::vector<uint8_t> encodeBestTriangleOrder(const Primitive& p, MeshStreamOptions options, bool lzma_blocks,
+                                             const std::vector<std::vector<uint8_t>>& blocks,
+                                             const std::map<std::string, std::pair<size_t, size_t>>& stored_at,
+                                             MeshStreamStats* stats) {
+  const int tries = std::max(1, std::min(kTriangleOrderVariants, options.triangle_order_tries));
+  options.triangle_order_variant = 0;
+  std::vector<uint8_t> best = encodeMeshStream(p, options, stats);
+  if (!lzma_blocks || tries == 1 || p.indices.size() < 6) return best;
+  auto inCurrentBlock = [&](const std::vector<uint8_t>& s) {
+    auto it = stored_at.find(std::string(s.begin(), s.end()));
+    return it != stored_at.end() && it->second.first + 1 == blocks.size();
+  };
+  if (inCurrentBlock(best)) return best;
+  std::vector<uint8_t> context;
+  if (!blocks.empty()) {
+    const std::vector<uint8_t>& block = blocks.back();
+    context.assign(block.end() - std::ptrdiff_t(std::min(block.size(), kTriangleOrderContext)), block.end());
+  }
+  const size_t context_size = context.size();
+  auto cost = [&](const std::vector<uint8_t>& s) {
+    context.resize(context_size);
+    context.insert(context.end(), s.begin(), s.end());
+    return lzmaBytes(context.data(), context.size()).size();
+  };
+  size_t best_cost = cost(best);
+  for (int k = 1; k < tries; ++k) {
+    options.triangle_order_variant = k;
+    MeshStreamStats candidate_stats;
+    std::vector<uint8_t> candidate = encodeMeshStream(p, options, &candidate_stats);
+    const bool free = inCurrentBlock(candidate);
+    const size_t c = free ? 0 : cost(candidate);
+    if (c < best_cost) {
+      best_cost = c;
+      best.swap(candidate);
+      if (stats) *stats = candidate_stats;
+    }
+    if (free) break;
+  }
+  return best;
+}
+
 constexpr int kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
 
 struct EncodedPrimitive {
@@ -339,7 +391,8 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
             continue;
           }
           MeshStreamStats ms;
-          std::vector<uint8_t> stream = encodeMeshStream(p, stream_options, &ms);
+          std::vector<uint8_t> stream =
+              encodeBestTriangleOrder(p, stream_options, options.lzma_blocks, blocks, stored_at, &ms);
           stats.max_position_error = std::max(stats.max_position_error, ms.max_position_error);
           if (ms.regenerated_normals) ++stats.regenerated_normal_primitives;
           Result<Primitive> decoded = decodeMeshStream(stream.data(), stream.size());

@@ -1296,6 +1296,21 @@ std::vector<uint8_t> encodeMeshStreamOnGrid(const Primitive& input, const MeshSt
 
 std::vector<uint8_t> encodeMeshStream(const Primitive& input, const MeshStreamOptions& options,
                                       MeshStreamStats* stats) {
+  const int variant = options.triangle_order_variant % kTriangleOrderVariants;
+  if (variant > 0 && input.indices.size() >= 3) {
+    // Corners rotated by variant % 3 (orientation kept), the list started at its (variant / 3)-th
+    // half: the traversal starts at another triangle and gate.
+    Primitive permuted = input;
+    const size_t triangles = input.indices.size() / 3, shift = size_t(variant / 3) * (triangles / 2);
+    const int rotation = variant % 3;
+    for (size_t t = 0; t < triangles; ++t) {
+      const uint32_t* from = &input.indices[((t + shift) % triangles) * 3];
+      for (int c = 0; c < 3; ++c) permuted.indices[t * 3 + c] = from[(c + rotation) % 3];
+    }
+    MeshStreamOptions plain = options;
+    plain.triangle_order_variant = 0;
+    return encodeMeshStream(permuted, plain, stats);
+  }
   const NormalMethod made_method = madeNormalsMethod(input, options);
   if (!options.exact_step || options.position_bits > 0 || !(options.position_tolerance > 0)) {
     return encodeMeshStreamOnGrid(input, options, stats, false, made_method);

@@ -21,6 +21,9 @@
 
 namespace mepack {
 
+// Triangle order variants of MeshStreamOptions::triangle_order_variant.
+constexpr int kTriangleOrderVariants = 6;
+
 struct MeshStreamOptions {
   // Bits per position axis, 1..24; 0 chooses per mesh and axis the fewest bits that keep every
   // decoded position within `position_tolerance` of the input (Euclidean distance).
@@ -57,6 +60,16 @@ struct MeshStreamOptions {
   // (stream flag 7: a + b - c, a gate vertex, or a gate vertex where the gate edge is
   // perpendicular to the axis); false: a + b - c everywhere, as before.
   bool position_modes = true;
+  // Encoder only, no format change (docs/codecs.md, session 8): the triangle list is permuted
+  // before the traversal - variant k rotates every triangle's corners by k % 3 and starts the
+  // list at its (k / 3)-th half - so the traversal starts elsewhere and predicts other vertices
+  // from other gates; the surface and its orientation are the same. kTriangleOrderVariants are
+  // defined; 0 is the input order.
+  int triangle_order_variant = 0;
+  // How many variants (from 0) the MEPACK_mesh_compression writer tries per primitive, keeping
+  // the one that adds the fewest bytes to the LZMA block (formats/mepack_extension.cpp); 1 keeps
+  // the input order.
+  int triangle_order_tries = 6;
   bool reorder = true;  // reorder vertices and triangles (false keeps the input order, version 2)
   // 5 (the default): version 3 with a smaller header - varint counts and each axis's grid as
   // decimal bounds (formats/mesh_stream_codec_decimal.h), the bounds moved by at most a 16th of
