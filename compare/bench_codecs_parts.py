@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Where the geometry bytes of a MEPACK output go: per model, the stream parts of every stored
-geometry stream (version 3: header, connectivity symbols / operands / extra triangles, position
+geometry stream (versions 3, 5 and 6: header, connectivity symbols / operands / extra triangles, position
 copies, the position byte planes per axis, other attributes), each part's raw bytes, its LZMA size
 on its own, and its marginal LZMA size in the block (the block's LZMA size minus that of the block
 without the part), LZMA with the writer's settings (raw LZMA1, preset 9e, lc 2 lp 0 pb 0, the
@@ -48,11 +48,16 @@ def stored_streams(path):
         view = doc['bufferViews'][block['bufferView']]
         start = bin_start + view.get('byteOffset', 0)
         raw = data[start:start + view['byteLength']]
-        lengths = ext['streams'][k:k + block['streams']]
-        k += block['streams']
-        inflated = unlzma(raw, sum(lengths)) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
+        if 'streams' in ext:
+            lengths = ext['streams'][k:k + block['streams']]
+            k += block['streams']
+            size = sum(lengths)
+        else:  # session 8: no stream lengths; every stream's header states its length
+            lengths, size = None, block['byteLength']
+        inflated = unlzma(raw, size) if ext.get('compression') == 'lzma' else zlib.decompress(raw)
         offset = 0
-        for length in lengths:
+        for n in range(block['streams']):
+            length = lengths[n] if lengths else stream_length(inflated, offset)
             out.append(inflated[offset:offset + length])
             offset += length
     return out
@@ -70,8 +75,14 @@ def varint(data, pos):
             return value, pos
 
 
+def stream_length(block, offset):
+    """Length of the version-5 or -6 stream at block[offset:] from its header (split's parser)."""
+    parts, _, _ = split(block[offset:])
+    return sum(len(parts[n]) for n in PARTS)
+
+
 def split(stream):
-    """Parts of a version-3 or version-5 stream (docs/extensions/MEPACK_mesh_compression.md);
+    """Parts of a version-3, -5 or -6 stream (docs/extensions/MEPACK_mesh_compression.md);
     other versions count as 'other'."""
     parts = dict.fromkeys(PARTS, b'')
     version, flags = stream[4], stream[5]
@@ -86,15 +97,21 @@ def split(stream):
             pos += 8
         if flags & 128:
             pos += 2  # predictor modes (u16)
-    elif version == 5:
+    elif version in (5, 6):
         vertices, pos = varint(stream, 7)
-        indices, pos = varint(stream, pos)
-        bits = list(stream[pos:pos + 3])
+        indices = None
+        if version == 5:
+            indices, pos = varint(stream, pos)
+        bit_bytes = list(stream[pos:pos + 3])
+        bits = [b & 31 for b in bit_bytes] if version == 6 else bit_bytes
         pos += 3
-        for axis in range(3):  # decimal lower bound; with bits, extent and interval gap
-            for _ in range(3 if bits[axis] else 1):
+        for axis in range(3):  # decimal lower bound (not of a centred v6 axis); with bits, extent and interval gap
+            centred = version == 6 and bit_bytes[axis] & 128
+            for _ in range((3 if bits[axis] else 1) - (1 if centred else 0)):
                 _, pos = varint(stream, pos)
-        pos += (4 if flags & 8 else 0) + (10 if flags & 32 else 0)
+        pos += 4 if flags & 8 else 0
+        if flags & 32:  # clustered-normal parameters; version 6: codes 3 and 4 are one-byte presets
+            pos += 1 if version == 6 and stream[pos] in (3, 4) else 10
         counts = []
         for _ in range(6 if flags & 64 else 4):
             value, pos = varint(stream, pos)
@@ -114,7 +131,11 @@ def split(stream):
         length = (vertices - copies) * ((bits[axis] + 7) // 8)
         parts[name] = stream[pos:pos + length]
         pos += length
-    parts['other'] = stream[pos:]
+    codec = stream[6]
+    other_planes = (2 * (2 if codec == 2 else 1) if flags & 1 else 0) + (8 if flags & 2 else 0) + (16 if flags & 4 else 0)
+    parts['other'] = stream[pos:pos + vertices * other_planes]  # normals, uvs, colours: the stream's end
+    if indices is None:  # version 6: the triangles the connectivity makes (symbols that are not D-filled, plus extras)
+        return parts, vertices, None
     return parts, vertices, indices // 3
 
 
@@ -129,7 +150,8 @@ def main(paths):
         block = b''.join(streams)
         block_lzma = lzma_size(block)
         row = [os.path.basename(path).replace('.mepack.glb', '').replace('.glb', ''), str(len(streams)),
-               str(sum(s[1] for s in split_streams)), str(sum(s[2] for s in split_streams)),
+               str(sum(s[1] for s in split_streams)),
+               str(sum(s[2] for s in split_streams)) if all(s[2] is not None for s in split_streams) else '-',
                '%d -> %d' % (len(block), block_lzma)]
         for name in PARTS:
             alone = b''.join(s[0][name] for s in split_streams)
