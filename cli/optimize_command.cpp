@@ -397,6 +397,9 @@ int runOptimize(int argc, char** argv) {
   args.option("--vp-tolerance", &write.encode.mepack.mesh.position_tolerance, "M",
               "mepack: largest position error in metres when -vp is 0 (used with --max-error 0; otherwise "
               "the budget sets it, and giving it takes that part of the budget)", 1e-7, 1.0);
+  args.option("--triangle-orders", &write.encode.mepack.mesh.triangle_order_tries, "N",
+              "mepack: triangle orders tried per primitive, keeping the one that adds the fewest bytes to the "
+              "LZMA block (1: the input order, the fastest encode)", 1, kTriangleOrderVariants);
   args.option("-vn", &normal_bits, "N", "normal bits (mepack: 8 -> oct8, 12 -> oct12; draco: default 10)", 0, 16);
   args.option("--normal-codec", &normal_codec_name, "spherical|oct8|oct12", "mepack normal mapping (spherical is the paper's)");
   args.flag("--fallback", &write.encode.mepack.fallback, "mepack: keep plain geometry for viewers without the extension");

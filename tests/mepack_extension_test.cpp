@@ -1371,3 +1371,43 @@ TEST(MepackExtension, NodeStreamVersionTwoCodesNumberedNamesInFewerBytesAndVersi
   EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({v1, v2}, n), 2u);
   EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({probes.begin() + 2, probes.end()}, 1), 2u);
 }
+
+// Session 8: the writer tries triangle order variants per primitive and keeps the one that adds
+// the fewest bytes to the LZMA block. The geometry stays within the tolerance, the result is the
+// same on every run, and one try gives the input order's streams.
+TEST(MepackExtension, TriangleOrderSearchKeepsTheGeometryAndIsDeterministic) {
+  GltfDocument original = plainDocument();
+  auto encoded = [&](int tries) {
+    GltfDocument doc = original;
+    MepackEncodeOptions options;
+    options.mesh.triangle_order_tries = tries;
+    MepackEncodeStats stats;
+    EXPECT_TRUE(encodeMepack(doc, options, &stats).ok());
+    EXPECT_LE(stats.max_position_error, 0.0005);
+    return serializeGlb(doc);
+  };
+  const std::vector<uint8_t> searched = encoded(kTriangleOrderVariants), again = encoded(kTriangleOrderVariants);
+  EXPECT_EQ(searched, again);
+  const std::vector<uint8_t> input_order = encoded(1);
+  EXPECT_NE(searched, input_order);  // the tubes' second halves start the traversal better
+  for (const std::vector<uint8_t>* glb : {&searched, &input_order}) {
+    GltfDocument doc = parseGlb(glb->data(), glb->size()).take();
+    ASSERT_TRUE(decodeMepack(doc).ok());
+    for (size_t m = 0; m < 2; ++m) {
+      const json& a = original.json["meshes"][m]["primitives"][0];
+      const json& b = doc.json["meshes"][m]["primitives"][0];
+      std::vector<float> pa = accessorFloats(original, a["attributes"]["POSITION"]);
+      std::vector<float> pb = accessorFloats(doc, b["attributes"]["POSITION"]);
+      EXPECT_EQ(readAccessor(doc, b["indices"]).value().count, readAccessor(original, a["indices"]).value().count);
+      for (size_t i = 0; i < pb.size() / 3; ++i) {
+        double best = 1e9;
+        for (size_t j = 0; j < pa.size() / 3; ++j) {
+          double d = 0;
+          for (int k = 0; k < 3; ++k) d += std::pow(pa[j * 3 + k] - pb[i * 3 + k], 2);
+          best = std::min(best, std::sqrt(d));
+        }
+        EXPECT_LE(best, 0.0005 + 1e-6);
+      }
+    }
+  }
+}

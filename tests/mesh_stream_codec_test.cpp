@@ -1,5 +1,7 @@
 #include "formats/mesh_stream_codec.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -28,6 +30,26 @@ double maxPositionDistance(const Primitive& a, const Primitive& b) {
     worst = std::max(worst, std::sqrt(best));
   }
   return worst;
+}
+
+// A primitive's triangles as position triples, each rotated to start at its smallest corner
+// (orientation kept), sorted: equal for two primitives that draw the same oriented surface.
+std::vector<std::array<float, 9>> orientedTriangles(const Primitive& p) {
+  std::vector<std::array<float, 9>> out;
+  for (size_t t = 0; t < p.triangleCount(); ++t) {
+    std::array<std::array<float, 3>, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      for (int a = 0; a < 3; ++a) c[size_t(k)][size_t(a)] = p.positions[size_t(p.indices[t * 3 + size_t(k)]) * 3 + size_t(a)];
+    }
+    const size_t first = size_t(std::min_element(c.begin(), c.end()) - c.begin());
+    std::array<float, 9> tri;
+    for (size_t k = 0; k < 3; ++k) {
+      for (size_t a = 0; a < 3; ++a) tri[k * 3 + a] = c[(first + k) % 3][a];
+    }
+    out.push_back(tri);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace
@@ -437,4 +459,38 @@ TEST(MeshStreamCodec, Version4PayloadLengthMustMatchTheStream) {
   Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("payload length"), std::string::npos) << r.error();
+}
+
+// Session 8: the encoder may permute the triangle list before the traversal (corner rotation,
+// another start); every variant must decode to the same oriented surface, and they must differ as
+// streams (else the writer's search would try nothing).
+TEST(MeshStreamCodec, EveryTriangleOrderVariantDecodesToTheSameOrientedSurface) {
+  for (const Primitive& p : {test::cappedTube(0.05f, 0.4f, 16), test::boxes(3)}) {
+    MeshStreamOptions options;
+    options.exact_step = false;  // one grid for every variant, so the decoded positions are equal
+    std::vector<uint8_t> first;
+    std::vector<std::array<float, 9>> surface;
+    bool some_differ = false;
+    for (int k = 0; k < kTriangleOrderVariants; ++k) {
+      options.triangle_order_variant = k;
+      MeshStreamStats stats;
+      std::vector<uint8_t> bytes = encodeMeshStream(p, options, &stats);
+      Result<Primitive> decoded = decodeMeshStream(bytes.data(), bytes.size());
+      ASSERT_TRUE(decoded.ok()) << "variant " << k << ": " << decoded.error();
+      EXPECT_EQ(decoded.value().triangleCount(), p.triangleCount()) << "variant " << k;
+      EXPECT_EQ(decoded.value().vertexCount(), p.vertexCount()) << "variant " << k;
+      EXPECT_LE(stats.max_position_error, options.position_tolerance) << "variant " << k;
+      if (k == 0) {
+        first = bytes;
+        surface = orientedTriangles(decoded.value());
+      } else {
+        EXPECT_EQ(orientedTriangles(decoded.value()), surface) << "variant " << k;
+        some_differ = some_differ || bytes != first;
+      }
+    }
+    EXPECT_TRUE(some_differ);
+    // Variant numbers wrap (the writer's tries are bounded by kTriangleOrderVariants).
+    options.triangle_order_variant = kTriangleOrderVariants;
+    EXPECT_EQ(encodeMeshStream(p, options), first);
+  }
 }
