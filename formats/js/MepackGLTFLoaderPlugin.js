@@ -10,7 +10,9 @@
 // Geometry is decoded by the WebAssembly build of the C++ decoder (mepack_wasm.js) when its
 // .wasm loads: by default mepack_decoder.wasm next to mepack_wasm.js (copy build/wasm/'s there),
 // else the URL given as options.wasm, or a MepackWasm / a promise of one; options.wasm = false
-// keeps the pure-JS decoder. When the .wasm cannot be loaded, the pure-JS decoder runs (same
+// keeps the pure-JS decoder. The same module also decodes the LZMA of the property stream and of
+// the node stream (the JS LZMA decoder is 3x slower warm, far more on a first load). When the
+// .wasm cannot be loaded, the pure-JS decoder runs (same
 // results, slower), so the plugin works without a build step. parser.mepackDecoder says which
 // ran ('wasm' or 'js').
 //
@@ -55,9 +57,12 @@ function addCachedView(parser, typedArray) {
 // they are counted here: a mesh used by several nodes is then cloned as usual.
 // The plugins' beforeRoot calls run side by side (GLTFLoader starts them all, then waits for
 // all); each awaits this one promise before it reads nodes or primitives.
-function expandLayout(parser) {
+// The node stream's LZMA goes through the wasm decoder too when it loads (options.wasm of the
+// first plugin that asks).
+function expandLayout(parser, options = {}) {
   if (!parser.mepackLayout) {
-    parser.mepackLayout = expandDocumentLayout(parser.json, viewBytesOf(parser)).then((meshes) => {
+    const expand = (wasm) => expandDocumentLayout(parser.json, viewBytesOf(parser), { wasm });
+    parser.mepackLayout = wasmDecoder(options.wasm).then(expand).then((meshes) => {
       if (meshes && typeof parser._addNodeRef === 'function') {
         for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
       }
@@ -67,13 +72,14 @@ function expandLayout(parser) {
 }
 
 export class MepackNodesExtension {
-  constructor(parser) {
+  constructor(parser, options = {}) {
     this.parser = parser;
     this.name = 'MEPACK_nodes';
+    this.options = options;
   }
 
   beforeRoot() {
-    return expandLayout(this.parser);
+    return expandLayout(this.parser, this.options);
   }
 }
 
@@ -99,7 +105,7 @@ export class MepackMeshCompressionExtension {
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser)]);
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser, this.options)]);
     parser.mepackDecoder = wasm ? 'wasm' : 'js';
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser), { wasm });
     for (const { primitive, geometry } of decoded) {
@@ -128,25 +134,27 @@ export class MepackMeshCompressionExtension {
 }
 
 export class MepackPropertiesExtension {
-  constructor(parser, dictionary = builtinDictionary) {
+  constructor(parser, dictionary = builtinDictionary, options = {}) {
     this.parser = parser;
     this.name = 'MEPACK_properties';
     this.dictionary = dictionary;
+    this.options = options;
   }
 
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    await expandLayout(this.parser);
-    await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
+    // The wasm decoder (when it loads) also decodes the stream's LZMA: about 3x faster than mepack_lzma.js warm.
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser, this.options)]);
+    await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary, { wasm });
   }
 }
 
 // Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
 // options.wasm: see the top of this file.
 export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
-  loader.register((parser) => new MepackNodesExtension(parser));
+  loader.register((parser) => new MepackNodesExtension(parser, options));
   loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
-  loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
+  loader.register((parser) => new MepackPropertiesExtension(parser, dictionary, options));
   return loader;
 }
