@@ -332,7 +332,9 @@ size_t storedTriangles(const GltfAsset& asset) {
   const json* source = &asset.json;
   if (asset.json.contains("extensions") && asset.json["extensions"].is_object() &&
       asset.json["extensions"].contains("MEPACK_nodes") && asset.json["extensions"]["MEPACK_nodes"].is_object() &&
-      asset.json["extensions"]["MEPACK_nodes"].contains("bufferView") && !asset.buffers.empty()) {
+      (asset.json["extensions"]["MEPACK_nodes"].contains("bufferView") ||
+       asset.json["extensions"]["MEPACK_nodes"].value("compression", json()) == "properties") &&
+      !asset.buffers.empty()) {
     GltfDocument doc{asset.json, asset.buffers[0]};
     if (expandMepackTables(doc).ok()) {
       expanded = std::move(doc.json);

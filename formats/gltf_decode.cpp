@@ -42,28 +42,45 @@ size_t getSize(const json& obj, const char* key, const char* what) {
   return obj[key].get<size_t>();
 }
 
-// Inflates and decodes the property stream and removes the extension; the records are put into
-// the nodes by restoreProperties after compactDocument, which then does not walk (and remap the
-// "bufferView" keys of) hundreds of kilobytes of restored extras.
-Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary, DecodeStats& stats,
-                        std::vector<PropertyRecord>& records, bool& derive_names) {
-  json& ext = doc.json["asset"]["extensions"][kMepackProperties];
+// The property stream before compression, with its tail ("tailLength": MEPACK_nodes' node stream
+// compressed after it) when it has one: exactly byteLength + tailLength bytes, or an error.
+Result<std::vector<uint8_t>> unpackProperties(const GltfDocument& doc, const PropertyDictionary& dictionary) {
+  const json& ext = doc.json["asset"]["extensions"][kMepackProperties];
+  if (!ext.is_object()) return Status::error("MEPACK_properties: not an object");
   std::string id = ext.value("dictionary", ""), hash = ext.value("dictionaryHash", "");
   if (id != dictionary.id || hash != dictionary.hash) {
     return Status::error("MEPACK_properties: made with dictionary '" + id + "' (" + hash +
                          "), but this decoder has '" + dictionary.id + "' (" + dictionary.hash + ")");
   }
   size_t length = getSize(ext, "byteLength", "MEPACK_properties");
-  Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext["bufferView"]);
+  if (ext.contains("tailLength") && !isIndex(ext["tailLength"])) return Status::error("MEPACK_properties: bad \"tailLength\"");
+  size_t tail = ext.contains("tailLength") ? ext["tailLength"].get<size_t>() : 0;
+  Result<std::pair<const uint8_t*, size_t>> bytes = viewBytes(doc, ext.value("bufferView", json()));
   if (!bytes.ok()) return Status::error("MEPACK_properties: " + bytes.error());
   if (ext.contains("compression") && !ext["compression"].is_string()) {
     return Status::error("MEPACK_properties: \"compression\" is not a string");
   }
   Result<std::vector<uint8_t>> raw =
       unpackPropertyBytes(bytes.value().first, bytes.value().second, length, ext.value("compression", "deflate"),
-                          ext.value("presetDictionary", false), dictionary);
+                          ext.value("presetDictionary", false), dictionary, tail);
   if (!raw.ok()) return Status::error("MEPACK_properties: " + raw.error());
-  Result<std::vector<PropertyRecord>> decoded = decodePropertyRecords(raw.value().data(), raw.value().size(), dictionary);
+  return raw;
+}
+
+// Inflates and decodes the property stream and removes the extension; the records are put into
+// the nodes by restoreProperties after compactDocument, which then does not walk (and remap the
+// "bufferView" keys of) hundreds of kilobytes of restored extras. `unpacked`: the stream as
+// unpackProperties gave it already (the node stream needed it first), or empty.
+Status decodeProperties(GltfDocument& doc, const PropertyDictionary& dictionary, DecodeStats& stats,
+                        std::vector<PropertyRecord>& records, bool& derive_names, std::vector<uint8_t> unpacked) {
+  json& ext = doc.json["asset"]["extensions"][kMepackProperties];
+  if (unpacked.empty()) {
+    Result<std::vector<uint8_t>> r = unpackProperties(doc, dictionary);
+    if (!r.ok()) return r.status();
+    unpacked = r.take();
+  }
+  const size_t length = getSize(ext, "byteLength", "MEPACK_properties");
+  Result<std::vector<PropertyRecord>> decoded = decodePropertyRecords(unpacked.data(), length, dictionary);
   if (!decoded.ok()) return Status::error("MEPACK_properties: " + decoded.error());
   records = decoded.take();
   size_t node_count = doc.json.contains("nodes") ? doc.json["nodes"].size() : 0;
@@ -183,8 +200,31 @@ Status expandNodeTable(json& doc) {
 
 // MEPACK_nodes in its binary form ({"count", "bufferView", "byteLength", "compression"?}): the
 // stream back into the JSON table, which expandNodeTable then checks and expands like any other.
-Status expandNodeStream(GltfDocument& doc) {
+// With {"count", "compression": "properties"} the stream is the tail of MEPACK_properties' stream;
+// `property_bytes` then receives that whole unpacked stream (decodeProperties reuses it).
+Status expandNodeStream(GltfDocument& doc, const PropertyDictionary& dictionary, std::vector<uint8_t>* property_bytes) {
   json& table = doc.json["extensions"][kMepackNodes];
+  if (table.is_object() && table.value("compression", json()) == "properties") {
+    if (table.contains("bufferView") || table.contains("byteLength")) {
+      return Status::error("MEPACK_nodes: a node stream after the properties has no bufferView or byteLength");
+    }
+    const size_t count = getSize(table, "count", "MEPACK_nodes");
+    const json* asset = doc.json.contains("asset") && doc.json["asset"].is_object() ? &doc.json["asset"] : nullptr;
+    if (!asset || !asset->contains("extensions") || !(*asset)["extensions"].is_object() ||
+        !(*asset)["extensions"].contains(kMepackProperties)) {
+      return Status::error("MEPACK_nodes: node stream after the properties, but no MEPACK_properties");
+    }
+    const json& ext = (*asset)["extensions"][kMepackProperties];
+    if (!ext.is_object() || !ext.contains("tailLength")) return Status::error("MEPACK_nodes: MEPACK_properties has no tailLength");
+    Result<std::vector<uint8_t>> unpacked = unpackProperties(doc, dictionary);
+    if (!unpacked.ok()) return Status::error("MEPACK_nodes: " + unpacked.error());
+    const size_t length = getSize(ext, "byteLength", "MEPACK_properties");
+    Result<json> decoded = decodeNodeStream(unpacked.value().data() + length, unpacked.value().size() - length, count);
+    if (!decoded.ok()) return decoded.status();
+    table = decoded.take();
+    if (property_bytes) *property_bytes = unpacked.take();
+    return Status();
+  }
   if (!table.is_object() || !table.contains("bufferView")) return Status();
   const char* what = "MEPACK_nodes";
   const size_t count = getSize(table, "count", what), length = getSize(table, "byteLength", what);
@@ -403,15 +443,23 @@ Status decodePrimitive(GltfDocument& doc, json& prim, std::map<size_t, std::vect
 
 }  // namespace
 
-Status expandMepackTables(GltfDocument& doc) {
+namespace {
+
+Status expandTables(GltfDocument& doc, const PropertyDictionary& dictionary, std::vector<uint8_t>* property_bytes) {
+  if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
+      doc.json["extensions"].contains(kMepackNodes)) {
+    MEPACK_RETURN_IF_ERROR(expandNodeStream(doc, dictionary, property_bytes));
+    MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
+    removeExtensionUsed(doc, kMepackNodes);
+  }
+  return expandStreamTable(doc.json);
+}
+
+}  // namespace
+
+Status expandMepackTables(GltfDocument& doc, const PropertyDictionary& dictionary) {
   try {
-    if (doc.json.contains("extensions") && doc.json["extensions"].is_object() &&
-        doc.json["extensions"].contains(kMepackNodes)) {
-      MEPACK_RETURN_IF_ERROR(expandNodeStream(doc));
-      MEPACK_RETURN_IF_ERROR(expandNodeTable(doc.json));
-      removeExtensionUsed(doc, kMepackNodes);
-    }
-    return expandStreamTable(doc.json);
+    return expandTables(doc, dictionary, nullptr);
   } catch (const std::exception& e) {
     return Status::error(std::string("malformed glTF: ") + e.what());
   }
@@ -429,12 +477,13 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats_out, const PropertyDic
   DecodeStats stats;
   try {
     // The document-level tables first: property records refer to the nodes.
-    MEPACK_RETURN_IF_ERROR(expandMepackTables(doc));
+    std::vector<uint8_t> property_bytes;
+    MEPACK_RETURN_IF_ERROR(expandTables(doc, dictionary, &property_bytes));
     std::vector<PropertyRecord> records;
     bool derive_names = false;
     if (doc.json.contains("asset") && doc.json["asset"].is_object() && doc.json["asset"].contains("extensions") &&
         doc.json["asset"]["extensions"].contains(kMepackProperties)) {
-      MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats, records, derive_names));
+      MEPACK_RETURN_IF_ERROR(decodeProperties(doc, dictionary, stats, records, derive_names, std::move(property_bytes)));
     }
     std::map<size_t, std::vector<uint8_t>> blocks;
     // The root's MEPACK_mesh_compression object names the block compression of the document:

@@ -23,8 +23,9 @@ Status decodeMepack(GltfDocument& doc, DecodeStats* stats = nullptr,
 // Only the document-level tables of required mode: MEPACK_nodes back into nodes and the scene,
 // the stream table of MEPACK_mesh_compression back into a location in every primitive (the
 // layout of older files and of fallback mode). decodeMepack does this first; tools that inspect
-// an encoded file's primitives or nodes can call it alone.
-Status expandMepackTables(GltfDocument& doc);
+// an encoded file's primitives or nodes can call it alone. A node stream compressed after the
+// property stream (`"compression": "properties"`) needs the property dictionary.
+Status expandMepackTables(GltfDocument& doc, const PropertyDictionary& dictionary = builtinPropertyDictionary());
 
 // True when the document uses any MEPACK_* extension.
 bool usesMepack(const GltfDocument& doc);

@@ -201,10 +201,17 @@ bool writeNodeTable(json& doc, double translation_delta, double* max_move) {
   return true;
 }
 
-// The node table's binary form (formats/mepack_extension_nodes.h) in a bufferView of its own,
-// stored as it is, deflated or LZMA-compressed, whichever is smallest; the JSON table keeps only
-// its count and the stream's location. Returns the bytes stored (0: the JSON table stays).
-size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mesh_table) {
+// The node table's binary form (formats/mepack_extension_nodes.h): the stream and its smallest
+// form of its own (stored as it is, deflated or LZMA-compressed). The document loses the mesh
+// names (and, with the mesh table, its meshes and accessors), which the stream carries; the caller
+// stores the stream (storeNodeStream, or after the property stream). Empty stream: the JSON
+// table stays.
+struct NodeStream {
+  std::vector<uint8_t> raw;
+  std::vector<uint8_t> stored;  // the smallest form alone
+  const char* compression = nullptr;  // of `stored`: nullptr (as it is), "zlib" or "lzma"
+};
+NodeStream makeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mesh_table) {
   json& table = doc.json["extensions"][kMepackNodes];
   // The meshes' names join the string table (they repeat the node names and each other): the
   // "meshName" column, one entry per mesh, and the meshes lose their "name".
@@ -233,6 +240,7 @@ size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mes
     meshes = meshTableOf(unnamed);
     if (!meshes.is_null()) table["meshes"] = meshes;
   }
+  NodeStream out;
   std::vector<uint8_t> stream = encodeNodeStream(table);
   if (stream.empty() && !meshes.is_null()) {  // without the mesh table, as before
     table.erase("meshes");
@@ -241,7 +249,7 @@ size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mes
   }
   if (stream.empty()) {
     table.erase("meshName");
-    return 0;
+    return out;
   }
   if (mesh_names) {
     for (json& mesh : doc.json["meshes"]) mesh.erase("name");
@@ -250,26 +258,38 @@ size_t storeNodeStream(GltfDocument& doc, int deflate_level, bool lzma, bool mes
     doc.json.erase("meshes");
     doc.json.erase("accessors");
   }
-  std::vector<uint8_t> best = stream;
-  const char* compression = nullptr;
+  out.stored = stream;
   std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), deflate_level);
-  if (!z.empty() && z.size() < best.size()) {
-    best = std::move(z);
-    compression = "zlib";
+  if (!z.empty() && z.size() < out.stored.size()) {
+    out.stored = std::move(z);
+    out.compression = "zlib";
   }
   if (lzma) {
     std::vector<uint8_t> l = lzmaBytes(stream.data(), stream.size());
-    if (!l.empty() && l.size() < best.size()) {
-      best = std::move(l);
-      compression = "lzma";
+    if (!l.empty() && l.size() < out.stored.size()) {
+      out.stored = std::move(l);
+      out.compression = "lzma";
     }
   }
-  const size_t count = table["count"].get<size_t>();
-  table = {{"count", count}, {"bufferView", appendBufferView(doc, best.data(), best.size())},
-           {"byteLength", stream.size()}};
-  if (compression) table["compression"] = compression;
-  return best.size();
+  out.raw = std::move(stream);
+  return out;
 }
+
+// The node stream in a bufferView of its own; the JSON table keeps only its count and the
+// stream's location. Returns the bytes stored.
+size_t storeNodeStream(GltfDocument& doc, const NodeStream& stream) {
+  json& table = doc.json["extensions"][kMepackNodes];
+  const size_t count = table["count"].get<size_t>();
+  table = {{"count", count}, {"bufferView", appendBufferView(doc, stream.stored.data(), stream.stored.size())},
+           {"byteLength", stream.raw.size()}};
+  if (stream.compression) table["compression"] = stream.compression;
+  return stream.stored.size();
+}
+
+// About what a bufferView of its own costs in the gzipped JSON ({"buffer":0,"byteLength":..,
+// "byteOffset":..} and the node table's "bufferView", "byteLength", "compression"), in bytes: the
+// joint form is chosen when it is smaller than the two streams apart plus this.
+constexpr size_t kOwnViewJsonBytes = 24;
 
 }  // namespace
 
@@ -503,6 +523,8 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
     if (!encoded.empty()) addExtensionUsed(doc, kMepackMeshCompression, !options.fallback);
 
     // Properties: node extras (target k + 1) and asset extras (target 0).
+    std::vector<PropertyRecord> property_records;
+    NodeStream node_stream;
     if (options.compress_properties) {
       std::vector<PropertyRecord> records;
       if (doc.json.contains("asset") && doc.json["asset"].contains("extras")) {
@@ -537,22 +559,8 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
           }
         }
       }
-      if (!records.empty()) {
-        for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
-        CompressedProperties c = compressPropertyRecords(records, dictionary, options.deflate_level, options.preset_dictionary,
-                                                         15, options.lzma_properties);
-        int view = appendBufferView(doc, c.deflated.data(), c.deflated.size());
-        json ext = {{"bufferView", view}, {"byteLength", c.raw_size}, {"dictionary", dictionary.id},
-                    {"dictionaryHash", dictionary.hash}};
-        if (c.preset) ext["presetDictionary"] = true;
-        if (c.lzma) ext["compression"] = "lzma";
-        if (stats.derived_node_names) ext["nodeNames"] = "classId";
-        doc.json["asset"]["extensions"][kMepackProperties] = ext;
-        addExtensionUsed(doc, kMepackProperties, false);
-        stats.property_records = records.size();
-        stats.property_bytes_raw = c.raw_size;
-        stats.property_bytes = c.deflated.size();
-      }
+      for (const PropertyRecord& r : records) stats.property_json_bytes += r.value.dump().size();
+      property_records = std::move(records);  // compressed below, after the node stream
     }
     // Material factors: float32 values in their shortest text (the model holds float32), glTF
     // defaults left out.
@@ -590,8 +598,42 @@ Status encodeMepack(GltfDocument& doc, const MepackEncodeOptions& options, Mepac
       if (options.node_table && writeNodeTable(doc.json, delta, &stats.max_translation_move)) {
         stats.table_nodes = doc.json["extensions"][kMepackNodes]["count"].get<size_t>();
         addExtensionUsed(doc, kMepackNodes, true);
-        if (options.node_stream) stats.node_stream_bytes = storeNodeStream(doc, options.deflate_level, options.lzma_blocks, options.mesh_table);
+        if (options.node_stream) node_stream = makeNodeStream(doc, options.deflate_level, options.lzma_blocks, options.mesh_table);
       }
+    }
+    // The property stream, and the node stream either after it (the smaller in all) or alone.
+    bool joined = false;
+    if (!property_records.empty()) {
+      CompressedProperties c = compressPropertyRecords(property_records, dictionary, options.deflate_level,
+                                                       options.preset_dictionary, 15, options.lzma_properties);
+      if (options.node_stream_in_properties && !node_stream.raw.empty()) {
+        CompressedProperties j = compressPropertyRecords(property_records, dictionary, options.deflate_level,
+                                                         options.preset_dictionary, 15, options.lzma_properties, node_stream.raw);
+        if (j.deflated.size() < c.deflated.size() + node_stream.stored.size() + kOwnViewJsonBytes) {
+          c = std::move(j);
+          joined = true;
+        }
+      }
+      int view = appendBufferView(doc, c.deflated.data(), c.deflated.size());
+      json ext = {{"bufferView", view}, {"byteLength", c.raw_size}, {"dictionary", dictionary.id},
+                  {"dictionaryHash", dictionary.hash}};
+      if (c.preset) ext["presetDictionary"] = true;
+      if (c.lzma) ext["compression"] = "lzma";
+      if (joined) ext["tailLength"] = c.tail_size;
+      if (stats.derived_node_names) ext["nodeNames"] = "classId";
+      doc.json["asset"]["extensions"][kMepackProperties] = ext;
+      addExtensionUsed(doc, kMepackProperties, false);
+      stats.property_records = property_records.size();
+      stats.property_bytes_raw = c.raw_size;
+      stats.property_bytes = c.deflated.size();
+    }
+    if (joined) {
+      // MEPACK_nodes: the stream is the tail of the property stream.
+      json& table = doc.json["extensions"][kMepackNodes];
+      table = {{"count", table["count"].get<size_t>()}, {"compression", "properties"}};
+      stats.node_stream_in_properties = true;
+    } else if (!node_stream.raw.empty()) {
+      stats.node_stream_bytes = storeNodeStream(doc, node_stream);
     }
     compactDocument(doc);
   } catch (const json::exception& e) {

@@ -67,6 +67,11 @@ struct MepackEncodeOptions {
   // primitive is a geometry stream (docs/extensions/MEPACK_nodes.md "Mesh table"): the JSON then
   // has no meshes and no accessors; false: they stay JSON.
   bool mesh_table = true;
+  // ... and the node stream compressed after the property stream, in MEPACK_properties' bufferView
+  // (`"compression": "properties"`, docs/extensions/MEPACK_nodes.md), when that is smaller than
+  // the two apart: the names repeat the records' type names, and one LZMA model and end marker
+  // serve both; false: the node stream has a bufferView of its own.
+  bool node_stream_in_properties = true;
   // Node table only (every node a scene root, so a translation moves its component rigidly in
   // world space): each translation entry becomes the shortest decimal within
   // translation_tolerance / sqrt(3) of its value, so the node moves at most translation_tolerance
@@ -113,6 +118,7 @@ struct MepackEncodeStats {
   size_t derived_node_names = 0;   // names left to the decoder (compact_json)
   size_t table_nodes = 0;          // nodes written as the MEPACK_nodes table (0: nodes stay JSON)
   size_t node_stream_bytes = 0;    // the table's binary form as stored (0: the table is JSON)
+  bool node_stream_in_properties = false;  // ... compressed after the property stream (property_bytes has both)
   double max_translation_move = 0; // metres, Euclidean: largest move of a node by translation_tolerance
   size_t shared_accessors = 0;     // accessor objects reused by another primitive (compact_json)
 };

@@ -50,6 +50,8 @@ Status encodeDocument(GltfDocument& doc, const EncodeOptions& options, nlohmann:
       s["property_deflated_bytes"] = m.property_bytes;
       s["max_position_error_m"] = m.max_position_error;
       s["table_nodes"] = m.table_nodes;
+      s["node_stream_bytes"] = m.node_stream_bytes;
+      s["node_stream_in_properties"] = m.node_stream_in_properties;  // then in property_deflated_bytes
       s["max_translation_move_m"] = m.max_translation_move;
       s["shared_accessors"] = m.shared_accessors;
       s["normal_codec"] = normalCodecName(options.mepack.mesh.normal_codec);

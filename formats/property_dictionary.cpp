@@ -394,7 +394,7 @@ Result<std::vector<PropertyRecord>> decodePropertyRecords(const uint8_t* data, s
 
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
                                              const PropertyDictionary& dictionary, int level, bool always_preset,
-                                             int zopfli_iterations, bool lzma) {
+                                             int zopfli_iterations, bool lzma, const std::vector<uint8_t>& tail) {
   constexpr size_t kTryBothGroupingsBelow = size_t(8) << 20;
   // Zopfli at 15 iterations costs roughly 1.5 s per MiB on this machine (estimated from bench runs,
   // docs/codecs.md): only for the streams of real buildings' components (tens of kB), not at station scale.
@@ -405,6 +405,8 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
   CompressedProperties best_lzma;
   for (PropertyGrouping grouping : {PropertyGrouping::kSetRuns, PropertyGrouping::kWholeList}) {
     std::vector<uint8_t> stream = encodePropertyRecords(records, dictionary, kPropertyStreamVersion, grouping);
+    const size_t raw_size = stream.size();
+    stream.insert(stream.end(), tail.begin(), tail.end());
     bool large = stream.size() >= kTryBothGroupingsBelow;
     // LZMA 9e costs about as much as Zopfli: the same size limit. Literal context 0-3 bits (the
     // properties byte names it): 1 is best on most real models, 0 or 2-3 on a few.
@@ -413,7 +415,7 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
         std::vector<uint8_t> z = lzmaBytesWithPreset(stream.data(), stream.size(), preset, lc);
         if (!z.empty() && (best_lzma.deflated.empty() || z.size() < best_lzma.deflated.size())) {
           best_lzma.deflated = std::move(z);
-          best_lzma.raw_size = stream.size();
+          best_lzma.raw_size = raw_size;
           best_lzma.preset = true;
           best_lzma.lzma = true;
           best_lzma.grouping = grouping;
@@ -425,7 +427,7 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
       std::vector<uint8_t> z = deflateBytes(stream.data(), stream.size(), level, use_preset ? preset : std::string());
       if (best.deflated.empty() || z.size() < best.deflated.size()) {
         best.deflated = std::move(z);
-        best.raw_size = stream.size();
+        best.raw_size = raw_size;
         best.preset = use_preset;
         best.grouping = grouping;
         best_stream = stream;
@@ -441,14 +443,19 @@ CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& 
       best.zopfli = true;
     }
   }
+  best.tail_size = best_lzma.tail_size = tail.size();
   if (!best_lzma.deflated.empty() && best_lzma.deflated.size() < best.deflated.size()) return best_lzma;
   return best;
 }
 
 Result<std::vector<uint8_t>> unpackPropertyBytes(const uint8_t* data, size_t size, size_t length,
                                                  const std::string& compression, bool preset,
-                                                 const PropertyDictionary& dictionary) {
+                                                 const PropertyDictionary& dictionary, size_t tail_length) {
   const std::string preset_text = preset ? presetDictionaryText(dictionary) : std::string();
+  if (length > kMaxInflatedBytes || tail_length > kMaxInflatedBytes - length) {
+    return Status::error("stream and tail above 1 GiB");
+  }
+  length += tail_length;
   if (compression == "deflate") return inflateBytes(data, size, length, preset_text);
   if (compression == "lzma") return unlzmaBytesWithPreset(data, size, length, preset_text);
   return Status::error("unknown compression '" + compression + "'");

@@ -75,19 +75,26 @@ struct CompressedProperties {
   bool preset = false;  // compressed with the preset dictionary
   bool zopfli = false;  // Zopfli's deflate was smaller than zlib's
   bool lzma = false;    // LZMA was the smallest ("compression": "lzma")
+  size_t tail_size = 0;  // bytes of `tail` compressed after the stream (the extension's "tailLength")
   PropertyGrouping grouping = PropertyGrouping::kSetRuns;
 };
+// With a non-empty `tail` (MEPACK_nodes' node stream, "compression": "properties"), every
+// candidate compresses the stream followed by the tail, and the smallest of those is sent: the
+// node names repeat the records' type names and the two share one LZMA model and end marker
+// (measured in docs/codecs.md, session 8).
 CompressedProperties compressPropertyRecords(const std::vector<PropertyRecord>& records,
                                              const PropertyDictionary& dictionary, int level = 9,
                                              bool always_preset = false, int zopfli_iterations = 15,
-                                             bool lzma = true);
+                                             bool lzma = true, const std::vector<uint8_t>& tail = {});
 
 // The stream before compression from the bytes MEPACK_properties sends: `compression` is the
 // extension's "compression" ("deflate" when absent, or "lzma"; anything else is an error),
-// `preset` its "presetDictionary". Exactly `length` bytes (<= 1 GiB) or an error.
+// `preset` its "presetDictionary". Exactly `length` bytes (<= 1 GiB) or an error; with
+// `tail_length` (the extension's "tailLength"), exactly length + tail_length bytes: the stream and
+// then the tail (MEPACK_nodes' node stream).
 Result<std::vector<uint8_t>> unpackPropertyBytes(const uint8_t* data, size_t size, size_t length,
                                                  const std::string& compression, bool preset,
-                                                 const PropertyDictionary& dictionary);
+                                                 const PropertyDictionary& dictionary, size_t tail_length = 0);
 
 // Decodes a property stream of version 1 to 4. Untrusted input: counts are checked against the
 // bytes left, nesting is limited to 64 levels, decoded text to 256 MiB, and a dictionary token

@@ -870,8 +870,10 @@ TEST(MepackExtension, NodeStreamDecodesToTheSameNodesAsTheJsonTable) {
   streamed.json["meshes"][1].erase("name");
   GltfDocument tabled = streamed, plain_nodes = streamed, json_meshes = streamed;
   MepackEncodeStats stats;
-  ASSERT_TRUE(encodeMepack(streamed, {}, &stats).ok());
-  MepackEncodeOptions no_mesh_table;
+  MepackEncodeOptions own_view;  // the stream in a bufferView of its own (after the properties: below)
+  own_view.node_stream_in_properties = false;
+  ASSERT_TRUE(encodeMepack(streamed, own_view, &stats).ok());
+  MepackEncodeOptions no_mesh_table = own_view;
   no_mesh_table.mesh_table = false;
   ASSERT_TRUE(encodeMepack(json_meshes, no_mesh_table).ok());
   EXPECT_FALSE(json_meshes.json["meshes"][0].contains("name"));  // the name is in the stream
@@ -985,7 +987,9 @@ TEST(MepackExtension, HostileNodeStreamsFailWithOneLineErrors) {
   GltfDocument good = placedPlainDocument();
   good.json["nodes"][1]["name"] = "Riser 2";
   good.json["meshes"][0]["name"] = "Riser";
-  ASSERT_TRUE(encodeMepack(good, {}).ok());
+  MepackEncodeOptions own_view;  // the stream after the property stream: NodeStreamAfterThePropertyStream...
+  own_view.node_stream_in_properties = false;
+  ASSERT_TRUE(encodeMepack(good, own_view).ok());
   ASSERT_TRUE(good.json["extensions"][kMepackNodes].contains("bufferView"));
   auto nodes = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
   auto expectError = [](GltfDocument bad, const std::string& what) {
@@ -1370,4 +1374,95 @@ TEST(MepackExtension, NodeStreamVersionTwoCodesNumberedNamesInFewerBytesAndVersi
   // The JavaScript decoder agrees on all of them (values, names and failures).
   EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({v1, v2}, n), 2u);
   EXPECT_EQ(expectJsDecodesNodeStreamsAsCpp({probes.begin() + 2, probes.end()}, 1), 2u);
+}
+
+// Session 8: the node stream compressed after the property stream (MEPACK_nodes "compression":
+// "properties", MEPACK_properties "tailLength"). The decoded document equals the one of the
+// separate streams; hostile combinations of the two extensions fail with one MEPACK_nodes line;
+// the JavaScript decoder gives the same nodes and properties and refuses the same files.
+TEST(MepackExtension, NodeStreamAfterThePropertyStreamDecodesToTheSameDocument) {
+  test::TempDir dir;
+  GltfDocument joint = placedPlainDocument(), apart = placedPlainDocument();
+  MepackEncodeStats stats, apart_stats;
+  ASSERT_TRUE(encodeMepack(joint, {}, &stats).ok());
+  MepackEncodeOptions own_view;
+  own_view.node_stream_in_properties = false;
+  ASSERT_TRUE(encodeMepack(apart, own_view, &apart_stats).ok());
+  EXPECT_TRUE(stats.node_stream_in_properties);
+  EXPECT_FALSE(apart_stats.node_stream_in_properties);
+  const json& nodes = joint.json["extensions"][kMepackNodes];
+  EXPECT_EQ(nodes, json({{"count", 3}, {"compression", "properties"}}));
+  const json& props = joint.json["asset"]["extensions"][kMepackProperties];
+  ASSERT_TRUE(props.contains("tailLength"));
+  EXPECT_EQ(props["tailLength"], apart.json["extensions"][kMepackNodes]["byteLength"]);
+  EXPECT_EQ(props["byteLength"], apart.json["asset"]["extensions"][kMepackProperties]["byteLength"]);
+  EXPECT_EQ(joint.json["bufferViews"].size() + 1, apart.json["bufferViews"].size());  // one view fewer
+  EXPECT_LT(stats.property_bytes, apart_stats.property_bytes + apart_stats.node_stream_bytes);
+  ASSERT_TRUE(writeGltfDocument(joint, dir.file("joint.glb")).ok());
+  std::string report;
+  EXPECT_EQ(khronosErrors(dir.file("joint.glb"), &report), 0) << report;
+
+  GltfDocument a = readGltfDocument(dir.file("joint.glb")).take(), b = apart;
+  ASSERT_TRUE(decodeMepack(a).ok());
+  ASSERT_TRUE(decodeMepack(b).ok());
+  EXPECT_EQ(a.json.dump(), b.json.dump());  // nodes, names, extras, meshes: all of it
+  EXPECT_EQ(a.bin, b.bin);
+  EXPECT_FALSE(usesMepack(a));
+  {  // expandMepackTables alone makes the nodes too
+    GltfDocument t = joint;
+    ASSERT_TRUE(expandMepackTables(t).ok());
+    EXPECT_EQ(t.json["nodes"].size(), 3u);
+  }
+
+  auto expectError = [](GltfDocument bad, const std::string& what) {
+    Status s = decodeMepack(bad);
+    ASSERT_FALSE(s.ok()) << what;
+    EXPECT_EQ(s.message().rfind("MEPACK_nodes: ", 0), 0u) << what << ": " << s.message();
+    EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
+  };
+  auto p = [](GltfDocument& d) -> json& { return d.json["asset"]["extensions"][kMepackProperties]; };
+  auto n = [](GltfDocument& d) -> json& { return d.json["extensions"][kMepackNodes]; };
+  std::vector<std::pair<std::string, std::function<void(GltfDocument&)>>> cases = {
+      {"tailLength + 1", [&](GltfDocument& d) { p(d)["tailLength"] = p(d)["tailLength"].get<size_t>() + 1; }},
+      {"tailLength - 1", [&](GltfDocument& d) { p(d)["tailLength"] = p(d)["tailLength"].get<size_t>() - 1; }},
+      {"tailLength 2^40", [&](GltfDocument& d) { p(d)["tailLength"] = size_t(1) << 40; }},
+      {"tailLength -1", [&](GltfDocument& d) { p(d)["tailLength"] = -1; }},
+      {"no tailLength", [&](GltfDocument& d) { p(d).erase("tailLength"); }},
+      {"byteLength + 1", [&](GltfDocument& d) { p(d)["byteLength"] = p(d)["byteLength"].get<size_t>() + 1; }},
+      {"no MEPACK_properties", [&](GltfDocument& d) { d.json["asset"].erase("extensions"); }},
+      {"properties not an object", [&](GltfDocument& d) { p(d) = 5; }},
+      {"another dictionary", [&](GltfDocument& d) { p(d)["dictionaryHash"] = "crc32:00000000"; }},
+      {"property bufferView 999", [&](GltfDocument& d) { p(d)["bufferView"] = 999; }},
+      {"a bufferView too", [&](GltfDocument& d) { n(d)["bufferView"] = 1; }},
+      {"a byteLength too", [&](GltfDocument& d) { n(d)["byteLength"] = p(d)["tailLength"]; }},
+      {"count + 1", [&](GltfDocument& d) { n(d)["count"] = 4; }},
+  };
+  for (auto& [what, change] : cases) {
+    GltfDocument bad = joint;
+    change(bad);
+    expectError(bad, what);
+  }
+  {  // a decoder with another dictionary cannot make the nodes either
+    PropertyDictionary other = parsePropertyDictionary("# id: mepack-properties-v0\nproperties\nmepack\n").take();
+    GltfDocument d = joint;
+    Status s = decodeMepack(d, nullptr, other);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.message().rfind("MEPACK_nodes: MEPACK_properties: made with dictionary", 0), 0u) << s.message();
+  }
+  // Every truncation of the compressed bytes fails cleanly.
+  const size_t view = p(joint)["bufferView"].get<size_t>();
+  const json v = joint.json["bufferViews"][view];
+  const std::vector<uint8_t> stored(joint.bin.begin() + long(v.value("byteOffset", size_t(0))),
+                                    joint.bin.begin() + long(v.value("byteOffset", size_t(0)) + v["byteLength"].get<size_t>()));
+  for (size_t cut = 0; cut < stored.size(); ++cut) {
+    GltfDocument d = joint;
+    p(d)["bufferView"] = appendBufferView(d, stored.data(), cut);
+    expectError(d, "cut " + std::to_string(cut));
+  }
+  // The JavaScript decoder: the same nodes and properties as the C++ decoder, and the hostile
+  // cases of formats/js/tests/roundtrip.mjs for this form.
+  ASSERT_TRUE(decodeFile(dir.file("joint.glb"), dir.file("plain.glb")).ok());
+  std::string command = "node '" + test::sourceDir() + "/formats/js/tests/roundtrip.mjs' '" + dir.file("joint.glb") +
+                        "' '" + dir.file("plain.glb") + "'";
+  EXPECT_EQ(test::runCommand(command), 0) << command;
 }

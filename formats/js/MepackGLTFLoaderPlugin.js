@@ -55,9 +55,9 @@ function addCachedView(parser, typedArray) {
 // they are counted here: a mesh used by several nodes is then cloned as usual.
 // The plugins' beforeRoot calls run side by side (GLTFLoader starts them all, then waits for
 // all); each awaits this one promise before it reads nodes or primitives.
-function expandLayout(parser) {
+function expandLayout(parser, dictionary) {
   if (!parser.mepackLayout) {
-    parser.mepackLayout = expandDocumentLayout(parser.json, viewBytesOf(parser)).then((meshes) => {
+    parser.mepackLayout = expandDocumentLayout(parser.json, viewBytesOf(parser), dictionary).then((meshes) => {
       if (meshes && typeof parser._addNodeRef === 'function') {
         for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
       }
@@ -66,14 +66,18 @@ function expandLayout(parser) {
   return parser.mepackLayout;
 }
 
+// The dictionary unpacks a node stream compressed after the property stream ("compression":
+// "properties"); the other plugins' beforeRoot may start the layout first, so registerMepack
+// gives all three the same one.
 export class MepackNodesExtension {
-  constructor(parser) {
+  constructor(parser, dictionary = builtinDictionary) {
     this.parser = parser;
     this.name = 'MEPACK_nodes';
+    this.dictionary = dictionary;
   }
 
   beforeRoot() {
-    return expandLayout(this.parser);
+    return expandLayout(this.parser, this.dictionary);
   }
 }
 
@@ -99,7 +103,7 @@ export class MepackMeshCompressionExtension {
   async beforeRoot() {
     const parser = this.parser, json = parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser)]);
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(parser, this.options.dictionary)]);
     parser.mepackDecoder = wasm ? 'wasm' : 'js';
     const decoded = await decodeDocumentPrimitives(json, viewBytesOf(parser), { wasm });
     for (const { primitive, geometry } of decoded) {
@@ -137,7 +141,7 @@ export class MepackPropertiesExtension {
   async beforeRoot() {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
-    await expandLayout(this.parser);
+    await expandLayout(this.parser, this.dictionary);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary);
   }
 }
@@ -145,8 +149,8 @@ export class MepackPropertiesExtension {
 // Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
 // options.wasm: see the top of this file.
 export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
-  loader.register((parser) => new MepackNodesExtension(parser));
-  loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
+  loader.register((parser) => new MepackNodesExtension(parser, dictionary));
+  loader.register((parser) => new MepackMeshCompressionExtension(parser, { ...options, dictionary }));
   loader.register((parser) => new MepackPropertiesExtension(parser, dictionary));
   return loader;
 }

@@ -11,6 +11,16 @@
 import { inflateSync } from './mepack_inflate.js';
 import { unlzma } from './mepack_lzma.js';
 import { Reader } from './mepack_reader.js';
+import { makeDictionary, unpackDocumentProperties } from './mepack_properties.js';
+import * as dictionaryModule from './mepack_dictionary_v2.js';
+
+// The built-in property dictionary, made when a node stream first needs it ("compression":
+// "properties": the node stream is compressed after the property stream, with its preset).
+let builtin = null;
+function builtinDictionary() {
+  if (!builtin) builtin = makeDictionary(dictionaryModule.id, dictionaryModule.entries);
+  return builtin;
+}
 
 const kMaxInflatedBytes = 2 ** 30;
 
@@ -297,10 +307,30 @@ export function decodeNodeStream(bytes, count) {
 
 // MEPACK_nodes in its binary form ({count, bufferView, byteLength, compression?}) back into the
 // JSON table, in place; a JSON table is left as it is.
-export async function expandNodeStream(json, viewBytes) {
+// With {count, compression: "properties"} the stream is the tail of MEPACK_properties' stream
+// (its "tailLength" bytes after its "byteLength"), unpacked with `dictionary` (default: the
+// built-in one).
+export async function expandNodeStream(json, viewBytes, dictionary) {
   const table = json.extensions && typeof json.extensions === 'object' ? json.extensions.MEPACK_nodes : undefined;
-  if (!table || typeof table !== 'object' || Array.isArray(table) || table.bufferView === undefined) return;
   const fail = (message) => { throw new Error(`MEPACK_nodes: ${message}`); };
+  if (table && typeof table === 'object' && !Array.isArray(table) && table.compression === 'properties') {
+    if (table.bufferView !== undefined || table.byteLength !== undefined) fail('a node stream after the properties has no bufferView or byteLength');
+    if (!isIndex(table.count)) fail('missing or bad "count"');
+    const ext = json.asset && typeof json.asset === 'object' && json.asset.extensions && typeof json.asset.extensions === 'object'
+      ? json.asset.extensions.MEPACK_properties : undefined;
+    if (!ext || typeof ext !== 'object') fail('node stream after the properties, but no MEPACK_properties');
+    if (ext.tailLength === undefined) fail('MEPACK_properties has no tailLength');
+    if (!viewBytes) fail('the node stream needs the buffer (no viewBytes given)');
+    let whole;
+    try {
+      whole = await unpackDocumentProperties(json, viewBytes, dictionary || builtinDictionary());
+    } catch (e) {
+      fail(e.message);
+    }
+    json.extensions.MEPACK_nodes = decodeNodeStream(whole.subarray(ext.byteLength), table.count);
+    return;
+  }
+  if (!table || typeof table !== 'object' || Array.isArray(table) || table.bufferView === undefined) return;
   if (!isIndex(table.count)) fail('missing or bad "count"');
   if (!isIndex(table.byteLength)) fail('missing or bad "byteLength"');
   if (!isIndex(table.bufferView)) fail('bufferView is not an index');
@@ -385,9 +415,10 @@ export function expandStreamTable(json) {
 }
 
 // Both tables; resolves to the mesh indices of the nodes made (null when there was no node
-// table). viewBytes is needed only for a node stream.
-export async function expandDocumentLayout(json, viewBytes) {
-  await expandNodeStream(json, viewBytes);
+// table). viewBytes is needed only for a node stream, dictionary (default: the built-in one)
+// only for a node stream after the properties.
+export async function expandDocumentLayout(json, viewBytes, dictionary) {
+  await expandNodeStream(json, viewBytes, dictionary);
   const meshes = expandNodeTable(json);
   expandStreamTable(json);
   return meshes;

@@ -698,13 +698,27 @@ const kAbsentCell = {};
 
 // Decodes the MEPACK_properties of a glTF JSON into node/asset extras, in place.
 // viewBytes(index) returns (a promise of) the Uint8Array of a bufferView.
-export async function decodeDocumentProperties(json, viewBytes, dictionary) {
+// The property stream before compression: exactly byteLength + tailLength bytes (the stream, then
+// the tail: MEPACK_nodes' node stream when it says "compression": "properties"). Once per
+// extension object: the node stream and the records both read it.
+const unpacked = new WeakMap();
+export function unpackDocumentProperties(json, viewBytes, dictionary) {
   const ext = json.asset && json.asset.extensions && json.asset.extensions.MEPACK_properties;
-  if (!ext) return 0;
+  if (!ext || typeof ext !== 'object') return Promise.reject(new Error('MEPACK_properties: not an object'));
   if (ext.dictionary !== dictionary.id || ext.dictionaryHash !== dictionary.hash) {
-    throw new Error(`MEPACK_properties: made with dictionary '${ext.dictionary}' (${ext.dictionaryHash}), ` +
-      `but this decoder has '${dictionary.id}' (${dictionary.hash})`);
+    return Promise.reject(new Error(`MEPACK_properties: made with dictionary '${ext.dictionary}' (${ext.dictionaryHash}), ` +
+      `but this decoder has '${dictionary.id}' (${dictionary.hash})`));
   }
+  if (!unpacked.has(ext)) unpacked.set(ext, unpackProperties(ext, viewBytes, dictionary));
+  return unpacked.get(ext);
+}
+
+async function unpackProperties(ext, viewBytes, dictionary) {
+  const isIndex = (v) => Number.isSafeInteger(v) && v >= 0;
+  if (!isIndex(ext.byteLength)) throw new Error('MEPACK_properties: missing or bad "byteLength"');
+  const tail = ext.tailLength === undefined ? 0 : ext.tailLength;
+  if (!isIndex(tail)) throw new Error('MEPACK_properties: missing or bad "tailLength"');
+  if (ext.byteLength + tail > kMaxStreamBytes) throw new Error('MEPACK_properties: stream and tail above 1 GiB');
   const compressed = await viewBytes(ext.bufferView);
   const preset = ext.presetDictionary ? presetDictionaryBytes(dictionary) : null;
   // "compression": "lzma" (docs/extensions/MEPACK_properties.md): LZMA with the preset as window.
@@ -712,15 +726,24 @@ export async function decodeDocumentProperties(json, viewBytes, dictionary) {
   const compression = ext.compression === undefined ? 'deflate' : ext.compression;
   if (compression === 'lzma') {
     try {
-      raw = unlzma(compressed, ext.byteLength, preset || new Uint8Array(0));
+      raw = unlzma(compressed, ext.byteLength + tail, preset || new Uint8Array(0));
     } catch (e) {
       throw new Error(`MEPACK_properties: ${e.message.replace('MEPACK_mesh_compression: lzma block', 'lzma stream')}`);
     }
   } else if (compression === 'deflate') {
-    raw = await inflateAsync(compressed, ext.byteLength, preset);
+    raw = await inflateAsync(compressed, ext.byteLength + tail, preset);
   } else {
     throw new Error(`MEPACK_properties: unknown compression '${compression}'`);
   }
+  return raw;
+}
+const kMaxStreamBytes = 1 << 30;
+
+export async function decodeDocumentProperties(json, viewBytes, dictionary) {
+  const ext = json.asset && json.asset.extensions && json.asset.extensions.MEPACK_properties;
+  if (!ext) return 0;
+  const whole = await unpackDocumentProperties(json, viewBytes, dictionary);
+  const raw = whole.length === ext.byteLength ? whole : whole.subarray(0, ext.byteLength);
   const records = decodePropertyRecords(raw, dictionary);
   const nodes = json.nodes || [];
   for (const { target, value } of records) {

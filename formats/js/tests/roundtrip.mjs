@@ -3,7 +3,7 @@
 // checks that every primitive's positions, normals and indices and every node's extras equal
 // those of the C++ decoder's plain output; then checks that corrupted streams throw errors.
 //   node formats/js/tests/roundtrip.mjs encoded.glb plain-from-cpp.glb
-import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary, unlzma } from '../mepack_decoder.js';
+import { decodeDocumentPrimitives, decodeDocumentProperties, decodeMeshStream, decodePropertyRecords, inflateSync, makeDictionary, presetDictionaryBytes, unlzma } from '../mepack_decoder.js';
 import * as dictionaryModule from '../mepack_dictionary_v2.js';
 import { decodeNodeStream, expandDocumentLayout, expandNodeStream } from '../mepack_layout.js';
 import { accessorValues, jsonEqual, readGlb, viewBytes } from './glb.mjs';
@@ -104,8 +104,11 @@ let nodeStreamTrials = 0;
 {
   const doc = readGlb(encodedPath);
   const table = doc.json.extensions && doc.json.extensions.MEPACK_nodes;
-  if (table && table.bufferView !== undefined) {
-    const stored = viewBytes(doc, table.bufferView);
+  // "compression": "properties": the stream is the tail of the property stream.
+  const joint = table && table.compression === 'properties';
+  if (table && (table.bufferView !== undefined || joint)) {
+    const propertyView = joint ? doc.json.asset.extensions.MEPACK_properties.bufferView : -1;
+    const stored = viewBytes(doc, joint ? propertyView : table.bufferView);
     const expect = async (what, j, bytes) => {
       nodeStreamTrials++;
       try {
@@ -120,7 +123,18 @@ let nodeStreamTrials = 0;
       }
     };
     const copy = () => JSON.parse(JSON.stringify(doc.json));
-    for (const [what, change] of [
+    const props = (j) => j.asset.extensions.MEPACK_properties;
+    for (const [what, change] of joint ? [
+      ['count + 1', (j) => { j.extensions.MEPACK_nodes.count += 1; }],
+      ['tailLength + 1', (j) => { props(j).tailLength += 1; }],
+      ['tailLength - 1', (j) => { props(j).tailLength -= 1; }],
+      ['no tailLength', (j) => { delete props(j).tailLength; }],
+      ['tailLength -1', (j) => { props(j).tailLength = -1; }],
+      ['a bufferView too', (j) => { j.extensions.MEPACK_nodes.bufferView = propertyView; }],
+      ['a byteLength too', (j) => { j.extensions.MEPACK_nodes.byteLength = props(j).tailLength; }],
+      ['no MEPACK_properties', (j) => { delete j.asset.extensions.MEPACK_properties; }],
+      ['another dictionary', (j) => { props(j).dictionaryHash = 'crc32:00000000'; }],
+    ] : [
       ['count + 1', (j) => { j.extensions.MEPACK_nodes.count += 1; }],
       ['byteLength + 1', (j) => { j.extensions.MEPACK_nodes.byteLength += 1; }],
       ['unknown compression', (j) => { j.extensions.MEPACK_nodes.compression = 'brotli'; }],
@@ -134,8 +148,11 @@ let nodeStreamTrials = 0;
     // throws or decodes to some table (then expandNodeTable checks it), never anything else.
     const j0 = copy();
     await expandNodeStream(j0, () => stored);
-    const unpacked = table.compression === 'lzma' ? unlzma(stored, table.byteLength)
+    const pe = joint ? doc.json.asset.extensions.MEPACK_properties : null;
+    const unpacked = joint ? unlzma(stored, pe.byteLength + pe.tailLength, presetDictionaryBytes(dictionary)).subarray(pe.byteLength)
+      : table.compression === 'lzma' ? unlzma(stored, table.byteLength)
       : table.compression === 'zlib' ? inflateSync(stored, table.byteLength) : stored;
+    if (joint && pe.compression !== 'lzma') failures.push('a joint node stream test expects LZMA properties');
     let seed = 7;
     const rand = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0);
     for (let t = 0; t < 40; t++) {
