@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "formats/mesh_stream_codec.h"
-#include "primitive_fixtures.h"
+#include "mesh_stream_fixtures.h"
 #include "tests/test_support.h"
 
 using namespace mepack;
@@ -230,26 +230,11 @@ TEST(MeshStreamConnectivity, Version3IsSmallerThanVersion2OnASmoothTorus) {
 
 namespace {
 
-// What the node script writes for a stream: the decoded arrays, or "error: ...".
-std::string cppDecoded(const std::vector<uint8_t>& bytes) {
-  Result<Primitive> r = decodeMeshStream(bytes.data(), bytes.size());
-  if (!r.ok()) return "error: " + r.error();
-  const Primitive& p = r.value();
-  std::string out;
-  auto add = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
-  add(p.positions.data(), p.positions.size() * 4);
-  add(p.normals.data(), p.normals.size() * 4);
-  add(p.uvs.data(), p.uvs.size() * 4);
-  add(p.colors.data(), p.colors.size() * 4);
-  add(p.indices.data(), p.indices.size() * 4);
-  return out;
-}
-
 std::string readFile(const std::string& path) { return test::readText(path, "(missing)"); }
 
 }  // namespace
 
-TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5Streams) {
+TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To6Streams) {
   if (test::runCommand("node --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
   // Meshes that exercise every symbol: a torus (merge), soups with borders, flips, repeats,
   // degenerate triangles and parts touching at points (copies); with sent and regenerated
@@ -282,7 +267,7 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
       if (shape % 4 == 3) p.uvs.insert(p.uvs.end(), {float(v) * 0.01f, 0.5f});
     }
     p.indices = idx;
-    for (int version : {3, 4, 5}) {
+    for (int version : {3, 4, 5, 6}) {
       for (bool regenerate : {false, true}) {
         MeshStreamOptions options;
         options.stream_version = version;
@@ -362,11 +347,12 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
       std::vector<uint8_t> bad = streams[i];
       // Past the header (version 3: 60 bytes; version 4: at least 36): the connectivity and the
       // vertex data.
-      const size_t header = std::min<size_t>(bad[4] == 4 ? 36 : bad[4] == 5 ? 20 : 60, bad.size() - 1);
+      const size_t header = std::min<size_t>(bad[4] == 4 ? 36 : bad[4] >= 5 ? 20 : 60, bad.size() - 1);
       for (int k = 0; k < 2; ++k) bad[header + rng() % (bad.size() - header)] = uint8_t(rng());
       streams.push_back(bad);
-      if (streams[i][4] == 5 && trial < 10) {
-        // Version 5's varint header (counts, decimal grid): one byte of its first 30 changed.
+      if (streams[i][4] >= 5 && trial < 10) {
+        // Version 5's and 6's varint header (counts, decimal grid, centred axes, presets): one
+        // byte of its first 30 changed.
         std::vector<uint8_t> head = streams[i];
         head[5 + rng() % std::min<size_t>(30, head.size() - 5)] = uint8_t(rng());
         streams.push_back(head);
@@ -384,7 +370,7 @@ TEST(MeshStreamConnectivity, JavaScriptDecoderEqualsTheCppDecoderOnVersion3To5St
   ASSERT_EQ(test::runCommand(command), 0) << command;
   size_t decoded = 0;
   for (size_t i = 0; i < streams.size(); ++i) {
-    const std::string cpp = cppDecoded(streams[i]);
+    const std::string cpp = test::cppDecoded(streams[i]);
     const std::string js = readFile(dir.file("s" + std::to_string(i) + ".bin.js.out"));
     const bool cpp_error = cpp.rfind("error: ", 0) == 0, js_error = js.rfind("error: ", 0) == 0;
     ASSERT_EQ(cpp_error, js_error) << "stream " << i << ": C++ " << cpp.substr(0, 120) << " / JS " << js.substr(0, 120);
