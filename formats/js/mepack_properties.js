@@ -33,7 +33,18 @@ export function makeDictionary(id, entries) {
 }
 
 // The zlib preset dictionary of a dictionary (most frequent entries last, at most 32 KiB).
+// Made once per dictionary object (0.1 ms each time, a tenth of a small model's whole decode);
+// callers only read it.
+const presetCache = new WeakMap();
 export function presetDictionaryBytes(dictionary) {
+  let bytes = presetCache.get(dictionary);
+  if (bytes === undefined || bytes.entries !== dictionary.entries) {
+    bytes = { entries: dictionary.entries, bytes: makePresetBytes(dictionary) };
+    presetCache.set(dictionary, bytes);
+  }
+  return bytes.bytes;
+}
+function makePresetBytes(dictionary) {
   let text = '';
   for (let i = dictionary.entries.length - 1; i >= 0; i--) text += dictionary.entries[i] + '\n';
   const bytes = new TextEncoder().encode(text);
@@ -175,6 +186,26 @@ function unxor(b, o, last) {
   const out = new Uint8Array(16);
   for (let i = 0; i < 16; i++) out[i] = b[o + i] ^ last[i];
   return out;
+}
+
+// The 16 bytes of a version-4 id from its 122 free bits: top2 (2 bits), then b[o..o+15) (120
+// bits), most significant first. The id is free bits 0-47, the version nibble 0100, free bits
+// 48-59, the variant bits 10, free bits 60-121 (formats/property_dictionary_columns.cpp,
+// version4FromFreeBits). Byte arithmetic: the BigInt version cost a third of a decode of
+// AC11's 700 GlobalIds, most of it in the garbage collector.
+function version4Id(top2, b, o) {
+  // f[k]: free bits 8k to 8k + 7 (f[15] holds the last two in its top bits).
+  const f = new Uint8Array(16);
+  f[0] = (top2 << 6) | (b[o] >> 2);
+  for (let k = 1; k < 15; k++) f[k] = ((b[o + k - 1] & 3) << 6) | (b[o + k] >> 2);
+  f[15] = (b[o + 14] & 3) << 6;
+  const id = new Uint8Array(16);
+  for (let k = 0; k < 6; k++) id[k] = f[k];
+  id[6] = 0x40 | (f[6] >> 4);
+  id[7] = ((f[6] & 15) << 4) | (f[7] >> 4);
+  id[8] = 0x80 | ((f[7] & 15) << 2) | (f[8] >> 6);
+  for (let k = 9; k < 16; k++) id[k] = ((f[k - 1] & 63) << 2) | (f[k] >> 6);
+  return id;
 }
 
 function unpackGlobalId(b, o) {
@@ -338,26 +369,16 @@ function decodePropertyColumns(bytes, dictionary, version) {
       // bytes; the version nibble (4) and the variant bits (10) put back.
       const ids = idsOf(c);
       if (15 > ids.end - ids.pos) fail('truncated GlobalId');
-      let bits = BigInt(code - 9);
+      let top2 = code - 9;
       if (version >= 8) {
         const top = columns[S.idBits];
         if (idBitsRead % 4 === 0) idBitsByte = u8(top, 'truncated GlobalId bits');
-        bits = BigInt((idBitsByte >> (6 - 2 * (idBitsRead % 4))) & 3);
+        top2 = (idBitsByte >> (6 - 2 * (idBitsRead % 4))) & 3;
         idBitsRead++;
       }
-      for (let i = 0; i < 15; i++) bits = (bits << 8n) | BigInt(ids.b[ids.pos + i]);
+      c.lastId = version4Id(top2, ids.b, ids.pos);
       ids.pos += 15;
-      const mask62 = (1n << 62n) - 1n;
-      const hiFree = bits >> 62n, loFree = bits & mask62;
-      const hi = ((hiFree >> 12n) << 16n) | (4n << 12n) | (hiFree & 0xfffn);
-      const lo = (2n << 62n) | loFree;
-      const id = new Uint8Array(16);
-      for (let i = 0; i < 8; i++) {
-        id[i] = Number((hi >> BigInt(56 - 8 * i)) & 0xffn);
-        id[8 + i] = Number((lo >> BigInt(56 - 8 * i)) & 0xffn);
-      }
-      c.lastId = id;
-      s = unpackGlobalId(id, 0);
+      s = unpackGlobalId(c.lastId, 0);
       join(c, s);
       return counted(s);
     }
@@ -515,6 +536,9 @@ function decodePropertyColumns(bytes, dictionary, version) {
     if (t.unit === undefined) return t.type === undefined ? { name: t.name, set: t.set, value } : { name: t.name, set: t.set, type: t.type, value };
     return t.type === undefined ? { name: t.name, set: t.set, unit: t.unit, value } : { name: t.name, set: t.set, type: t.type, unit: t.unit, value };
   };
+  // Version 7 row occurrences per definition (see component()).
+  const occurrences = new Int32Array(defCount), occurrenceRecord = new Int32Array(defCount);
+  let recordSerial = 0;
   const appendRows = (layout, values, rows) => {
     if (layout.length > rowsLeft) fail("rows exceed the stream's bound");
     rowsLeft -= layout.length;
@@ -526,7 +550,8 @@ function decodePropertyColumns(bytes, dictionary, version) {
     const m = {};
     recordStrings = [];
     const byType = version >= 7;
-    // Version 7: what this record leaves for its type's next record (formats/property_dictionary_columns.cpp, TypeRecord).
+    // Version 7: what this record leaves for its type's next record (formats/property_dictionary_columns.cpp,
+    // TypeRecord); groups as flat (layout, index) pairs.
     const current = { fields: [], systems: [], groups: [], values: new Map() };
     let ref = byType && !(mask & 16) ? types.get('N') : undefined;
     for (let i = 0; i < 6; i++) {
@@ -555,51 +580,77 @@ function decodePropertyColumns(bytes, dictionary, version) {
       if (asType && ref === undefined) fail("groups of a type without a previous record");
       if (byType && !asType) groupCount--;
       if (!asType && groupCount > (structure.end - structure.pos) / 2) fail('group count past the end');
+      // Group codes as flat (layout, repeat) pairs; index loops, not for-of and destructuring
+      // (the iterator protocol is slow before the optimizing compiler takes over, which on a
+      // first load it has not).
       let codes;
       if (asType) {
-        codes = ref.groups.map(([l, g]) => [l, g + 1]);
+        const from = ref.groups;
+        codes = new Array(from.length);
+        for (let g = 0; g < from.length; g += 2) {
+          codes[g] = from[g];
+          codes[g + 1] = from[g + 1] + 1;
+        }
       } else {
-        codes = new Array(groupCount);
-        for (let g = 0; g < groupCount; g++) {
+        codes = new Array(2 * groupCount);
+        for (let g = 0; g < 2 * groupCount; g += 2) {
           const l = colVarint(structure, 'truncated group'), repeat = colVarint(structure, 'truncated group');
           if (l >= layoutCount) fail('group names a layout past the table');
-          codes[g] = [l, repeat];
+          codes[g] = l;
+          codes[g + 1] = repeat;
         }
       }
       const rows = [];
-      const occurrence = new Map();
-      const predictedOf = (d) => {
+      // Version 7: the k-th row of a definition is predicted by the k-th row of that definition
+      // in the type's previous record. k counts in occurrences[] (valid where occurrenceRecord[]
+      // is this record); a record's values per definition are a string, or an array when the
+      // definition has several rows.
+      const record = ++recordSerial;
+      const seenBefore = (d) => (occurrenceRecord[d] === record ? occurrences[d] : 0);
+      const noteRow = (d, o, v) => {
+        occurrenceRecord[d] = record;
+        occurrences[d] = o + 1;
+        if (o === 0) {
+          current.values.set(d, v);
+        } else {
+          const list = current.values.get(d);
+          if (typeof list === 'string') current.values.set(d, [list, v]);
+          else list.push(v);
+        }
+      };
+      const predictedOf = (d, o) => {
         if (ref === undefined) return undefined;
         const p = ref.values.get(d);
-        const o = occurrence.get(d) || 0;
-        return p !== undefined && o < p.length ? p[o] : undefined;
+        if (p === undefined) return undefined;
+        if (typeof p === 'string') return o === 0 ? p : undefined;
+        return o < p.length ? p[o] : undefined;
       };
-      const noteRow = (d, v) => {
-        if (!byType) return;
-        occurrence.set(d, (occurrence.get(d) || 0) + 1);
-        const list = current.values.get(d);
-        if (list === undefined) current.values.set(d, [v]);
-        else list.push(v);
-      };
-      for (const [l, repeat] of codes) {
+      for (let g = 0; g < codes.length; g += 2) {
+        const l = codes[g], repeat = codes[g + 1];
         const layout = layouts[l], known = groups[l];
         if (repeat > 0) {
           if (repeat - 1 >= known.length) fail('group repeat past the groups of its layout');
           const values = known[repeat - 1];
-          for (const v of values) counted(v);
+          for (let i = 0; i < values.length; i++) counted(values[i]);
           appendRows(layout, values, rows);
-          if (version >= 3) for (const v of values) recordStrings.push(v);
+          if (version >= 3) for (let i = 0; i < values.length; i++) recordStrings.push(values[i]);
           if (byType) {
-            current.groups.push([l, repeat - 1]);
-            for (let i = 0; i < layout.length; i++) noteRow(layout[i], values[i]);
+            current.groups.push(l, repeat - 1);
+            for (let i = 0; i < layout.length; i++) noteRow(layout[i], seenBefore(layout[i]), values[i]);
           }
           continue;
         }
-        if (byType) current.groups.push([l, known.length]);
+        if (byType) current.groups.push(l, known.length);
         const values = new Array(layout.length);
         for (let i = 0; i < layout.length; i++) {
-          values[i] = readString(columns[kFixedSections + layout[i]], true, byType ? predictedOf(layout[i]) : undefined);
-          noteRow(layout[i], values[i]);
+          const d = layout[i];
+          if (byType) {
+            const o = seenBefore(d);
+            values[i] = readString(columns[kFixedSections + d], true, predictedOf(d, o));
+            noteRow(d, o, values[i]);
+          } else {
+            values[i] = readString(columns[kFixedSections + d], true, undefined);
+          }
         }
         appendRows(layout, values, rows);
         known.push(values);
@@ -696,24 +747,25 @@ const kAbsentCell = {};
 // ---- whole documents ----
 
 
-// Decodes the MEPACK_properties of a glTF JSON into node/asset extras, in place.
 // viewBytes(index) returns (a promise of) the Uint8Array of a bufferView.
 // The property stream before compression: exactly byteLength + tailLength bytes (the stream, then
 // the tail: MEPACK_nodes' node stream when it says "compression": "properties"). Once per
-// extension object: the node stream and the records both read it.
+// extension object: the node stream and the records both read it. options.wasm: a MepackWasm
+// (mepack_wasm.js) to decode an "lzma" stream with (the C++ decoder, faster than mepack_lzma.js;
+// the same bytes or an error where that one refuses).
 const unpacked = new WeakMap();
-export function unpackDocumentProperties(json, viewBytes, dictionary) {
+export function unpackDocumentProperties(json, viewBytes, dictionary, options = {}) {
   const ext = json.asset && json.asset.extensions && json.asset.extensions.MEPACK_properties;
   if (!ext || typeof ext !== 'object') return Promise.reject(new Error('MEPACK_properties: not an object'));
   if (ext.dictionary !== dictionary.id || ext.dictionaryHash !== dictionary.hash) {
     return Promise.reject(new Error(`MEPACK_properties: made with dictionary '${ext.dictionary}' (${ext.dictionaryHash}), ` +
       `but this decoder has '${dictionary.id}' (${dictionary.hash})`));
   }
-  if (!unpacked.has(ext)) unpacked.set(ext, unpackProperties(ext, viewBytes, dictionary));
+  if (!unpacked.has(ext)) unpacked.set(ext, unpackProperties(ext, viewBytes, dictionary, options));
   return unpacked.get(ext);
 }
 
-async function unpackProperties(ext, viewBytes, dictionary) {
+async function unpackProperties(ext, viewBytes, dictionary, options) {
   const isIndex = (v) => Number.isSafeInteger(v) && v >= 0;
   if (!isIndex(ext.byteLength)) throw new Error('MEPACK_properties: missing or bad "byteLength"');
   const tail = ext.tailLength === undefined ? 0 : ext.tailLength;
@@ -724,7 +776,10 @@ async function unpackProperties(ext, viewBytes, dictionary) {
   // "compression": "lzma" (docs/extensions/MEPACK_properties.md): LZMA with the preset as window.
   let raw;
   const compression = ext.compression === undefined ? 'deflate' : ext.compression;
-  if (compression === 'lzma') {
+  if (compression === 'lzma' && options.wasm) {
+    const wasm = await options.wasm.ready();
+    raw = wasm.unlzmaPreset(compressed, ext.byteLength + tail, preset || new Uint8Array(0));
+  } else if (compression === 'lzma') {
     try {
       raw = unlzma(compressed, ext.byteLength + tail, preset || new Uint8Array(0));
     } catch (e) {
@@ -739,10 +794,12 @@ async function unpackProperties(ext, viewBytes, dictionary) {
 }
 const kMaxStreamBytes = 1 << 30;
 
-export async function decodeDocumentProperties(json, viewBytes, dictionary) {
+// Decodes the MEPACK_properties of a glTF JSON into node/asset extras, in place (options: as
+// unpackDocumentProperties).
+export async function decodeDocumentProperties(json, viewBytes, dictionary, options = {}) {
   const ext = json.asset && json.asset.extensions && json.asset.extensions.MEPACK_properties;
   if (!ext) return 0;
-  const whole = await unpackDocumentProperties(json, viewBytes, dictionary);
+  const whole = await unpackDocumentProperties(json, viewBytes, dictionary, options);
   const raw = whole.length === ext.byteLength ? whole : whole.subarray(0, ext.byteLength);
   const records = decodePropertyRecords(raw, dictionary);
   const nodes = json.nodes || [];
