@@ -58,10 +58,11 @@ function addCachedView(parser, typedArray) {
 // The plugins' beforeRoot calls run side by side (GLTFLoader starts them all, then waits for
 // all); each awaits this one promise before it reads nodes or primitives.
 // The node stream's LZMA goes through the wasm decoder too when it loads (options.wasm of the
-// first plugin that asks).
+// first plugin that asks); options.dictionary unpacks a node stream compressed after the property
+// stream ("compression": "properties"; default: the built-in dictionary).
 function expandLayout(parser, options = {}) {
   if (!parser.mepackLayout) {
-    const expand = (wasm) => expandDocumentLayout(parser.json, viewBytesOf(parser), { wasm });
+    const expand = (wasm) => expandDocumentLayout(parser.json, viewBytesOf(parser), { wasm, dictionary: options.dictionary });
     parser.mepackLayout = wasmDecoder(options.wasm).then(expand).then((meshes) => {
       if (meshes && typeof parser._addNodeRef === 'function') {
         for (const mesh of meshes) parser._addNodeRef(parser.meshCache, mesh);
@@ -71,6 +72,9 @@ function expandLayout(parser, options = {}) {
   return parser.mepackLayout;
 }
 
+// options.dictionary unpacks a node stream compressed after the property stream ("compression":
+// "properties"); the other plugins' beforeRoot may start the layout first, so registerMepack
+// gives all three the same one.
 export class MepackNodesExtension {
   constructor(parser, options = {}) {
     this.parser = parser;
@@ -145,7 +149,7 @@ export class MepackPropertiesExtension {
     const json = this.parser.json;
     if (!(json.extensionsUsed || []).includes(this.name)) return;
     // The wasm decoder (when it loads) also decodes the stream's LZMA: about 3x faster than mepack_lzma.js warm.
-    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser, this.options)]);
+    const [wasm] = await Promise.all([wasmDecoder(this.options.wasm), expandLayout(this.parser, { ...this.options, dictionary: this.dictionary })]);
     await decodeDocumentProperties(json, viewBytesOf(this.parser), this.dictionary, { wasm });
   }
 }
@@ -153,8 +157,8 @@ export class MepackPropertiesExtension {
 // Registers the plugins on a GLTFLoader (MEPACK_nodes first: the others read its nodes).
 // options.wasm: see the top of this file.
 export function registerMepack(loader, dictionary = builtinDictionary, options = {}) {
-  loader.register((parser) => new MepackNodesExtension(parser, options));
-  loader.register((parser) => new MepackMeshCompressionExtension(parser, options));
+  loader.register((parser) => new MepackNodesExtension(parser, { ...options, dictionary }));
+  loader.register((parser) => new MepackMeshCompressionExtension(parser, { ...options, dictionary }));
   loader.register((parser) => new MepackPropertiesExtension(parser, dictionary, options));
   return loader;
 }
