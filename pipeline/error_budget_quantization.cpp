@@ -100,14 +100,29 @@ QuantizationMeasureStats widenQuantizationByMeasurement(const Model& model, cons
     if (shared[m] || !(allowed[m] < inf) || !(allowed[m] > 0) || !(tolerance[m] > 0)) return;
     if (model.meshes[m].triangleCount() == 0) return;
     measured[m] = 1;
+    auto fits = [&](double factor) {
+      const double deviation = decodedDeviation(model.meshes[m], stage_input[m], tolerance[m] * factor, options, budget);
+      if (!(deviation <= options.margin * allowed[m])) return false;
+      widened[m] = tolerance[m] * factor;
+      stats.mesh_deviation[m] = deviation;
+      return true;
+    };
+    double failed = 0;  // the last factor that did not fit
     for (double factor : options.factors) {
       if (!(factor > 1)) continue;
-      const double deviation = decodedDeviation(model.meshes[m], stage_input[m], tolerance[m] * factor, options, budget);
-      if (deviation <= options.margin * allowed[m]) {
-        widened[m] = tolerance[m] * factor;
-        stats.mesh_deviation[m] = deviation;
-        return;
+      if (!fits(factor)) {
+        failed = factor;
+        continue;
       }
+      // Between the first factor that fits and the one before it, which did not; fits() keeps
+      // the last probe that fitted.
+      double fitting = factor;
+      for (int step = 0; step < options.refine_steps && failed > 0; ++step) {
+        const double middle = 0.5 * (fitting + failed);
+        if (fits(middle)) fitting = middle;
+        else failed = middle;
+      }
+      return;
     }
   });
   for (size_t m = 0; m < count; ++m) {

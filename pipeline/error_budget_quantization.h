@@ -24,8 +24,12 @@
 namespace mepack {
 
 struct QuantizationMeasureOptions {
-  // Tolerance factors tried per mesh, largest first; the first that fits is kept.
+  // Tolerance factors tried per mesh, largest first; the first that fits is kept, after
+  // refine_steps bisections between it and the factor before it, which did not fit. Measured on
+  // five real models (docs/error-budget.md): three steps took 1.2_Boiler from 12731 to 12611
+  // gzip bytes and UseCase1_1 from 11843 to 11736; Elektro went from 8677 to 8732.
   std::vector<double> factors = {3.0, 2.5, 2.0, 1.7, 1.45, 1.25, 1.1};
+  int refine_steps = 3;
   // The measured deviation may use this share of what the budget leaves the mesh: the dense
   // sampling can miss the very largest distance by a little.
   double margin = 0.95;
